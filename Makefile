@@ -1,0 +1,31 @@
+# Entry points. Each target calls cargo or the hrc binary; no pipeline logic lives here.
+CARGO ?= cargo
+PIPELINE ?= pipelines/default.toml
+HRC = $(CARGO) run --quiet --bin hrc --
+
+.PHONY: deps test train bench fmt
+
+## Install the system packages the build needs (idempotent).
+deps:
+	@scripts/install-deps.sh
+
+## Format check, lints, then every test (unit, integration, doc).
+test: deps
+	$(CARGO) fmt --check
+	$(CARGO) clippy --all-targets -- -D warnings
+	@if $(CARGO) nextest --version >/dev/null 2>&1; then \
+		$(CARGO) nextest run --no-fail-fast && $(CARGO) test --doc; \
+	else \
+		$(CARGO) test --no-fail-fast; \
+	fi
+
+## The whole pipeline on the shipped sample data; each stage is skipped when up to date.
+train: deps
+	$(HRC) run --pipeline $(PIPELINE)
+
+## Criterion benchmarks (release profile); figures go in BENCHMARKS.md.
+bench: deps
+	$(CARGO) bench
+
+fmt:
+	$(CARGO) fmt

@@ -1,0 +1,59 @@
+//! Hidden `hrc debug …` verbs that tests use to drive the store from a real process.
+
+use std::io::Write;
+use std::path::Path;
+use std::time::Duration;
+
+use super::output::Printer;
+use crate::artifacts::{hash_input, Spec, Store};
+
+/// What `hrc debug write-artifact` should write.
+#[derive(Debug, Clone)]
+pub struct WriteArtifact {
+    /// The artifact kind.
+    pub kind: String,
+    /// A JSON config recorded in the manifest (part of the id).
+    pub config: String,
+    /// Source files whose hashes go into the id.
+    pub inputs: Vec<std::path::PathBuf>,
+    /// Payload size in bytes, written in 64 KiB chunks.
+    pub payload_bytes: u64,
+    /// Pause after each chunk, so a test can kill the process mid-write.
+    pub chunk_delay_ms: u64,
+}
+
+/// Writes a `payload.bin` artifact of the given size, slowly if asked.
+pub fn write_artifact(
+    printer: &Printer,
+    store: &Store,
+    args: &WriteArtifact,
+) -> anyhow::Result<()> {
+    let config: serde_json::Value = serde_json::from_str(&args.config)?;
+    let inputs = args
+        .inputs
+        .iter()
+        .map(|p| hash_input(p))
+        .collect::<Result<Vec<_>, _>>()?;
+    let spec = Spec {
+        kind: args.kind.clone(),
+        format: 1,
+        config,
+        seed: None,
+        inputs,
+        upstream: vec![],
+    };
+    let written = store.write(&spec, |dir: &Path| -> std::io::Result<serde_json::Value> {
+        let mut file = std::fs::File::create(dir.join("payload.bin"))?;
+        let chunk = vec![0xA5u8; 64 * 1024];
+        let mut left = args.payload_bytes;
+        while left > 0 {
+            let n = left.min(chunk.len() as u64) as usize;
+            file.write_all(&chunk[..n])?;
+            left -= n as u64;
+            std::thread::sleep(Duration::from_millis(args.chunk_delay_ms));
+        }
+        Ok(serde_json::json!({ "bytes": args.payload_bytes }))
+    })?;
+    let human = format!("{:?} {}/{}", written.outcome, written.kind, written.id);
+    printer.result("debug write-artifact", &written, &human)
+}

@@ -1,0 +1,35 @@
+//! hrc turns annotated observation videos of construction work into uncertainty-aware
+//! human-robot schedules.
+//!
+//! Data flows one way through the stages, each a module that reads artifacts (or source files)
+//! and writes one artifact:
+//!
+//! ```text
+//! annotations/ --ingest--> durations --fit--> svtnn --train--> policies --schedule--> plans
+//! ```
+//!
+//! * [`artifacts`] is the content-addressed store every stage writes to (`models/<kind>/<id>/`).
+//! * [`config`] reads `pipelines/*.toml` into one checked [`config::Pipeline`].
+//! * [`progress`] hands out the progress bars the stages tick.
+//! * [`cli`] is the command line; `src/main.rs` only calls [`cli::main`].
+//!
+//! Storing a result and finding it again by content:
+//!
+//! ```
+//! use hrc::artifacts::{Spec, Store};
+//! let root = tempfile::tempdir()?;
+//! let store = Store::new(root.path());
+//! let spec = Spec { kind: "notes".into(), format: 1, config: serde_json::json!({"n": 1}),
+//!                   seed: None, inputs: vec![], upstream: vec![] };
+//! let first = store.write(&spec, |dir| std::fs::write(dir.join("a.txt"), "hi").map(|()| serde_json::Value::Null))?;
+//! let again = store.write(&spec, |_| Err::<serde_json::Value, _>("not called"))?;
+//! assert_eq!(first.id, again.id);
+//! # Ok::<(), Box<dyn std::error::Error>>(())
+//! ```
+
+#![deny(missing_docs)]
+
+pub mod artifacts;
+pub mod cli;
+pub mod config;
+pub mod progress;
