@@ -8,6 +8,13 @@
 //! annotations/ --ingest--> durations --fit--> svtnn --train--> policies --schedule--> plans
 //! ```
 //!
+//! * [`ingest`] reads annotation files of many tools into raw records with diagnostics.
+//! * [`durations`] maps and validates them into the duration table (Parquet) and its QA tables.
+//! * [`svtnn`] is the neutrosophic-number library and the empirical-quantile fit.
+//! * [`sched`] is the scheduling core: task model, simulator, baselines, evaluation, Gantt charts.
+//! * [`synth`] generates the synthetic observation campaign shipped as sample data.
+//! * [`video`] reads the videos manifest and converts frames to time.
+//! * [`report`] draws plots; [`pipeline`] wires stages to the store and runs them in order.
 //! * [`artifacts`] is the content-addressed store every stage writes to (`models/<kind>/<id>/`).
 //! * [`config`] reads `pipelines/*.toml` into one checked [`config::Pipeline`].
 //! * [`progress`] hands out the progress bars the stages tick.
@@ -32,4 +39,12 @@
 pub mod artifacts;
 pub mod cli;
 pub mod config;
+pub mod durations;
+pub mod ingest;
+pub mod pipeline;
 pub mod progress;
+pub mod report;
+pub mod sched;
+pub mod svtnn;
+pub mod synth;
+pub mod video;

@@ -8,7 +8,7 @@ fn help_lists_the_verbs() {
     }
     assert!(out.contains("Exit status"), "{out}");
     assert!(
-        !out.contains("debug"),
+        !out.lines().any(|l| l.starts_with("  debug")),
         "the debug verb should be hidden:\n{out}"
     );
 }
@@ -59,9 +59,24 @@ fn an_unknown_artifact_id_says_how_to_find_ids() {
 #[test]
 fn run_says_plainly_what_is_not_built() {
     let dir = Dir::new();
-    dir.write("p.toml", "[pipeline]\nseed = 1\n");
+    dir.write("synth.toml", crate::pipeline::SMALL_CAMPAIGN);
+    dir.run(&["synth", "--config", "synth.toml", "--out", "annotations"])
+        .ok();
+    dir.write(
+        "p.toml",
+        "[pipeline]\nseed = 1\n[fit]\nmin_count = 3\n[schedule]\nbudget = 2000\n",
+    );
     let out = dir.run(&["run", "--pipeline", "p.toml"]).ok();
-    assert!(out.contains("NOT BUILT"), "{out}");
+    assert!(out.contains("NOT BUILT") && out.contains("train"), "{out}");
+    for stage in ["ingest", "fit", "schedule"] {
+        assert!(
+            out.lines()
+                .any(|l| l.trim_start().starts_with(stage) && l.contains("created")),
+            "{stage}:\n{out}"
+        );
+    }
+    let again = dir.run(&["run", "--pipeline", "p.toml"]).ok();
+    assert_eq!(again.matches("up to date").count(), 3, "{again}");
     let data = dir
         .run(&["--json", "run", "--pipeline", "p.toml"])
         .json_data();

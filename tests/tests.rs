@@ -9,3 +9,13 @@ mod cli;
 mod config;
 // The artifact store through real processes: ids, verify, killed and concurrent writers.
 mod store;
+// synth -> ingest -> fit through the binary.
+mod pipeline;
+// The annotation readers on every genuine sample file (library level).
+mod ingest_fixtures;
+// The readers on a corpus of malformed files: errors name file and record, nothing panics.
+mod ingest_malformed;
+// Random bytes and mutated fixtures through every reader.
+mod ingest_no_panic;
+// Reader edge cases from FORMATS.md, one small file each.
+mod ingest_readers;

@@ -9,8 +9,12 @@
 mod artifacts;
 mod config;
 mod debug;
+mod fit;
+mod ingest;
 mod output;
 mod run;
+mod schedule;
+mod synth;
 
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -54,6 +58,93 @@ pub enum Command {
         #[arg(long, short, default_value = "pipelines/default.toml")]
         pipeline: PathBuf,
     },
+    /// Generate a synthetic observation campaign (annotations, workers file, ground truth).
+    Synth {
+        /// Seed of the campaign (default: the generator's, 2026).
+        #[arg(long)]
+        seed: Option<u64>,
+        /// A TOML file of generator settings (see `synth::SynthConfig`); defaults otherwise.
+        #[arg(long, value_name = "FILE")]
+        config: Option<PathBuf>,
+        /// Folder to write into; files already there must match, nothing is overwritten.
+        #[arg(long, default_value = "annotations")]
+        out: PathBuf,
+    },
+    /// Read annotation files into a validated duration table (the `durations` artifact).
+    Ingest {
+        /// The pipeline whose `[ingest]` section to use (defaults otherwise).
+        #[arg(long, short)]
+        pipeline: Option<PathBuf>,
+        /// The workers file (`worker,skill`).
+        #[arg(long, value_name = "FILE")]
+        workers: Option<PathBuf>,
+        /// Read every file as this format instead of detecting it.
+        #[arg(long)]
+        format: Option<String>,
+        /// Frame rate for frame-based files that declare none.
+        #[arg(long)]
+        fps: Option<f64>,
+        /// Fail if any record is rejected.
+        #[arg(long)]
+        strict: bool,
+        /// Annotation files or folders (replace the pipeline's paths).
+        paths: Vec<PathBuf>,
+    },
+    /// Fit SVTNNs per (subtask, skill) to a duration table (the `svtnn` artifact).
+    Fit {
+        /// The pipeline whose `[fit]` section to use (defaults otherwise).
+        #[arg(long, short)]
+        pipeline: Option<PathBuf>,
+        /// The durations artifact: an id, a unique prefix, or `latest`.
+        #[arg(long, default_value = "latest")]
+        durations: String,
+    },
+    /// Plan a schedule with a baseline method (dispatching rule, GA or exact solver).
+    Schedule {
+        /// Which instance.
+        #[command(flatten)]
+        instance: InstanceFlags,
+        /// fifo, spt, lpt, mor, mwkr, eft, ga or exact.
+        #[arg(long, default_value = "ga")]
+        method: String,
+        /// Wall-clock limit of the ga and exact searches, seconds.
+        #[arg(long, default_value_t = 10.0)]
+        time_limit: f64,
+        /// Seed of the ga.
+        #[arg(long, default_value_t = 0)]
+        seed: u64,
+        /// Write the schedule JSON here.
+        #[arg(long, value_name = "FILE")]
+        out: Option<PathBuf>,
+        /// Write a Gantt chart SVG here.
+        #[arg(long, value_name = "FILE")]
+        gantt: Option<PathBuf>,
+        /// Write the instance JSON here (for independent checkers).
+        #[arg(long, value_name = "FILE")]
+        export_instance: Option<PathBuf>,
+    },
+    /// Execute a schedule under sampled durations: E[C], Std[C], VaR95, RD, P[C <= Cplan].
+    Evaluate {
+        /// Which instance.
+        #[command(flatten)]
+        instance: InstanceFlags,
+        /// The schedule JSON (from `hrc schedule --out`).
+        #[arg(long, value_name = "FILE")]
+        schedule: PathBuf,
+        /// Number of realizations.
+        #[arg(long, default_value_t = 10_000)]
+        realizations: usize,
+        /// Where realized durations come from: svtnn (the fitted numbers) or empirical
+        /// (resampled observed durations).
+        #[arg(long, default_value = "svtnn")]
+        source: String,
+        /// The durations artifact resampled by `--source empirical`.
+        #[arg(long, default_value = "latest")]
+        durations: String,
+        /// Seed.
+        #[arg(long, default_value_t = 0)]
+        seed: u64,
+    },
     /// Look at pipeline configs.
     Config {
         /// What to do with the config.
@@ -73,6 +164,34 @@ pub enum Command {
         #[command(subcommand)]
         action: DebugAction,
     },
+}
+
+/// Which instance a scheduling verb works on.
+#[derive(Debug, clap::Args)]
+pub struct InstanceFlags {
+    /// A rebar pipeline (mesh, team, robot rates); default pipelines/default.toml.
+    #[arg(long, short)]
+    pub pipeline: Option<PathBuf>,
+    /// An instance JSON or FJSPLIB .fjs file instead of a pipeline.
+    #[arg(long, value_name = "FILE", conflicts_with = "pipeline")]
+    pub instance: Option<PathBuf>,
+    /// The team, e.g. 3W+1P+6T (overrides the pipeline's).
+    #[arg(long)]
+    pub team: Option<String>,
+    /// The svtnn artifact timing the workers: an id or `latest`.
+    #[arg(long, default_value = "latest")]
+    pub svtnn: String,
+}
+
+impl InstanceFlags {
+    fn into_args(self) -> schedule::InstanceArgs {
+        schedule::InstanceArgs {
+            pipeline: self.pipeline,
+            instance: self.instance,
+            team: self.team,
+            svtnn: self.svtnn,
+        }
+    }
 }
 
 /// `hrc config …`
@@ -157,6 +276,72 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
     let store = Store::new(&cli.models);
     match cli.command {
         Command::Run { pipeline } => run::pipeline(&printer, &store, &pipeline),
+        Command::Synth { seed, config, out } => {
+            synth::synth(&printer, config.as_deref(), seed, &out)
+        }
+        Command::Ingest {
+            pipeline,
+            workers,
+            format,
+            fps,
+            strict,
+            paths,
+        } => ingest::ingest(
+            &printer,
+            &store,
+            &ingest::IngestFlags {
+                pipeline,
+                paths,
+                workers,
+                format,
+                fps,
+                strict,
+            },
+        ),
+        Command::Schedule {
+            instance,
+            method,
+            time_limit,
+            seed,
+            out,
+            gantt,
+            export_instance,
+        } => schedule::schedule(
+            &printer,
+            &store,
+            &schedule::ScheduleArgs {
+                instance: instance.into_args(),
+                method,
+                time_limit,
+                seed,
+                out,
+                gantt,
+                export_instance,
+            },
+        ),
+        Command::Evaluate {
+            instance,
+            schedule: file,
+            realizations,
+            source,
+            durations,
+            seed,
+        } => schedule::evaluate(
+            &printer,
+            &store,
+            &schedule::EvaluateArgs {
+                instance: instance.into_args(),
+                schedule: file,
+                realizations,
+                source,
+                durations,
+                seed,
+            },
+        ),
+        Command::Fit {
+            pipeline,
+            durations,
+        } => fit::fit(&printer, &store, pipeline.as_deref(), &durations),
         Command::Config {
             action: ConfigAction::Show { pipeline },
         } => config::show(&printer, &pipeline),

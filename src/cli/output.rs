@@ -31,11 +31,6 @@ impl Printer {
         Printer { json, quiet }
     }
 
-    /// Whether `--json` was given.
-    pub fn is_json(&self) -> bool {
-        self.json
-    }
-
     /// Progress bars show only on a terminal, and never with `--quiet` or `--json`.
     pub fn progress(&self) -> Progress {
         if !self.json && !self.quiet && std::io::stderr().is_terminal() {
@@ -55,13 +50,6 @@ impl Printer {
             write_stdout(human.trim_end_matches('\n'))
         } else {
             Ok(())
-        }
-    }
-
-    /// A line for people (not part of the result); suppressed by `--quiet` and `--json`.
-    pub fn note(&self, line: &str) {
-        if !self.quiet && !self.json {
-            eprintln!("{line}");
         }
     }
 }

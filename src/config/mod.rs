@@ -55,6 +55,18 @@ pub enum Error {
 pub struct Pipeline {
     /// Name, seed and description.
     pub pipeline: Meta,
+    /// `[ingest]`: annotation sources, label and worker maps, QA policies.
+    pub ingest: crate::durations::IngestConfig,
+    /// `[fit]`: quantile levels, resamples, minimum group size, seed.
+    pub fit: crate::svtnn::FitSettings,
+    /// `[task]`: the rebar mesh and its precedence rules.
+    pub task: crate::sched::task_model::MeshConfig,
+    /// `[team]`: the team composition and worker skills.
+    pub team: crate::sched::team::TeamConfig,
+    /// `[executors]`: capabilities and robot rates.
+    pub executors: crate::sched::executor::ExecutorConfig,
+    /// `[schedule]`: how `hrc run` plans the pipeline's case.
+    pub schedule: crate::pipeline::schedule::ScheduleConfig,
 }
 
 /// The `[pipeline]` section.
@@ -83,6 +95,12 @@ impl Default for Pipeline {
     fn default() -> Self {
         Pipeline {
             pipeline: Meta::default(),
+            ingest: Default::default(),
+            fit: Default::default(),
+            task: Default::default(),
+            team: Default::default(),
+            executors: Default::default(),
+            schedule: Default::default(),
         }
     }
 }

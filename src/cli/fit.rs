@@ -1,0 +1,67 @@
+//! `hrc fit`: the `durations` artifact → the `svtnn` artifact.
+
+use std::fmt::Write as _;
+use std::path::Path;
+
+use super::output::Printer;
+use crate::artifacts::{Outcome, Store};
+use crate::config::Pipeline;
+use crate::pipeline::fit::{self, Fitted};
+use crate::svtnn::FitSettings;
+
+/// Fits the given durations version with the pipeline's `[fit]` settings (or the defaults).
+pub fn fit(
+    printer: &Printer,
+    store: &Store,
+    pipeline: Option<&Path>,
+    durations: &str,
+) -> anyhow::Result<()> {
+    let settings = match pipeline {
+        Some(p) => Pipeline::load(p)?.fit,
+        None => FitSettings::default(),
+    };
+    let fitted = fit::fit(store, durations, &settings, printer.progress())?;
+    printer.result("fit", &fitted, &render(&fitted))
+}
+
+/// The fitted table for people.
+pub fn render(f: &Fitted) -> String {
+    let a = &f.artifact;
+    let mut out = match a.outcome {
+        Outcome::Created => format!(
+            "wrote svtnn/{} from durations/{} ({})\n",
+            a.id,
+            f.durations,
+            a.dir.display()
+        ),
+        Outcome::Existing => format!(
+            "svtnn/{} is up to date (fitted on durations/{})\n",
+            a.id, f.durations
+        ),
+    };
+    let _ = writeln!(
+        out,
+        "  {:<24} {:<11} {:>5}  {:>8} {:>8} {:>8} {:>8}  {:>5} {:>5} {:>5}  pooled",
+        "subtask", "skill", "n", "a1", "a2", "a3", "a4", "T", "I", "F"
+    );
+    for g in &f.groups {
+        let s = &g.svtnn;
+        let _ =
+            writeln!(
+            out,
+            "  {:<24} {:<11} {:>5}  {:>8.2} {:>8.2} {:>8.2} {:>8.2}  {:>5.2} {:>5.2} {:>5.2}  {}",
+            g.subtask,
+            g.skill,
+            g.n_own,
+            s.a[0],
+            s.a[1],
+            s.a[2],
+            s.a[3],
+            s.t,
+            s.i,
+            s.f,
+            g.pooled_from.as_ref().map_or("-".to_string(), |p| p.join("+"))
+        );
+    }
+    out
+}

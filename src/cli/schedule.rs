@@ -1,0 +1,173 @@
+//! `hrc schedule` and `hrc evaluate`: baseline schedules and their robustness.
+
+use std::path::{Path, PathBuf};
+use std::time::Duration;
+
+use anyhow::Context;
+
+use super::output::Printer;
+use crate::artifacts::Store;
+use crate::config::Pipeline;
+use crate::pipeline::schedule::{self as stage, Budget, Method, Source};
+use crate::sched::gantt::{render_svg, GanttOptions};
+use crate::sched::instance::Instance;
+use crate::sched::schedule::Schedule;
+
+/// Where the instance comes from.
+#[derive(Debug, Clone)]
+pub struct InstanceArgs {
+    /// A rebar pipeline (mesh, team, rates), timed by a fitted `svtnn` artifact.
+    pub pipeline: Option<PathBuf>,
+    /// An instance JSON or `.fjs` file instead.
+    pub instance: Option<PathBuf>,
+    /// The team, overriding the pipeline's.
+    pub team: Option<String>,
+    /// The `svtnn` artifact for worker durations.
+    pub svtnn: String,
+}
+
+/// The flags of `hrc schedule`.
+#[derive(Debug, Clone)]
+pub struct ScheduleArgs {
+    /// The instance.
+    pub instance: InstanceArgs,
+    /// The method.
+    pub method: String,
+    /// Wall-clock limit of the GA and exact searches, seconds.
+    pub time_limit: f64,
+    /// Seed of the GA.
+    pub seed: u64,
+    /// The schedule JSON to write.
+    pub out: Option<PathBuf>,
+    /// A Gantt chart SVG to write.
+    pub gantt: Option<PathBuf>,
+    /// Also write the instance JSON.
+    pub export_instance: Option<PathBuf>,
+}
+
+fn load_instance(store: &Store, args: &InstanceArgs) -> anyhow::Result<(Instance, String)> {
+    match (&args.instance, &args.pipeline) {
+        (Some(file), _) => stage::file_instance(file),
+        (None, pipeline) => {
+            let path = pipeline
+                .clone()
+                .unwrap_or_else(|| PathBuf::from("pipelines/default.toml"));
+            let p = Pipeline::load(&path)?;
+            stage::pipeline_instance(store, &p, &args.svtnn, args.team.as_deref())
+        }
+    }
+}
+
+/// Plans an instance and writes the schedule (and optionally the Gantt chart and the instance).
+pub fn schedule(printer: &Printer, store: &Store, args: &ScheduleArgs) -> anyhow::Result<()> {
+    let method: Method = args.method.parse()?;
+    if !(args.time_limit.is_finite() && args.time_limit > 0.0) {
+        anyhow::bail!(
+            "--time-limit must be a positive number of seconds, found {}",
+            args.time_limit
+        );
+    }
+    let (instance, team) = load_instance(store, &args.instance)?;
+    let spinner = printer
+        .progress()
+        .spinner("schedule", &format!("{} on {}", args.method, instance.name));
+    let schedule = stage::plan(
+        &instance,
+        &team,
+        method,
+        Budget::Time(Duration::from_secs_f64(args.time_limit)),
+        args.seed,
+    )?;
+    spinner.finish_and_clear();
+    if let Some(path) = &args.out {
+        write(path, &schedule.to_json())?;
+    }
+    if let Some(path) = &args.gantt {
+        write(
+            path,
+            &render_svg(&instance, &schedule, &GanttOptions::default())?,
+        )?;
+    }
+    if let Some(path) = &args.export_instance {
+        write(path, &instance.to_json())?;
+    }
+    let mut human = format!(
+        "{} on {} with {}: makespan {:.1} {}",
+        schedule.method, schedule.instance, schedule.team, schedule.makespan, instance.time_unit
+    );
+    if let (Some(lb), Some(opt)) = (schedule.lower_bound, schedule.optimal) {
+        human.push_str(&format!(
+            " ({}, lower bound {lb:.1})",
+            if opt {
+                "proved optimal"
+            } else {
+                "not proved optimal"
+            }
+        ));
+    }
+    for (what, path) in [
+        ("schedule", &args.out),
+        ("gantt", &args.gantt),
+        ("instance", &args.export_instance),
+    ] {
+        if let Some(p) = path {
+            human.push_str(&format!("\n  {what}: {}", p.display()));
+        }
+    }
+    printer.result("schedule", &schedule, &human)
+}
+
+/// The flags of `hrc evaluate`.
+#[derive(Debug, Clone)]
+pub struct EvaluateArgs {
+    /// The instance the schedule was made for.
+    pub instance: InstanceArgs,
+    /// The schedule JSON.
+    pub schedule: PathBuf,
+    /// Number of realizations.
+    pub realizations: usize,
+    /// `svtnn` or `empirical`.
+    pub source: String,
+    /// The durations artifact to resample for `empirical`.
+    pub durations: String,
+    /// Seed.
+    pub seed: u64,
+}
+
+/// Executes a schedule under sampled durations and prints the robustness figures.
+pub fn evaluate(printer: &Printer, store: &Store, args: &EvaluateArgs) -> anyhow::Result<()> {
+    let source = match args.source.as_str() {
+        "svtnn" => Source::Svtnn,
+        "empirical" => Source::Empirical,
+        other => anyhow::bail!("unknown --source `{other}`: expected svtnn or empirical"),
+    };
+    let text = std::fs::read_to_string(&args.schedule)
+        .with_context(|| format!("reading {}", args.schedule.display()))?;
+    let schedule = Schedule::from_json(&text)
+        .with_context(|| format!("reading {}", args.schedule.display()))?;
+    let mut instance_args = args.instance.clone();
+    if instance_args.team.is_none() && instance_args.instance.is_none() {
+        instance_args.team = Some(schedule.team.clone());
+    }
+    let (instance, _) = load_instance(store, &instance_args)?;
+    let observed = match source {
+        Source::Empirical => Some(stage::observed(store, &args.durations)?),
+        Source::Svtnn => None,
+    };
+    let r = stage::evaluate(
+        &instance,
+        &schedule,
+        args.realizations,
+        args.seed,
+        observed.as_ref(),
+    )?;
+    let human = format!(
+        "{} realizations ({}): planned {:.1}, E[C] {:.1}, Std[C] {:.1}, CV {:.3}, VaR95 {:.1}, CVaR95 {:.1}, RD {:+.2}%, mean |C-Cplan|/Cplan {:.2}%, P[C <= Cplan] {:.3}",
+        r.n, args.source, r.planned, r.mean, r.std, r.cv, r.var95, r.cvar95, 100.0 * r.rd, 100.0 * r.mean_abs_rd, r.p_on_time
+    );
+    printer.result("evaluate", &r, &human)
+}
+
+fn write(path: &Path, text: &str) -> anyhow::Result<()> {
+    std::fs::write(path, text).with_context(|| format!("writing {}", path.display()))
+}

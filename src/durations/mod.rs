@@ -1,0 +1,306 @@
+//! Duration tables: from parsed annotations to the validated `durations` artifact.
+//!
+//! `ingest` reads files into raw records; this module maps tool labels and subjects to
+//! [`Subtask`]s and workers (with their [`Skill`] from the workers file), aligns frame-based
+//! records with the videos manifest, applies the QA rules ([`config::STAGE_RULES`] plus the
+//! readers' own) and writes the artifact: `segments.parquet` (one row per accepted segment),
+//! `rejected.parquet` and `warnings.parquet` (one row per flagged record, with the rule) and
+//! `summary.json` (counts per subtask × skill, per file, per reason).
+//!
+//! **Invariant:** every record read ends in exactly one of `segments.parquet` or
+//! `rejected.parquet` (a warned segment is in both `segments.parquet` and `warnings.parquet`);
+//! nothing is dropped without a row saying why.
+
+pub mod config;
+mod keys;
+mod segment;
+mod sources;
+mod summary;
+mod table;
+mod validate;
+mod workers;
+
+use std::path::PathBuf;
+
+pub use config::{IngestConfig, Policy};
+pub use keys::{KeyError, Skill, Subtask};
+pub use segment::{QaRow, Segment};
+pub use sources::{collect_sources, Source, Sources};
+pub use summary::{FileSummary, GroupCount, Summary};
+pub use table::{
+    read_parquet, read_samples, segments_frame, write_columns, Sample, Values, SEGMENT_COLUMNS,
+};
+pub use validate::map_label;
+pub use workers::{parse_workers, read_workers};
+
+use crate::artifacts::{self, hash_input, Spec, Store, Written};
+use crate::progress::Progress;
+
+/// The artifact kind this stage writes.
+pub const KIND: &str = "durations";
+/// Payload format version of the `durations` artifact.
+pub const FORMAT: u32 = 1;
+
+/// What can go wrong building a duration table.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum Error {
+    /// A file could not be read.
+    #[error("reading {}: {source}", path.display())]
+    Read {
+        /// The file.
+        path: PathBuf,
+        /// The underlying error.
+        source: std::io::Error,
+    },
+    /// A file could not be written.
+    #[error("writing {}: {source}", path.display())]
+    Write {
+        /// The file.
+        path: PathBuf,
+        /// The underlying error.
+        source: std::io::Error,
+    },
+    /// The workers file is malformed.
+    #[error("{}:{line}: expected {expected}, found {found}", path.display())]
+    Workers {
+        /// The workers file.
+        path: PathBuf,
+        /// 1-based line.
+        line: u64,
+        /// What was expected.
+        expected: String,
+        /// What was found.
+        found: String,
+    },
+    /// An annotation file is not readable as its format.
+    #[error(transparent)]
+    Parse(#[from] crate::ingest::ParseError),
+    /// The videos manifest is malformed.
+    #[error(transparent)]
+    Manifest(#[from] crate::video::Error),
+    /// A named annotation file's format could not be told from its content.
+    #[error("{}: cannot tell which annotation format this is (expected one of: {formats}); pass --format to force one", path.display())]
+    UnknownFormat {
+        /// The file.
+        path: PathBuf,
+        /// The supported formats.
+        formats: String,
+    },
+    /// `--format` names no format.
+    #[error(transparent)]
+    BadFormat(#[from] crate::ingest::UnknownFormat),
+    /// No annotation file was found.
+    #[error("no annotation files found in {paths}; give files or folders holding annotations")]
+    NoSources {
+        /// The paths searched.
+        paths: String,
+    },
+    /// A rule whose policy is `fail` caught a record (or `--strict` and a rejection).
+    #[error("{file}: {record}: {rule}: {message} (the policy for `{rule}` is fail; fix the record or set [ingest.rules] {rule} = \"reject\")")]
+    RuleFailed {
+        /// The annotation file.
+        file: String,
+        /// The record.
+        record: String,
+        /// The rule.
+        rule: String,
+        /// What was wrong.
+        message: String,
+    },
+    /// `[ingest.rules]` names a rule that does not exist.
+    #[error("[ingest.rules] names an unknown rule `{rule}`; known rules: {known}")]
+    UnknownRule {
+        /// The name given.
+        rule: String,
+        /// The known rule names.
+        known: String,
+    },
+    /// A polars operation failed.
+    #[error("duration table: {0}")]
+    Table(String),
+    /// The store failed.
+    #[error(transparent)]
+    Store(#[from] artifacts::Error),
+}
+
+/// A finished duration table, before it is stored.
+#[derive(Debug)]
+pub struct DurationTable {
+    /// Accepted segments.
+    pub segments: Vec<Segment>,
+    /// Rejected records.
+    pub rejected: Vec<QaRow>,
+    /// Kept records with a warning.
+    pub warnings: Vec<QaRow>,
+    /// Counts.
+    pub summary: Summary,
+}
+
+/// The outcome of the ingest stage.
+#[derive(Debug, serde::Serialize)]
+pub struct Ingested {
+    /// The artifact written or found.
+    pub artifact: Written,
+    /// Its QA summary (read back from `summary.json` when the artifact already existed).
+    pub summary: Summary,
+}
+
+/// Runs the stage: finds the sources, and unless an artifact for exactly these sources and
+/// config exists, builds the table and stores it.
+pub fn run(store: &Store, config: &IngestConfig, progress: Progress) -> Result<Ingested, Error> {
+    check_rules(config)?;
+    let sources = collect_sources(config)?;
+    let spec = spec(config, &sources)?;
+    if let Some(existing) = store.existing(&spec)? {
+        store.set_latest(KIND, &existing.id)?;
+        let summary = read_summary(&existing.dir)?;
+        return Ok(Ingested {
+            artifact: existing,
+            summary,
+        });
+    }
+    let table = build(config, &sources, progress)?;
+    let artifact = store.write(&spec, |dir| write_payload(dir, &table))?;
+    Ok(Ingested {
+        artifact,
+        summary: table.summary,
+    })
+}
+
+/// The artifact spec: the resolved config and the hash of every file read.
+fn spec(config: &IngestConfig, sources: &Sources) -> Result<Spec, Error> {
+    let mut inputs = Vec::new();
+    for s in &sources.files {
+        inputs.push(hash_input(&s.path)?);
+    }
+    inputs.push(hash_input(&config.workers_file)?);
+    if config.video_manifest.is_file() {
+        inputs.push(hash_input(&config.video_manifest)?);
+    }
+    Ok(Spec {
+        kind: KIND.into(),
+        format: FORMAT,
+        config: serde_json::to_value(config).map_err(|e| Error::Table(e.to_string()))?,
+        seed: None,
+        inputs,
+        upstream: vec![],
+    })
+}
+
+/// Reads, maps and validates every source into a table.
+pub fn build(
+    config: &IngestConfig,
+    sources: &Sources,
+    progress: Progress,
+) -> Result<DurationTable, Error> {
+    let workers = read_workers(&config.workers_file)?;
+    let videos = if config.video_manifest.is_file() {
+        crate::video::read_manifest(&config.video_manifest)?
+    } else {
+        Default::default()
+    };
+    let ctx = validate::Context {
+        config,
+        workers: &workers,
+        videos: &videos,
+    };
+    let mut qa = validate::Qa::default();
+    let mut files = Vec::new();
+    let bar = progress.bar(sources.files.len() as u64, "ingest", "files");
+    for source in &sources.files {
+        let bytes = std::fs::read(&source.path).map_err(|e| Error::Read {
+            path: source.path.clone(),
+            source: e,
+        })?;
+        let opts = crate::ingest::ParseOptions {
+            fps: config.fps,
+            video: None,
+        };
+        let parsed = crate::ingest::parse(&source.path, &bytes, source.format, &opts)?;
+        let name = source.path.to_string_lossy().into_owned();
+        let stem = sources::stem(&source.path);
+        let before = (qa.segments.len(), qa.rejected.len(), qa.warnings.len());
+        qa.add_file(&ctx, &name, &stem, parsed)?;
+        files.push(FileSummary {
+            file: name,
+            format: source.format.to_string(),
+            segments: qa.segments.len() - before.0,
+            rejected: qa.rejected.len() - before.1,
+            warnings: qa.warnings.len() - before.2,
+        });
+        bar.inc(1);
+    }
+    bar.finish_and_clear();
+    qa.finish(&ctx)?;
+    if config.strict {
+        if let Some(r) = qa.rejected.first() {
+            return Err(Error::RuleFailed {
+                file: r.source_file.clone(),
+                record: r.source_record.clone(),
+                rule: r.reason.clone(),
+                message: format!(
+                    "{} ({} rejection(s) in all; --strict fails on any)",
+                    r.message,
+                    qa.rejected.len()
+                ),
+            });
+        }
+    }
+    let summary = Summary::new(&qa, files, &sources.skipped);
+    Ok(DurationTable {
+        segments: qa.segments,
+        rejected: qa.rejected,
+        warnings: qa.warnings,
+        summary,
+    })
+}
+
+/// Writes the payload files into a version folder.
+fn write_payload(dir: &std::path::Path, table: &DurationTable) -> Result<serde_json::Value, Error> {
+    table::write_parquet(
+        &mut segments_frame(&table.segments)?,
+        &dir.join("segments.parquet"),
+    )?;
+    table::write_parquet(
+        &mut table::qa_frame(&table.rejected)?,
+        &dir.join("rejected.parquet"),
+    )?;
+    table::write_parquet(
+        &mut table::qa_frame(&table.warnings)?,
+        &dir.join("warnings.parquet"),
+    )?;
+    let json =
+        serde_json::to_string_pretty(&table.summary).map_err(|e| Error::Table(e.to_string()))?;
+    let path = dir.join("summary.json");
+    std::fs::write(&path, json).map_err(|source| Error::Write { path, source })?;
+    serde_json::to_value(&table.summary.totals()).map_err(|e| Error::Table(e.to_string()))
+}
+
+/// Reads `summary.json` back from a stored `durations` version.
+pub fn read_summary(dir: &std::path::Path) -> Result<Summary, Error> {
+    let path = dir.join("summary.json");
+    let text = std::fs::read_to_string(&path).map_err(|source| Error::Read {
+        path: path.clone(),
+        source,
+    })?;
+    serde_json::from_str(&text).map_err(|e| Error::Table(format!("{}: {e}", path.display())))
+}
+
+/// Every key of `[ingest.rules]` must be a rule some part of ingest applies.
+fn check_rules(config: &IngestConfig) -> Result<(), Error> {
+    let known: Vec<&str> = config::STAGE_RULES
+        .iter()
+        .map(|(n, _)| *n)
+        .chain(crate::ingest::Rule::ALL.iter().map(|r| r.as_str()))
+        .collect();
+    for rule in config.rules.keys() {
+        if !known.contains(&rule.as_str()) {
+            return Err(Error::UnknownRule {
+                rule: rule.clone(),
+                known: known.join(", "),
+            });
+        }
+    }
+    Ok(())
+}

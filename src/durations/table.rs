@@ -1,0 +1,281 @@
+//! The duration table and QA tables as polars DataFrames, written to and read from Parquet.
+//!
+//! **Invariant:** polars types stay inside `durations` (and `report`); other stages get plain
+//! Rust values from [`read_samples`].
+
+use std::path::Path;
+
+use polars::prelude::*;
+
+use super::keys::{Skill, Subtask};
+use super::segment::{QaRow, Segment};
+use super::Error;
+
+/// Column order of `segments.parquet`.
+pub const SEGMENT_COLUMNS: &[&str] = &[
+    "video",
+    "worker",
+    "skill",
+    "subtask",
+    "label",
+    "start_s",
+    "end_s",
+    "duration_s",
+    "units",
+    "duration_per_unit_s",
+    "elapsed_in_session_s",
+    "source_file",
+    "source_record",
+    "start_us",
+    "end_us",
+    "start_frame",
+    "end_frame",
+];
+
+/// The duration table as a DataFrame (columns [`SEGMENT_COLUMNS`]).
+pub fn segments_frame(segments: &[Segment]) -> Result<DataFrame, Error> {
+    let col_str = |name: &str, f: &dyn Fn(&Segment) -> &str| {
+        Column::new(name.into(), segments.iter().map(f).collect::<Vec<&str>>())
+    };
+    let col_f64 = |name: &str, f: &dyn Fn(&Segment) -> f64| {
+        Column::new(name.into(), segments.iter().map(f).collect::<Vec<f64>>())
+    };
+    let columns = vec![
+        col_str("video", &|s| &s.video),
+        col_str("worker", &|s| &s.worker),
+        col_str("skill", &|s| s.skill.id()),
+        col_str("subtask", &|s| s.subtask.id()),
+        col_str("label", &|s| &s.label),
+        col_f64("start_s", &|s| s.start_s()),
+        col_f64("end_s", &|s| s.end_s()),
+        col_f64("duration_s", &|s| s.duration_s()),
+        col_f64("units", &|s| s.units),
+        col_f64("duration_per_unit_s", &|s| s.duration_per_unit_s()),
+        col_f64("elapsed_in_session_s", &|s| s.elapsed_in_session_s),
+        col_str("source_file", &|s| &s.source_file),
+        col_str("source_record", &|s| &s.source_record),
+        Column::new(
+            "start_us".into(),
+            segments.iter().map(|s| s.start_us).collect::<Vec<i64>>(),
+        ),
+        Column::new(
+            "end_us".into(),
+            segments.iter().map(|s| s.end_us).collect::<Vec<i64>>(),
+        ),
+        Column::new(
+            "start_frame".into(),
+            segments
+                .iter()
+                .map(|s| s.start_frame)
+                .collect::<Vec<Option<i64>>>(),
+        ),
+        Column::new(
+            "end_frame".into(),
+            segments
+                .iter()
+                .map(|s| s.end_frame)
+                .collect::<Vec<Option<i64>>>(),
+        ),
+    ];
+    DataFrame::new(segments.len(), columns).map_err(|e| Error::Table(e.to_string()))
+}
+
+/// A QA table (`rejected.parquet`, `warnings.parquet`): source_file, source_record, reason, message, raw.
+pub fn qa_frame(rows: &[QaRow]) -> Result<DataFrame, Error> {
+    let col = |name: &str, f: &dyn Fn(&QaRow) -> &str| {
+        Column::new(name.into(), rows.iter().map(f).collect::<Vec<&str>>())
+    };
+    let columns = vec![
+        col("source_file", &|r| &r.source_file),
+        col("source_record", &|r| &r.source_record),
+        col("reason", &|r| &r.reason),
+        col("message", &|r| &r.message),
+        col("raw", &|r| &r.raw),
+    ];
+    DataFrame::new(rows.len(), columns).map_err(|e| Error::Table(e.to_string()))
+}
+
+/// Writes a DataFrame to a Parquet file (zstd-compressed).
+pub fn write_parquet(df: &mut DataFrame, path: &Path) -> Result<(), Error> {
+    let file = std::fs::File::create(path).map_err(|source| Error::Write {
+        path: path.to_path_buf(),
+        source,
+    })?;
+    ParquetWriter::new(file)
+        .with_compression(ParquetCompression::Zstd(None))
+        .finish(df)
+        .map_err(|e| Error::Table(format!("writing {}: {e}", path.display())))?;
+    Ok(())
+}
+
+/// Reads a Parquet file.
+pub fn read_parquet(path: &Path) -> Result<DataFrame, Error> {
+    let file = std::fs::File::open(path).map_err(|source| Error::Read {
+        path: path.to_path_buf(),
+        source,
+    })?;
+    ParquetReader::new(file)
+        .finish()
+        .map_err(|e| Error::Table(format!("reading {}: {e}", path.display())))
+}
+
+/// A column of plain values, for stages that write Parquet without touching polars.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Values {
+    /// Floating-point values.
+    F64(Vec<f64>),
+    /// Floating-point values, some missing.
+    OptF64(Vec<Option<f64>>),
+    /// Unsigned integers.
+    U64(Vec<u64>),
+    /// Text.
+    Str(Vec<String>),
+}
+
+impl Values {
+    fn into_column(self, name: &str) -> Column {
+        match self {
+            Values::F64(v) => Column::new(name.into(), v),
+            Values::OptF64(v) => Column::new(name.into(), v),
+            Values::U64(v) => Column::new(name.into(), v),
+            Values::Str(v) => Column::new(name.into(), v),
+        }
+    }
+
+    fn len(&self) -> usize {
+        match self {
+            Values::F64(v) => v.len(),
+            Values::OptF64(v) => v.len(),
+            Values::U64(v) => v.len(),
+            Values::Str(v) => v.len(),
+        }
+    }
+}
+
+/// Writes named columns of equal length to a Parquet file.
+pub fn write_columns(path: &Path, columns: Vec<(&str, Values)>) -> Result<(), Error> {
+    let height = columns.first().map_or(0, |(_, v)| v.len());
+    let cols = columns.into_iter().map(|(n, v)| v.into_column(n)).collect();
+    let mut df = DataFrame::new(height, cols).map_err(|e| Error::Table(e.to_string()))?;
+    write_parquet(&mut df, path)
+}
+
+/// One observation for fitting: what was done, by what skill, how long per unit, and when.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Sample {
+    /// The subtask.
+    pub subtask: Subtask,
+    /// The worker's skill.
+    pub skill: Skill,
+    /// The worker.
+    pub worker: String,
+    /// Seconds per unit.
+    pub duration_per_unit_s: f64,
+    /// Seconds since the worker's first segment of the session.
+    pub elapsed_in_session_s: f64,
+}
+
+/// Reads the observations of a `segments.parquet` for fitting, checking every value.
+pub fn read_samples(path: &Path) -> Result<Vec<Sample>, Error> {
+    let df = read_parquet(path)?;
+    let bad = |what: String| Error::Table(format!("{}: {what}", path.display()));
+    let strs = |name: &str| -> Result<Vec<Option<String>>, Error> {
+        let c = df.column(name).map_err(|e| bad(e.to_string()))?;
+        let ca = c.str().map_err(|e| bad(format!("column {name}: {e}")))?;
+        Ok((0..ca.len())
+            .map(|i| ca.get(i).map(str::to_string))
+            .collect())
+    };
+    let floats = |name: &str| -> Result<Vec<Option<f64>>, Error> {
+        let c = df.column(name).map_err(|e| bad(e.to_string()))?;
+        let ca = c.f64().map_err(|e| bad(format!("column {name}: {e}")))?;
+        Ok((0..ca.len()).map(|i| ca.get(i)).collect())
+    };
+    let (subtasks, skills, workers) = (strs("subtask")?, strs("skill")?, strs("worker")?);
+    let (per_unit, elapsed) = (
+        floats("duration_per_unit_s")?,
+        floats("elapsed_in_session_s")?,
+    );
+    let mut out = Vec::with_capacity(df.height());
+    for i in 0..df.height() {
+        let row = i + 1;
+        let subtask = subtasks[i].as_deref().and_then(Subtask::parse);
+        let skill = skills[i].as_deref().and_then(Skill::parse);
+        let (Some(subtask), Some(skill)) = (subtask, skill) else {
+            return Err(bad(format!(
+                "row {row}: expected a known subtask and skill, found {:?} / {:?}",
+                subtasks[i], skills[i]
+            )));
+        };
+        let (Some(d), Some(e)) = (per_unit[i], elapsed[i]) else {
+            return Err(bad(format!(
+                "row {row}: a missing duration or elapsed time"
+            )));
+        };
+        out.push(Sample {
+            subtask,
+            skill,
+            worker: workers[i].clone().unwrap_or_default(),
+            duration_per_unit_s: d,
+            elapsed_in_session_s: e,
+        });
+    }
+    Ok(out)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn seg(i: i64) -> Segment {
+        Segment {
+            video: "v.mp4".into(),
+            worker: "W1".into(),
+            skill: Skill::Expert,
+            subtask: Subtask::TieEdge,
+            label: "tie edge".into(),
+            start_us: i * 10_000_000,
+            end_us: i * 10_000_000 + 4_500_000,
+            start_frame: None,
+            end_frame: Some(i),
+            units: 3.0,
+            elapsed_in_session_s: i as f64 * 10.0,
+            source_file: "a.csv".into(),
+            source_record: format!("line {}", i + 2),
+        }
+    }
+
+    #[test]
+    fn segments_round_trip_through_parquet() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("segments.parquet");
+        let segments: Vec<_> = (0..5).map(seg).collect();
+        let mut df = segments_frame(&segments).unwrap();
+        assert_eq!(df.get_column_names(), SEGMENT_COLUMNS);
+        write_parquet(&mut df, &path).unwrap();
+        let back = read_samples(&path).unwrap();
+        assert_eq!(back.len(), 5);
+        assert_eq!(back[2].duration_per_unit_s, 1.5);
+        assert_eq!(back[2].elapsed_in_session_s, 20.0);
+        assert_eq!(back[2].subtask, Subtask::TieEdge);
+        let df = read_parquet(&path).unwrap();
+        assert_eq!(
+            df.column("end_frame").unwrap().i64().unwrap().get(3),
+            Some(3)
+        );
+        assert_eq!(df.column("start_frame").unwrap().null_count(), 5);
+    }
+
+    #[test]
+    fn an_empty_table_writes() {
+        let dir = tempfile::tempdir().unwrap();
+        let mut df = qa_frame(&[]).unwrap();
+        write_parquet(&mut df, &dir.path().join("r.parquet")).unwrap();
+        assert_eq!(
+            read_parquet(&dir.path().join("r.parquet"))
+                .unwrap()
+                .height(),
+            0
+        );
+    }
+}

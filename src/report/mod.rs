@@ -1,0 +1,16 @@
+//! Pictures and tables for people: SVG plots of fitted SVTNNs (and, as they are built,
+//! Gantt charts and robustness tables). Functions return SVG text; writing it is the caller's job.
+
+mod svtnn_plot;
+
+pub use svtnn_plot::{svtnn_histograms, Panel};
+
+/// A plotting failure (plotters reports drawing errors as text).
+#[derive(Debug, thiserror::Error)]
+#[error("drawing {what}: {message}")]
+pub struct Error {
+    /// What was being drawn.
+    pub what: String,
+    /// The backend's message.
+    pub message: String,
+}

@@ -1,0 +1,259 @@
+//! Monte Carlo robustness of a plan: execute it (fixed assignment and order, semi-active) under
+//! many duration realizations and summarize the makespans.
+//!
+//! Realizations come either from the pairs' SVTNNs (`Svtnn::sample`) or, separately, from
+//! resampling observed per-unit durations per (subtask, skill) (one draw per task, times its
+//! units), so robustness is not judged only by the model's own assumption. Robots and pairs with
+//! no SVTNN keep their point duration. Realization r uses ChaCha8 seeded with `seed`, stream r,
+//! so results do not depend on the number of threads.
+
+use super::durations::ObservedTable;
+use super::execute::{ExecOptions, PlanRunner};
+use super::plan::Plan;
+use super::problem::Problem;
+use crate::durations::{Skill, Subtask};
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use rayon::prelude::*;
+
+/// Where realized durations come from.
+#[derive(Clone, Copy, Debug)]
+pub enum Realizations<'a> {
+    /// Draw from each pair's SVTNN.
+    Svtnn,
+    /// Resample observed per-unit durations of the task's (subtask, skill), times its units.
+    Observed(&'a ObservedTable),
+}
+
+/// Monte Carlo settings.
+#[derive(Clone, Copy, Debug)]
+pub struct McConfig<'a> {
+    /// Number of realizations.
+    pub realizations: usize,
+    /// Base seed.
+    pub seed: u64,
+    /// Duration source.
+    pub source: Realizations<'a>,
+    /// Fatigue and safety during execution.
+    pub exec: ExecOptions,
+}
+
+/// Error in an evaluation.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[non_exhaustive]
+pub enum EvalError {
+    /// Zero realizations requested.
+    #[error("monte carlo needs at least one realization, found 0")]
+    NoRealizations,
+    /// No observations to resample for a worker's task.
+    #[error("task {task} on executor {executor}: no observed durations for {what}")]
+    NoObservations {
+        /// Task id.
+        task: String,
+        /// Executor id.
+        executor: String,
+        /// The missing (subtask, skill) or why it cannot be formed.
+        what: String,
+    },
+    /// The plan does not fit the problem.
+    #[error("plan has {found} tasks, the problem {expected}")]
+    PlanSize {
+        /// Tasks in the problem.
+        expected: usize,
+        /// Tasks in the plan.
+        found: usize,
+    },
+}
+
+/// Makespan statistics over realizations (C = realized, C_plan = planned makespan).
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
+pub struct Robustness {
+    /// Realizations.
+    pub n: usize,
+    /// C_plan.
+    pub planned: f64,
+    /// `E[C]`.
+    pub mean: f64,
+    /// `Std[C]` (population).
+    pub std: f64,
+    /// Std / mean.
+    pub cv: f64,
+    /// 95th percentile of C.
+    pub var95: f64,
+    /// Mean of C at or above VaR95.
+    pub cvar95: f64,
+    /// `RD = (E[C] − C_plan) / C_plan`, the paper's relative deviation.
+    pub rd: f64,
+    /// Mean |C − C_plan| / C_plan.
+    pub mean_abs_rd: f64,
+    /// `P[C ≤ C_plan]`.
+    pub p_on_time: f64,
+}
+
+/// Per-task source of a realized duration, resolved once before sampling.
+enum Draw<'a> {
+    Fixed(f64),
+    Fuzzy(crate::svtnn::Svtnn),
+    Resample(&'a [f64], f64),
+}
+
+fn draws<'a>(p: &Problem, plan: &Plan, src: Realizations<'a>) -> Result<Vec<Draw<'a>>, EvalError> {
+    (0..p.n_tasks())
+        .map(|i| {
+            let k = plan.exec[i] as usize;
+            match (src, p.fuzzy(i, k)) {
+                (_, None) => Ok(Draw::Fixed(p.dur(i, k))),
+                (Realizations::Svtnn, Some(f)) => Ok(Draw::Fuzzy(*f)),
+                (Realizations::Observed(table), Some(_)) => observed(p, i, k, table),
+            }
+        })
+        .collect()
+}
+
+fn observed<'a>(
+    p: &Problem,
+    i: usize,
+    k: usize,
+    table: &'a ObservedTable,
+) -> Result<Draw<'a>, EvalError> {
+    let missing = |what: String| EvalError::NoObservations {
+        task: p.task_ids[i].clone(),
+        executor: p.exec_ids[k].clone(),
+        what,
+    };
+    let subtask: Subtask =
+        p.subtask[i].ok_or_else(|| missing("a task without subtask type".into()))?;
+    let skill: Skill =
+        p.exec_skill[k].ok_or_else(|| missing("an executor without skill".into()))?;
+    match table.get(&(subtask, skill)) {
+        Some(v) if !v.is_empty() => Ok(Draw::Resample(v, f64::from(p.units[i]))),
+        _ => Err(missing(format!("{subtask}/{skill}"))),
+    }
+}
+
+fn realize(d: &[Draw<'_>], rng: &mut ChaCha8Rng, out: &mut [f64]) {
+    for (o, d) in out.iter_mut().zip(d) {
+        *o = match d {
+            Draw::Fixed(x) => *x,
+            Draw::Fuzzy(f) => f.sample(rng),
+            Draw::Resample(v, units) => v[rng.random_range(0..v.len())] * units,
+        };
+    }
+}
+
+/// Realized makespans, in realization order.
+pub fn makespans(p: &Problem, plan: &Plan, cfg: &McConfig<'_>) -> Result<Vec<f64>, EvalError> {
+    if cfg.realizations == 0 {
+        return Err(EvalError::NoRealizations);
+    }
+    if plan.exec.len() != p.n_tasks() {
+        return Err(EvalError::PlanSize {
+            expected: p.n_tasks(),
+            found: plan.exec.len(),
+        });
+    }
+    let runner = PlanRunner::new(p, plan, cfg.exec);
+    let draws = draws(p, plan, cfg.source)?;
+    let out = (0..cfg.realizations)
+        .into_par_iter()
+        .map_init(
+            || (runner.buffers(p), vec![0.0; p.n_tasks()]),
+            |(buf, durs), r| {
+                let mut rng = ChaCha8Rng::seed_from_u64(cfg.seed);
+                rng.set_stream(r as u64);
+                realize(&draws, &mut rng, durs);
+                runner.run(p, durs, buf)
+            },
+        )
+        .collect();
+    Ok(out)
+}
+
+/// Summarizes realized makespans against the planned one.
+pub fn summarize(planned: f64, mut c: Vec<f64>) -> Robustness {
+    let n = c.len().max(1) as f64;
+    let mean = c.iter().sum::<f64>() / n;
+    let std = (c.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / n).sqrt();
+    c.sort_by(|a, b| a.partial_cmp(b).unwrap_or(std::cmp::Ordering::Equal));
+    let q = ((0.95 * c.len() as f64).ceil() as usize).clamp(1, c.len().max(1)) - 1;
+    let var95 = c.get(q).copied().unwrap_or(planned);
+    let tail = &c[q.min(c.len())..];
+    let cvar95 = if tail.is_empty() {
+        var95
+    } else {
+        tail.iter().sum::<f64>() / tail.len() as f64
+    };
+    let rel = |x: f64| if planned > 0.0 { x / planned } else { 0.0 };
+    Robustness {
+        n: c.len(),
+        planned,
+        mean,
+        std,
+        cv: if mean > 0.0 { std / mean } else { 0.0 },
+        var95,
+        cvar95,
+        rd: rel(mean - planned),
+        mean_abs_rd: rel(c.iter().map(|x| (x - planned).abs()).sum::<f64>() / n),
+        p_on_time: c.iter().filter(|&&x| x <= planned + 1e-9).count() as f64 / n,
+    }
+}
+
+/// Monte Carlo robustness of `plan` (planned makespan = the plan's own).
+pub fn monte_carlo(p: &Problem, plan: &Plan, cfg: &McConfig<'_>) -> Result<Robustness, EvalError> {
+    Ok(summarize(plan.makespan(), makespans(p, plan, cfg)?))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::sched::dispatch::{plan_with_rule, Rule};
+    use crate::sched::testutil::rebar_problem;
+
+    fn cfg(source: Realizations<'_>) -> McConfig<'_> {
+        McConfig {
+            realizations: 2000,
+            seed: 7,
+            source,
+            exec: ExecOptions::default(),
+        }
+    }
+
+    #[test]
+    fn results_do_not_depend_on_threads() {
+        let (_, p) = rebar_problem(15, "3W+1P+6T");
+        let plan = plan_with_rule(&p, Rule::Mwkr, Default::default()).unwrap();
+        let a = makespans(&p, &plan, &cfg(Realizations::Svtnn)).unwrap();
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(1)
+            .build()
+            .unwrap();
+        let b = pool.install(|| makespans(&p, &plan, &cfg(Realizations::Svtnn)).unwrap());
+        assert_eq!(a, b);
+        let r = summarize(plan.makespan(), a);
+        assert!(r.std > 0.0 && r.var95 <= r.cvar95 && (0.0..=1.0).contains(&r.p_on_time));
+    }
+
+    #[test]
+    fn observed_resampling_and_missing_groups() {
+        let (_, p) = rebar_problem(5, "2W+1P+1T");
+        let plan = plan_with_rule(&p, Rule::Spt, Default::default()).unwrap();
+        let mut table = ObservedTable::new();
+        for s in Subtask::ALL {
+            table.insert((s, Skill::Journeyman), vec![1.0, 2.0]);
+        }
+        let r = monte_carlo(&p, &plan, &cfg(Realizations::Observed(&table))).unwrap();
+        assert!(r.mean > 0.0);
+        table.remove(&(Subtask::TieCorner, Skill::Journeyman));
+        let e = monte_carlo(&p, &plan, &cfg(Realizations::Observed(&table))).unwrap_err();
+        assert!(e.to_string().contains("tie_corner/journeyman"), "{e}");
+    }
+
+    #[test]
+    fn summary_of_constant_makespans() {
+        let r = summarize(10.0, vec![10.0; 100]);
+        assert_eq!(
+            (r.mean, r.std, r.rd, r.p_on_time, r.var95, r.cvar95),
+            (10.0, 0.0, 0.0, 1.0, 10.0, 10.0)
+        );
+    }
+}

@@ -1,0 +1,51 @@
+//! Shared test fixtures: small rebar problems and the Brandimarte files when present.
+
+use super::durations::calibration_table;
+use super::executor::ExecutorConfig;
+use super::instance::Instance;
+use super::problem::Problem;
+use super::task_model::{MeshConfig, TaskModel};
+use super::team::TeamConfig;
+
+/// A rebar instance for an n×n mesh and a team spec.
+pub fn rebar(n: u32, team: &str) -> Instance {
+    let tm = TaskModel::generate(&MeshConfig::square(n)).unwrap();
+    let (_, ex) = TeamConfig {
+        spec: team.into(),
+        skills: vec![],
+    }
+    .executors()
+    .unwrap();
+    Instance::rebar(
+        &format!("rebar-{n}x{n}"),
+        &tm,
+        &ex,
+        &ExecutorConfig::default(),
+        &calibration_table(),
+    )
+    .unwrap()
+}
+
+/// `rebar` indexed.
+pub fn rebar_problem(n: u32, team: &str) -> (Instance, Problem) {
+    let inst = rebar(n, team);
+    let p = Problem::new(&inst).unwrap();
+    (inst, p)
+}
+
+/// The text of the committed `tests/data/fjsp/mkNN.fjs`; a missing fixture fails the test.
+pub fn brandimarte(k: usize) -> Option<String> {
+    let path = format!(
+        "{}/tests/data/fjsp/mk{k:02}.fjs",
+        env!("CARGO_MANIFEST_DIR")
+    );
+    Some(
+        std::fs::read_to_string(&path)
+            .unwrap_or_else(|e| panic!("reading the fixture {path}: {e}")),
+    )
+}
+
+/// Best-known makespans of mk01–mk10 (BOUNDS.md).
+pub const BKS: [f64; 10] = [
+    40.0, 26.0, 204.0, 60.0, 172.0, 57.0, 139.0, 523.0, 307.0, 195.0,
+];

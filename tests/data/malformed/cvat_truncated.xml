@@ -1,0 +1,58 @@
+<?xml version="1.0" encoding="utf-8"?>
+<annotations>
+  <version>1.1</version>
+  <meta>
+    <task>
+      <id>5</id>
+      <name>v1</name>
+      <size>4</size>
+      <mode>interpolation</mode>
+      <overlap>2</overlap>
+      <bugtracker></bugtracker>
+      <created>2020-04-23 08:57:24.614217+00:00</created>
+      <updated>2020-04-23 09:04:48.168008+00:00</updated>
+      <start_frame>10</start_frame>
+      <stop_frame>19</stop_frame>
+      <frame_filter>step=3</frame_filter>
+      <z_order>True</z_order>
+      <labels>
+        <label>
+          <name>klhg</name>
+          <attributes>
+            <attribute>
+              <name>hgl</name>
+              <mutable>True</mutable>
+              <input_type>select</input_type>
+              <default_value>jk</default_value>
+              <values>jk
+hgkf</values>
+            </attribute>
+          </attributes>
+        </label>
+        <label>
+          <name>z U k</name>
+          <attributes>
+          </attributes>
+        </label>
+        <label>
+          <name>II</name>
+          <attributes>
+          </attributes>
+        </label>
+      </labels>
+      <segments>
+        <segment>
+          <id>3</id>
+          <start>0</start>
+          <stop>3</stop>
+          <url>http://localhost:7000/?id=3</url>
+        </segment>
+        <segment>
+          <id>4</id>
+          <start>2</start>
+          <stop>3</stop>
+          <url>http://localhost:7000/?id=4</url>
+        </segment>
+      </segments>
+      <owner>
+        <username>ma
