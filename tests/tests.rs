@@ -19,3 +19,7 @@ mod ingest_malformed;
 mod ingest_no_panic;
 // Reader edge cases from FORMATS.md, one small file each.
 mod ingest_readers;
+// `hrc ingest` on tool exports and malformed files.
+mod ingest_cli;
+// `hrc schedule` and `hrc evaluate`.
+mod schedule;

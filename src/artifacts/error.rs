@@ -7,7 +7,7 @@ use std::path::PathBuf;
 #[non_exhaustive]
 pub enum Error {
     /// A filesystem operation failed.
-    #[error("{action} {}: {source}", path.display())]
+    #[error("{action} {}", path.display())]
     Io {
         /// What was being done ("reading", "creating", "renaming", …).
         action: &'static str,
@@ -17,7 +17,7 @@ pub enum Error {
         source: std::io::Error,
     },
     /// A manifest could not be parsed.
-    #[error("{}: not a valid artifact manifest: {source}; the version folder may have been edited by hand", path.display())]
+    #[error("{}: not a valid artifact manifest (the version folder may have been edited by hand)", path.display())]
     BadManifest {
         /// The manifest file.
         path: PathBuf,

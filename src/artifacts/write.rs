@@ -60,7 +60,7 @@ impl Store {
     /// Stores a version: unless one with the spec's id exists, `payload` writes its files into
     /// the folder it is given and returns a small JSON summary for the manifest. Either way
     /// `latest` of the kind then names this id.
-    pub fn write<E: std::fmt::Display>(
+    pub fn write<E: Into<Box<dyn std::error::Error + Send + Sync>>>(
         &self,
         spec: &Spec,
         payload: impl FnOnce(&Path) -> Result<serde_json::Value, E>,
@@ -113,7 +113,7 @@ impl Store {
 }
 
 /// Runs the payload writer, hashes what it wrote and writes the manifest, all inside `temp`.
-fn fill<E: std::fmt::Display>(
+fn fill<E: Into<Box<dyn std::error::Error + Send + Sync>>>(
     temp: &Path,
     spec: &Spec,
     id: &str,
@@ -121,7 +121,7 @@ fn fill<E: std::fmt::Display>(
 ) -> Result<(), Error> {
     let summary = payload(temp).map_err(|e| Error::Payload {
         kind: spec.kind.clone(),
-        message: e.to_string(),
+        message: chain(e.into().as_ref()),
     })?;
     let mut files = Vec::new();
     collect_files(temp, temp, &mut files)?;
@@ -164,6 +164,18 @@ fn fill<E: std::fmt::Display>(
         source,
     })?;
     write_synced(&temp.join(MANIFEST_FILE), text.as_bytes())
+}
+
+/// An error and its causes as one line, `outer: inner: …`.
+fn chain(e: &(dyn std::error::Error + 'static)) -> String {
+    let mut text = e.to_string();
+    let mut cause = e.source();
+    while let Some(c) = cause {
+        text.push_str(": ");
+        text.push_str(&c.to_string());
+        cause = c.source();
+    }
+    text
 }
 
 /// Renames the filled temporary folder into place; `Existing` when another writer got there first.

@@ -16,7 +16,7 @@ use serde::{Deserialize, Serialize};
 #[non_exhaustive]
 pub enum Error {
     /// The file could not be read.
-    #[error("reading pipeline {}: {source}", path.display())]
+    #[error("reading pipeline {}", path.display())]
     Read {
         /// The pipeline file.
         path: PathBuf,
@@ -50,7 +50,7 @@ pub enum Error {
 }
 
 /// A whole pipeline definition.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct Pipeline {
     /// Name, seed and description.
@@ -87,20 +87,6 @@ impl Default for Meta {
             name: String::new(),
             description: String::new(),
             seed: 2026,
-        }
-    }
-}
-
-impl Default for Pipeline {
-    fn default() -> Self {
-        Pipeline {
-            pipeline: Meta::default(),
-            ingest: Default::default(),
-            fit: Default::default(),
-            task: Default::default(),
-            team: Default::default(),
-            executors: Default::default(),
-            schedule: Default::default(),
         }
     }
 }

@@ -46,7 +46,7 @@ pub const FORMAT: u32 = 1;
 #[non_exhaustive]
 pub enum Error {
     /// A file could not be read.
-    #[error("reading {}: {source}", path.display())]
+    #[error("reading {}", path.display())]
     Read {
         /// The file.
         path: PathBuf,
@@ -54,7 +54,7 @@ pub enum Error {
         source: std::io::Error,
     },
     /// A file could not be written.
-    #[error("writing {}: {source}", path.display())]
+    #[error("writing {}", path.display())]
     Write {
         /// The file.
         path: PathBuf,
@@ -274,7 +274,7 @@ fn write_payload(dir: &std::path::Path, table: &DurationTable) -> Result<serde_j
         serde_json::to_string_pretty(&table.summary).map_err(|e| Error::Table(e.to_string()))?;
     let path = dir.join("summary.json");
     std::fs::write(&path, json).map_err(|source| Error::Write { path, source })?;
-    serde_json::to_value(&table.summary.totals()).map_err(|e| Error::Table(e.to_string()))
+    Ok(table.summary.totals())
 }
 
 /// Reads `summary.json` back from a stored `durations` version.

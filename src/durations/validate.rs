@@ -70,9 +70,9 @@ impl Qa {
             let row = qa(file, &d.record, d.rule.as_str(), d.message, d.raw);
             // A reader's diagnostic is never a segment; `warn` keeps nothing to warn about.
             if self.flag(ctx, d.rule.as_str(), row)? {
-                self.warnings
-                    .last_mut()
-                    .map(|w| w.message.push_str(" (no segment to keep)"));
+                if let Some(w) = self.warnings.last_mut() {
+                    w.message.push_str(" (no segment to keep)");
+                }
             }
         }
         for w in parsed.warnings {
@@ -105,9 +105,9 @@ impl Qa {
                 row("point_event", "a point event has no duration".into()),
             )?;
             if keep {
-                self.warnings
-                    .last_mut()
-                    .map(|w| w.message.push_str(" (not a duration, left out)"));
+                if let Some(w) = self.warnings.last_mut() {
+                    w.message.push_str(" (not a duration, left out)");
+                }
             }
             return Ok(None);
         }

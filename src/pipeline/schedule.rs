@@ -175,10 +175,11 @@ pub fn plan(
     Ok(schedule)
 }
 
-/// Fuzzy completion times when every pair of the instance has an SVTNN (rebar instances).
+/// Fuzzy completion times when some assigned pair has an SVTNN (workers in rebar instances;
+/// crisp robot pairs propagate as crisp numbers). All-crisp instances such as `.fjs` files get none.
 fn fuzzy_times(p: &Problem, plan: &Plan) -> Option<fuzzy::FuzzyTimes> {
-    let all_fuzzy = (0..p.n_tasks()).all(|i| p.fuzzy(i, plan.exec[i] as usize).is_some());
-    all_fuzzy.then(|| fuzzy::propagate(p, plan))
+    let any_fuzzy = (0..p.n_tasks()).any(|i| p.fuzzy(i, plan.exec[i] as usize).is_some());
+    any_fuzzy.then(|| fuzzy::propagate(p, plan))
 }
 
 /// `[schedule]`: how `hrc run` plans the pipeline's case.

@@ -184,7 +184,7 @@ pub enum FitError {
         min_count: usize,
     },
     /// The fitted vertices or degrees did not form a valid number (a bug, reported, not hidden).
-    #[error("group {group}: fitted values do not form a valid svtnn: {source}")]
+    #[error("group {group}: fitted values do not form a valid svtnn")]
     Model {
         /// The group.
         group: GroupKey,

@@ -15,7 +15,7 @@ pub enum SynthError {
         message: String,
     },
     /// Writing an output file or folder failed.
-    #[error("writing {}: {source}", path.display())]
+    #[error("writing {}", path.display())]
     Write {
         /// The file or folder being written.
         path: PathBuf,
@@ -24,7 +24,7 @@ pub enum SynthError {
         source: std::io::Error,
     },
     /// Serialising `truth.json` failed (a non-finite number would be one cause).
-    #[error("serialising {}: {source}", path.display())]
+    #[error("serialising {}", path.display())]
     Json {
         /// The file being written.
         path: PathBuf,

@@ -9,7 +9,7 @@ use std::path::{Path, PathBuf};
 #[non_exhaustive]
 pub enum Error {
     /// The file could not be read.
-    #[error("reading videos manifest {}: {source}", path.display())]
+    #[error("reading videos manifest {}", path.display())]
     Read {
         /// The manifest.
         path: PathBuf,

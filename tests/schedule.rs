@@ -1,0 +1,159 @@
+//! `hrc schedule` and `hrc evaluate` through the binary, on FJSPLIB files and on the rebar
+//! pipeline after a fit.
+
+use crate::util::Dir;
+
+const MK01: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/data/fjsp/mk01.fjs");
+
+#[test]
+fn every_method_schedules_mk01_at_or_above_the_best_known_40() {
+    let dir = Dir::new();
+    for method in ["fifo", "spt", "lpt", "mor", "mwkr", "eft", "ga"] {
+        let data = dir
+            .run(&[
+                "--json",
+                "schedule",
+                "--instance",
+                MK01,
+                "--method",
+                method,
+                "--time-limit",
+                "1",
+            ])
+            .json_data();
+        let makespan = data["makespan"].as_f64().unwrap();
+        assert!(
+            makespan >= 40.0,
+            "{method}: {makespan} beats the best known"
+        );
+        assert_eq!(
+            data["assignments"].as_array().map(Vec::len),
+            Some(55),
+            "{method}"
+        );
+    }
+}
+
+#[test]
+fn a_malformed_fjs_file_names_its_line() {
+    let dir = Dir::new();
+    dir.write("bad.fjs", "2 2 1\n2 1 1 5 1 2 x\n1 1 1 3\n");
+    let err = dir
+        .run(&["schedule", "--instance", "bad.fjs", "--method", "fifo"])
+        .user_error();
+    assert!(err.contains("bad.fjs") && err.contains("line 2"), "{err}");
+}
+
+#[test]
+fn an_unknown_method_is_a_clear_error() {
+    let err = Dir::new()
+        .run(&["schedule", "--instance", MK01, "--method", "magic"])
+        .user_error();
+    assert!(err.contains("magic") && err.contains("mwkr"), "{err}");
+}
+
+#[test]
+fn plan_the_pipeline_case_then_evaluate_it_both_ways() {
+    let dir = Dir::new();
+    dir.write("synth.toml", crate::pipeline::SMALL_CAMPAIGN);
+    dir.run(&["synth", "--config", "synth.toml", "--out", "annotations"])
+        .ok();
+    dir.write(
+        "p.toml",
+        "[fit]\nmin_count = 3\n[task]\nmain_bars = 7\ndistribution_bars = 7\n",
+    );
+    dir.run(&["ingest", "annotations/campaign.csv"]).ok();
+    dir.run(&["fit", "--pipeline", "p.toml"]).ok();
+    let args = [
+        "--json",
+        "schedule",
+        "--pipeline",
+        "p.toml",
+        "--team",
+        "2W+1P+2T",
+        "--method",
+        "eft",
+    ];
+    let outs = [
+        "--out",
+        "s.json",
+        "--gantt",
+        "g.svg",
+        "--export-instance",
+        "i.json",
+    ];
+    let plan = dir.run(&[&args[..], &outs[..]].concat()).json_data();
+    assert_eq!(plan["team"], "2W+1P+2T");
+    let planned = plan["makespan"].as_f64().unwrap();
+    for a in plan["assignments"].as_array().unwrap() {
+        let (end, lo, hi) = (
+            a["end"].as_f64().unwrap(),
+            a["earliest_end"].as_f64(),
+            a["latest_end"].as_f64(),
+        );
+        let (lo, hi) = (lo.expect("fuzzy bounds on a rebar plan"), hi.unwrap());
+        assert!(lo <= end + 1e-9 && end <= hi + 1e-9, "{a}");
+    }
+    assert!(std::fs::read_to_string(dir.join("g.svg"))
+        .unwrap()
+        .starts_with("<svg"));
+
+    let eval = |extra: &[&str]| {
+        let base = [
+            "--json",
+            "evaluate",
+            "--instance",
+            "i.json",
+            "--schedule",
+            "s.json",
+            "--realizations",
+            "2000",
+            "--seed",
+            "3",
+        ];
+        dir.run(&[&base[..], extra].concat()).json_data()
+    };
+    let svtnn = eval(&["--source", "svtnn"]);
+    let empirical = eval(&["--source", "empirical"]);
+    for r in [&svtnn, &empirical] {
+        assert_eq!(r["n"], 2000);
+        assert!(
+            (r["planned"].as_f64().unwrap() - planned).abs() < 1e-6,
+            "{r}"
+        );
+        assert!(r["std"].as_f64().unwrap() > 0.0, "{r}");
+        let p = r["p_on_time"].as_f64().unwrap();
+        assert!((0.0..=1.0).contains(&p));
+    }
+    assert_eq!(
+        eval(&["--source", "svtnn"]),
+        svtnn,
+        "the same seed gives the same figures"
+    );
+    // The pipeline can rebuild the instance instead of the exported file.
+    let via_pipeline = dir
+        .run(&[
+            "--json",
+            "evaluate",
+            "--pipeline",
+            "p.toml",
+            "--schedule",
+            "s.json",
+            "--realizations",
+            "2000",
+            "--seed",
+            "3",
+        ])
+        .json_data();
+    assert_eq!(via_pipeline, svtnn);
+}
+
+#[test]
+fn scheduling_without_a_fit_says_which_command_makes_one() {
+    let dir = Dir::new();
+    dir.write("p.toml", "");
+    let err = dir
+        .run(&["schedule", "--pipeline", "p.toml", "--method", "eft"])
+        .user_error();
+    assert!(err.contains("hrc fit"), "{err}");
+}
