@@ -87,7 +87,10 @@ pub fn pipeline_instance(
     }
     let mut team_config = pipeline.team.clone();
     if let Some(t) = team {
+        // A team given on the command line keeps the pipeline's skills for as many workers as it has.
         team_config.spec = t.to_string();
+        let workers = t.parse::<crate::sched::team::Team>()?.workers as usize;
+        team_config.skills.truncate(workers);
     }
     let (team, executors) = team_config.executors()?;
     let tasks = TaskModel::generate(&pipeline.task)?;

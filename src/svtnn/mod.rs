@@ -44,3 +44,25 @@ pub use quantile::quantile_type7;
 pub use sample::ks_distance;
 pub use settings::{FitError, FitSettings, GroupKey};
 pub use trend::{ols_trend, Trend};
+
+/// Shared proptest strategies of the module's tests.
+#[cfg(test)]
+pub(crate) mod testing {
+    use super::Svtnn;
+    use proptest::prelude::*;
+
+    /// Any valid number with vertices in [0, 1000) seconds and any degrees.
+    pub(crate) fn arb_svtnn() -> impl Strategy<Value = Svtnn> {
+        (
+            proptest::array::uniform4(0.0..1000.0f64),
+            0.0..=1.0f64,
+            0.0..=1.0f64,
+            0.0..=1.0f64,
+        )
+            .prop_map(|(mut v, t, i, f)| {
+                v.sort_by(f64::total_cmp);
+                Svtnn::new(v, t, i, f)
+                    .expect("invariant: sorted finite vertices and degrees in [0, 1]")
+            })
+    }
+}

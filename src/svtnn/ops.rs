@@ -366,18 +366,7 @@ mod tests {
         assert!(g4.cut(5).is_none());
     }
 
-    fn arb_svtnn() -> impl Strategy<Value = Svtnn> {
-        (
-            proptest::array::uniform4(0.0..1000.0f64),
-            0.0..=1.0f64,
-            0.0..=1.0f64,
-            0.0..=1.0f64,
-        )
-            .prop_map(|(mut v, t, i, f)| {
-                v.sort_by(f64::total_cmp);
-                Svtnn::new(v, t, i, f).unwrap()
-            })
-    }
+    use crate::svtnn::testing::arb_svtnn;
 
     fn rel_close(x: &Svtnn, y: &Svtnn) -> bool {
         let near = |p: f64, q: f64| (p - q).abs() <= 1e-9 * p.abs().max(q.abs()).max(1.0);

@@ -244,18 +244,7 @@ mod tests {
         }
     }
 
-    fn arb_svtnn() -> impl Strategy<Value = Svtnn> {
-        (
-            proptest::array::uniform4(0.0..1000.0f64),
-            0.0..=1.0f64,
-            0.0..=1.0f64,
-            0.0..=1.0f64,
-        )
-            .prop_map(|(mut v, t, i, f)| {
-                v.sort_by(f64::total_cmp);
-                Svtnn::new(v, t, i, f).unwrap()
-            })
-    }
+    use crate::svtnn::testing::arb_svtnn;
 
     proptest! {
         #[test]
