@@ -1,7 +1,10 @@
 # Entry points. Each target calls cargo or the hrc binary; no pipeline logic lives here.
 CARGO ?= cargo
 PIPELINE ?= pipelines/default.toml
-HRC = $(CARGO) run --quiet --bin hrc --
+TARGET_DIR = $(or $(CARGO_TARGET_DIR),target)
+# Built together with the tests, so `make train` after `make test` reuses that build: a plain
+# `cargo run` resolves features without the dev-dependencies and would rebuild polars.
+HRC = $(TARGET_DIR)/debug/hrc
 
 .PHONY: deps test train bench fmt
 
@@ -21,6 +24,7 @@ test: deps
 
 ## The whole pipeline on the shipped sample data; each stage is skipped when up to date.
 train: deps
+	$(CARGO) build --quiet --tests --bins
 	$(HRC) run --pipeline $(PIPELINE)
 
 ## Criterion benchmarks (release profile); figures go in BENCHMARKS.md.
