@@ -59,9 +59,7 @@ fn an_unknown_artifact_id_says_how_to_find_ids() {
 #[test]
 fn run_says_plainly_what_is_not_built() {
     let dir = Dir::new();
-    dir.write("synth.toml", crate::pipeline::SMALL_CAMPAIGN);
-    dir.run(&["synth", "--config", "synth.toml", "--out", "annotations"])
-        .ok();
+    crate::pipeline::small_campaign(&dir);
     dir.write(
         "p.toml",
         "[pipeline]\nseed = 1\n[fit]\nmin_count = 3\n[schedule]\nbudget = 2000\n",

@@ -6,9 +6,9 @@ use std::path::Path;
 use crate::util::Dir;
 
 /// A small, fast campaign config (few workers, a cheap truth Monte Carlo).
-pub const SMALL_CAMPAIGN: &str = "seed = 7\nsessions_per_worker = 2\ntruth_draws = 2000\n[workers]\napprentice = 1\njourneyman = 1\nexpert = 1\n";
+const SMALL_CAMPAIGN: &str = "seed = 7\nsessions_per_worker = 2\ntruth_draws = 2000\n[workers]\napprentice = 1\njourneyman = 1\nexpert = 1\n";
 
-fn small_campaign(dir: &Dir) {
+pub fn small_campaign(dir: &Dir) {
     dir.write("synth.toml", SMALL_CAMPAIGN);
     dir.run(&["synth", "--config", "synth.toml", "--out", "annotations"])
         .ok();

@@ -55,9 +55,7 @@ fn an_unknown_method_is_a_clear_error() {
 #[test]
 fn plan_the_pipeline_case_then_evaluate_it_both_ways() {
     let dir = Dir::new();
-    dir.write("synth.toml", crate::pipeline::SMALL_CAMPAIGN);
-    dir.run(&["synth", "--config", "synth.toml", "--out", "annotations"])
-        .ok();
+    crate::pipeline::small_campaign(&dir);
     dir.write(
         "p.toml",
         "[fit]\nmin_count = 3\n[task]\nmain_bars = 7\ndistribution_bars = 7\n",
