@@ -1,6 +1,7 @@
 # Entry points. Each target calls cargo or the hrc binary; no pipeline logic lives here.
 CARGO ?= cargo
-PIPELINE ?= pipelines/default.toml
+# `make train QUICK=1` runs the short training of pipelines/quick.toml.
+PIPELINE ?= $(if $(QUICK),pipelines/quick.toml,pipelines/default.toml)
 TARGET_DIR = $(or $(CARGO_TARGET_DIR),target)
 # Built together with the tests, so `make train` after `make test` reuses that build: a plain
 # `cargo run` resolves features without the dev-dependencies and would rebuild polars.

@@ -12,6 +12,7 @@
 //! * [`durations`] maps and validates them into the duration table (Parquet) and its QA tables.
 //! * [`svtnn`] is the neutrosophic-number library and the empirical-quantile fit.
 //! * [`sched`] is the scheduling core: task model, simulator, baselines, evaluation, Gantt charts.
+//! * [`rl`] is the learned scheduler: GAT encoder, actor-critic and PPO training in burn.
 //! * [`synth`] generates the synthetic observation campaign shipped as sample data.
 //! * [`video`] reads the videos manifest and converts frames to time.
 //! * [`report`] draws plots; [`pipeline`] wires stages to the store and runs them in order.
@@ -44,6 +45,7 @@ pub mod ingest;
 pub mod pipeline;
 pub mod progress;
 pub mod report;
+pub mod rl;
 pub mod sched;
 pub mod svtnn;
 pub mod synth;

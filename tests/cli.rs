@@ -57,26 +57,23 @@ fn an_unknown_artifact_id_says_how_to_find_ids() {
 }
 
 #[test]
-fn run_says_plainly_what_is_not_built() {
+fn run_builds_every_stage_then_is_up_to_date() {
     let dir = Dir::new();
     crate::pipeline::small_campaign(&dir);
-    dir.write(
-        "p.toml",
-        "[pipeline]\nseed = 1\n[fit]\nmin_count = 3\n[schedule]\nbudget = 2000\n",
-    );
+    dir.write("p.toml", crate::train::TINY_PIPELINE);
     let out = dir.run(&["run", "--pipeline", "p.toml"]).ok();
-    assert!(out.contains("NOT BUILT") && out.contains("train"), "{out}");
-    for stage in ["ingest", "fit", "schedule"] {
+    for stage in ["ingest", "fit", "train", "schedule"] {
         assert!(
             out.lines()
                 .any(|l| l.trim_start().starts_with(stage) && l.contains("created")),
             "{stage}:\n{out}"
         );
     }
+    assert!(!out.contains("NOT BUILT"), "{out}");
     let again = dir.run(&["run", "--pipeline", "p.toml"]).ok();
-    assert_eq!(again.matches("up to date").count(), 3, "{again}");
+    assert_eq!(again.matches("up to date").count(), 4, "{again}");
     let data = dir
         .run(&["--json", "run", "--pipeline", "p.toml"])
         .json_data();
-    assert!(data.as_array().is_some_and(|a| !a.is_empty()));
+    assert_eq!(data.as_array().map(Vec::len), Some(4), "{data}");
 }

@@ -23,3 +23,5 @@ mod ingest_readers;
 mod ingest_cli;
 // `hrc schedule` and `hrc evaluate`.
 mod schedule;
+// `hrc train`, policy scheduling, online evaluation, resuming, damaged and mismatched inputs.
+mod train;

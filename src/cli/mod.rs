@@ -9,12 +9,14 @@
 mod artifacts;
 mod config;
 mod debug;
+mod device;
 mod fit;
 mod ingest;
 mod output;
 mod run;
 mod schedule;
 mod synth;
+mod train;
 
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -44,6 +46,10 @@ pub struct Cli {
     /// The artifact store.
     #[arg(long, global = true, value_name = "DIR", default_value = "models")]
     pub models: PathBuf,
+    /// Where the policy network runs: cpu (default), or cuda / wgpu in a build with
+    /// `--features gpu`. Also read from BURN_DEVICE.
+    #[arg(long, global = true, value_name = "NAME")]
+    pub device: Option<String>,
     /// What to do.
     #[command(subcommand)]
     pub command: Command,
@@ -90,6 +96,24 @@ pub enum Command {
         /// Annotation files or folders (replace the pipeline's paths).
         paths: Vec<PathBuf>,
     },
+    /// Train the GAT-PPO scheduling policy of a pipeline's [train] (the `policies` artifact).
+    Train {
+        /// The pipeline whose [train], [executors] settings apply.
+        #[arg(long, short, default_value = "pipelines/default.toml")]
+        pipeline: PathBuf,
+        /// The `svtnn` artifact whose worker durations the training instances use.
+        #[arg(long, default_value = "latest")]
+        svtnn: String,
+        /// Continue a killed run from its last checkpoint.
+        #[arg(long, conflicts_with = "restart")]
+        resume: bool,
+        /// Discard a killed run's checkpoint and start over.
+        #[arg(long)]
+        restart: bool,
+        /// Stop with exit 1 after this iteration, as if killed (tests of --resume).
+        #[arg(long, hide = true, value_name = "N")]
+        stop_after: Option<usize>,
+    },
     /// Fit SVTNNs per (subtask, skill) to a duration table (the `svtnn` artifact).
     Fit {
         /// The pipeline whose `[fit]` section to use (defaults otherwise).
@@ -104,9 +128,15 @@ pub enum Command {
         /// Which instance.
         #[command(flatten)]
         instance: InstanceFlags,
-        /// fifo, spt, lpt, mor, mwkr, eft, ga or exact.
+        /// fifo, spt, lpt, mor, mwkr, eft, ga, exact or policy.
         #[arg(long, default_value = "ga")]
         method: String,
+        /// The `policies` artifact used by `--method policy`.
+        #[arg(long, default_value = "latest")]
+        policy: String,
+        /// With `--method policy`: the best of K sampled plans instead of the greedy one.
+        #[arg(long, value_name = "K")]
+        sample: Option<usize>,
         /// Wall-clock limit of the ga and exact searches, seconds.
         #[arg(long, default_value_t = 10.0)]
         time_limit: f64,
@@ -128,9 +158,17 @@ pub enum Command {
         /// Which instance.
         #[command(flatten)]
         instance: InstanceFlags,
-        /// The schedule JSON (from `hrc schedule --out`).
-        #[arg(long, value_name = "FILE")]
-        schedule: PathBuf,
+        /// The schedule JSON (from `hrc schedule --out`); with --online, its makespan is the
+        /// planned one the realized makespans are compared to.
+        #[arg(long, value_name = "FILE", required_unless_present = "online")]
+        schedule: Option<PathBuf>,
+        /// Dispatch online with the trained policy instead of executing a fixed schedule: at
+        /// each completion the policy picks the next pairs seeing only realized work.
+        #[arg(long)]
+        online: bool,
+        /// The `policies` artifact used by --online.
+        #[arg(long, default_value = "latest")]
+        policy: String,
         /// Number of realizations.
         #[arg(long, default_value_t = 10_000)]
         realizations: usize,
@@ -274,8 +312,31 @@ pub fn main() -> ExitCode {
 pub fn run(cli: Cli) -> anyhow::Result<()> {
     let printer = Printer::new(cli.json, cli.quiet);
     let store = Store::new(&cli.models);
+    let device = || device::pick(cli.device.as_deref());
     match cli.command {
-        Command::Run { pipeline } => run::pipeline(&printer, &store, &pipeline),
+        Command::Run { pipeline } => run::pipeline(&printer, &store, &pipeline, &device()?),
+        Command::Train {
+            pipeline,
+            svtnn,
+            resume,
+            restart,
+            stop_after,
+        } => {
+            let mode = match (resume, restart) {
+                (true, _) => crate::pipeline::train::Resume::Continue,
+                (_, true) => crate::pipeline::train::Resume::Restart,
+                _ => crate::pipeline::train::Resume::Refuse,
+            };
+            train::train(
+                &printer,
+                &store,
+                &pipeline,
+                &svtnn,
+                mode,
+                stop_after,
+                &device()?,
+            )
+        }
         Command::Synth { seed, config, out } => {
             synth::synth(&printer, config.as_deref(), seed, &out)
         }
@@ -301,6 +362,8 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
         Command::Schedule {
             instance,
             method,
+            policy,
+            sample,
             time_limit,
             seed,
             out,
@@ -312,16 +375,21 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
             &schedule::ScheduleArgs {
                 instance: instance.into_args(),
                 method,
+                policy,
+                sample,
                 time_limit,
                 seed,
                 out,
                 gantt,
                 export_instance,
             },
+            &device,
         ),
         Command::Evaluate {
             instance,
             schedule: file,
+            online,
+            policy,
             realizations,
             source,
             durations,
@@ -332,11 +400,14 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
             &schedule::EvaluateArgs {
                 instance: instance.into_args(),
                 schedule: file,
+                online,
+                policy,
                 realizations,
                 source,
                 durations,
                 seed,
             },
+            &device,
         ),
         Command::Fit {
             pipeline,

@@ -13,9 +13,14 @@ use crate::config::Pipeline;
 use crate::pipeline::{self, StageReport, StageStatus};
 
 /// Runs a pipeline file and prints one line per stage.
-pub fn pipeline(printer: &Printer, store: &Store, path: &Path) -> anyhow::Result<()> {
+pub fn pipeline(
+    printer: &Printer,
+    store: &Store,
+    path: &Path,
+    device: &burn::prelude::Device,
+) -> anyhow::Result<()> {
     let p = Pipeline::load(path)?;
-    let reports = pipeline::run(store, &p, printer.progress())?;
+    let reports = pipeline::run(store, &p, device, printer.progress())?;
     printer.result("run", &reports, &render(&p, &reports))
 }
 

@@ -9,9 +9,12 @@ use super::output::Printer;
 use crate::artifacts::Store;
 use crate::config::Pipeline;
 use crate::pipeline::schedule::{self as stage, Budget, Method, Source};
+use crate::pipeline::train;
+use crate::rl::infer::Decode;
 use crate::sched::gantt::{render_svg, GanttOptions};
 use crate::sched::instance::Instance;
 use crate::sched::schedule::Schedule;
+use burn::prelude::Device;
 
 /// Where the instance comes from.
 #[derive(Debug, Clone)]
@@ -33,6 +36,10 @@ pub struct ScheduleArgs {
     pub instance: InstanceArgs,
     /// The method.
     pub method: String,
+    /// The policy artifact for `--method policy`.
+    pub policy: String,
+    /// Best of K sampled policy plans instead of the greedy one.
+    pub sample: Option<usize>,
     /// Wall-clock limit of the GA and exact searches, seconds.
     pub time_limit: f64,
     /// Seed of the GA.
@@ -59,8 +66,33 @@ fn load_instance(store: &Store, args: &InstanceArgs) -> anyhow::Result<(Instance
 }
 
 /// Plans an instance and writes the schedule (and optionally the Gantt chart and the instance).
-pub fn schedule(printer: &Printer, store: &Store, args: &ScheduleArgs) -> anyhow::Result<()> {
+pub fn schedule(
+    printer: &Printer,
+    store: &Store,
+    args: &ScheduleArgs,
+    device: &dyn Fn() -> anyhow::Result<Device>,
+) -> anyhow::Result<()> {
     let method: Method = args.method.parse()?;
+    if args.sample == Some(0) {
+        anyhow::bail!("--sample must be at least 1 (leave it out for the greedy plan)");
+    }
+    let policy = match method {
+        Method::Policy => {
+            let device = device()?;
+            let loaded = train::load(store, &args.policy, &device)?;
+            Some((loaded, device))
+        }
+        _ => None,
+    };
+    let decode = match args.sample {
+        Some(k) => Decode::Sample { k, seed: args.seed },
+        None => Decode::Greedy,
+    };
+    let run = policy.as_ref().map(|(loaded, device)| stage::PolicyRun {
+        loaded,
+        decode,
+        device,
+    });
     if !(args.time_limit.is_finite() && args.time_limit > 0.0) {
         anyhow::bail!(
             "--time-limit must be a positive number of seconds, found {}",
@@ -77,6 +109,7 @@ pub fn schedule(printer: &Printer, store: &Store, args: &ScheduleArgs) -> anyhow
         method,
         Budget::Time(Duration::from_secs_f64(args.time_limit)),
         args.seed,
+        run.as_ref(),
     )?;
     spinner.finish_and_clear();
     if let Some(path) = &args.out {
@@ -122,8 +155,12 @@ pub fn schedule(printer: &Printer, store: &Store, args: &ScheduleArgs) -> anyhow
 pub struct EvaluateArgs {
     /// The instance the schedule was made for.
     pub instance: InstanceArgs,
-    /// The schedule JSON.
-    pub schedule: PathBuf,
+    /// The schedule JSON (required unless `online`).
+    pub schedule: Option<PathBuf>,
+    /// Dispatch online with the policy.
+    pub online: bool,
+    /// The policy artifact for `online`.
+    pub policy: String,
     /// Number of realizations.
     pub realizations: usize,
     /// `svtnn` or `empirical`.
@@ -134,35 +171,73 @@ pub struct EvaluateArgs {
     pub seed: u64,
 }
 
-/// Executes a schedule under sampled durations and prints the robustness figures.
-pub fn evaluate(printer: &Printer, store: &Store, args: &EvaluateArgs) -> anyhow::Result<()> {
+/// Executes a schedule under sampled durations (or dispatches online with the policy) and
+/// prints the robustness figures.
+pub fn evaluate(
+    printer: &Printer,
+    store: &Store,
+    args: &EvaluateArgs,
+    device: &dyn Fn() -> anyhow::Result<Device>,
+) -> anyhow::Result<()> {
     let source = match args.source.as_str() {
         "svtnn" => Source::Svtnn,
         "empirical" => Source::Empirical,
         other => anyhow::bail!("unknown --source `{other}`: expected svtnn or empirical"),
     };
-    let text = std::fs::read_to_string(&args.schedule)
-        .with_context(|| format!("reading {}", args.schedule.display()))?;
-    let schedule = Schedule::from_json(&text)
-        .with_context(|| format!("reading {}", args.schedule.display()))?;
+    let schedule = match &args.schedule {
+        Some(path) => {
+            let text = std::fs::read_to_string(path)
+                .with_context(|| format!("reading {}", path.display()))?;
+            Some(
+                Schedule::from_json(&text)
+                    .with_context(|| format!("reading {}", path.display()))?,
+            )
+        }
+        None => None,
+    };
     let mut instance_args = args.instance.clone();
-    if instance_args.team.is_none() && instance_args.instance.is_none() {
-        instance_args.team = Some(schedule.team.clone());
+    if let Some(s) = &schedule {
+        if instance_args.team.is_none() && instance_args.instance.is_none() {
+            instance_args.team = Some(s.team.clone());
+        }
     }
     let (instance, _) = load_instance(store, &instance_args)?;
-    let observed = match source {
-        Source::Empirical => Some(stage::observed(store, &args.durations)?),
-        Source::Svtnn => None,
+    let (r, what) = if args.online {
+        if source == Source::Empirical {
+            anyhow::bail!(
+                "--online draws durations from the fitted SVTNNs; use --source svtnn with it"
+            );
+        }
+        let device = device()?;
+        let loaded = train::load(store, &args.policy, &device)?;
+        let r = stage::evaluate_online(
+            &instance,
+            &loaded,
+            schedule.as_ref().map(|s| s.makespan),
+            args.realizations,
+            args.seed,
+            &device,
+        )?;
+        (r, format!("online policy {}", loaded.id))
+    } else {
+        let Some(schedule) = &schedule else {
+            anyhow::bail!("--schedule FILE is required unless --online is given");
+        };
+        let observed = match source {
+            Source::Empirical => Some(stage::observed(store, &args.durations)?),
+            Source::Svtnn => None,
+        };
+        let r = stage::evaluate(
+            &instance,
+            schedule,
+            args.realizations,
+            args.seed,
+            observed.as_ref(),
+        )?;
+        (r, schedule.method.clone())
     };
-    let r = stage::evaluate(
-        &instance,
-        &schedule,
-        args.realizations,
-        args.seed,
-        observed.as_ref(),
-    )?;
     let human = format!(
-        "{} realizations ({}): planned {:.1}, E[C] {:.1}, Std[C] {:.1}, CV {:.3}, VaR95 {:.1}, CVaR95 {:.1}, RD {:+.2}%, mean |C-Cplan|/Cplan {:.2}%, P[C <= Cplan] {:.3}",
+        "{what}, {} realizations ({}): planned {:.1}, E[C] {:.1}, Std[C] {:.1}, CV {:.3}, VaR95 {:.1}, CVaR95 {:.1}, RD {:+.2}%, mean |C-Cplan|/Cplan {:.2}%, P[C <= Cplan] {:.3}",
         r.n, args.source, r.planned, r.mean, r.std, r.cv, r.var95, r.cvar95, 100.0 * r.rd, 100.0 * r.mean_abs_rd, r.p_on_time
     );
     printer.result("evaluate", &r, &human)

@@ -67,6 +67,8 @@ pub struct Pipeline {
     pub executors: crate::sched::executor::ExecutorConfig,
     /// `[schedule]`: how `hrc run` plans the pipeline's case.
     pub schedule: crate::pipeline::schedule::ScheduleConfig,
+    /// `[train]`: the GAT-PPO training run.
+    pub train: crate::rl::config::TrainConfig,
 }
 
 /// The `[pipeline]` section.

@@ -6,6 +6,7 @@
 
 pub mod fit;
 pub mod schedule;
+pub mod train;
 
 use serde::Serialize;
 
@@ -39,13 +40,11 @@ pub enum StageStatus {
     NotBuilt,
 }
 
-/// Stages of the full pipeline that are not implemented yet, with the issue that builds each.
-const NOT_BUILT: &[(&str, &str)] = &[("train", "SVTNN models -> GAT-PPO policy (issue #7)")];
-
 /// Runs every built stage of a pipeline in order, then lists the ones not built yet.
 pub fn run(
     store: &Store,
     pipeline: &Pipeline,
+    device: &burn::prelude::Device,
     progress: Progress,
 ) -> anyhow::Result<Vec<StageReport>> {
     let mut reports = Vec::new();
@@ -73,27 +72,47 @@ pub fn run(
             fitted.groups.len()
         ),
     ));
-    let (planned, makespan) = schedule::run_stage(store, pipeline, &fitted.artifact.id)?;
+    let trained = train::run_stage(store, pipeline, &fitted.artifact.id, device, progress)?;
+    let resumed = match trained.resumed_from {
+        Some(i) if i > 0 => format!(", resumed from iteration {i}"),
+        _ => String::new(),
+    };
+    let validation = trained.validation.as_ref().map_or(String::new(), |v| {
+        format!(
+            "; validation greedy makespan {:.3} x best rule",
+            v.ratio_to_best_rule
+        )
+    });
+    reports.push(report(
+        "train",
+        &trained.artifact,
+        format!(
+            "{} PPO iterations{resumed}{validation}",
+            pipeline.train.iterations
+        ),
+    ));
+    let loaded = train::load(store, &trained.artifact.id, device)?;
+    let run = schedule::PolicyRun {
+        loaded: &loaded,
+        decode: pipeline.schedule.decode(),
+        device,
+    };
+    let planned = schedule::run_stage(store, pipeline, &fitted.artifact.id, Some(&run))?;
     reports.push(report(
         "schedule",
-        &planned,
+        &planned.artifact,
         format!(
-            "{} baseline plan of the {}x{} mesh with {}: makespan {makespan:.0} s; Gantt chart {}",
+            "{} plan of the {}x{} mesh with {}: makespan {:.0} s (best rule {} {:.0} s); Gantt chart {}",
             pipeline.schedule.method,
             pipeline.task.main_bars,
             pipeline.task.distribution_bars,
             pipeline.team.spec,
-            planned.dir.join("gantt.svg").display()
+            planned.makespan,
+            planned.best_rule.0,
+            planned.best_rule.1,
+            planned.artifact.dir.join("gantt.svg").display()
         ),
     ));
-    for (stage, what) in NOT_BUILT {
-        reports.push(StageReport {
-            stage,
-            status: StageStatus::NotBuilt,
-            artifact: None,
-            note: format!("not built yet: {what}"),
-        });
-    }
     Ok(reports)
 }
 

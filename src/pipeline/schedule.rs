@@ -9,6 +9,7 @@ use std::path::Path;
 use std::time::{Duration, Instant as Clock};
 
 use anyhow::{bail, Context};
+use rand::SeedableRng;
 use serde::Serialize;
 
 use crate::artifacts::Store;
@@ -25,6 +26,10 @@ use crate::sched::schedule::Schedule;
 use crate::sched::sim::SimOptions;
 use crate::sched::task_model::TaskModel;
 use crate::sched::{bnb, fjsp, fuzzy, ga};
+use burn::prelude::Device;
+
+use super::train::LoadedPolicy;
+use crate::rl::infer::Decode;
 
 /// A scheduling method: a dispatching rule, the metaheuristic, or the exact solver.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
@@ -36,6 +41,8 @@ pub enum Method {
     Ga,
     /// Branch and bound over active schedules, with a proved optimum or a gap.
     Exact,
+    /// A trained GAT-PPO policy (greedy, or best of K samples).
+    Policy,
 }
 
 impl std::str::FromStr for Method {
@@ -44,9 +51,10 @@ impl std::str::FromStr for Method {
         match s.trim().to_ascii_lowercase().as_str() {
             "ga" => Ok(Method::Ga),
             "exact" => Ok(Method::Exact),
+            "policy" => Ok(Method::Policy),
             other => other.parse::<Rule>().map(Method::Rule).map_err(|_| {
                 anyhow::anyhow!(
-                    "unknown method `{s}`: expected fifo, spt, lpt, mor, mwkr, eft, ga or exact"
+                    "unknown method `{s}`: expected fifo, spt, lpt, mor, mwkr, eft, ga, exact or policy"
                 )
             }),
         }
@@ -59,6 +67,7 @@ impl Method {
             Method::Rule(r) => r.name().to_string(),
             Method::Ga => "ga".into(),
             Method::Exact => "exact".into(),
+            Method::Policy => "policy".into(),
         }
     }
 }
@@ -129,13 +138,24 @@ pub enum Budget {
     Count(u64),
 }
 
-/// Plans an instance with a method within a budget.
+/// A trained policy and how to decode it, for [`Method::Policy`].
+pub struct PolicyRun<'a> {
+    /// The loaded policy artifact.
+    pub loaded: &'a LoadedPolicy,
+    /// Greedy or best of K.
+    pub decode: Decode,
+    /// The inference device.
+    pub device: &'a Device,
+}
+
+/// Plans an instance with a method within a budget (`policy` is required by [`Method::Policy`]).
 pub fn plan(
     instance: &Instance,
     team: &str,
     method: Method,
     budget: Budget,
     seed: u64,
+    policy: Option<&PolicyRun<'_>>,
 ) -> anyhow::Result<Schedule> {
     let p = Problem::new(instance)?;
     let started = Clock::now();
@@ -170,6 +190,16 @@ pub fn plan(
             let r = bnb::solve(&p, &cfg)?;
             (r.plan, Some(r.lower_bound), Some(r.optimal))
         }
+        Method::Policy => {
+            let Some(run) = policy else {
+                bail!(
+                    "method `policy` needs a trained policy (`hrc train`, then --policy ID|latest)"
+                );
+            };
+            run.loaded.check(&p)?;
+            let plan = crate::rl::infer::plan(&run.loaded.policy, &p, run.decode, run.device)?;
+            (plan, None, None)
+        }
     };
     let times = fuzzy_times(&p, &plan);
     let mut schedule = Schedule::from_plan(&p, &plan, &method.name(), team, times.as_ref());
@@ -189,13 +219,15 @@ fn fuzzy_times(p: &Problem, plan: &Plan) -> Option<fuzzy::FuzzyTimes> {
 #[derive(Debug, Clone, PartialEq, Serialize, serde::Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct ScheduleConfig {
-    /// fifo, spt, lpt, mor, mwkr, eft, ga or exact (default ga).
+    /// fifo, spt, lpt, mor, mwkr, eft, ga, exact or policy (default ga).
     pub method: String,
     /// Evaluation (GA) or node (exact) budget; a count, not a time, so the artifact is the same
     /// on every machine (default 200000).
     pub budget: u64,
-    /// Seed of the GA (default 0).
+    /// Seed of the GA and of policy sampling (default 0).
     pub seed: u64,
+    /// With method `policy`: the best of this many sampled plans, or greedy when 0 (default 16).
+    pub samples: usize,
 }
 
 impl Default for ScheduleConfig {
@@ -204,6 +236,17 @@ impl Default for ScheduleConfig {
             method: "ga".into(),
             budget: 200_000,
             seed: 0,
+            samples: 16,
+        }
+    }
+}
+
+impl ScheduleConfig {
+    /// How a policy is decoded under these settings.
+    pub fn decode(&self) -> Decode {
+        match self.samples {
+            0 => Decode::Greedy,
+            k => Decode::Sample { k, seed: self.seed },
         }
     }
 }
@@ -213,33 +256,64 @@ pub const KIND: &str = "schedules";
 /// Payload format version of the `schedules` artifact.
 pub const FORMAT: u32 = 1;
 
+/// What the schedule stage of a run produced.
+pub struct Planned {
+    /// The artifact.
+    pub artifact: crate::artifacts::Written,
+    /// Its makespan.
+    pub makespan: f64,
+    /// The best dispatching rule's makespan on the same instance, for comparison.
+    pub best_rule: (String, f64),
+}
+
 /// The schedule stage of `hrc run`: plans the pipeline's mesh and team on the fitted `svtnn`
-/// version and stores `schedule.json`, `instance.json` and `gantt.svg`.
+/// version (with the trained policy when the method is `policy`) and stores `schedule.json`,
+/// `instance.json` and `gantt.svg`.
 pub fn run_stage(
     store: &Store,
     pipeline: &Pipeline,
     svtnn_id: &str,
-) -> anyhow::Result<(crate::artifacts::Written, f64)> {
+    policy: Option<&PolicyRun<'_>>,
+) -> anyhow::Result<Planned> {
     let cfg = &pipeline.schedule;
     let method: Method = cfg.method.parse()?;
     let (instance, team) = pipeline_instance(store, pipeline, svtnn_id, None)?;
+    let p = Problem::new(&instance)?;
+    let (rule, best) = crate::sched::dispatch::best_rule(&p, SimOptions::default())?;
+    let best_rule = (rule.name().to_string(), best.makespan());
+    let mut upstream = vec![crate::artifacts::Upstream {
+        kind: super::fit::KIND.into(),
+        id: svtnn_id.to_string(),
+    }];
+    let policy = if method == Method::Policy {
+        policy
+    } else {
+        None
+    };
+    if let Some(run) = policy {
+        upstream.push(crate::artifacts::Upstream {
+            kind: super::train::KIND.into(),
+            id: run.loaded.id.clone(),
+        });
+    }
     let spec = crate::artifacts::Spec {
         kind: KIND.into(),
         format: FORMAT,
         config: serde_json::json!({ "schedule": cfg, "task": pipeline.task, "team": pipeline.team, "executors": pipeline.executors }),
         seed: Some(cfg.seed),
         inputs: vec![],
-        upstream: vec![crate::artifacts::Upstream {
-            kind: super::fit::KIND.into(),
-            id: svtnn_id.to_string(),
-        }],
+        upstream,
     };
     if let Some(existing) = store.existing(&spec)? {
         store.set_latest(KIND, &existing.id)?;
         let s = Schedule::from_json(&std::fs::read_to_string(
             existing.dir.join("schedule.json"),
         )?)?;
-        return Ok((existing, s.makespan));
+        return Ok(Planned {
+            artifact: existing,
+            makespan: s.makespan,
+            best_rule,
+        });
     }
     let schedule = plan(
         &instance,
@@ -247,6 +321,7 @@ pub fn run_stage(
         method,
         Budget::Count(cfg.budget),
         cfg.seed,
+        policy,
     )?;
     let svg = crate::sched::gantt::render_svg(
         &instance,
@@ -257,9 +332,13 @@ pub fn run_stage(
         std::fs::write(dir.join("schedule.json"), schedule.to_json())?;
         std::fs::write(dir.join("instance.json"), instance.to_json())?;
         std::fs::write(dir.join("gantt.svg"), &svg)?;
-        Ok(serde_json::json!({ "method": schedule.method, "team": schedule.team, "makespan": schedule.makespan }))
+        Ok(serde_json::json!({ "method": schedule.method, "team": schedule.team, "makespan": schedule.makespan, "best_rule": best_rule }))
     })?;
-    Ok((written, schedule.makespan))
+    Ok(Planned {
+        artifact: written,
+        makespan: schedule.makespan,
+        best_rule,
+    })
 }
 
 /// Where realized durations come from in an evaluation.
@@ -292,6 +371,46 @@ pub fn evaluate(
         exec: ExecOptions::default(),
     };
     Ok(monte_carlo(&p, &plan, &cfg)?)
+}
+
+/// Online dispatching by the greedy policy under `n` SVTNN realizations (seeded per
+/// realization). `planned` defaults to the policy's greedy plan on point durations.
+pub fn evaluate_online(
+    instance: &Instance,
+    loaded: &LoadedPolicy,
+    planned: Option<f64>,
+    n: usize,
+    seed: u64,
+    device: &Device,
+) -> anyhow::Result<Robustness> {
+    if n == 0 {
+        bail!("--realizations must be at least 1");
+    }
+    let p = Problem::new(instance)?;
+    loaded.check(&p)?;
+    let planned = match planned {
+        Some(x) => x,
+        None => crate::rl::infer::plan(&loaded.policy, &p, Decode::Greedy, device)?.makespan(),
+    };
+    // Realizations run in batches: one forward pass per decision for the whole batch.
+    let mut makespans = Vec::with_capacity(n);
+    for chunk in (0..n).collect::<Vec<_>>().chunks(256) {
+        let draws: Vec<Vec<f64>> = chunk
+            .iter()
+            .map(|&r| {
+                let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
+                rng.set_stream(r as u64);
+                crate::rl::instances::realize(&p, &mut rng)
+            })
+            .collect();
+        makespans.extend(crate::rl::infer::online(
+            &loaded.policy,
+            &p,
+            &draws,
+            device,
+        )?);
+    }
+    Ok(crate::sched::evaluate::summarize(planned, makespans))
 }
 
 /// Observed per-unit durations per (subtask, skill) of a durations artifact.

@@ -1,8 +1,10 @@
-//! Pictures and tables for people: SVG plots of fitted SVTNNs (and, as they are built,
-//! Gantt charts and robustness tables). Functions return SVG text; writing it is the caller's job.
+//! Pictures and tables for people: SVG plots of fitted SVTNNs and training
+//! curves (Gantt charts are drawn by `sched::gantt`). Functions return SVG text; writing it is the caller's job.
 
+mod curves;
 mod svtnn_plot;
 
+pub use curves::{line_chart, Series};
 pub use svtnn_plot::{svtnn_histograms, Panel};
 
 /// A plotting failure (plotters reports drawing errors as text).

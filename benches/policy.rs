@@ -1,0 +1,144 @@
+//! The learned scheduler's hot paths on the 15×15 mesh with 3W+1P+6T (27 subtasks, 10
+//! executors): one forward pass, a greedy plan, rollout decisions per second with 8
+//! environments in lockstep, and one PPO update of 216 transitions (8 episodes).
+
+use burn::prelude::*;
+use criterion::{criterion_group, criterion_main, Criterion, Throughput};
+use hrc::rl::batch::{graph, Structure};
+use hrc::rl::config::TrainConfig;
+use hrc::rl::features::ProblemFeatures;
+use hrc::rl::infer::{plan, Decode};
+use hrc::rl::instances::realize;
+use hrc::rl::ppo::{gae, update, Batch};
+use hrc::rl::rollout::{self, Choice, Transition};
+use hrc::sched::durations::calibration_table;
+use hrc::sched::executor::ExecutorConfig;
+use hrc::sched::instance::Instance;
+use hrc::sched::problem::Problem;
+use hrc::sched::task_model::{MeshConfig, TaskModel};
+use hrc::sched::team::TeamConfig;
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
+use std::hint::black_box;
+
+fn rebar15() -> Problem {
+    let tm =
+        TaskModel::generate(&MeshConfig::square(15)).expect("default 15x15 mesh config is valid");
+    let (_, ex) = TeamConfig::default()
+        .executors()
+        .expect("team spec is valid");
+    let inst = Instance::rebar(
+        "rebar-15x15",
+        &tm,
+        &ex,
+        &ExecutorConfig::default(),
+        &calibration_table(),
+    )
+    .expect("table is complete");
+    Problem::new(&inst).expect("generated instance is consistent")
+}
+
+fn inference(c: &mut Criterion) {
+    let device = Device::flex();
+    device.seed(0);
+    let cfg = TrainConfig::default();
+    let policy = cfg.policy().init(&device);
+    let p = rebar15();
+    let f = ProblemFeatures::new(&p);
+    let s = Structure::new(&f, &device);
+    let obs = f.obs();
+    c.bench_function("policy_forward_15x15_batch1", |b| {
+        b.iter(|| {
+            black_box(policy.forward(&graph(&f, &s, &[&obs], &device)))
+                .values
+                .into_data()
+        })
+    });
+    c.bench_function("policy_greedy_plan_15x15", |b| {
+        b.iter(|| black_box(plan(&policy, &p, Decode::Greedy, &device).expect("plan")))
+    });
+    let mut g = c.benchmark_group("policy_rollout_15x15_8envs");
+    g.throughput(Throughput::Elements((8 * p.n_tasks()) as u64));
+    g.bench_function("decisions", |b| {
+        let mut rng = ChaCha8Rng::seed_from_u64(1);
+        let d: Vec<Vec<f64>> = (0..8).map(|_| realize(&p, &mut rng)).collect();
+        b.iter(|| {
+            rollout::run(
+                &policy,
+                &p,
+                &f,
+                &s,
+                &d,
+                0.5,
+                Choice::Sample(&mut rng),
+                None,
+                &device,
+            )
+            .expect("rollout")
+        })
+    });
+    g.finish();
+}
+
+fn ppo_update(c: &mut Criterion) {
+    let device = Device::flex();
+    let train_device = device.clone().autodiff();
+    train_device.seed(0);
+    let cfg = TrainConfig::default();
+    let p = rebar15();
+    let f = ProblemFeatures::new(&p);
+    let s = Structure::new(&f, &device);
+    let st = Structure::new(&f, &train_device);
+    let policy = cfg.policy().init(&train_device);
+    let mut rng = ChaCha8Rng::seed_from_u64(2);
+    let d: Vec<Vec<f64>> = (0..8).map(|_| realize(&p, &mut rng)).collect();
+    let mut traj: Vec<Vec<Transition>> = Vec::new();
+    rollout::run(
+        &policy.valid(),
+        &p,
+        &f,
+        &s,
+        &d,
+        0.5,
+        Choice::Sample(&mut rng),
+        Some(&mut traj),
+        &device,
+    )
+    .expect("rollout");
+    let (mut adv, mut ret) = (Vec::new(), Vec::new());
+    for t in &traj {
+        let (a, r) = gae(t, 1.0, 0.95);
+        adv.extend(a);
+        ret.extend(r);
+    }
+    let batch = Batch {
+        features: &f,
+        structure: &st,
+        transitions: traj.iter().flatten().collect(),
+        advantages: adv,
+        returns: ret,
+    };
+    let mut g = c.benchmark_group("ppo_update_15x15");
+    g.sample_size(10);
+    g.bench_function("216_transitions_4_epochs_minibatch_64", |b| {
+        let mut optim = burn::optim::AdamConfig::new().init();
+        let mut model = Some(policy.clone());
+        b.iter(|| {
+            let (next, stats) = update(
+                model.take().expect("model"),
+                &mut optim,
+                &batch,
+                &cfg.ppo,
+                &mut rng,
+                &train_device,
+            )
+            .expect("update");
+            model = Some(next);
+            black_box(stats)
+        })
+    });
+    g.finish();
+}
+
+criterion_group!(benches, inference, ppo_update);
+criterion_main!(benches);

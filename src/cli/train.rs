@@ -1,0 +1,63 @@
+//! `hrc train`: the GAT-PPO policy of a pipeline's `[train]` on a fitted `svtnn` version.
+
+use std::path::Path;
+
+use burn::prelude::Device;
+
+use super::output::Printer;
+use crate::artifacts::Store;
+use crate::config::Pipeline;
+use crate::pipeline::train::{self as stage, Resume};
+
+/// Trains (or finds) the policy and prints its artifact.
+pub fn train(
+    printer: &Printer,
+    store: &Store,
+    pipeline: &Path,
+    svtnn: &str,
+    resume: Resume,
+    stop_after: Option<usize>,
+    device: &Device,
+) -> anyhow::Result<()> {
+    let p = Pipeline::load(pipeline)?;
+    let out = stage::train(
+        store,
+        &p.train,
+        &p.executors,
+        svtnn,
+        resume,
+        stop_after,
+        device,
+        printer.progress(),
+    )?;
+    let mut human = format!(
+        "{}/{} ({})",
+        out.artifact.kind,
+        out.artifact.id,
+        match out.resumed_from {
+            None => "up to date".to_string(),
+            Some(0) => format!("trained {} iterations", p.train.iterations),
+            Some(i) => format!(
+                "resumed at iteration {i}, trained to {}",
+                p.train.iterations
+            ),
+        }
+    );
+    if let Some(v) = &out.validation {
+        human.push_str(&format!(
+            "\n  validation: greedy makespan {:.1} s vs best rule {:.1} s (ratio {:.3})",
+            v.policy_makespan, v.best_rule_makespan, v.ratio_to_best_rule
+        ));
+    }
+    human.push_str(&format!(
+        "\n  tensorboard --logdir {}",
+        out.artifact.dir.join("tensorboard").display()
+    ));
+    let json = serde_json::json!({
+        "artifact": format!("{}/{}", out.artifact.kind, out.artifact.id),
+        "dir": out.artifact.dir,
+        "resumed_from": out.resumed_from,
+        "validation": out.validation,
+    });
+    printer.result("train", &json, &human)
+}

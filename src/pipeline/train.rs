@@ -1,0 +1,367 @@
+//! The train stage: the `svtnn` artifact → a `policies` artifact (GAT-PPO policy).
+//!
+//! The artifact holds `policy.bpk` (burnpack weights), `policy.json` (network config, the
+//! executor kinds and subtasks it was trained on, λ), `train.json` (the resolved `[train]`),
+//! `metrics.csv`, `tensorboard/` (run `tensorboard --logdir` on it), `validation.json` and two
+//! SVG charts of the training curves. Its manifest names the `svtnn` version as upstream.
+//!
+//! Training writes its checkpoints and live logs to `models/.runs/policies-<id>/`, a scratch
+//! folder outside any artifact: a killed run continues from there with `--resume` (and `hrc
+//! run` resumes by itself), and the folder is removed once the artifact is stored.
+
+use std::collections::BTreeSet;
+use std::path::{Path, PathBuf};
+
+use anyhow::{bail, Context};
+use burn::prelude::Device;
+use serde::{Deserialize, Serialize};
+
+use crate::artifacts::{Spec, Store, Upstream, Written};
+use crate::config::Pipeline;
+use crate::durations::{Skill, Subtask};
+use crate::progress::Progress;
+use crate::report::{line_chart, Series};
+use crate::rl::config::TrainConfig;
+use crate::rl::instances::Sampler;
+use crate::rl::model::{Policy, PolicyConfig};
+use crate::rl::train::{self as rl_train, IterationMetrics, Trained};
+use crate::sched::durations::DurationTable;
+use crate::sched::executor::{ExecutorConfig, ExecutorKind};
+use crate::sched::problem::Problem;
+
+/// The artifact kind this stage writes.
+pub const KIND: &str = "policies";
+/// Payload format version of the `policies` artifact (bump with the network or its features).
+pub const FORMAT: u32 = 1;
+
+/// `policy.json`: what inference needs to rebuild and check the network.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub struct PolicyMeta {
+    /// Network sizes (burn config).
+    pub net: PolicyConfig,
+    /// Executor kinds seen in training.
+    pub executor_kinds: Vec<ExecutorKind>,
+    /// Worker subtasks the SVTNN artifact covered.
+    pub subtasks: Vec<Subtask>,
+    /// Uncertainty weight of the reward.
+    pub lambda: f64,
+    /// The `svtnn` version trained on.
+    pub svtnn: String,
+    /// Iterations trained.
+    pub iterations: usize,
+}
+
+/// A policy loaded from the store.
+pub struct LoadedPolicy {
+    /// The network, on the inference device.
+    pub policy: Policy,
+    /// Its metadata.
+    pub meta: PolicyMeta,
+    /// Its artifact id.
+    pub id: String,
+}
+
+/// The SVTNN table of an `svtnn` version, as the instance builder reads it.
+pub fn duration_table(store: &Store, svtnn: &str) -> anyhow::Result<(DurationTable, String)> {
+    let version = store.resolve(super::fit::KIND, svtnn, "hrc fit")?;
+    let fits = super::fit::read_fits(&version.dir.join("svtnn.json"))?;
+    let mut table = DurationTable::new();
+    for g in &fits {
+        let (Some(s), Some(k)) = (Subtask::parse(&g.subtask), Skill::parse(&g.skill)) else {
+            bail!(
+                "{}: group {}/{} is not a known subtask and skill",
+                version.dir.display(),
+                g.subtask,
+                g.skill
+            );
+        };
+        table.insert((s, k), g.svtnn);
+    }
+    Ok((table, version.manifest.id))
+}
+
+fn spec(cfg: &TrainConfig, executors: &ExecutorConfig, svtnn: &str) -> anyhow::Result<Spec> {
+    Ok(Spec {
+        kind: KIND.into(),
+        format: FORMAT,
+        config: serde_json::json!({ "train": cfg, "executors": executors }),
+        seed: Some(cfg.seed),
+        inputs: vec![],
+        upstream: vec![Upstream {
+            kind: super::fit::KIND.into(),
+            id: svtnn.to_string(),
+        }],
+    })
+}
+
+/// Where a training run of `spec` keeps its checkpoint.
+fn run_dir(store: &Store, spec: &Spec) -> PathBuf {
+    store
+        .root()
+        .join(".runs")
+        .join(format!("{KIND}-{}", spec.id()))
+}
+
+/// What to do with a checkpoint left by a killed run.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Resume {
+    /// Continue from it.
+    Continue,
+    /// Refuse to start while it exists (the user decides).
+    Refuse,
+    /// Discard it and start over.
+    Restart,
+}
+
+/// The outcome of the train stage.
+pub struct TrainOutcome {
+    /// The artifact written or found.
+    pub artifact: Written,
+    /// Iteration resumed from (0 for a fresh run; `None` when the artifact already existed).
+    pub resumed_from: Option<usize>,
+    /// The last validation, if any.
+    pub validation: Option<rl_train::Validation>,
+}
+
+/// Trains (or finds) the policy of `cfg` on the `svtnn` version `svtnn`.
+pub fn train(
+    store: &Store,
+    cfg: &TrainConfig,
+    executors: &ExecutorConfig,
+    svtnn: &str,
+    resume: Resume,
+    stop_after: Option<usize>,
+    device: &Device,
+    progress: Progress,
+) -> anyhow::Result<TrainOutcome> {
+    if let Some(problem) = cfg.check() {
+        bail!("{problem}");
+    }
+    let (table, svtnn_id) = duration_table(store, svtnn)?;
+    let spec = spec(cfg, executors, &svtnn_id)?;
+    if let Some(existing) = store.existing(&spec)? {
+        store.set_latest(KIND, &existing.id)?;
+        let validation = read_validation(&existing.dir);
+        return Ok(TrainOutcome {
+            artifact: existing,
+            resumed_from: None,
+            validation,
+        });
+    }
+    let dir = run_dir(store, &spec);
+    let checkpoint = rl_train::checkpoint_iteration(&dir);
+    match (checkpoint, resume) {
+        (Some(done), Resume::Refuse) => bail!(
+            "{} holds a checkpoint of this training run at iteration {done} of {}; \
+             pass --resume to continue it or --restart to start over",
+            dir.display(),
+            cfg.iterations
+        ),
+        (Some(_), Resume::Restart) => {
+            std::fs::remove_dir_all(&dir).with_context(|| format!("removing {}", dir.display()))?
+        }
+        _ => {}
+    }
+    let sampler = Sampler {
+        ranges: &cfg.instances,
+        table: &table,
+        executors,
+    };
+    let bar = progress.bar(cfg.iterations as u64, "train", "iterations");
+    bar.set_position(
+        checkpoint
+            .filter(|_| resume == Resume::Continue)
+            .unwrap_or(0) as u64,
+    );
+    let mut last_ratio = None;
+    let opts = rl_train::RunOptions {
+        resume: resume == Resume::Continue,
+        stop_after,
+    };
+    let trained = rl_train::train(cfg, &sampler, &dir, opts, device, &mut |m| {
+        if let Some(v) = &m.validation {
+            last_ratio = Some(v.ratio_to_best_rule);
+        }
+        let ratio = last_ratio.map_or(String::new(), |r| {
+            format!(", validation {r:.3} x best rule")
+        });
+        bar.set_message(format!("reward {:.3}{ratio}", m.reward));
+        bar.set_position(m.iteration as u64);
+    })?;
+    bar.finish_and_clear();
+    let meta = PolicyMeta {
+        net: trained.net.clone(),
+        executor_kinds: kinds(&sampler),
+        subtasks: table
+            .keys()
+            .map(|(s, _)| *s)
+            .collect::<BTreeSet<_>>()
+            .into_iter()
+            .collect(),
+        lambda: cfg.lambda,
+        svtnn: svtnn_id,
+        iterations: cfg.iterations,
+    };
+    let validation = trained
+        .metrics
+        .iter()
+        .rev()
+        .find_map(|m| m.validation.clone());
+    let artifact = store.write(&spec, |out| write_payload(out, &trained, &meta, cfg))?;
+    std::fs::remove_dir_all(&dir).with_context(|| format!("removing {}", dir.display()))?;
+    Ok(TrainOutcome {
+        artifact,
+        resumed_from: Some(trained.resumed_from),
+        validation,
+    })
+}
+
+/// Executor kinds training instances can contain.
+fn kinds(sampler: &Sampler<'_>) -> Vec<ExecutorKind> {
+    let r = &sampler.ranges;
+    if r.family == crate::rl::config::Family::Fjsp {
+        return vec![ExecutorKind::Machine];
+    }
+    let mut k = Vec::new();
+    if r.workers.1 > 0 {
+        k.push(ExecutorKind::Worker);
+    }
+    if r.placing.1 > 0 {
+        k.push(ExecutorKind::PlacingRobot);
+    }
+    if r.tying.1 > 0 {
+        k.push(ExecutorKind::TyingRobot);
+    }
+    k
+}
+
+fn write_payload(
+    out: &Path,
+    trained: &Trained,
+    meta: &PolicyMeta,
+    cfg: &TrainConfig,
+) -> anyhow::Result<serde_json::Value> {
+    rl_train::save_policy(&trained.policy, &out.join("policy.bpk"))?;
+    std::fs::write(out.join("policy.json"), serde_json::to_string_pretty(meta)?)?;
+    std::fs::write(out.join("train.json"), serde_json::to_string_pretty(cfg)?)?;
+    std::fs::write(
+        out.join("metrics.csv"),
+        rl_train::metrics_csv(&trained.metrics),
+    )?;
+    rl_train::write_events(
+        &out.join("tensorboard").join("events.out.tfevents.hrc"),
+        &trained.metrics,
+    )?;
+    let validation: Vec<_> = trained
+        .metrics
+        .iter()
+        .filter_map(|m| m.validation.as_ref().map(|v| (m.iteration, v)))
+        .map(|(i, v)| serde_json::json!({ "iteration": i, "validation": v }))
+        .collect();
+    std::fs::write(
+        out.join("validation.json"),
+        serde_json::to_string_pretty(&validation)?,
+    )?;
+    let (reward, losses) = curves(&trained.metrics);
+    std::fs::write(out.join("reward.svg"), reward)?;
+    std::fs::write(out.join("loss.svg"), losses)?;
+    let last = trained.metrics.last();
+    Ok(serde_json::json!({
+        "iterations": trained.metrics.len(),
+        "final_reward": last.map(|m| m.reward),
+        "validation": validation.last(),
+    }))
+}
+
+fn curves(rows: &[IterationMetrics]) -> (String, String) {
+    let line = |name: &str, f: &dyn Fn(&IterationMetrics) -> Option<f64>| Series {
+        name: name.into(),
+        points: rows
+            .iter()
+            .filter_map(|m| f(m).map(|y| (m.iteration as f64, y)))
+            .collect(),
+    };
+    let reward = line_chart(
+        "Episode reward −(Cmax + λU)/scale and validation makespan / best rule",
+        "iteration",
+        &[
+            line("reward", &|m| Some(m.reward)),
+            line("validation ratio", &|m| {
+                m.validation.as_ref().map(|v| v.ratio_to_best_rule)
+            }),
+        ],
+    );
+    let losses = line_chart(
+        "PPO losses",
+        "iteration",
+        &[
+            line("policy loss", &|m| Some(m.policy_loss)),
+            line("value loss", &|m| Some(m.value_loss)),
+            line("entropy", &|m| Some(m.entropy)),
+        ],
+    );
+    let text =
+        |r: Result<String, crate::report::Error>| r.unwrap_or_else(|e| format!("<!-- {e} -->"));
+    (text(reward), text(losses))
+}
+
+fn read_validation(dir: &Path) -> Option<rl_train::Validation> {
+    let text = std::fs::read_to_string(dir.join("validation.json")).ok()?;
+    let rows: Vec<serde_json::Value> = serde_json::from_str(&text).ok()?;
+    serde_json::from_value(rows.last()?.get("validation")?.clone()).ok()
+}
+
+/// Loads a policy artifact (`latest` or an id) onto `device`.
+pub fn load(store: &Store, reference: &str, device: &Device) -> anyhow::Result<LoadedPolicy> {
+    let version = store.resolve(KIND, reference, "hrc train")?;
+    let meta_path = version.dir.join("policy.json");
+    let text = std::fs::read_to_string(&meta_path)
+        .with_context(|| format!("reading {}", meta_path.display()))?;
+    let meta: PolicyMeta = serde_json::from_str(&text)
+        .with_context(|| format!("{}: not a policy description", meta_path.display()))?;
+    let policy = rl_train::load_policy(&meta.net, &version.dir.join("policy.bpk"), device)?;
+    Ok(LoadedPolicy {
+        policy,
+        meta,
+        id: version.manifest.id,
+    })
+}
+
+impl LoadedPolicy {
+    /// Refuses a problem with executor kinds the policy was not trained for.
+    pub fn check(&self, p: &Problem) -> anyhow::Result<()> {
+        for (k, kind) in p.exec_kind.iter().enumerate() {
+            if !self.meta.executor_kinds.contains(kind) {
+                bail!(
+                    "policies/{} was trained for executor kinds {:?}, but executor {} is a {:?}; \
+                     train a policy whose [train.instances] include it",
+                    self.id,
+                    self.meta.executor_kinds,
+                    p.exec_ids[k],
+                    kind
+                );
+            }
+        }
+        Ok(())
+    }
+}
+
+/// The train stage of `hrc run`: trains on the pipeline's fitted SVTNNs, resuming a killed run.
+pub fn run_stage(
+    store: &Store,
+    pipeline: &Pipeline,
+    svtnn_id: &str,
+    device: &Device,
+    progress: Progress,
+) -> anyhow::Result<TrainOutcome> {
+    train(
+        store,
+        &pipeline.train,
+        &pipeline.executors,
+        svtnn_id,
+        Resume::Continue,
+        None,
+        device,
+        progress,
+    )
+}

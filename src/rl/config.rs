@@ -1,0 +1,268 @@
+//! `[train]`: everything a training run depends on, so the policy artifact's id is a hash of it
+//! (with the SVTNN artifact it trains on and the code's format version).
+
+use serde::{Deserialize, Serialize};
+
+use super::model::PolicyConfig;
+
+/// An inclusive range of integers drawn uniformly.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+pub struct Range(pub u32, pub u32);
+
+impl Range {
+    /// Whether it is well formed (lo ≤ hi).
+    pub fn ok(&self) -> bool {
+        self.0 <= self.1
+    }
+}
+
+/// Which kind of problem training draws.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Family {
+    /// Rebar meshes and human-robot teams timed by the SVTNN artifact.
+    #[default]
+    Rebar,
+    /// Random flexible job shops (Song et al. 2022), for the Brandimarte generality check.
+    Fjsp,
+}
+
+/// How training instances are drawn: a mesh size and a team per iteration, one realization of
+/// the durations from the SVTNN artifact per environment.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct InstanceRanges {
+    /// rebar (default) or fjsp.
+    pub family: Family,
+    /// Jobs of a random job shop (family fjsp; default 10–10).
+    pub jobs: Range,
+    /// Machines of a random job shop (family fjsp; default 5–5).
+    pub machines: Range,
+    /// Main bars N (default 5–20).
+    pub main_bars: Range,
+    /// Distribution bars M (default 5–20).
+    pub distribution_bars: Range,
+    /// Workers (default 1–4).
+    pub workers: Range,
+    /// Placing robots (default 0–2).
+    pub placing: Range,
+    /// Tying robots (default 0–6).
+    pub tying: Range,
+    /// Team sizes outside this range are redrawn (default 3–12).
+    pub team_size: Range,
+}
+
+impl Default for InstanceRanges {
+    fn default() -> Self {
+        InstanceRanges {
+            family: Family::Rebar,
+            jobs: Range(10, 10),
+            machines: Range(5, 5),
+            main_bars: Range(5, 20),
+            distribution_bars: Range(5, 20),
+            workers: Range(1, 4),
+            placing: Range(0, 2),
+            tying: Range(0, 6),
+            team_size: Range(3, 12),
+        }
+    }
+}
+
+/// The PPO hyper-parameters (paper §2.3: clip 0.2, lr 3e-4).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct PpoConfig {
+    /// Adam learning rate (default 3e-4).
+    pub lr: f64,
+    /// Clip range ε of the ratio (default 0.2).
+    pub clip: f32,
+    /// Discount γ (default 1: episodes are finite and the return is −(Cmax + λU)/scale).
+    pub gamma: f32,
+    /// GAE λ (default 0.95).
+    pub gae_lambda: f32,
+    /// Weight of the value loss (default 0.5).
+    pub value_coef: f32,
+    /// Weight of the entropy bonus (default 0.01).
+    pub entropy_coef: f32,
+    /// Passes over each iteration's transitions (default 4).
+    pub epochs: usize,
+    /// Transitions per minibatch (default 64).
+    pub minibatch: usize,
+    /// Gradient norm clip (default 0.5).
+    pub max_grad_norm: f32,
+}
+
+impl Default for PpoConfig {
+    fn default() -> Self {
+        PpoConfig {
+            lr: 3e-4,
+            clip: 0.2,
+            gamma: 1.0,
+            gae_lambda: 0.95,
+            value_coef: 0.5,
+            entropy_coef: 0.01,
+            epochs: 4,
+            minibatch: 64,
+            max_grad_norm: 0.5,
+        }
+    }
+}
+
+/// Network sizes (DESIGN.md: 2 GAT layers of 4 heads, 2 × 64 tanh heads).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct NetConfig {
+    /// Node embedding width (default 32).
+    pub d_model: usize,
+    /// Attention heads (default 4).
+    pub heads: usize,
+    /// Attention layers (default 2).
+    pub layers: usize,
+    /// Actor/critic hidden width (default 64).
+    pub hidden: usize,
+}
+
+impl Default for NetConfig {
+    fn default() -> Self {
+        NetConfig {
+            d_model: 32,
+            heads: 4,
+            layers: 2,
+            hidden: 64,
+        }
+    }
+}
+
+/// `[train]` of a pipeline.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct TrainConfig {
+    /// PPO iterations (default 1000).
+    pub iterations: usize,
+    /// Environments rolled out per iteration (default 8).
+    pub envs: usize,
+    /// Weight λ of the uncertainty term in the reward (default 0.5).
+    pub lambda: f64,
+    /// Seed of weights, instances, realizations and action sampling (default 0).
+    pub seed: u64,
+    /// Validate every this many iterations (default 25).
+    pub validate_every: usize,
+    /// Checkpoint every this many iterations (default 25).
+    pub checkpoint_every: usize,
+    /// Validation instances, drawn once from `instances` with a seed of their own (default 8).
+    pub validation: usize,
+    /// Training instance distribution.
+    pub instances: InstanceRanges,
+    /// PPO settings.
+    pub ppo: PpoConfig,
+    /// Network sizes.
+    pub net: NetConfig,
+}
+
+impl Default for TrainConfig {
+    fn default() -> Self {
+        TrainConfig {
+            iterations: 1000,
+            envs: 8,
+            lambda: 0.5,
+            seed: 0,
+            validate_every: 25,
+            checkpoint_every: 25,
+            validation: 8,
+            instances: InstanceRanges::default(),
+            ppo: PpoConfig::default(),
+            net: NetConfig::default(),
+        }
+    }
+}
+
+impl TrainConfig {
+    /// The first problem with the settings, as a sentence, or `None`.
+    pub fn check(&self) -> Option<String> {
+        let r = &self.instances;
+        let ranges = [
+            ("main_bars", r.main_bars),
+            ("distribution_bars", r.distribution_bars),
+            ("workers", r.workers),
+            ("placing", r.placing),
+            ("tying", r.tying),
+            ("team_size", r.team_size),
+            ("jobs", r.jobs),
+            ("machines", r.machines),
+        ];
+        if let Some((name, x)) = ranges.iter().find(|(_, x)| !x.ok()) {
+            return Some(format!(
+                "[train.instances] {name}: expected [low, high] with low ≤ high, found [{}, {}]",
+                x.0, x.1
+            ));
+        }
+        if r.main_bars.0 < 2 || r.distribution_bars.0 < 2 {
+            return Some("[train.instances] a mesh needs at least 2 bars each way".into());
+        }
+        if r.jobs.0 == 0 || r.machines.0 == 0 {
+            return Some("[train.instances] a job shop needs at least 1 job and 1 machine".into());
+        }
+        if r.workers.1 == 0 {
+            return Some("[train.instances] workers: at least one team needs a worker".into());
+        }
+        let positive = [
+            ("iterations", self.iterations),
+            ("envs", self.envs),
+            ("validate_every", self.validate_every),
+            ("checkpoint_every", self.checkpoint_every),
+            ("ppo.epochs", self.ppo.epochs),
+            ("ppo.minibatch", self.ppo.minibatch),
+            ("net.d_model", self.net.d_model),
+            ("net.heads", self.net.heads),
+            ("net.layers", self.net.layers),
+            ("net.hidden", self.net.hidden),
+        ];
+        if let Some((name, _)) = positive.iter().find(|(_, v)| *v == 0) {
+            return Some(format!("[train] {name}: expected at least 1, found 0"));
+        }
+        let p = &self.ppo;
+        if !(p.lr > 0.0 && p.lr.is_finite()) {
+            return Some(format!("[train.ppo] lr: expected > 0, found {}", p.lr));
+        }
+        if !(p.clip > 0.0 && p.clip < 1.0) {
+            return Some(format!(
+                "[train.ppo] clip: expected in (0, 1), found {}",
+                p.clip
+            ));
+        }
+        if !(self.lambda >= 0.0 && self.lambda.is_finite()) {
+            return Some(format!(
+                "[train] lambda: expected ≥ 0, found {}",
+                self.lambda
+            ));
+        }
+        None
+    }
+
+    /// The burn config of the network.
+    pub fn policy(&self) -> PolicyConfig {
+        PolicyConfig::new()
+            .with_d_model(self.net.d_model)
+            .with_heads(self.net.heads)
+            .with_layers(self.net.layers)
+            .with_hidden(self.net.hidden)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn defaults_pass_and_bad_values_are_named() {
+        assert_eq!(TrainConfig::default().check(), None);
+        let mut c = TrainConfig::default();
+        c.instances.workers = Range(3, 1);
+        assert!(c.check().unwrap().contains("workers"));
+        let mut c = TrainConfig::default();
+        c.ppo.clip = 1.5;
+        assert!(c.check().unwrap().contains("clip"));
+        let c: Result<TrainConfig, _> = toml::from_str("iterations = 3\nbogus = 1\n");
+        assert!(c.unwrap_err().to_string().contains("bogus"));
+    }
+}

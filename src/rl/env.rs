@@ -1,0 +1,175 @@
+//! One episode of the scheduling MDP (paper §2.3): the simulator over a problem, the reward
+//! r_t = −ΔCmax_t − λ·ΔU_t, and the observation the policy sees at each decision.
+//!
+//! U is the spread a4 − a1 of the partial schedule's fuzzy makespan: the chosen pairs' SVTNNs
+//! (robots as crisp numbers) added along precedence and executor order and joined by the
+//! vertex-wise max, as `sched::fuzzy::propagate` does for whole plans. Both terms are divided by
+//! the problem's scale, so an episode's return is −(Cmax + λ·U)/scale.
+//!
+//! The simulator runs in non-delay mode: every decision starts a ready task on an idle executor
+//! now, so the same policy can plan (point durations) or dispatch online (realized durations
+//! revealed at completion). Busy executors are described by their *expected* free time (start +
+//! point duration), never by a realized end the policy could not know yet.
+
+use crate::sched::plan::Plan;
+use crate::sched::problem::Problem;
+use crate::sched::sim::{Mode, Sim, SimError, SimOptions, TaskState};
+use crate::svtnn::Svtnn;
+
+use super::features::{Obs, ProblemFeatures, FE, FT};
+
+fn crisp(x: f64) -> Svtnn {
+    Svtnn {
+        a: [x; 4],
+        t: 1.0,
+        i: 0.0,
+        f: 0.0,
+    }
+}
+
+/// An episode in progress.
+pub struct Episode<'p> {
+    sim: Sim<'p>,
+    feats: &'p ProblemFeatures,
+    /// Base duration of every (task, executor) pair, task-major: point estimates when planning,
+    /// one realization when training or executing online.
+    durations: &'p [f64],
+    lambda: f64,
+    expected_free: Vec<f64>,
+    expected_worked: Vec<f64>,
+    fuzzy_end: Vec<Svtnn>,
+    fuzzy_free: Vec<Svtnn>,
+    fuzzy_makespan: Svtnn,
+    cmax: f64,
+}
+
+impl<'p> Episode<'p> {
+    /// A fresh episode; `durations` has one entry per (task, executor) pair of the problem.
+    pub fn new(
+        p: &'p Problem,
+        feats: &'p ProblemFeatures,
+        durations: &'p [f64],
+        lambda: f64,
+    ) -> Result<Self, SimError> {
+        let opt = SimOptions {
+            mode: Mode::NonDelay,
+            ..Default::default()
+        };
+        let mut sim = Sim::new(p, opt);
+        sim.settle()?;
+        Ok(Episode {
+            sim,
+            feats,
+            durations,
+            lambda,
+            expected_free: vec![0.0; p.n_execs()],
+            expected_worked: vec![0.0; p.n_execs()],
+            fuzzy_end: vec![crisp(0.0); p.n_tasks()],
+            fuzzy_free: vec![crisp(0.0); p.n_execs()],
+            fuzzy_makespan: crisp(0.0),
+            cmax: 0.0,
+        })
+    }
+
+    /// Whether every task is scheduled and finished.
+    pub fn is_done(&self) -> bool {
+        self.sim.is_done()
+    }
+
+    /// The simulator (read-only), for dispatching rules run side by side.
+    pub fn sim(&self) -> &Sim<'p> {
+        &self.sim
+    }
+
+    /// Takes action `a` (an index into the task × executor grid, task-major) and returns the
+    /// reward. The action must be feasible.
+    pub fn step(&mut self, a: usize) -> Result<f64, SimError> {
+        let p = self.sim.problem();
+        let m = p.n_execs();
+        let (i, k) = (a / m, a % m);
+        let index = self
+            .sim
+            .pairs()
+            .iter()
+            .position(|q| q.task as usize == i && q.executor as usize == k)
+            .ok_or(SimError::BadAction {
+                index: a,
+                pairs: self.sim.pairs().len(),
+            })?;
+        let now = self.sim.now();
+        self.expected_free[k] = now + p.dur(i, k);
+        self.expected_worked[k] += p.dur(i, k);
+        let mut start = self.fuzzy_free[k];
+        for &j in p.preds(i) {
+            start = start.max_vertex(&self.fuzzy_end[j as usize]);
+        }
+        let d = p.fuzzy(i, k).copied().unwrap_or_else(|| crisp(p.dur(i, k)));
+        let end = start.add(&d);
+        self.fuzzy_end[i] = end;
+        self.fuzzy_free[k] = end;
+        let before_u = self.uncertainty();
+        self.fuzzy_makespan = self.fuzzy_makespan.max_vertex(&end);
+        let du = self.uncertainty() - before_u;
+        self.sim.step(index, self.durations[a])?;
+        let cmax = self.sim.partial_makespan();
+        let dc = cmax - self.cmax;
+        self.cmax = cmax;
+        Ok(-(dc + self.lambda * du) / self.feats.scale)
+    }
+
+    /// Spread a4 − a1 of the partial schedule's fuzzy makespan.
+    pub fn uncertainty(&self) -> f64 {
+        self.fuzzy_makespan.a[3] - self.fuzzy_makespan.a[0]
+    }
+
+    /// The partial (at the end, the realized) makespan.
+    pub fn makespan(&self) -> f64 {
+        self.cmax
+    }
+
+    /// The finished plan, once done.
+    pub fn plan(&self) -> Option<Plan> {
+        self.sim.plan()
+    }
+
+    /// Writes the dynamic part of the observation (task and executor features, action mask)
+    /// into `obs`, whose buffers are sized for this problem.
+    pub fn observe(&self, obs: &mut Obs) {
+        let p = self.sim.problem();
+        let (n, m) = (p.n_tasks(), p.n_execs());
+        let f = self.feats;
+        let now = self.sim.now();
+        obs.task.resize(n * FT, 0.0);
+        obs.exec.resize(m * FE, 0.0);
+        obs.mask.resize(n * m, false);
+        for i in 0..n {
+            let row = &mut obs.task[i * FT..(i + 1) * FT];
+            row.copy_from_slice(&f.task[i * FT..(i + 1) * FT]);
+            let status = match self.sim.state(i) {
+                TaskState::Waiting => 0,
+                TaskState::Ready => 1,
+                TaskState::Scheduled => 2,
+                TaskState::Finished => 3,
+            };
+            row[status] = 1.0;
+            if status == 1 {
+                row[FT - 1] = ((now - self.sim.ready_since(i)) / f.scale) as f32;
+            }
+        }
+        for k in 0..m {
+            let row = &mut obs.exec[k * FE..(k + 1) * FE];
+            row.copy_from_slice(&f.exec[k * FE..(k + 1) * FE]);
+            let until = (self.expected_free[k] - now).max(0.0);
+            let worked = self.expected_worked[k];
+            row[4] = (until / f.scale) as f32;
+            row[5] = (worked / f.scale) as f32;
+            row[6] = if now > 0.0 {
+                (worked / now).min(1.0) as f32
+            } else {
+                0.0
+            };
+            row[7] = f32::from(u8::from(self.sim.exec_free(k) <= now));
+        }
+        obs.mask.copy_from_slice(self.sim.mask());
+    }
+}

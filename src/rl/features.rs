@@ -1,0 +1,194 @@
+//! The heterogeneous graph the policy reads: subtask nodes, executor nodes, precedence edges and
+//! feasibility edges with the pair's duration features.
+//!
+//! What does not change during an episode (fuzzy duration features, graph structure, executor
+//! kinds) is computed once per problem in [`ProblemFeatures`]; an [`Obs`] holds only what a
+//! decision changes (status, waiting time, executor availability and load, the action mask), so
+//! a stored transition costs (n·FT + m·FE + n·m) numbers.
+//!
+//! Times are divided by the problem's scale, max(total shortest work / executors, longest
+//! precedence chain of shortest durations), a lower bound of the makespan, so features of a small
+//! and a large mesh fall in the same range.
+
+use crate::sched::executor::ExecutorKind;
+use crate::sched::problem::Problem;
+
+/// Features per subtask node: status one-hot (waiting, ready, scheduled, finished), mean a1..a4,
+/// mean T, I, F, mean score over its capable executors, remaining work to the sink, successors,
+/// share of executors that can do it, time waited since ready.
+pub const FT: usize = 16;
+/// Features per executor node: kind one-hot (worker, placing robot, tying robot, machine), time
+/// until expected free, work so far, utilization, idle now.
+pub const FE: usize = 8;
+/// Features per feasibility edge: a1..a4, T, I, F, point duration, relative excess over the
+/// task's shortest duration.
+pub const FP: usize = 9;
+
+/// The per-problem, per-episode-constant part of the graph.
+#[derive(Clone, Debug)]
+pub struct ProblemFeatures {
+    /// Subtasks.
+    pub n: usize,
+    /// Executors.
+    pub m: usize,
+    /// Time scale (see the module doc).
+    pub scale: f64,
+    /// Static subtask features, n × FT (status and waiting time left zero).
+    pub task: Vec<f32>,
+    /// Static executor features, m × FE (dynamic entries left zero).
+    pub exec: Vec<f32>,
+    /// Pair features, n × m × FP (zero where the executor cannot do the task).
+    pub pair: Vec<f32>,
+    /// Precedence adjacency, n × n, symmetric (a predecessor or a successor).
+    pub prec: Vec<bool>,
+    /// Feasibility, n × m: the executor can do the task.
+    pub cap: Vec<bool>,
+    /// Executor kinds, by index.
+    pub kinds: Vec<ExecutorKind>,
+}
+
+/// The dynamic part of one observation.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Obs {
+    /// n × FT subtask features.
+    pub task: Vec<f32>,
+    /// m × FE executor features.
+    pub exec: Vec<f32>,
+    /// n × m action mask.
+    pub mask: Vec<bool>,
+}
+
+fn kind_slot(kind: ExecutorKind) -> usize {
+    match kind {
+        ExecutorKind::Worker => 0,
+        ExecutorKind::PlacingRobot => 1,
+        ExecutorKind::TyingRobot => 2,
+        ExecutorKind::Machine => 3,
+    }
+}
+
+/// Longest chain of shortest durations through the precedence graph.
+fn critical_path(p: &Problem) -> f64 {
+    let mut tail = vec![0.0f64; p.n_tasks()];
+    for &i in p.topo().iter().rev() {
+        let i = i as usize;
+        let after = p
+            .succs(i)
+            .iter()
+            .map(|&j| tail[j as usize])
+            .fold(0.0, f64::max);
+        tail[i] = p.min_dur(i) + after;
+    }
+    tail.into_iter().fold(0.0, f64::max)
+}
+
+impl ProblemFeatures {
+    /// Computes the static features of a problem.
+    pub fn new(p: &Problem) -> ProblemFeatures {
+        let (n, m) = (p.n_tasks(), p.n_execs());
+        let total: f64 = (0..n).map(|i| p.min_dur(i)).sum();
+        let scale = (total / m as f64).max(critical_path(p)).max(1e-9);
+        let (_, work) = crate::sched::dispatch::remaining(p);
+        let max_succ = (0..n).map(|i| p.succs(i).len()).max().unwrap_or(0).max(1) as f32;
+        let mut task = vec![0.0f32; n * FT];
+        let mut pair = vec![0.0f32; n * m * FP];
+        let mut cap = vec![false; n * m];
+        for i in 0..n {
+            let capable = p.capable(i);
+            let mut mean = [0.0f64; 8];
+            for &k in capable {
+                let k = k as usize;
+                let d = p.dur(i, k);
+                let (a, t, ind, f, score) = match p.fuzzy(i, k) {
+                    Some(x) => (x.a, x.t, x.i, x.f, x.score()),
+                    None => ([d; 4], 1.0, 0.0, 0.0, d),
+                };
+                let row = &mut pair[(i * m + k) * FP..(i * m + k + 1) * FP];
+                for v in 0..4 {
+                    row[v] = (a[v] / scale) as f32;
+                    mean[v] += a[v] / scale;
+                }
+                row[4] = t as f32;
+                row[5] = ind as f32;
+                row[6] = f as f32;
+                row[7] = (d / scale) as f32;
+                row[8] = (d / p.min_dur(i).max(1e-9) - 1.0).min(10.0) as f32;
+                mean[4] += t;
+                mean[5] += ind;
+                mean[6] += f;
+                mean[7] += score / scale;
+                cap[i * m + k] = true;
+            }
+            let c = capable.len() as f64;
+            let row = &mut task[i * FT..(i + 1) * FT];
+            for v in 0..8 {
+                row[4 + v] = (mean[v] / c) as f32;
+            }
+            row[12] = (work[i] / scale) as f32;
+            row[13] = p.succs(i).len() as f32 / max_succ;
+            row[14] = (c / m as f64) as f32;
+        }
+        let mut prec = vec![false; n * n];
+        for i in 0..n {
+            for &j in p.preds(i) {
+                let j = j as usize;
+                prec[i * n + j] = true;
+                prec[j * n + i] = true;
+            }
+        }
+        let mut exec = vec![0.0f32; m * FE];
+        for k in 0..m {
+            exec[k * FE + kind_slot(p.exec_kind[k])] = 1.0;
+        }
+        ProblemFeatures {
+            n,
+            m,
+            scale,
+            task,
+            exec,
+            pair,
+            prec,
+            cap,
+            kinds: p.exec_kind.clone(),
+        }
+    }
+
+    /// An empty observation buffer sized for this problem.
+    pub fn obs(&self) -> Obs {
+        Obs {
+            task: vec![0.0; self.n * FT],
+            exec: vec![0.0; self.m * FE],
+            mask: vec![false; self.n * self.m],
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::sched::instance::Instance;
+
+    fn chain() -> Problem {
+        let json = r#"{"name":"t","tasks":[{"id":"a"},{"id":"b","predecessors":["a"]}],
+          "executors":[{"id":"M1","kind":"machine"},{"id":"M2","kind":"machine"}],
+          "durations":[{"task":"a","executor":"M1","point":3},{"task":"b","executor":"M1","point":2},
+                       {"task":"b","executor":"M2","point":4}]}"#;
+        Problem::new(&Instance::from_json(json).unwrap()).unwrap()
+    }
+
+    #[test]
+    fn scale_is_the_longer_of_load_and_chain() {
+        let f = ProblemFeatures::new(&chain());
+        // Shortest work 3 + 2 = 5 over 2 executors is 2.5; the chain a → b is 5.
+        assert_eq!(f.scale, 5.0);
+        assert_eq!(f.cap, vec![true, false, true, true]);
+        assert_eq!(f.prec, vec![false, true, true, false]);
+        // b on M2: point 4 / 5, and 4 / 2 − 1 = 1 over its shortest.
+        let row = &f.pair[3 * FP..4 * FP];
+        assert_eq!(row[7], 0.8);
+        assert_eq!(row[8], 1.0);
+        // Remaining work of a: itself and b, 5 / 5.
+        assert_eq!(f.task[12], 1.0);
+        assert_eq!(f.exec[3], 1.0);
+    }
+}

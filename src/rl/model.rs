@@ -1,0 +1,300 @@
+//! The policy network: a heterogeneous graph-attention encoder and an actor-critic head
+//! (paper §2.3; DESIGN.md, "Policy").
+//!
+//! Encoder: input projections, then `layers` rounds of multi-head attention over three
+//! relations — subtask ← subtask along precedence edges, subtask ← executor and executor ←
+//! subtask along feasibility edges — each with its own weights; the heads of a relation are
+//! fused by a linear map and added to a self term, then ELU. Mean pooling of subtask and
+//! executor embeddings gives the global state embedding.
+//!
+//! Attention is dense over the (small) node sets with a boolean adjacency: one matmul per
+//! relation for the whole batch, instead of a loop over graphs. Scores are GATv1-style,
+//! LeakyReLU(s_dst(x_i) + s_src(x_j)), where a linear map of the node embedding per head plays
+//! the role of a·W.
+//!
+//! Actor: the first layer of the pair MLP over [h_task, h_exec, g, pair features] is split into
+//! four linear maps broadcast-added over the task × executor grid, so it costs
+//! O((n + m)·d + n·m·FP) instead of O(n·m·(3d + FP)); then tanh, a second tanh layer, a linear
+//! score, and a masked log-softmax over all pairs. Critic: two tanh layers on g.
+
+use burn::nn::{Linear, LinearConfig};
+use burn::prelude::*;
+use burn::tensor::activation::{elu, leaky_relu, log_softmax, softmax, tanh};
+
+use super::features::{FE, FP, FT};
+
+/// Logit given to infeasible pairs (finite, so 0 · log p stays 0 in the entropy).
+pub const MASKED: f32 = -1.0e9;
+
+/// Sizes of the whole policy.
+#[derive(Config, Debug, PartialEq)]
+pub struct PolicyConfig {
+    /// Embedding width of every node (default 32).
+    #[config(default = 32)]
+    pub d_model: usize,
+    /// Attention heads per relation (default 4).
+    #[config(default = 4)]
+    pub heads: usize,
+    /// Attention rounds (default 2).
+    #[config(default = 2)]
+    pub layers: usize,
+    /// Width of the actor's and critic's two hidden layers (default 64).
+    #[config(default = 64)]
+    pub hidden: usize,
+}
+
+/// One relation's multi-head attention: destination nodes attend over their source neighbours.
+#[derive(Module, Debug)]
+pub struct Relation {
+    value: Linear,
+    score_src: Linear,
+    score_dst: Linear,
+    fuse: Linear,
+    #[module(skip)]
+    heads: usize,
+}
+
+/// Config of a [`Relation`].
+#[derive(Config, Debug)]
+pub struct RelationConfig {
+    /// Embedding width.
+    pub d_model: usize,
+    /// Heads.
+    pub heads: usize,
+}
+
+impl RelationConfig {
+    /// Builds the relation on `device`.
+    pub fn init(&self, device: &Device) -> Relation {
+        let (d, h) = (self.d_model, self.heads);
+        Relation {
+            value: LinearConfig::new(d, h * d).with_bias(false).init(device),
+            score_src: LinearConfig::new(d, h).with_bias(false).init(device),
+            score_dst: LinearConfig::new(d, h).with_bias(false).init(device),
+            fuse: LinearConfig::new(h * d, d).init(device),
+            heads: h,
+        }
+    }
+}
+
+impl Relation {
+    /// `dst` [B, N, D] attends over `src` [B, K, D] where `adj` [B, N, K] is true; nodes with no
+    /// neighbour receive zero. Returns [B, N, D].
+    pub fn forward(&self, dst: Tensor<3>, src: Tensor<3>, adj: Tensor<4, Bool>) -> Tensor<3> {
+        let [b, n, d] = dst.dims();
+        let k = src.dims()[1];
+        let h = self.heads;
+        // [B, K, H*D] → [B, H, K, D]
+        let values = self
+            .value
+            .forward(src.clone())
+            .reshape([b, k, h, d])
+            .swap_dims(1, 2);
+        let s_dst = self
+            .score_dst
+            .forward(dst)
+            .swap_dims(1, 2)
+            .unsqueeze_dim::<4>(3); // [B,H,N,1]
+        let s_src = self
+            .score_src
+            .forward(src)
+            .swap_dims(1, 2)
+            .unsqueeze_dim::<4>(2); // [B,H,1,K]
+        let keep = adj.clone().float();
+        let blocked = adj.bool_not().expand([b, h, n, k]);
+        let scores = leaky_relu(s_dst + s_src, 0.2).mask_fill(blocked, MASKED);
+        let alpha = softmax(scores, 3) * keep; // isolated rows → all zero
+        let out = alpha.matmul(values).swap_dims(1, 2).reshape([b, n, h * d]);
+        self.fuse.forward(out)
+    }
+}
+
+/// One attention round over the three relations.
+#[derive(Module, Debug)]
+pub struct GatLayer {
+    task_self: Linear,
+    exec_self: Linear,
+    precedence: Relation,
+    task_from_exec: Relation,
+    exec_from_task: Relation,
+}
+
+impl GatLayer {
+    fn new(d: usize, heads: usize, device: &Device) -> GatLayer {
+        let rel = RelationConfig::new(d, heads);
+        GatLayer {
+            task_self: LinearConfig::new(d, d).init(device),
+            exec_self: LinearConfig::new(d, d).init(device),
+            precedence: rel.init(device),
+            task_from_exec: rel.init(device),
+            exec_from_task: rel.init(device),
+        }
+    }
+
+    fn forward(&self, t: Tensor<3>, e: Tensor<3>, g: &Graph) -> (Tensor<3>, Tensor<3>) {
+        let t2 = self.task_self.forward(t.clone())
+            + self
+                .precedence
+                .forward(t.clone(), t.clone(), g.prec.clone())
+            + self
+                .task_from_exec
+                .forward(t.clone(), e.clone(), g.cap.clone());
+        let e2 =
+            self.exec_self.forward(e.clone()) + self.exec_from_task.forward(e, t, g.cap_t.clone());
+        (elu(t2, 1.0), elu(e2, 1.0))
+    }
+}
+
+/// A batch of graphs as tensors. Structure tensors may have batch size 1 and broadcast: within
+/// one training iteration every environment shares its problem.
+#[derive(Clone, Debug)]
+pub struct Graph {
+    /// [B, N, FT] subtask features.
+    pub task: Tensor<3>,
+    /// [B, M, FE] executor features.
+    pub exec: Tensor<3>,
+    /// [B|1, N, M, FP] pair features.
+    pub pair: Tensor<4>,
+    /// [B|1, 1, N, N] precedence adjacency (head axis 1 broadcasts).
+    pub prec: Tensor<4, Bool>,
+    /// [B|1, 1, N, M] feasibility.
+    pub cap: Tensor<4, Bool>,
+    /// [B|1, 1, M, N] feasibility, transposed.
+    pub cap_t: Tensor<4, Bool>,
+    /// [B, N·M] action mask.
+    pub mask: Tensor<2, Bool>,
+}
+
+/// The whole policy: encoder, actor and critic.
+#[derive(Module, Debug)]
+pub struct Policy {
+    task_in: Linear,
+    exec_in: Linear,
+    layers: Vec<GatLayer>,
+    actor_task: Linear,
+    actor_exec: Linear,
+    actor_global: Linear,
+    actor_pair: Linear,
+    actor_hidden: Linear,
+    actor_out: Linear,
+    critic_in: Linear,
+    critic_hidden: Linear,
+    critic_out: Linear,
+}
+
+impl PolicyConfig {
+    /// Builds the policy on `device` (weights drawn from the device's seeded generator).
+    pub fn init(&self, device: &Device) -> Policy {
+        let (d, h) = (self.d_model, self.hidden);
+        Policy {
+            task_in: LinearConfig::new(FT, d).init(device),
+            exec_in: LinearConfig::new(FE, d).init(device),
+            layers: (0..self.layers)
+                .map(|_| GatLayer::new(d, self.heads, device))
+                .collect(),
+            actor_task: LinearConfig::new(d, h).init(device),
+            actor_exec: LinearConfig::new(d, h).with_bias(false).init(device),
+            actor_global: LinearConfig::new(2 * d, h).with_bias(false).init(device),
+            actor_pair: LinearConfig::new(FP, h).with_bias(false).init(device),
+            actor_hidden: LinearConfig::new(h, h).init(device),
+            actor_out: LinearConfig::new(h, 1).init(device),
+            critic_in: LinearConfig::new(2 * d, h).init(device),
+            critic_hidden: LinearConfig::new(h, h).init(device),
+            critic_out: LinearConfig::new(h, 1).init(device),
+        }
+    }
+}
+
+/// What the policy says about a batch of states.
+#[derive(Clone, Debug)]
+pub struct Output {
+    /// [B, N·M] log-probabilities, ≈ −1e9 at infeasible pairs.
+    pub log_probs: Tensor<2>,
+    /// [B] state values.
+    pub values: Tensor<1>,
+}
+
+impl Policy {
+    /// Scores every pair and values every state of the batch.
+    pub fn forward(&self, g: &Graph) -> Output {
+        let [b, n, _] = g.task.dims();
+        let m = g.exec.dims()[1];
+        let mut t = self.task_in.forward(g.task.clone());
+        let mut e = self.exec_in.forward(g.exec.clone());
+        for layer in &self.layers {
+            (t, e) = layer.forward(t, e, g);
+        }
+        let global = Tensor::cat(vec![t.clone().mean_dim(1), e.clone().mean_dim(1)], 2); // [B,1,2D]
+        let hid = self.actor_task.forward(t).unsqueeze_dim::<4>(2) // [B,N,1,H]
+            + self.actor_exec.forward(e).unsqueeze_dim::<4>(1) // [B,1,M,H]
+            + self.actor_global.forward(global.clone()).unsqueeze_dim::<4>(1) // [B,1,1,H]
+            + self.actor_pair.forward(g.pair.clone()); // [B|1,N,M,H]
+        let hid = tanh(self.actor_hidden.forward(tanh(hid)));
+        let logits = self
+            .actor_out
+            .forward(hid)
+            .reshape([b, n * m])
+            .mask_fill(g.mask.clone().bool_not(), MASKED);
+        let v = tanh(self.critic_in.forward(global));
+        let v = tanh(self.critic_hidden.forward(v));
+        let values = self.critic_out.forward(v).reshape([b]);
+        Output {
+            log_probs: log_softmax(logits, 1),
+            values,
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::rl::batch::{graph, Structure};
+    use crate::rl::features::ProblemFeatures;
+    use crate::sched::instance::Instance;
+    use crate::sched::problem::Problem;
+
+    fn problem() -> Problem {
+        let json = r#"{"name":"t","tasks":[{"id":"a"},{"id":"b","predecessors":["a"]},{"id":"c"}],
+          "executors":[{"id":"M1","kind":"machine"},{"id":"M2","kind":"machine"}],
+          "durations":[{"task":"a","executor":"M1","point":3},{"task":"b","executor":"M1","point":2},
+                       {"task":"b","executor":"M2","point":4},{"task":"c","executor":"M1","point":5}]}"#;
+        Problem::new(&Instance::from_json(json).unwrap()).unwrap()
+    }
+
+    #[test]
+    fn probabilities_are_masked_and_normalized() {
+        let device = Device::flex();
+        device.seed(7);
+        let p = problem();
+        let f = ProblemFeatures::new(&p);
+        let mut obs = f.obs();
+        obs.mask = vec![true, false, false, false, true, false]; // a@M1, c@M1
+        let s = Structure::new(&f, &device);
+        let g = graph(&f, &s, &[&obs, &obs], &device);
+        let policy = PolicyConfig::new().init(&device);
+        let out = policy.forward(&g);
+        assert_eq!(out.log_probs.dims(), [2, 6]);
+        assert_eq!(out.values.dims(), [2]);
+        let probs: Vec<f32> = out.log_probs.exp().into_data().try_to_vec().unwrap();
+        for row in probs.chunks(6) {
+            assert!((row[0] + row[4] - 1.0).abs() < 1e-5, "{row:?}");
+            assert_eq!(row[1] + row[2] + row[3] + row[5], 0.0);
+        }
+    }
+
+    #[test]
+    fn same_seed_same_weights() {
+        let device = Device::flex();
+        let weights = || {
+            device.seed(11);
+            let p = PolicyConfig::new().init(&device);
+            p.critic_out
+                .weight
+                .val()
+                .into_data()
+                .try_to_vec::<f32>()
+                .unwrap()
+        };
+        assert_eq!(weights(), weights());
+    }
+}

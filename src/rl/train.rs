@@ -1,0 +1,525 @@
+//! The PPO training loop: per iteration, draw an instance, roll out `envs` episodes on sampled
+//! duration realizations, update; validate and checkpoint every K iterations.
+//!
+//! Every random choice of iteration `t` comes from a generator seeded by (seed, t), and the
+//! checkpoint holds the weights, the optimizer state and the metrics so far, so a run resumed
+//! from its checkpoint at iteration t continues exactly as the uninterrupted run would.
+//! A killed run loses at most the iterations since its last checkpoint.
+//!
+//! Files in the run folder: `checkpoint/` (policy.bpk, optimizer.bpk, state.json),
+//! `metrics.csv` and `tensorboard/events.out.tfevents.hrc` (rewritten from the checkpoint on
+//! resume, then appended to).
+
+use std::fs;
+use std::io::Write;
+use std::path::{Path, PathBuf};
+use std::time::{Instant, SystemTime, UNIX_EPOCH};
+
+use burn::grad_clipping::GradientClippingConfig;
+use burn::module::Module;
+use burn::optim::{AdamConfig, ModuleOptimizer};
+use burn::prelude::*;
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
+use serde::{Deserialize, Serialize};
+
+use super::batch::Structure;
+use super::config::TrainConfig;
+use super::features::ProblemFeatures;
+use super::instances::{points, realize, Sampler};
+use super::model::{Policy, PolicyConfig};
+use super::ppo::{gae, update, Batch};
+use super::rollout::{self, Choice, Transition};
+use super::tensorboard::EventWriter;
+use super::RlError;
+use crate::sched::dispatch::best_rule;
+use crate::sched::problem::Problem;
+use crate::sched::sim::SimOptions;
+
+/// The validation of one checkpointed policy.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Validation {
+    /// Mean over the validation instances of greedy policy makespan / best rule makespan.
+    pub ratio_to_best_rule: f64,
+    /// Mean greedy makespan (s).
+    pub policy_makespan: f64,
+    /// Mean best-rule makespan (s).
+    pub best_rule_makespan: f64,
+}
+
+/// Metrics of one iteration.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct IterationMetrics {
+    /// Iteration, from 1.
+    pub iteration: usize,
+    /// Mean episode return, −(Cmax + λU)/scale.
+    pub reward: f64,
+    /// Mean realized makespan of the rollouts (s).
+    pub makespan: f64,
+    /// Mean spread of their fuzzy makespans (s).
+    pub uncertainty: f64,
+    /// Clipped surrogate loss.
+    pub policy_loss: f64,
+    /// Value loss.
+    pub value_loss: f64,
+    /// Entropy.
+    pub entropy: f64,
+    /// Approximate KL.
+    pub approx_kl: f64,
+    /// Clip fraction.
+    pub clip_fraction: f64,
+    /// Subtasks and executors of the iteration's instance.
+    pub tasks: usize,
+    /// Executors.
+    pub executors: usize,
+    /// Seconds the iteration took.
+    pub seconds: f64,
+    /// Seconds since the Unix epoch when it ended (for TensorBoard's time axis).
+    pub wall_time: f64,
+    /// Validation, on the iterations that ran one.
+    pub validation: Option<Validation>,
+}
+
+/// What a checkpoint's state.json holds besides the weights.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+struct State {
+    config: TrainConfig,
+    iterations_done: usize,
+    metrics: Vec<IterationMetrics>,
+}
+
+/// A finished training run.
+pub struct Trained {
+    /// The final policy (plain device, no autodiff).
+    pub policy: Policy,
+    /// Its network config.
+    pub net: PolicyConfig,
+    /// Metrics of every iteration.
+    pub metrics: Vec<IterationMetrics>,
+    /// Iteration the run started at (0, or the checkpoint it resumed from).
+    pub resumed_from: usize,
+}
+
+/// The fixed validation instances of a config.
+pub fn validation_set(cfg: &TrainConfig, sampler: &Sampler<'_>) -> Result<Vec<Problem>, RlError> {
+    let mut rng = ChaCha8Rng::seed_from_u64(cfg.seed ^ 0x7661_6c69_6461_7465);
+    (0..cfg.validation)
+        .map(|v| {
+            let inst = sampler.instance(&mut rng, &format!("validation-{v}"))?;
+            Ok(Problem::new(&inst).map_err(super::instances::InstanceDrawError::from)?)
+        })
+        .collect()
+}
+
+/// Greedy policy vs best dispatching rule on each problem.
+pub fn validate(
+    policy: &Policy,
+    set: &[Problem],
+    lambda: f64,
+    device: &Device,
+) -> Result<Validation, RlError> {
+    let (mut ratio, mut pm, mut bm) = (0.0, 0.0, 0.0);
+    for p in set {
+        let f = ProblemFeatures::new(p);
+        let s = Structure::new(&f, device);
+        let d = vec![points(p)];
+        let got = rollout::run::<ChaCha8Rng>(
+            policy,
+            p,
+            &f,
+            &s,
+            &d,
+            lambda,
+            Choice::Greedy,
+            None,
+            device,
+        )?;
+        let mk = got[0].makespan;
+        let (_, best) = best_rule(p, SimOptions::default())?;
+        ratio += mk / best.makespan();
+        pm += mk;
+        bm += best.makespan();
+    }
+    let n = set.len().max(1) as f64;
+    Ok(Validation {
+        ratio_to_best_rule: ratio / n,
+        policy_makespan: pm / n,
+        best_rule_makespan: bm / n,
+    })
+}
+
+fn iteration_rng(seed: u64, iteration: usize) -> ChaCha8Rng {
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    rng.set_stream(iteration as u64 + 1);
+    rng
+}
+
+fn optimizer(cfg: &TrainConfig) -> ModuleOptimizer {
+    AdamConfig::new()
+        .with_grad_clipping(Some(GradientClippingConfig::Norm(cfg.ppo.max_grad_norm)))
+        .init()
+}
+
+fn record_err(path: &Path, e: impl std::fmt::Debug) -> RlError {
+    RlError::Record {
+        path: path.display().to_string(),
+        what: format!("{e:?}"),
+    }
+}
+
+/// Loads weights saved by [`save_policy`] into a network of `net`'s shape.
+pub fn load_policy(net: &PolicyConfig, path: &Path, device: &Device) -> Result<Policy, RlError> {
+    if !path.is_file() {
+        return Err(RlError::Record {
+            path: path.display().to_string(),
+            what: "the weights file is missing".into(),
+        });
+    }
+    net.init(device)
+        .try_load_file(path)
+        .map_err(|e| record_err(path, e))
+}
+
+/// Every float parameter of a policy, flattened in module order: to compare two policies by
+/// value (the burnpack bytes also hold random parameter ids).
+pub fn weights(policy: &Policy) -> Vec<f32> {
+    struct Collect(Vec<f32>);
+    impl burn::module::ModuleVisitor for Collect {
+        fn visit_float<const D: usize>(&mut self, param: &burn::module::Param<Tensor<D>>) {
+            if let Ok(v) = param.val().into_data().try_to_vec::<f32>() {
+                self.0.extend(v);
+            }
+        }
+    }
+    let mut c = Collect(Vec::new());
+    policy.visit(&mut c);
+    c.0
+}
+
+/// Saves a policy's weights (burnpack).
+pub fn save_policy(policy: &Policy, path: &Path) -> Result<(), RlError> {
+    policy
+        .clone()
+        .save_file(path)
+        .map_err(|e| record_err(path, e))
+}
+
+/// The run folder's files.
+struct RunFiles {
+    dir: PathBuf,
+}
+
+impl RunFiles {
+    fn checkpoint(&self) -> PathBuf {
+        self.dir.join("checkpoint")
+    }
+    fn metrics(&self) -> PathBuf {
+        self.dir.join("metrics.csv")
+    }
+    fn events(&self) -> PathBuf {
+        self.dir.join("tensorboard").join("events.out.tfevents.hrc")
+    }
+}
+
+const CSV_HEADER: &str = "iteration,reward,makespan,uncertainty,policy_loss,value_loss,entropy,approx_kl,clip_fraction,tasks,executors,seconds,validation_ratio,validation_policy_makespan,validation_best_rule_makespan";
+
+fn csv_row(m: &IterationMetrics) -> String {
+    let v = m.validation.as_ref();
+    let opt = |x: Option<f64>| x.map(|x| x.to_string()).unwrap_or_default();
+    format!(
+        "{},{},{},{},{},{},{},{},{},{},{},{:.3},{},{},{}",
+        m.iteration,
+        m.reward,
+        m.makespan,
+        m.uncertainty,
+        m.policy_loss,
+        m.value_loss,
+        m.entropy,
+        m.approx_kl,
+        m.clip_fraction,
+        m.tasks,
+        m.executors,
+        m.seconds,
+        opt(v.map(|v| v.ratio_to_best_rule)),
+        opt(v.map(|v| v.policy_makespan)),
+        opt(v.map(|v| v.best_rule_makespan)),
+    )
+}
+
+/// The metrics as CSV text (what the policy artifact stores).
+pub fn metrics_csv(rows: &[IterationMetrics]) -> String {
+    let mut s = String::from(CSV_HEADER);
+    s.push('\n');
+    for m in rows {
+        s.push_str(&csv_row(m));
+        s.push('\n');
+    }
+    s
+}
+
+fn scalars(m: &IterationMetrics) -> Vec<(&'static str, f64)> {
+    let mut v = vec![
+        ("train/reward", m.reward),
+        ("train/makespan", m.makespan),
+        ("train/uncertainty", m.uncertainty),
+        ("loss/policy", m.policy_loss),
+        ("loss/value", m.value_loss),
+        ("loss/entropy", m.entropy),
+        ("ppo/approx_kl", m.approx_kl),
+        ("ppo/clip_fraction", m.clip_fraction),
+        ("time/iteration_seconds", m.seconds),
+    ];
+    if let Some(val) = &m.validation {
+        v.push(("validation/ratio_to_best_rule", val.ratio_to_best_rule));
+        v.push(("validation/policy_makespan", val.policy_makespan));
+    }
+    v
+}
+
+/// Writes the TensorBoard events of `rows` to `path` (a new file).
+pub fn write_events(path: &Path, rows: &[IterationMetrics]) -> Result<(), RlError> {
+    if let Some(parent) = path.parent() {
+        fs::create_dir_all(parent).map_err(RlError::io(parent))?;
+    }
+    let file = fs::File::create(path).map_err(RlError::io(path))?;
+    let start = rows.first().map_or(0.0, |m| m.wall_time);
+    let mut w =
+        EventWriter::new(std::io::BufWriter::new(file), start).map_err(RlError::io(path))?;
+    for m in rows {
+        for (tag, value) in scalars(m) {
+            w.scalar(tag, m.iteration as u64, value as f32, m.wall_time)
+                .map_err(RlError::io(path))?;
+        }
+    }
+    w.flush().map_err(RlError::io(path))
+}
+
+/// Appends one iteration to the live logs.
+fn append_logs(files: &RunFiles, m: &IterationMetrics) -> Result<(), RlError> {
+    let path = files.metrics();
+    let mut f = fs::OpenOptions::new()
+        .append(true)
+        .open(&path)
+        .map_err(RlError::io(&path))?;
+    writeln!(f, "{}", csv_row(m)).map_err(RlError::io(&path))?;
+    let path = files.events();
+    let f = fs::OpenOptions::new()
+        .append(true)
+        .open(&path)
+        .map_err(RlError::io(&path))?;
+    // Appending records to an existing event file: no second version record.
+    let mut w = EventWriter::append(std::io::BufWriter::new(f));
+    for (tag, value) in scalars(m) {
+        w.scalar(tag, m.iteration as u64, value as f32, m.wall_time)
+            .map_err(RlError::io(&path))?;
+    }
+    w.flush().map_err(RlError::io(&path))
+}
+
+fn save_checkpoint(
+    files: &RunFiles,
+    policy: &Policy,
+    optim: &ModuleOptimizer,
+    state: &State,
+) -> Result<(), RlError> {
+    let dir = files.checkpoint();
+    let tmp = files.dir.join(".checkpoint.tmp");
+    let old = files.dir.join(".checkpoint.old");
+    for d in [&tmp, &old] {
+        if d.exists() {
+            fs::remove_dir_all(d).map_err(RlError::io(d))?;
+        }
+    }
+    fs::create_dir_all(&tmp).map_err(RlError::io(&tmp))?;
+    save_policy(policy, &tmp.join("policy.bpk"))?;
+    let opt_path = tmp.join("optimizer.bpk");
+    optim
+        .save(&opt_path)
+        .map_err(|e| record_err(&opt_path, e))?;
+    let state_path = tmp.join("state.json");
+    let json = serde_json::to_string(state).map_err(|e| RlError::Invalid(e.to_string()))?;
+    fs::write(&state_path, json).map_err(RlError::io(&state_path))?;
+    if dir.exists() {
+        fs::rename(&dir, &old).map_err(RlError::io(&dir))?;
+    }
+    fs::rename(&tmp, &dir).map_err(RlError::io(&tmp))?;
+    if old.exists() {
+        fs::remove_dir_all(&old).map_err(RlError::io(&old))?;
+    }
+    Ok(())
+}
+
+/// The iteration a run folder's checkpoint reached, if it has one.
+pub fn checkpoint_iteration(run_dir: &Path) -> Option<usize> {
+    let text = fs::read_to_string(run_dir.join("checkpoint").join("state.json")).ok()?;
+    serde_json::from_str::<State>(&text)
+        .ok()
+        .map(|s| s.iterations_done)
+}
+
+fn load_checkpoint(
+    files: &RunFiles,
+    cfg: &TrainConfig,
+    net: &PolicyConfig,
+    device: &Device,
+) -> Result<(Policy, ModuleOptimizer, State), RlError> {
+    let dir = files.checkpoint();
+    let state_path = dir.join("state.json");
+    let text = fs::read_to_string(&state_path).map_err(RlError::io(&state_path))?;
+    let state: State = serde_json::from_str(&text).map_err(|e| record_err(&state_path, e))?;
+    if &state.config != cfg {
+        return Err(RlError::Invalid(format!(
+            "{}: the checkpoint was made with other [train] settings; resume with the same \
+             pipeline, or start over without --resume",
+            state_path.display()
+        )));
+    }
+    let policy = load_policy(net, &dir.join("policy.bpk"), device)?;
+    let opt_path = dir.join("optimizer.bpk");
+    let optim = optimizer(cfg)
+        .load(&opt_path)
+        .map_err(|e| record_err(&opt_path, e))?;
+    Ok((policy, optim, state))
+}
+
+fn now_unix() -> f64 {
+    SystemTime::now()
+        .duration_since(UNIX_EPOCH)
+        .map_or(0.0, |d| d.as_secs_f64())
+}
+
+/// How a training run starts and stops.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct RunOptions {
+    /// Continue from the run folder's checkpoint, if any.
+    pub resume: bool,
+    /// Stop with an error after this iteration, as a killed run would (for tests of resuming).
+    pub stop_after: Option<usize>,
+}
+
+/// Trains a policy. `run_dir` holds the checkpoint and live logs. `on_iteration` sees every
+/// iteration's metrics as they come.
+pub fn train(
+    cfg: &TrainConfig,
+    sampler: &Sampler<'_>,
+    run_dir: &Path,
+    opts: RunOptions,
+    device: &Device,
+    on_iteration: &mut dyn FnMut(&IterationMetrics),
+) -> Result<Trained, RlError> {
+    if let Some(problem) = cfg.check() {
+        return Err(RlError::Invalid(problem));
+    }
+    let files = RunFiles {
+        dir: run_dir.to_path_buf(),
+    };
+    fs::create_dir_all(run_dir).map_err(RlError::io(run_dir))?;
+    let train_device = device.clone().autodiff();
+    let net = cfg.policy();
+    let (mut policy, mut optim, mut state) = if opts.resume && files.checkpoint().exists() {
+        let (p, o, s) = load_checkpoint(&files, cfg, &net, &train_device)?;
+        (p, o, s)
+    } else {
+        train_device.seed(cfg.seed);
+        let state = State {
+            config: cfg.clone(),
+            iterations_done: 0,
+            metrics: Vec::new(),
+        };
+        (net.init(&train_device), optimizer(cfg), state)
+    };
+    let resumed_from = state.iterations_done;
+    // The live logs restart from what the checkpoint knows.
+    let path = files.metrics();
+    fs::write(&path, metrics_csv(&state.metrics)).map_err(RlError::io(&path))?;
+    write_events(&files.events(), &state.metrics)?;
+    let validation = validation_set(cfg, sampler)?;
+
+    for t in state.iterations_done..cfg.iterations {
+        let started = Instant::now();
+        let mut rng = iteration_rng(cfg.seed, t);
+        let inst = sampler.instance(&mut rng, &format!("train-{t}"))?;
+        let p = Problem::new(&inst).map_err(super::instances::InstanceDrawError::from)?;
+        let f = ProblemFeatures::new(&p);
+        let durations: Vec<Vec<f64>> = (0..cfg.envs).map(|_| realize(&p, &mut rng)).collect();
+        let actor = policy.valid();
+        let s_plain = Structure::new(&f, device);
+        let mut traj: Vec<Vec<Transition>> = Vec::new();
+        let done = rollout::run(
+            &actor,
+            &p,
+            &f,
+            &s_plain,
+            &durations,
+            cfg.lambda,
+            Choice::Sample(&mut rng),
+            Some(&mut traj),
+            device,
+        )?;
+        let mut advantages = Vec::new();
+        let mut returns = Vec::new();
+        for tr in &traj {
+            let (a, r) = gae(tr, cfg.ppo.gamma, cfg.ppo.gae_lambda);
+            advantages.extend(a);
+            returns.extend(r);
+        }
+        let s_train = Structure::new(&f, &train_device);
+        let batch = Batch {
+            features: &f,
+            structure: &s_train,
+            transitions: traj.iter().flatten().collect(),
+            advantages,
+            returns,
+        };
+        let (next, stats) = update(
+            policy,
+            &mut optim,
+            &batch,
+            &cfg.ppo,
+            &mut rng,
+            &train_device,
+        )?;
+        policy = next;
+        let iteration = t + 1;
+        let validation = if iteration % cfg.validate_every == 0 || iteration == cfg.iterations {
+            Some(validate(&policy.valid(), &validation, cfg.lambda, device)?)
+        } else {
+            None
+        };
+        let e = done.len().max(1) as f64;
+        let m = IterationMetrics {
+            iteration,
+            reward: done.iter().map(|d| d.ret).sum::<f64>() / e,
+            makespan: done.iter().map(|d| d.makespan).sum::<f64>() / e,
+            uncertainty: done.iter().map(|d| d.uncertainty).sum::<f64>() / e,
+            policy_loss: stats.policy_loss,
+            value_loss: stats.value_loss,
+            entropy: stats.entropy,
+            approx_kl: stats.approx_kl,
+            clip_fraction: stats.clip_fraction,
+            tasks: p.n_tasks(),
+            executors: p.n_execs(),
+            seconds: started.elapsed().as_secs_f64(),
+            wall_time: now_unix(),
+            validation,
+        };
+        append_logs(&files, &m)?;
+        on_iteration(&m);
+        state.metrics.push(m);
+        state.iterations_done = iteration;
+        if iteration % cfg.checkpoint_every == 0 || iteration == cfg.iterations {
+            save_checkpoint(&files, &policy, &optim, &state)?;
+        }
+        if opts.stop_after == Some(iteration) && iteration < cfg.iterations {
+            return Err(RlError::Invalid(format!(
+                "stopped after iteration {iteration} as asked; `hrc train --resume` continues"
+            )));
+        }
+    }
+    Ok(Trained {
+        policy: policy.valid(),
+        net,
+        metrics: state.metrics,
+        resumed_from,
+    })
+}

@@ -1,0 +1,266 @@
+//! `hrc train`, `hrc schedule --method policy` and `hrc evaluate --online` through the binary,
+//! on a tiny training config (small meshes, a few iterations) so each run takes seconds.
+
+use crate::util::Dir;
+
+/// A pipeline whose training run is tiny: 6 iterations on meshes of 3–5 bars.
+pub const TINY_PIPELINE: &str = "\
+[pipeline]
+seed = 1
+[fit]
+min_count = 3
+[task]
+main_bars = 4
+distribution_bars = 4
+[team]
+spec = \"2W+1P+2T\"
+[schedule]
+method = \"policy\"
+samples = 4
+[train]
+iterations = 6
+envs = 2
+validation = 2
+validate_every = 3
+checkpoint_every = 2
+seed = 5
+[train.instances]
+main_bars = [3, 5]
+distribution_bars = [3, 5]
+workers = [1, 2]
+placing = [0, 1]
+tying = [0, 2]
+team_size = [2, 5]
+[train.ppo]
+epochs = 2
+minibatch = 16
+[train.net]
+d_model = 8
+heads = 2
+hidden = 16
+";
+
+/// A campaign fitted and ready to train on.
+fn fitted(dir: &Dir) {
+    crate::pipeline::small_campaign(dir);
+    dir.write("p.toml", TINY_PIPELINE);
+    dir.run(&["ingest", "--pipeline", "p.toml", "annotations/campaign.csv"])
+        .ok();
+    dir.run(&["fit", "--pipeline", "p.toml"]).ok();
+}
+
+fn policy_dir(dir: &Dir) -> std::path::PathBuf {
+    let id = std::fs::read_to_string(dir.join("models/policies/latest")).unwrap();
+    dir.join(&format!("models/policies/{}", id.trim()))
+}
+
+#[test]
+fn train_writes_a_complete_policy_artifact_and_is_then_up_to_date() {
+    let dir = Dir::new();
+    fitted(&dir);
+    let data = dir
+        .run(&["--json", "train", "--pipeline", "p.toml"])
+        .json_data();
+    assert_eq!(data["resumed_from"], 0, "{data}");
+    let out = policy_dir(&dir);
+    for f in [
+        "policy.bpk",
+        "policy.json",
+        "train.json",
+        "metrics.csv",
+        "validation.json",
+        "reward.svg",
+        "loss.svg",
+        "tensorboard/events.out.tfevents.hrc",
+        "manifest.json",
+    ] {
+        assert!(out.join(f).is_file(), "{f} missing in {}", out.display());
+    }
+    let csv = std::fs::read_to_string(out.join("metrics.csv")).unwrap();
+    assert_eq!(csv.lines().count(), 1 + 6, "{csv}");
+    let validation: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("validation.json")).unwrap())
+            .unwrap();
+    assert_eq!(validation.as_array().map(Vec::len), Some(2), "{validation}");
+    let manifest = std::fs::read_to_string(out.join("manifest.json")).unwrap();
+    assert!(manifest.contains("\"svtnn\""), "{manifest}");
+    // The run folder is gone once the artifact is stored.
+    assert!(!dir.join("models/.runs").read_dir().unwrap().any(|_| true));
+    let again = dir
+        .run(&["--json", "train", "--pipeline", "p.toml"])
+        .json_data();
+    assert!(again["resumed_from"].is_null(), "{again}");
+    dir.run(&["artifacts", "verify"]).ok();
+}
+
+/// A stored policy's parameters by value.
+fn weights(artifact: &std::path::Path) -> Vec<f32> {
+    let meta: hrc::pipeline::train::PolicyMeta =
+        serde_json::from_str(&std::fs::read_to_string(artifact.join("policy.json")).unwrap())
+            .unwrap();
+    let device = burn::prelude::Device::flex();
+    let policy =
+        hrc::rl::train::load_policy(&meta.net, &artifact.join("policy.bpk"), &device).unwrap();
+    hrc::rl::train::weights(&policy)
+}
+
+#[test]
+fn a_resumed_run_ends_with_the_weights_of_an_uninterrupted_one() {
+    let dir = Dir::new();
+    fitted(&dir);
+    // Killed after iteration 3: the checkpoint of iteration 2 survives, iteration 3 is lost.
+    let stopped = dir.run(&["train", "--pipeline", "p.toml", "--stop-after", "3"]);
+    assert!(stopped.user_error().contains("--resume"));
+    let refused = dir.run(&["train", "--pipeline", "p.toml"]);
+    assert!(
+        refused.user_error().contains("iteration 2 of 6"),
+        "{}",
+        refused.stderr()
+    );
+    let data = dir
+        .run(&["--json", "train", "--pipeline", "p.toml", "--resume"])
+        .json_data();
+    assert_eq!(data["resumed_from"], 2, "{data}");
+    let resumed = weights(&policy_dir(&dir));
+    let resumed_csv = std::fs::read_to_string(policy_dir(&dir).join("metrics.csv")).unwrap();
+
+    let fresh = Dir::new();
+    fitted(&fresh);
+    fresh.run(&["train", "--pipeline", "p.toml"]).ok();
+    let whole = weights(&policy_dir(&fresh));
+    let whole_csv = std::fs::read_to_string(policy_dir(&fresh).join("metrics.csv")).unwrap();
+    assert_eq!(policy_dir(&dir).file_name(), policy_dir(&fresh).file_name());
+    assert!(!whole.is_empty());
+    assert!(
+        resumed == whole,
+        "resumed weights differ from the uninterrupted run's"
+    );
+    // Same rewards and losses row for row (the seconds column is wall time).
+    let strip = |csv: &str| -> Vec<String> {
+        csv.lines()
+            .map(|l| {
+                let f: Vec<&str> = l.split(',').collect();
+                [&f[..11], &f[12..]].concat().join(",")
+            })
+            .collect()
+    };
+    assert_eq!(strip(&resumed_csv), strip(&whole_csv));
+}
+
+#[test]
+fn schedule_and_online_evaluation_with_the_policy() {
+    let dir = Dir::new();
+    fitted(&dir);
+    dir.run(&["train", "--pipeline", "p.toml"]).ok();
+    let greedy = dir
+        .run(&[
+            "--json",
+            "schedule",
+            "--pipeline",
+            "p.toml",
+            "--method",
+            "policy",
+            "--out",
+            "s.json",
+            "--gantt",
+            "g.svg",
+        ])
+        .json_data();
+    assert_eq!(greedy["method"], "policy", "{greedy}");
+    let sampled = dir
+        .run(&[
+            "--json",
+            "schedule",
+            "--pipeline",
+            "p.toml",
+            "--method",
+            "policy",
+            "--sample",
+            "8",
+        ])
+        .json_data();
+    assert!(sampled["makespan"].as_f64().unwrap() > 0.0);
+    assert!(dir.join("g.svg").is_file());
+    let r = dir
+        .run(&[
+            "--json",
+            "evaluate",
+            "--pipeline",
+            "p.toml",
+            "--online",
+            "--schedule",
+            "s.json",
+            "--realizations",
+            "50",
+        ])
+        .json_data();
+    assert_eq!(r["n"], 50, "{r}");
+    assert_eq!(r["planned"], greedy["makespan"]);
+    assert!(r["mean"].as_f64().unwrap() > 0.0);
+}
+
+#[test]
+fn a_damaged_weights_file_is_refused_with_its_name() {
+    let dir = Dir::new();
+    fitted(&dir);
+    dir.run(&["train", "--pipeline", "p.toml"]).ok();
+    let weights = policy_dir(&dir).join("policy.bpk");
+    let bytes = std::fs::read(&weights).unwrap();
+    std::fs::write(&weights, &bytes[..bytes.len() / 2]).unwrap();
+    let err = dir
+        .run(&["schedule", "--pipeline", "p.toml", "--method", "policy"])
+        .user_error();
+    assert!(err.contains("policy.bpk"), "{err}");
+}
+
+#[test]
+fn a_team_with_an_executor_kind_never_trained_on_is_refused() {
+    let dir = Dir::new();
+    fitted(&dir);
+    dir.write(
+        "workers_only.toml",
+        &TINY_PIPELINE.replace(
+            "placing = [0, 1]\ntying = [0, 2]",
+            "placing = [0, 0]\ntying = [0, 0]",
+        ),
+    );
+    dir.run(&["train", "--pipeline", "workers_only.toml"]).ok();
+    let err = dir
+        .run(&[
+            "schedule",
+            "--pipeline",
+            "p.toml",
+            "--method",
+            "policy",
+            "--team",
+            "2W+1T",
+        ])
+        .user_error();
+    assert!(err.contains("TyingRobot") && err.contains("T1"), "{err}");
+}
+
+#[test]
+fn an_svtnn_artifact_without_a_subtask_the_mesh_needs_is_refused() {
+    let dir = Dir::new();
+    fitted(&dir);
+    let id = std::fs::read_to_string(dir.join("models/svtnn/latest")).unwrap();
+    let path = dir.join(&format!("models/svtnn/{}/svtnn.json", id.trim()));
+    let mut fits: Vec<serde_json::Value> =
+        serde_json::from_str(&std::fs::read_to_string(&path).unwrap()).unwrap();
+    fits.retain(|g| g["subtask"] != "tie_middle");
+    std::fs::write(&path, serde_json::to_string(&fits).unwrap()).unwrap();
+    let err = dir.run(&["train", "--pipeline", "p.toml"]).user_error();
+    assert!(err.contains("tie_middle"), "{err}");
+}
+
+#[test]
+fn bad_train_settings_are_named() {
+    let dir = Dir::new();
+    fitted(&dir);
+    dir.write(
+        "bad.toml",
+        &TINY_PIPELINE.replace("workers = [1, 2]", "workers = [3, 1]"),
+    );
+    let err = dir.run(&["train", "--pipeline", "bad.toml"]).user_error();
+    assert!(err.contains("workers") && err.contains("[3, 1]"), "{err}");
+}
