@@ -219,7 +219,7 @@ fn a_team_with_an_executor_kind_never_trained_on_is_refused() {
     fitted(&dir);
     dir.write(
         "workers_only.toml",
-        &TINY_PIPELINE.replace(
+        TINY_PIPELINE.replace(
             "placing = [0, 1]\ntying = [0, 2]",
             "placing = [0, 0]\ntying = [0, 0]",
         ),
@@ -259,7 +259,7 @@ fn bad_train_settings_are_named() {
     fitted(&dir);
     dir.write(
         "bad.toml",
-        &TINY_PIPELINE.replace("workers = [1, 2]", "workers = [3, 1]"),
+        TINY_PIPELINE.replace("workers = [1, 2]", "workers = [3, 1]"),
     );
     let err = dir.run(&["train", "--pipeline", "bad.toml"]).user_error();
     assert!(err.contains("workers") && err.contains("[3, 1]"), "{err}");

@@ -25,8 +25,7 @@ pub fn train(
         &p.train,
         &p.executors,
         svtnn,
-        resume,
-        stop_after,
+        stage::Start { resume, stop_after },
         device,
         printer.progress(),
     )?;

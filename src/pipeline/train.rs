@@ -113,6 +113,15 @@ pub enum Resume {
     Restart,
 }
 
+/// How a training run starts, and (for tests) where it stops.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Start {
+    /// What to do with a killed run's checkpoint.
+    pub resume: Resume,
+    /// Stop with an error after this iteration, as if killed.
+    pub stop_after: Option<usize>,
+}
+
 /// The outcome of the train stage.
 pub struct TrainOutcome {
     /// The artifact written or found.
@@ -129,11 +138,11 @@ pub fn train(
     cfg: &TrainConfig,
     executors: &ExecutorConfig,
     svtnn: &str,
-    resume: Resume,
-    stop_after: Option<usize>,
+    start: Start,
     device: &Device,
     progress: Progress,
 ) -> anyhow::Result<TrainOutcome> {
+    let Start { resume, stop_after } = start;
     if let Some(problem) = cfg.check() {
         bail!("{problem}");
     }
@@ -359,8 +368,10 @@ pub fn run_stage(
         &pipeline.train,
         &pipeline.executors,
         svtnn_id,
-        Resume::Continue,
-        None,
+        Start {
+            resume: Resume::Continue,
+            stop_after: None,
+        },
         device,
         progress,
     )
