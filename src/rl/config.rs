@@ -220,6 +220,12 @@ impl TrainConfig {
         if let Some((name, _)) = positive.iter().find(|(_, v)| *v == 0) {
             return Some(format!("[train] {name}: expected at least 1, found 0"));
         }
+        if self.net.d_model % self.net.heads != 0 {
+            return Some(format!(
+                "[train.net] heads: expected a divisor of d_model = {}, found {}",
+                self.net.d_model, self.net.heads
+            ));
+        }
         let p = &self.ppo;
         if !(p.lr > 0.0 && p.lr.is_finite()) {
             return Some(format!("[train.ppo] lr: expected > 0, found {}", p.lr));

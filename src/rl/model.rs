@@ -12,14 +12,16 @@
 //! LeakyReLU(s_dst(x_i) + s_src(x_j)), where a linear map of the node embedding per head plays
 //! the role of a·W.
 //!
-//! Actor: the first layer of the pair MLP over [h_task, h_exec, g, pair features] is split into
-//! four linear maps broadcast-added over the task × executor grid, so it costs
-//! O((n + m)·d + n·m·FP) instead of O(n·m·(3d + FP)); then tanh, a second tanh layer, a linear
-//! score, and a masked log-softmax over all pairs. Critic: two tanh layers on g.
+//! Actor: only feasible pairs are scored, from a packed edge list (in non-delay mode a decision
+//! offers a handful of the n·m pairs). The first layer of the pair MLP over [h_task, h_exec, g,
+//! pair features] is split into four linear maps applied per node and gathered per pair, so it
+//! costs O((n + m)·d) per state plus O(FP) per pair; then tanh, a second tanh layer, a linear
+//! score, scattered into the [B, n·m] grid for a masked log-softmax. Critic: two tanh layers on g.
 
 use burn::nn::{Linear, LinearConfig};
 use burn::prelude::*;
 use burn::tensor::activation::{elu, leaky_relu, log_softmax, softmax, tanh};
+use burn::tensor::IndexingUpdateOp;
 
 use super::features::{FE, FP, FT};
 
@@ -32,7 +34,7 @@ pub struct PolicyConfig {
     /// Embedding width of every node (default 32).
     #[config(default = 32)]
     pub d_model: usize,
-    /// Attention heads per relation (default 4).
+    /// Attention heads per relation (default 4; must divide `d_model`).
     #[config(default = 4)]
     pub heads: usize,
     /// Attention rounds (default 2).
@@ -68,10 +70,10 @@ impl RelationConfig {
     pub fn init(&self, device: &Device) -> Relation {
         let (d, h) = (self.d_model, self.heads);
         Relation {
-            value: LinearConfig::new(d, h * d).with_bias(false).init(device),
+            value: LinearConfig::new(d, d).with_bias(false).init(device),
             score_src: LinearConfig::new(d, h).with_bias(false).init(device),
             score_dst: LinearConfig::new(d, h).with_bias(false).init(device),
-            fuse: LinearConfig::new(h * d, d).init(device),
+            fuse: LinearConfig::new(d, d).init(device),
             heads: h,
         }
     }
@@ -79,16 +81,17 @@ impl RelationConfig {
 
 impl Relation {
     /// `dst` [B, N, D] attends over `src` [B, K, D] where `adj` [B, N, K] is true; nodes with no
-    /// neighbour receive zero. Returns [B, N, D].
+    /// neighbour receive zero. Each head carries D / heads channels; their concatenation is fused
+    /// by a linear map. Returns [B, N, D].
     pub fn forward(&self, dst: Tensor<3>, src: Tensor<3>, adj: Tensor<4, Bool>) -> Tensor<3> {
         let [b, n, d] = dst.dims();
         let k = src.dims()[1];
         let h = self.heads;
-        // [B, K, H*D] → [B, H, K, D]
+        // [B, K, D] → [B, H, K, D/H]
         let values = self
             .value
             .forward(src.clone())
-            .reshape([b, k, h, d])
+            .reshape([b, k, h, d / h])
             .swap_dims(1, 2);
         let s_dst = self
             .score_dst
@@ -104,7 +107,7 @@ impl Relation {
         let blocked = adj.bool_not().expand([b, h, n, k]);
         let scores = leaky_relu(s_dst + s_src, 0.2).mask_fill(blocked, MASKED);
         let alpha = softmax(scores, 3) * keep; // isolated rows → all zero
-        let out = alpha.matmul(values).swap_dims(1, 2).reshape([b, n, h * d]);
+        let out = alpha.matmul(values).swap_dims(1, 2).reshape([b, n, d]);
         self.fuse.forward(out)
     }
 }
@@ -153,8 +156,16 @@ pub struct Graph {
     pub task: Tensor<3>,
     /// [B, M, FE] executor features.
     pub exec: Tensor<3>,
-    /// [B|1, N, M, FP] pair features.
-    pub pair: Tensor<4>,
+    /// [P, FP] features of the P feasible pairs of the whole batch.
+    pub pair: Tensor<2>,
+    /// [P] each feasible pair's flat index into [B, N·M].
+    pub pair_index: Tensor<1, Int>,
+    /// [P] its subtask's row in [B·N].
+    pub pair_task: Tensor<1, Int>,
+    /// [P] its executor's row in [B·M].
+    pub pair_exec: Tensor<1, Int>,
+    /// [P] its state's row in [B].
+    pub pair_state: Tensor<1, Int>,
     /// [B|1, 1, N, N] precedence adjacency (head axis 1 broadcasts).
     pub prec: Tensor<4, Bool>,
     /// [B|1, 1, N, M] feasibility.
@@ -225,14 +236,20 @@ impl Policy {
             (t, e) = layer.forward(t, e, g);
         }
         let global = Tensor::cat(vec![t.clone().mean_dim(1), e.clone().mean_dim(1)], 2); // [B,1,2D]
-        let hid = self.actor_task.forward(t).unsqueeze_dim::<4>(2) // [B,N,1,H]
-            + self.actor_exec.forward(e).unsqueeze_dim::<4>(1) // [B,1,M,H]
-            + self.actor_global.forward(global.clone()).unsqueeze_dim::<4>(1) // [B,1,1,H]
-            + self.actor_pair.forward(g.pair.clone()); // [B|1,N,M,H]
+        let h = self.actor_hidden.weight.dims()[0];
+        let gather = |x: Tensor<3>, rows: usize, idx: &Tensor<1, Int>| {
+            x.reshape([rows, h]).select(0, idx.clone())
+        };
+        let hid = gather(self.actor_task.forward(t), b * n, &g.pair_task)
+            + gather(self.actor_exec.forward(e), b * m, &g.pair_exec)
+            + gather(self.actor_global.forward(global.clone()), b, &g.pair_state)
+            + self.actor_pair.forward(g.pair.clone()); // [P, H]
         let hid = tanh(self.actor_hidden.forward(tanh(hid)));
-        let logits = self
-            .actor_out
-            .forward(hid)
+        let p = g.pair_index.dims()[0];
+        let scores = self.actor_out.forward(hid).reshape([p]);
+        let device = scores.device();
+        let logits = Tensor::<1>::zeros([b * n * m], &device)
+            .select_assign(0, g.pair_index.clone(), scores, IndexingUpdateOp::Add)
             .reshape([b, n * m])
             .mask_fill(g.mask.clone().bool_not(), MASKED);
         let v = tanh(self.critic_in.forward(global));

@@ -456,6 +456,7 @@ pub fn train(
             Some(&mut traj),
             device,
         )?;
+        let rollout_s = started.elapsed().as_secs_f64();
         let mut advantages = Vec::new();
         let mut returns = Vec::new();
         for tr in &traj {
@@ -480,6 +481,14 @@ pub fn train(
             &train_device,
         )?;
         policy = next;
+        let update_s = started.elapsed().as_secs_f64() - rollout_s;
+        tracing::debug!(
+            iteration = t + 1,
+            rollout_s,
+            update_s,
+            transitions = batch.transitions.len(),
+            "ppo iteration"
+        );
         let iteration = t + 1;
         let validation = if iteration % cfg.validate_every == 0 || iteration == cfg.iterations {
             Some(validate(&policy.valid(), &validation, cfg.lambda, device)?)
