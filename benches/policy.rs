@@ -10,11 +10,12 @@ use hrc::rl::features::ProblemFeatures;
 use hrc::rl::infer::{plan, Decode};
 use hrc::rl::instances::realize;
 use hrc::rl::ppo::{gae, update, Batch};
-use hrc::rl::rollout::{self, Choice, Transition};
+use hrc::rl::rollout::{self, Choice, Episodes, Transition};
 use hrc::sched::durations::calibration_table;
 use hrc::sched::executor::ExecutorConfig;
 use hrc::sched::instance::Instance;
 use hrc::sched::problem::Problem;
+use hrc::sched::sim::Mode;
 use hrc::sched::task_model::{MeshConfig, TaskModel};
 use hrc::sched::team::TeamConfig;
 use rand::SeedableRng;
@@ -55,7 +56,9 @@ fn inference(c: &mut Criterion) {
         })
     });
     c.bench_function("policy_greedy_plan_15x15", |b| {
-        b.iter(|| black_box(plan(&policy, &p, Decode::Greedy, &device).expect("plan")))
+        b.iter(|| {
+            black_box(plan(&policy, &p, Decode::Greedy, Mode::Active, &device).expect("plan"))
+        })
     });
     let mut g = c.benchmark_group("policy_rollout_15x15_8envs");
     g.throughput(Throughput::Elements((8 * p.n_tasks()) as u64));
@@ -68,8 +71,11 @@ fn inference(c: &mut Criterion) {
                 &p,
                 &f,
                 &s,
-                &d,
-                0.5,
+                &Episodes {
+                    durations: &d,
+                    lambda: 0.5,
+                    mode: Mode::Active,
+                },
                 Choice::Sample(&mut rng),
                 None,
                 &device,
@@ -98,8 +104,11 @@ fn ppo_update(c: &mut Criterion) {
         &p,
         &f,
         &s,
-        &d,
-        0.5,
+        &Episodes {
+            durations: &d,
+            lambda: 0.5,
+            mode: Mode::Active,
+        },
         Choice::Sample(&mut rng),
         Some(&mut traj),
         &device,

@@ -7,6 +7,7 @@
 //! run (the message names the file, record and fix), 2 a usage error (from clap).
 
 mod artifacts;
+mod compare;
 mod config;
 mod debug;
 mod device;
@@ -113,6 +114,43 @@ pub enum Command {
         /// Stop with exit 1 after this iteration, as if killed (tests of --resume).
         #[arg(long, hide = true, value_name = "N")]
         stop_after: Option<usize>,
+    },
+    /// Compare the trained policy with the baselines on held-out cases (or on Brandimarte).
+    Compare {
+        /// The pipeline whose mesh and executors the cases use.
+        #[arg(long, short, default_value = "pipelines/default.toml")]
+        pipeline: PathBuf,
+        /// The `policies` artifact.
+        #[arg(long, default_value = "latest")]
+        policy: String,
+        /// The `svtnn` artifact timing the workers.
+        #[arg(long, default_value = "latest")]
+        svtnn: String,
+        /// Teams, comma-separated (default: 5, 8 and 10 executors).
+        #[arg(
+            long,
+            value_delimiter = ',',
+            default_value = "2W+1P+2T,3W+1P+4T,3W+1P+6T"
+        )]
+        teams: Vec<String>,
+        /// Cases (worker skill draws) per team.
+        #[arg(long, default_value_t = 4)]
+        cases: usize,
+        /// Realizations each plan is executed under.
+        #[arg(long, default_value_t = 2000)]
+        realizations: usize,
+        /// Sampled policy plans (best of K).
+        #[arg(long, default_value_t = 16)]
+        samples: usize,
+        /// GA evaluation budget.
+        #[arg(long, default_value_t = 200_000)]
+        ga_budget: u64,
+        /// Seed.
+        #[arg(long, default_value_t = 0)]
+        seed: u64,
+        /// Instead: the policy's gaps on mk01.fjs … mk10.fjs in this folder.
+        #[arg(long, value_name = "DIR")]
+        fjsp: Option<PathBuf>,
     },
     /// Fit SVTNNs per (subtask, skill) to a duration table (the `svtnn` artifact).
     Fit {
@@ -409,6 +447,41 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
             },
             &device,
         ),
+        Command::Compare {
+            pipeline,
+            policy,
+            svtnn,
+            teams,
+            cases,
+            realizations,
+            samples,
+            ga_budget,
+            seed,
+            fjsp,
+        } => {
+            if cases == 0 || realizations == 0 || samples == 0 {
+                anyhow::bail!("--cases, --realizations and --samples must be at least 1");
+            }
+            compare::compare(
+                &printer,
+                &store,
+                &compare::CompareArgs {
+                    pipeline,
+                    policy,
+                    svtnn,
+                    fjsp,
+                    config: crate::pipeline::compare::CompareConfig {
+                        teams,
+                        cases,
+                        realizations,
+                        samples,
+                        ga_budget,
+                        seed,
+                    },
+                },
+                &device()?,
+            )
+        }
         Command::Fit {
             pipeline,
             durations,

@@ -4,6 +4,7 @@
 //! The stage libraries (`durations`, `svtnn`, …) compute; this module wires their inputs and
 //! outputs to the store, so no stage library needs to know about another's artifact.
 
+pub mod compare;
 pub mod fit;
 pub mod schedule;
 pub mod train;

@@ -197,7 +197,13 @@ pub fn plan(
                 );
             };
             run.loaded.check(&p)?;
-            let plan = crate::rl::infer::plan(&run.loaded.policy, &p, run.decode, run.device)?;
+            let plan = crate::rl::infer::plan(
+                &run.loaded.policy,
+                &p,
+                run.decode,
+                run.loaded.meta.mode,
+                run.device,
+            )?;
             (plan, None, None)
         }
     };
@@ -390,7 +396,10 @@ pub fn evaluate_online(
     loaded.check(&p)?;
     let planned = match planned {
         Some(x) => x,
-        None => crate::rl::infer::plan(&loaded.policy, &p, Decode::Greedy, device)?.makespan(),
+        None => {
+            crate::rl::infer::plan(&loaded.policy, &p, Decode::Greedy, loaded.meta.mode, device)?
+                .makespan()
+        }
     };
     // Realizations run in batches: one forward pass per decision for the whole batch.
     let mut makespans = Vec::with_capacity(n);

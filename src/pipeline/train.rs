@@ -45,6 +45,8 @@ pub struct PolicyMeta {
     pub subtasks: Vec<Subtask>,
     /// Uncertainty weight of the reward.
     pub lambda: f64,
+    /// Decision mode it was trained in (and plans in).
+    pub mode: crate::sched::sim::Mode,
     /// The `svtnn` version trained on.
     pub svtnn: String,
     /// Iterations trained.
@@ -208,6 +210,7 @@ pub fn train(
             .into_iter()
             .collect(),
         lambda: cfg.lambda,
+        mode: cfg.mode,
         svtnn: svtnn_id,
         iterations: cfg.iterations,
     };

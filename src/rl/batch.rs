@@ -5,7 +5,7 @@
 use burn::prelude::*;
 use burn::tensor::TensorData;
 
-use super::features::{Obs, ProblemFeatures, FE, FP, FT};
+use super::features::{Obs, ProblemFeatures, FD, FE, FP, FT};
 use super::model::Graph;
 
 /// The problem's structure tensors (adjacencies), batch size 1.
@@ -53,6 +53,7 @@ pub fn graph(f: &ProblemFeatures, s: &Structure, obs: &[&Obs], device: &Device) 
             of_exec.push((j * m + k) as i64);
             of_state.push(j as i64);
             pair.extend_from_slice(&f.pair[a * FP..(a + 1) * FP]);
+            pair.extend_from_slice(&o.pair[a * FD..(a + 1) * FD]);
         }
     }
     let p = index.len();
@@ -60,7 +61,7 @@ pub fn graph(f: &ProblemFeatures, s: &Structure, obs: &[&Obs], device: &Device) 
     Graph {
         task: Tensor::from_data(TensorData::new(task, [b, n, FT]), device),
         exec: Tensor::from_data(TensorData::new(exec, [b, m, FE]), device),
-        pair: Tensor::from_data(TensorData::new(pair, [p, FP]), device),
+        pair: Tensor::from_data(TensorData::new(pair, [p, FP + FD]), device),
         pair_index: int(index),
         pair_task: int(of_task),
         pair_exec: int(of_exec),

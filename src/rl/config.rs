@@ -4,6 +4,7 @@
 use serde::{Deserialize, Serialize};
 
 use super::model::PolicyConfig;
+use crate::sched::sim::Mode;
 
 /// An inclusive range of integers drawn uniformly.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
@@ -143,6 +144,9 @@ pub struct TrainConfig {
     pub envs: usize,
     /// Weight λ of the uncertainty term in the reward (default 0.5).
     pub lambda: f64,
+    /// Decisions while training and planning: active (earliest start on any capable executor,
+    /// default) or non_delay (an idle executor, now). Online dispatching is always non-delay.
+    pub mode: Mode,
     /// Seed of weights, instances, realizations and action sampling (default 0).
     pub seed: u64,
     /// Validate every this many iterations (default 25).
@@ -165,6 +169,7 @@ impl Default for TrainConfig {
             iterations: 1000,
             envs: 8,
             lambda: 0.5,
+            mode: Mode::Active,
             seed: 0,
             validate_every: 25,
             checkpoint_every: 25,

@@ -6,17 +6,19 @@
 //! vertex-wise max, as `sched::fuzzy::propagate` does for whole plans. Both terms are divided by
 //! the problem's scale, so an episode's return is −(Cmax + λ·U)/scale.
 //!
-//! The simulator runs in non-delay mode: every decision starts a ready task on an idle executor
-//! now, so the same policy can plan (point durations) or dispatch online (realized durations
-//! revealed at completion). Busy executors are described by their *expected* free time (start +
-//! point duration), never by a realized end the policy could not know yet.
+//! Planning and training use the simulator's active mode: a decision places a task whose
+//! predecessors are scheduled on any capable executor at its earliest start, as the
+//! earliest-finish-time rule and the FJSP schedulers of the literature do, so a fast robot that
+//! is busy now can still be chosen. Online dispatching uses non-delay mode (a ready task on an
+//! idle executor, now): there, busy executors are described by their *expected* free time
+//! (start + point duration), never by a realized end the policy could not know yet.
 
 use crate::sched::plan::Plan;
 use crate::sched::problem::Problem;
 use crate::sched::sim::{Mode, Sim, SimError, SimOptions, TaskState};
 use crate::svtnn::Svtnn;
 
-use super::features::{Obs, ProblemFeatures, FE, FT};
+use super::features::{Obs, ProblemFeatures, FD, FE, FT};
 
 fn crisp(x: f64) -> Svtnn {
     Svtnn {
@@ -35,6 +37,7 @@ pub struct Episode<'p> {
     /// one realization when training or executing online.
     durations: &'p [f64],
     lambda: f64,
+    mode: Mode,
     expected_free: Vec<f64>,
     expected_worked: Vec<f64>,
     fuzzy_end: Vec<Svtnn>,
@@ -50,9 +53,10 @@ impl<'p> Episode<'p> {
         feats: &'p ProblemFeatures,
         durations: &'p [f64],
         lambda: f64,
+        mode: Mode,
     ) -> Result<Self, SimError> {
         let opt = SimOptions {
-            mode: Mode::NonDelay,
+            mode,
             ..Default::default()
         };
         let mut sim = Sim::new(p, opt);
@@ -62,6 +66,7 @@ impl<'p> Episode<'p> {
             feats,
             durations,
             lambda,
+            mode,
             expected_free: vec![0.0; p.n_execs()],
             expected_worked: vec![0.0; p.n_execs()],
             fuzzy_end: vec![crisp(0.0); p.n_tasks()],
@@ -132,16 +137,28 @@ impl<'p> Episode<'p> {
         self.sim.plan()
     }
 
-    /// Writes the dynamic part of the observation (task and executor features, action mask)
-    /// into `obs`, whose buffers are sized for this problem.
+    /// Writes the dynamic part of the observation (task and executor features, action mask,
+    /// offered pairs' start and end) into `obs`, whose buffers are sized for this problem.
     pub fn observe(&self, obs: &mut Obs) {
         let p = self.sim.problem();
         let (n, m) = (p.n_tasks(), p.n_execs());
         let f = self.feats;
-        let now = self.sim.now();
+        let active = self.mode == Mode::Active;
+        // The reference time: now (non-delay), or the earliest start offered (active).
+        let now = if active {
+            self.sim
+                .pairs()
+                .iter()
+                .map(|q| q.start)
+                .fold(f64::INFINITY, f64::min)
+                .min(self.sim.partial_makespan())
+        } else {
+            self.sim.now()
+        };
         obs.task.resize(n * FT, 0.0);
         obs.exec.resize(m * FE, 0.0);
         obs.mask.resize(n * m, false);
+        obs.pair.resize(n * m * FD, 0.0);
         for i in 0..n {
             let row = &mut obs.task[i * FT..(i + 1) * FT];
             row.copy_from_slice(&f.task[i * FT..(i + 1) * FT]);
@@ -159,17 +176,26 @@ impl<'p> Episode<'p> {
         for k in 0..m {
             let row = &mut obs.exec[k * FE..(k + 1) * FE];
             row.copy_from_slice(&f.exec[k * FE..(k + 1) * FE]);
-            let until = (self.expected_free[k] - now).max(0.0);
-            let worked = self.expected_worked[k];
-            row[4] = (until / f.scale) as f32;
+            let (free, worked) = if active {
+                (self.sim.exec_free(k), self.sim.worked(k))
+            } else {
+                (self.expected_free[k], self.expected_worked[k])
+            };
+            row[4] = ((free - now).max(0.0) / f.scale) as f32;
             row[5] = (worked / f.scale) as f32;
             row[6] = if now > 0.0 {
                 (worked / now).min(1.0) as f32
             } else {
                 0.0
             };
-            row[7] = f32::from(u8::from(self.sim.exec_free(k) <= now));
+            row[7] = f32::from(u8::from(free <= now));
         }
         obs.mask.copy_from_slice(self.sim.mask());
+        for q in self.sim.pairs() {
+            let (i, k) = (q.task as usize, q.executor as usize);
+            let a = i * m + k;
+            obs.pair[a * FD] = ((q.start - now) / f.scale) as f32;
+            obs.pair[a * FD + 1] = ((q.start + p.dur(i, k) - now) / f.scale) as f32;
+        }
     }
 }

@@ -3,8 +3,9 @@
 //!
 //! What does not change during an episode (fuzzy duration features, graph structure, executor
 //! kinds) is computed once per problem in [`ProblemFeatures`]; an [`Obs`] holds only what a
-//! decision changes (status, waiting time, executor availability and load, the action mask), so
-//! a stored transition costs (n·FT + m·FE + n·m) numbers.
+//! decision changes (status, waiting time, executor availability and load, the action mask, the
+//! offered pairs' start and end), so a stored transition costs (n·FT + m·FE + n·m·(1 + FD))
+//! numbers.
 //!
 //! Times are divided by the problem's scale, max(total shortest work / executors, longest
 //! precedence chain of shortest durations), a lower bound of the makespan, so features of a small
@@ -20,9 +21,12 @@ pub const FT: usize = 16;
 /// Features per executor node: kind one-hot (worker, placing robot, tying robot, machine), time
 /// until expected free, work so far, utilization, idle now.
 pub const FE: usize = 8;
-/// Features per feasibility edge: a1..a4, T, I, F, point duration, relative excess over the
-/// task's shortest duration.
+/// Static features per feasibility edge: a1..a4, T, I, F, point duration, relative excess over
+/// the task's shortest duration.
 pub const FP: usize = 9;
+/// Dynamic features per feasible pair: its start and its point-duration end, both relative to
+/// the earliest start among the pairs offered now.
+pub const FD: usize = 2;
 
 /// The per-problem, per-episode-constant part of the graph.
 #[derive(Clone, Debug)]
@@ -56,6 +60,8 @@ pub struct Obs {
     pub exec: Vec<f32>,
     /// n × m action mask.
     pub mask: Vec<bool>,
+    /// n × m × FD dynamic pair features (set for feasible pairs only).
+    pub pair: Vec<f32>,
 }
 
 fn kind_slot(kind: ExecutorKind) -> usize {
@@ -159,6 +165,7 @@ impl ProblemFeatures {
             task: vec![0.0; self.n * FT],
             exec: vec![0.0; self.m * FE],
             mask: vec![false; self.n * self.m],
+            pair: vec![0.0; self.n * self.m * FD],
         }
     }
 }

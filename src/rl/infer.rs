@@ -9,10 +9,11 @@ use super::batch::Structure;
 use super::features::ProblemFeatures;
 use super::instances::points;
 use super::model::Policy;
-use super::rollout::{self, Choice};
+use super::rollout::{self, Choice, Episodes};
 use super::RlError;
 use crate::sched::plan::Plan;
 use crate::sched::problem::Problem;
+use crate::sched::sim::Mode;
 
 /// How to turn the policy's distribution into a plan.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -28,11 +29,12 @@ pub enum Decode {
     },
 }
 
-/// Plans `p` on its point durations.
+/// Plans `p` on its point durations, deciding in `mode` (the policy's training mode).
 pub fn plan(
     policy: &Policy,
     p: &Problem,
     decode: Decode,
+    mode: Mode,
     device: &Device,
 ) -> Result<Plan, RlError> {
     let f = ProblemFeatures::new(p);
@@ -43,8 +45,11 @@ pub fn plan(
             p,
             &f,
             &s,
-            &[points(p)],
-            0.0,
+            &Episodes {
+                durations: &[points(p)],
+                lambda: 0.0,
+                mode,
+            },
             Choice::Greedy,
             None,
             device,
@@ -57,8 +62,11 @@ pub fn plan(
                 p,
                 &f,
                 &s,
-                &d,
-                0.0,
+                &Episodes {
+                    durations: &d,
+                    lambda: 0.0,
+                    mode,
+                },
                 Choice::Sample(&mut rng),
                 None,
                 device,
@@ -86,8 +94,11 @@ pub fn online(
         p,
         &f,
         &s,
-        realizations,
-        0.0,
+        &Episodes {
+            durations: realizations,
+            lambda: 0.0,
+            mode: Mode::NonDelay,
+        },
         Choice::Greedy,
         None,
         device,

@@ -23,7 +23,7 @@ use burn::prelude::*;
 use burn::tensor::activation::{elu, leaky_relu, log_softmax, softmax, tanh};
 use burn::tensor::IndexingUpdateOp;
 
-use super::features::{FE, FP, FT};
+use super::features::{FD, FE, FP, FT};
 
 /// Logit given to infeasible pairs (finite, so 0 · log p stays 0 in the entropy).
 pub const MASKED: f32 = -1.0e9;
@@ -156,7 +156,7 @@ pub struct Graph {
     pub task: Tensor<3>,
     /// [B, M, FE] executor features.
     pub exec: Tensor<3>,
-    /// [P, FP] features of the P feasible pairs of the whole batch.
+    /// [P, FP + FD] features of the P feasible pairs of the whole batch.
     pub pair: Tensor<2>,
     /// [P] each feasible pair's flat index into [B, N·M].
     pub pair_index: Tensor<1, Int>,
@@ -206,7 +206,7 @@ impl PolicyConfig {
             actor_task: LinearConfig::new(d, h).init(device),
             actor_exec: LinearConfig::new(d, h).with_bias(false).init(device),
             actor_global: LinearConfig::new(2 * d, h).with_bias(false).init(device),
-            actor_pair: LinearConfig::new(FP, h).with_bias(false).init(device),
+            actor_pair: LinearConfig::new(FP + FD, h).with_bias(false).init(device),
             actor_hidden: LinearConfig::new(h, h).init(device),
             actor_out: LinearConfig::new(h, 1).init(device),
             critic_in: LinearConfig::new(2 * d, h).init(device),

@@ -14,7 +14,7 @@ use super::features::{Obs, ProblemFeatures};
 use super::model::Policy;
 use crate::sched::plan::Plan;
 use crate::sched::problem::Problem;
-use crate::sched::sim::SimError;
+use crate::sched::sim::{Mode, SimError};
 
 use super::RlError;
 
@@ -84,24 +84,34 @@ pub fn pick<R: Rng>(log_probs: &[f32], mask: &[bool], choice: &mut Choice<'_, R>
     }
 }
 
-/// Runs one episode per entry of `durations` (each a task × executor matrix of base durations)
-/// to the end. With `record`, every decision is appended to the episode's trajectory.
+/// The episodes of one batch: one per duration matrix, all of one problem.
+pub struct Episodes<'a> {
+    /// Base durations per episode (task × executor, task-major).
+    pub durations: &'a [Vec<f64>],
+    /// Weight of the uncertainty term in the reward.
+    pub lambda: f64,
+    /// Active (planning) or non-delay (online) decisions.
+    pub mode: Mode,
+}
+
+/// Runs every episode of `set` to the end. With `record`, every decision is appended to the
+/// episode's trajectory.
 #[allow(clippy::too_many_arguments)]
 pub fn run<R: Rng>(
     policy: &Policy,
     p: &Problem,
     f: &ProblemFeatures,
     s: &Structure,
-    durations: &[Vec<f64>],
-    lambda: f64,
+    set: &Episodes<'_>,
     mut choice: Choice<'_, R>,
     mut record: Option<&mut Vec<Vec<Transition>>>,
     device: &Device,
 ) -> Result<Vec<Finished>, RlError> {
-    let b = durations.len();
-    let mut episodes = durations
+    let b = set.durations.len();
+    let mut episodes = set
+        .durations
         .iter()
-        .map(|d| Episode::new(p, f, d, lambda))
+        .map(|d| Episode::new(p, f, d, set.lambda, set.mode))
         .collect::<Result<Vec<_>, _>>()?;
     let mut obs: Vec<Obs> = (0..b).map(|_| f.obs()).collect();
     let mut returns = vec![0.0f64; b];

@@ -29,12 +29,12 @@ use super::features::ProblemFeatures;
 use super::instances::{points, realize, Sampler};
 use super::model::{Policy, PolicyConfig};
 use super::ppo::{gae, update, Batch};
-use super::rollout::{self, Choice, Transition};
+use super::rollout::{self, Choice, Episodes, Transition};
 use super::tensorboard::EventWriter;
 use super::RlError;
 use crate::sched::dispatch::best_rule;
 use crate::sched::problem::Problem;
-use crate::sched::sim::SimOptions;
+use crate::sched::sim::{Mode, SimOptions};
 
 /// The validation of one checkpointed policy.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -116,6 +116,7 @@ pub fn validate(
     policy: &Policy,
     set: &[Problem],
     lambda: f64,
+    mode: Mode,
     device: &Device,
 ) -> Result<Validation, RlError> {
     let (mut ratio, mut pm, mut bm) = (0.0, 0.0, 0.0);
@@ -123,17 +124,13 @@ pub fn validate(
         let f = ProblemFeatures::new(p);
         let s = Structure::new(&f, device);
         let d = vec![points(p)];
-        let got = rollout::run::<ChaCha8Rng>(
-            policy,
-            p,
-            &f,
-            &s,
-            &d,
+        let set = Episodes {
+            durations: &d,
             lambda,
-            Choice::Greedy,
-            None,
-            device,
-        )?;
+            mode,
+        };
+        let got =
+            rollout::run::<ChaCha8Rng>(policy, p, &f, &s, &set, Choice::Greedy, None, device)?;
         let mk = got[0].makespan;
         let (_, best) = best_rule(p, SimOptions::default())?;
         ratio += mk / best.makespan();
@@ -445,13 +442,17 @@ pub fn train(
         let actor = policy.valid();
         let s_plain = Structure::new(&f, device);
         let mut traj: Vec<Vec<Transition>> = Vec::new();
+        let set = Episodes {
+            durations: &durations,
+            lambda: cfg.lambda,
+            mode: cfg.mode,
+        };
         let done = rollout::run(
             &actor,
             &p,
             &f,
             &s_plain,
-            &durations,
-            cfg.lambda,
+            &set,
             Choice::Sample(&mut rng),
             Some(&mut traj),
             device,
@@ -491,7 +492,13 @@ pub fn train(
         );
         let iteration = t + 1;
         let validation = if iteration % cfg.validate_every == 0 || iteration == cfg.iterations {
-            Some(validate(&policy.valid(), &validation, cfg.lambda, device)?)
+            Some(validate(
+                &policy.valid(),
+                &validation,
+                cfg.lambda,
+                cfg.mode,
+                device,
+            )?)
         } else {
             None
         };

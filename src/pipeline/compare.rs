@@ -1,0 +1,272 @@
+//! The policy against the baselines (`hrc compare`): on held-out rebar cases, the planned and
+//! expected makespans and the relative deviation RD of the best dispatching rule, the GA on
+//! point estimates, the greedy policy and its best of K samples (plus the policy dispatching
+//! online); on Brandimarte files, the policy's gaps to the best-known makespans.
+//!
+//! Held-out cases are the pipeline's mesh with each requested team and worker skills drawn from
+//! a seed that training never uses; every plan is executed under the same realizations.
+
+use std::path::Path;
+
+use anyhow::{bail, Context};
+use burn::prelude::Device;
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use serde::Serialize;
+
+use super::train::LoadedPolicy;
+use crate::config::Pipeline;
+use crate::durations::Skill;
+use crate::rl::infer::{self, Decode};
+use crate::rl::instances::{realize, Sampler};
+use crate::sched::dispatch::best_rule;
+use crate::sched::durations::DurationTable;
+use crate::sched::evaluate::{monte_carlo, summarize, McConfig, Realizations};
+use crate::sched::execute::ExecOptions;
+use crate::sched::fjsp;
+use crate::sched::ga;
+use crate::sched::problem::Problem;
+use crate::sched::sim::SimOptions;
+use crate::sched::team::Team;
+
+/// Settings of a rebar comparison.
+#[derive(Clone, Debug, Serialize)]
+pub struct CompareConfig {
+    /// Team specs, one group of cases each.
+    pub teams: Vec<String>,
+    /// Cases (skill draws) per team.
+    pub cases: usize,
+    /// Realizations each plan is executed under.
+    pub realizations: usize,
+    /// Sampled policy plans (best of K).
+    pub samples: usize,
+    /// GA evaluation budget.
+    pub ga_budget: u64,
+    /// Seed of the cases, the GA, the sampling and the realizations.
+    pub seed: u64,
+}
+
+/// One method on one case.
+#[derive(Clone, Debug, Serialize)]
+pub struct Row {
+    /// Team spec.
+    pub team: String,
+    /// Case number within the team.
+    pub case: usize,
+    /// Worker skills of the case.
+    pub skills: Vec<Skill>,
+    /// Method name.
+    pub method: String,
+    /// Planned makespan (s).
+    pub planned: f64,
+    /// E[C] executing the plan's assignment and order under the realizations (s); for `online`,
+    /// the mean of the policy's online dispatching.
+    pub expected: f64,
+    /// (E[C] − planned) / planned.
+    pub rd: f64,
+}
+
+/// Means per (team, method).
+#[derive(Clone, Debug, Serialize)]
+pub struct Summary {
+    /// Team spec.
+    pub team: String,
+    /// Method.
+    pub method: String,
+    /// Mean planned makespan.
+    pub planned: f64,
+    /// Mean E[C].
+    pub expected: f64,
+    /// Mean RD.
+    pub rd: f64,
+}
+
+/// Runs the comparison on held-out cases of `pipeline`'s mesh.
+pub fn rebar(
+    pipeline: &Pipeline,
+    table: &DurationTable,
+    loaded: &LoadedPolicy,
+    cfg: &CompareConfig,
+    device: &Device,
+) -> anyhow::Result<(Vec<Row>, Vec<Summary>)> {
+    let sampler = Sampler {
+        ranges: &pipeline.train.instances,
+        table,
+        executors: &pipeline.executors,
+    };
+    let skills: Vec<Skill> = Skill::ALL
+        .into_iter()
+        .filter(|s| table.keys().any(|(_, k)| k == s))
+        .collect();
+    if skills.is_empty() {
+        bail!("the svtnn artifact has no worker groups");
+    }
+    // A stream of its own, apart from training's (seed, iteration) and validation streams.
+    let mut rng = ChaCha8Rng::seed_from_u64(cfg.seed ^ 0x6865_6c64_6f75_74);
+    let mut rows = Vec::new();
+    for spec in &cfg.teams {
+        let team: Team = spec.parse()?;
+        for case in 0..cfg.cases {
+            let case_skills: Vec<Skill> = (0..team.workers)
+                .map(|_| skills[rng.random_range(0..skills.len())])
+                .collect();
+            let inst = sampler.build(
+                &format!("held-out-{spec}-{case}"),
+                &pipeline.task,
+                &team,
+                &case_skills,
+            )?;
+            let p = Problem::new(&inst)?;
+            loaded.check(&p)?;
+            let mc = McConfig {
+                realizations: cfg.realizations,
+                seed: cfg.seed.wrapping_add(case as u64),
+                source: Realizations::Svtnn,
+                exec: ExecOptions::default(),
+            };
+            let mut push = |method: String, planned: f64, expected: f64| {
+                rows.push(Row {
+                    team: spec.clone(),
+                    case,
+                    skills: case_skills.clone(),
+                    method,
+                    planned,
+                    expected,
+                    rd: (expected - planned) / planned,
+                });
+            };
+            let (rule, plan) = best_rule(&p, SimOptions::default())?;
+            let r = monte_carlo(&p, &plan, &mc)?;
+            push(format!("best rule ({})", rule.name()), r.planned, r.mean);
+            let ga_cfg = ga::GaConfig {
+                seed: cfg.seed,
+                max_evals: cfg.ga_budget,
+                ..Default::default()
+            };
+            let plan = ga::solve(&p, &ga_cfg).plan;
+            let r = monte_carlo(&p, &plan, &mc)?;
+            push("ga".into(), r.planned, r.mean);
+            let greedy = infer::plan(&loaded.policy, &p, Decode::Greedy, loaded.meta.mode, device)?;
+            let r = monte_carlo(&p, &greedy, &mc)?;
+            push("policy greedy".into(), r.planned, r.mean);
+            let sampled = infer::plan(
+                &loaded.policy,
+                &p,
+                Decode::Sample {
+                    k: cfg.samples,
+                    seed: cfg.seed,
+                },
+                loaded.meta.mode,
+                device,
+            )?;
+            let r = monte_carlo(&p, &sampled, &mc)?;
+            push(format!("policy best of {}", cfg.samples), r.planned, r.mean);
+            let draws: Vec<Vec<f64>> = (0..cfg.realizations)
+                .map(|i| {
+                    let mut d = ChaCha8Rng::seed_from_u64(mc.seed);
+                    d.set_stream(i as u64);
+                    realize(&p, &mut d)
+                })
+                .collect();
+            let online = infer::online(&loaded.policy, &p, &draws, device)?;
+            let r = summarize(greedy.makespan(), online);
+            push("policy online".into(), r.planned, r.mean);
+        }
+    }
+    Ok((rows.clone(), summarize_rows(&rows)))
+}
+
+fn summarize_rows(rows: &[Row]) -> Vec<Summary> {
+    let mut keys: Vec<(String, String)> = Vec::new();
+    for r in rows {
+        let k = (r.team.clone(), r.method.clone());
+        if !keys.contains(&k) {
+            keys.push(k);
+        }
+    }
+    keys.into_iter()
+        .map(|(team, method)| {
+            let of: Vec<&Row> = rows
+                .iter()
+                .filter(|r| r.team == team && r.method == method)
+                .collect();
+            let n = of.len().max(1) as f64;
+            Summary {
+                planned: of.iter().map(|r| r.planned).sum::<f64>() / n,
+                expected: of.iter().map(|r| r.expected).sum::<f64>() / n,
+                rd: of.iter().map(|r| r.rd).sum::<f64>() / n,
+                team,
+                method,
+            }
+        })
+        .collect()
+}
+
+/// Best-known makespans of Brandimarte mk01–mk10 (`shared/fixtures/fjsp/BOUNDS.md`).
+pub const BRANDIMARTE_BKS: [(&str, f64); 10] = [
+    ("mk01", 40.0),
+    ("mk02", 26.0),
+    ("mk03", 204.0),
+    ("mk04", 60.0),
+    ("mk05", 172.0),
+    ("mk06", 57.0),
+    ("mk07", 139.0),
+    ("mk08", 523.0),
+    ("mk09", 307.0),
+    ("mk10", 195.0),
+];
+
+/// One Brandimarte instance.
+#[derive(Clone, Debug, Serialize)]
+pub struct FjspRow {
+    /// Instance name.
+    pub instance: String,
+    /// Best-known makespan.
+    pub bks: f64,
+    /// Greedy policy makespan.
+    pub greedy: f64,
+    /// Best of K sampled.
+    pub sampled: f64,
+    /// Gaps (C − BKS)/BKS.
+    pub greedy_gap: f64,
+    /// Gap of the sampled plan.
+    pub sampled_gap: f64,
+}
+
+/// Greedy and best-of-`samples` gaps of the policy on `mk01.fjs` … `mk10.fjs` in `dir`.
+pub fn fjsp_gaps(
+    dir: &Path,
+    loaded: &LoadedPolicy,
+    samples: usize,
+    seed: u64,
+    device: &Device,
+) -> anyhow::Result<Vec<FjspRow>> {
+    let mut rows = Vec::new();
+    for (name, bks) in BRANDIMARTE_BKS {
+        let path = dir.join(format!("{name}.fjs"));
+        let text = std::fs::read_to_string(&path)
+            .with_context(|| format!("reading {}", path.display()))?;
+        let inst = fjsp::parse_fjs(name, &text).with_context(|| format!("{}", path.display()))?;
+        let p = Problem::new(&inst)?;
+        loaded.check(&p)?;
+        let greedy =
+            infer::plan(&loaded.policy, &p, Decode::Greedy, loaded.meta.mode, device)?.makespan();
+        let sampled = infer::plan(
+            &loaded.policy,
+            &p,
+            Decode::Sample { k: samples, seed },
+            loaded.meta.mode,
+            device,
+        )?
+        .makespan();
+        rows.push(FjspRow {
+            instance: name.into(),
+            bks,
+            greedy,
+            sampled,
+            greedy_gap: (greedy - bks) / bks,
+            sampled_gap: (sampled - bks) / bks,
+        });
+    }
+    Ok(rows)
+}
