@@ -264,3 +264,71 @@ fn bad_train_settings_are_named() {
     let err = dir.run(&["train", "--pipeline", "bad.toml"]).user_error();
     assert!(err.contains("workers") && err.contains("[3, 1]"), "{err}");
 }
+
+#[test]
+fn compare_reports_every_method_for_every_team() {
+    let dir = Dir::new();
+    fitted(&dir);
+    dir.run(&["train", "--pipeline", "p.toml"]).ok();
+    let data = dir
+        .run(&[
+            "--json",
+            "compare",
+            "--pipeline",
+            "p.toml",
+            "--teams",
+            "1W+1P+1T,2W+1P+2T",
+            "--cases",
+            "1",
+            "--realizations",
+            "20",
+            "--samples",
+            "2",
+            "--ga-budget",
+            "500",
+        ])
+        .json_data();
+    let summary = data["summary"].as_array().unwrap();
+    assert_eq!(summary.len(), 2 * 5, "{data}");
+    for s in summary {
+        let (planned, expected) = (s["planned"].as_f64().unwrap(), s["expected"].as_f64().unwrap());
+        assert!(planned > 0.0 && expected > 0.0, "{s}");
+    }
+    let methods: Vec<&str> = summary.iter().map(|s| s["method"].as_str().unwrap()).collect();
+    assert!(methods.contains(&"ga") && methods.contains(&"policy online"), "{methods:?}");
+}
+
+#[test]
+fn a_job_shop_policy_trains_without_annotations_and_reports_brandimarte_gaps() {
+    let dir = Dir::new();
+    dir.write(
+        "fjsp.toml",
+        "[train]\niterations = 2\nenvs = 2\nvalidation = 1\nlambda = 0.0\n\
+         [train.instances]\nfamily = \"fjsp\"\njobs = [3, 3]\nmachines = [2, 3]\n\
+         [train.net]\nd_model = 8\nheads = 2\nhidden = 8\n",
+    );
+    dir.run(&["train", "--pipeline", "fjsp.toml"]).ok();
+    let fixtures = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/fjsp");
+    let data = dir
+        .run(&[
+            "--json",
+            "compare",
+            "--fjsp",
+            fixtures.to_str().unwrap(),
+            "--samples",
+            "2",
+        ])
+        .json_data();
+    let rows = data["fjsp"].as_array().unwrap();
+    assert_eq!(rows.len(), 10, "{data}");
+    for r in rows {
+        // No plan beats the best-known makespan by more than rounding.
+        assert!(r["greedy"].as_f64().unwrap() >= r["bks"].as_f64().unwrap() - 1e-9, "{r}");
+        assert!(r["sampled_gap"].as_f64().unwrap() >= -1e-9, "{r}");
+    }
+    // A missing benchmark folder is named.
+    let err = dir
+        .run(&["compare", "--fjsp", "/nonexistent"])
+        .user_error();
+    assert!(err.contains("/nonexistent/mk01.fjs"), "{err}");
+}

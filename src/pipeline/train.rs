@@ -21,7 +21,7 @@ use crate::config::Pipeline;
 use crate::durations::{Skill, Subtask};
 use crate::progress::Progress;
 use crate::report::{line_chart, Series};
-use crate::rl::config::TrainConfig;
+use crate::rl::config::{Family, TrainConfig};
 use crate::rl::instances::Sampler;
 use crate::rl::model::{Policy, PolicyConfig};
 use crate::rl::train::{self as rl_train, IterationMetrics, Trained};
@@ -47,8 +47,8 @@ pub struct PolicyMeta {
     pub lambda: f64,
     /// Decision mode it was trained in (and plans in).
     pub mode: crate::sched::sim::Mode,
-    /// The `svtnn` version trained on.
-    pub svtnn: String,
+    /// The `svtnn` version trained on (none for job shops).
+    pub svtnn: Option<String>,
     /// Iterations trained.
     pub iterations: usize,
 }
@@ -82,17 +82,20 @@ pub fn duration_table(store: &Store, svtnn: &str) -> anyhow::Result<(DurationTab
     Ok((table, version.manifest.id))
 }
 
-fn spec(cfg: &TrainConfig, executors: &ExecutorConfig, svtnn: &str) -> anyhow::Result<Spec> {
+fn spec(cfg: &TrainConfig, executors: &ExecutorConfig, svtnn: Option<&str>) -> anyhow::Result<Spec> {
     Ok(Spec {
         kind: KIND.into(),
         format: FORMAT,
         config: serde_json::json!({ "train": cfg, "executors": executors }),
         seed: Some(cfg.seed),
         inputs: vec![],
-        upstream: vec![Upstream {
-            kind: super::fit::KIND.into(),
-            id: svtnn.to_string(),
-        }],
+        upstream: svtnn
+            .map(|id| Upstream {
+                kind: super::fit::KIND.into(),
+                id: id.to_string(),
+            })
+            .into_iter()
+            .collect(),
     })
 }
 
@@ -148,8 +151,15 @@ pub fn train(
     if let Some(problem) = cfg.check() {
         bail!("{problem}");
     }
-    let (table, svtnn_id) = duration_table(store, svtnn)?;
-    let spec = spec(cfg, executors, &svtnn_id)?;
+    // Job shops carry their own crisp times: only rebar training reads the SVTNN artifact.
+    let (table, svtnn_id) = match cfg.instances.family {
+        Family::Rebar => {
+            let (t, id) = duration_table(store, svtnn)?;
+            (t, Some(id))
+        }
+        Family::Fjsp => (DurationTable::new(), None),
+    };
+    let spec = spec(cfg, executors, svtnn_id.as_deref())?;
     if let Some(existing) = store.existing(&spec)? {
         store.set_latest(KIND, &existing.id)?;
         let validation = read_validation(&existing.dir);
@@ -231,7 +241,7 @@ pub fn train(
 /// Executor kinds training instances can contain.
 fn kinds(sampler: &Sampler<'_>) -> Vec<ExecutorKind> {
     let r = &sampler.ranges;
-    if r.family == crate::rl::config::Family::Fjsp {
+    if r.family == Family::Fjsp {
         return vec![ExecutorKind::Machine];
     }
     let mut k = Vec::new();
