@@ -291,11 +291,20 @@ fn compare_reports_every_method_for_every_team() {
     let summary = data["summary"].as_array().unwrap();
     assert_eq!(summary.len(), 2 * 5, "{data}");
     for s in summary {
-        let (planned, expected) = (s["planned"].as_f64().unwrap(), s["expected"].as_f64().unwrap());
+        let (planned, expected) = (
+            s["planned"].as_f64().unwrap(),
+            s["expected"].as_f64().unwrap(),
+        );
         assert!(planned > 0.0 && expected > 0.0, "{s}");
     }
-    let methods: Vec<&str> = summary.iter().map(|s| s["method"].as_str().unwrap()).collect();
-    assert!(methods.contains(&"ga") && methods.contains(&"policy online"), "{methods:?}");
+    let methods: Vec<&str> = summary
+        .iter()
+        .map(|s| s["method"].as_str().unwrap())
+        .collect();
+    assert!(
+        methods.contains(&"ga") && methods.contains(&"policy online"),
+        "{methods:?}"
+    );
 }
 
 #[test]
@@ -323,12 +332,13 @@ fn a_job_shop_policy_trains_without_annotations_and_reports_brandimarte_gaps() {
     assert_eq!(rows.len(), 10, "{data}");
     for r in rows {
         // No plan beats the best-known makespan by more than rounding.
-        assert!(r["greedy"].as_f64().unwrap() >= r["bks"].as_f64().unwrap() - 1e-9, "{r}");
+        assert!(
+            r["greedy"].as_f64().unwrap() >= r["bks"].as_f64().unwrap() - 1e-9,
+            "{r}"
+        );
         assert!(r["sampled_gap"].as_f64().unwrap() >= -1e-9, "{r}");
     }
     // A missing benchmark folder is named.
-    let err = dir
-        .run(&["compare", "--fjsp", "/nonexistent"])
-        .user_error();
+    let err = dir.run(&["compare", "--fjsp", "/nonexistent"]).user_error();
     assert!(err.contains("/nonexistent/mk01.fjs"), "{err}");
 }

@@ -82,7 +82,11 @@ pub fn duration_table(store: &Store, svtnn: &str) -> anyhow::Result<(DurationTab
     Ok((table, version.manifest.id))
 }
 
-fn spec(cfg: &TrainConfig, executors: &ExecutorConfig, svtnn: Option<&str>) -> anyhow::Result<Spec> {
+fn spec(
+    cfg: &TrainConfig,
+    executors: &ExecutorConfig,
+    svtnn: Option<&str>,
+) -> anyhow::Result<Spec> {
     Ok(Spec {
         kind: KIND.into(),
         format: FORMAT,

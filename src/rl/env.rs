@@ -199,3 +199,77 @@ impl<'p> Episode<'p> {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::rl::instances::points;
+    use crate::sched::instance::Instance;
+
+    /// a → b on M1 or M2, c on M1; workers' pairs fuzzy so U > 0.
+    fn problem() -> Problem {
+        let json = r#"{"name":"t","tasks":[{"id":"a"},{"id":"b","predecessors":["a"]},{"id":"c"}],
+          "executors":[{"id":"W1","kind":"worker"},{"id":"M2","kind":"machine"}],
+          "durations":[
+            {"task":"a","executor":"W1","point":3,"svtnn":{"a":[2,3,3,4],"t":0.9,"i":0.1,"f":0.1}},
+            {"task":"b","executor":"W1","point":2,"svtnn":{"a":[1,2,2,4],"t":0.9,"i":0.1,"f":0.1}},
+            {"task":"b","executor":"M2","point":4},{"task":"c","executor":"M2","point":5}]}"#;
+        Problem::new(&Instance::from_json(json).unwrap()).unwrap()
+    }
+
+    fn first_feasible(obs: &Obs) -> usize {
+        obs.mask.iter().position(|&m| m).unwrap()
+    }
+
+    #[test]
+    fn rewards_add_up_to_the_scaled_makespan_and_spread() {
+        let p = problem();
+        let f = ProblemFeatures::new(&p);
+        let d = points(&p);
+        for mode in [Mode::Active, Mode::NonDelay] {
+            let mut e = Episode::new(&p, &f, &d, 0.5, mode).unwrap();
+            let mut obs = f.obs();
+            let mut total = 0.0;
+            while !e.is_done() {
+                e.observe(&mut obs);
+                total += e.step(first_feasible(&obs)).unwrap();
+            }
+            let expect = -(e.makespan() + 0.5 * e.uncertainty()) / f.scale;
+            assert!(
+                (total - expect).abs() < 1e-12,
+                "{mode:?}: {total} vs {expect}"
+            );
+            assert!(e.uncertainty() > 0.0);
+            assert_eq!(e.plan().unwrap().makespan(), e.makespan());
+        }
+    }
+
+    #[test]
+    fn online_observations_show_expected_not_realized_ends() {
+        let p = problem();
+        let f = ProblemFeatures::new(&p);
+        let mut d = points(&p);
+        d[0] = 30.0; // a on W1 really takes 30, planned 3
+        let mut e = Episode::new(&p, &f, &d, 0.0, Mode::NonDelay).unwrap();
+        let mut obs = f.obs();
+        e.observe(&mut obs);
+        // Start a on W1 (index 0); c on M2 is then still offered at time 0.
+        e.step(0).unwrap();
+        e.observe(&mut obs);
+        let until = obs.exec[4] as f64 * f.scale;
+        assert!(
+            (until - 3.0).abs() < 1e-6,
+            "W1 free in {until}, expected 3 (point)"
+        );
+    }
+
+    #[test]
+    fn an_infeasible_action_is_an_error() {
+        let p = problem();
+        let f = ProblemFeatures::new(&p);
+        let d = points(&p);
+        let mut e = Episode::new(&p, &f, &d, 0.0, Mode::Active).unwrap();
+        // b waits for a: (b, W1) = index 2 is not offered.
+        assert!(matches!(e.step(2), Err(SimError::BadAction { .. })));
+    }
+}

@@ -164,3 +164,46 @@ pub fn run<R: Rng>(
         })
         .collect()
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use proptest::prelude::*;
+    use rand::SeedableRng;
+    use rand_chacha::ChaCha8Rng;
+
+    proptest! {
+        #[test]
+        fn picks_are_always_feasible(
+            logits in proptest::collection::vec(-30.0f32..5.0, 1..40),
+            mask_bits in proptest::collection::vec(any::<bool>(), 40),
+            seed in any::<u64>(),
+        ) {
+            let n = logits.len();
+            let mut mask: Vec<bool> = mask_bits[..n].to_vec();
+            mask[seed as usize % n] = true;
+            let mut rng = ChaCha8Rng::seed_from_u64(seed);
+            let greedy = pick(&logits, &mask, &mut Choice::<ChaCha8Rng>::Greedy);
+            prop_assert!(mask[greedy]);
+            for a in (0..n).filter(|&a| mask[a]) {
+                prop_assert!(logits[greedy] >= logits[a]);
+            }
+            let sampled = pick(&logits, &mask, &mut Choice::Sample(&mut rng));
+            prop_assert!(mask[sampled]);
+        }
+    }
+
+    #[test]
+    fn sampling_follows_the_probabilities() {
+        // log-probs of 0.75 and 0.25 on two feasible pairs, one infeasible with high logit.
+        let lp = [0.75f32.ln(), 0.25f32.ln(), 0.0];
+        let mask = [true, true, false];
+        let mut rng = ChaCha8Rng::seed_from_u64(9);
+        let n = 20_000;
+        let first = (0..n)
+            .filter(|_| pick(&lp, &mask, &mut Choice::Sample(&mut rng)) == 0)
+            .count();
+        let share = first as f64 / n as f64;
+        assert!((share - 0.75).abs() < 0.015, "{share}");
+    }
+}
