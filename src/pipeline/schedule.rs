@@ -14,9 +14,9 @@ use serde::Serialize;
 
 use crate::artifacts::Store;
 use crate::config::Pipeline;
-use crate::durations::{self, Skill, Subtask};
+use crate::durations;
 use crate::sched::dispatch::{plan_with_rule, Rule};
-use crate::sched::durations::{DurationTable, ObservedTable};
+use crate::sched::durations::ObservedTable;
 use crate::sched::evaluate::{monte_carlo, McConfig, Realizations, Robustness};
 use crate::sched::execute::ExecOptions;
 use crate::sched::instance::Instance;
@@ -80,20 +80,7 @@ pub fn pipeline_instance(
     svtnn: &str,
     team: Option<&str>,
 ) -> anyhow::Result<(Instance, String)> {
-    let version = store.resolve(super::fit::KIND, svtnn, "hrc fit")?;
-    let fits = super::fit::read_fits(&version.dir.join("svtnn.json"))?;
-    let mut table = DurationTable::new();
-    for g in &fits {
-        let (Some(s), Some(k)) = (Subtask::parse(&g.subtask), Skill::parse(&g.skill)) else {
-            bail!(
-                "{}: group {}/{} is not a known subtask and skill",
-                version.dir.display(),
-                g.subtask,
-                g.skill
-            );
-        };
-        table.insert((s, k), g.svtnn);
-    }
+    let (table, svtnn_id) = super::train::duration_table(store, svtnn)?;
     let mut team_config = pipeline.team.clone();
     if let Some(t) = team {
         // A team given on the command line keeps the pipeline's skills for as many workers as it has.
@@ -108,7 +95,7 @@ pub fn pipeline_instance(
         pipeline.task.main_bars, pipeline.task.distribution_bars
     );
     let instance = Instance::rebar(&name, &tasks, &executors, &pipeline.executors, &table)
-        .with_context(|| format!("building the instance from svtnn/{}", version.manifest.id))?;
+        .with_context(|| format!("building the instance from svtnn/{svtnn_id}"))?;
     Ok((instance, team.to_string()))
 }
 

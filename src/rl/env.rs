@@ -13,21 +13,13 @@
 //! idle executor, now): there, busy executors are described by their *expected* free time
 //! (start + point duration), never by a realized end the policy could not know yet.
 
+use crate::sched::fuzzy::crisp;
 use crate::sched::plan::Plan;
 use crate::sched::problem::Problem;
 use crate::sched::sim::{Mode, Sim, SimError, SimOptions, TaskState};
 use crate::svtnn::Svtnn;
 
 use super::features::{Obs, ProblemFeatures, FD, FE, FT};
-
-fn crisp(x: f64) -> Svtnn {
-    Svtnn {
-        a: [x; 4],
-        t: 1.0,
-        i: 0.0,
-        f: 0.0,
-    }
-}
 
 /// An episode in progress.
 pub struct Episode<'p> {

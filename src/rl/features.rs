@@ -75,17 +75,9 @@ fn kind_slot(kind: ExecutorKind) -> usize {
 
 /// Longest chain of shortest durations through the precedence graph.
 fn critical_path(p: &Problem) -> f64 {
-    let mut tail = vec![0.0f64; p.n_tasks()];
-    for &i in p.topo().iter().rev() {
-        let i = i as usize;
-        let after = p
-            .succs(i)
-            .iter()
-            .map(|&j| tail[j as usize])
-            .fold(0.0, f64::max);
-        tail[i] = p.min_dur(i) + after;
-    }
-    tail.into_iter().fold(0.0, f64::max)
+    crate::sched::bound::tails(p)
+        .into_iter()
+        .fold(0.0, f64::max)
 }
 
 impl ProblemFeatures {

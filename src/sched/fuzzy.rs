@@ -22,9 +22,9 @@ pub struct FuzzyTimes {
     pub makespan: Svtnn,
 }
 
-/// A crisp number; `Problem::new` has checked every duration finite and non-negative, so the
-/// checks of `Svtnn::crisp` cannot fail here.
-fn crisp(x: f64) -> Svtnn {
+/// A crisp number for a duration `Problem::new` has checked finite and non-negative (so the
+/// checks of `Svtnn::crisp` are not needed).
+pub fn crisp(x: f64) -> Svtnn {
     Svtnn {
         a: [x; 4],
         t: 1.0,
