@@ -102,7 +102,7 @@ pub fn rebar(
         bail!("the svtnn artifact has no worker groups");
     }
     // A stream of its own, apart from training's (seed, iteration) and validation streams.
-    let mut rng = ChaCha8Rng::seed_from_u64(cfg.seed ^ 0x6865_6c64_6f75_74);
+    let mut rng = ChaCha8Rng::seed_from_u64(cfg.seed ^ 0x0068_656c_646f_7574);
     let mut rows = Vec::new();
     for spec in &cfg.teams {
         let team: Team = spec.parse()?;
