@@ -228,21 +228,42 @@ pub struct Output {
 impl Policy {
     /// Scores every pair and values every state of the batch.
     pub fn forward(&self, g: &Graph) -> Output {
-        let [b, n, _] = g.task.dims();
-        let m = g.exec.dims()[1];
+        let (t, e, global) = self.encode(g);
+        let log_probs = self.actor(g, t, e, global.clone());
+        let b = g.task.dims()[0];
+        let v = tanh(self.critic_in.forward(global));
+        let v = tanh(self.critic_hidden.forward(v));
+        let values = self.critic_out.forward(v).reshape([b]);
+        Output { log_probs, values }
+    }
+
+    /// The actor alone, [B, N·M] log-probabilities (what planning and dispatching need).
+    pub fn log_probs(&self, g: &Graph) -> Tensor<2> {
+        let (t, e, global) = self.encode(g);
+        self.actor(g, t, e, global)
+    }
+
+    /// Node embeddings after the attention rounds, and the pooled state embedding [B, 1, 2D].
+    fn encode(&self, g: &Graph) -> (Tensor<3>, Tensor<3>, Tensor<3>) {
         let mut t = self.task_in.forward(g.task.clone());
         let mut e = self.exec_in.forward(g.exec.clone());
         for layer in &self.layers {
             (t, e) = layer.forward(t, e, g);
         }
-        let global = Tensor::cat(vec![t.clone().mean_dim(1), e.clone().mean_dim(1)], 2); // [B,1,2D]
+        let global = Tensor::cat(vec![t.clone().mean_dim(1), e.clone().mean_dim(1)], 2);
+        (t, e, global)
+    }
+
+    fn actor(&self, g: &Graph, t: Tensor<3>, e: Tensor<3>, global: Tensor<3>) -> Tensor<2> {
+        let [b, n, _] = g.task.dims();
+        let m = g.exec.dims()[1];
         let h = self.actor_hidden.weight.dims()[0];
         let gather = |x: Tensor<3>, rows: usize, idx: &Tensor<1, Int>| {
             x.reshape([rows, h]).select(0, idx.clone())
         };
         let hid = gather(self.actor_task.forward(t), b * n, &g.pair_task)
             + gather(self.actor_exec.forward(e), b * m, &g.pair_exec)
-            + gather(self.actor_global.forward(global.clone()), b, &g.pair_state)
+            + gather(self.actor_global.forward(global), b, &g.pair_state)
             + self.actor_pair.forward(g.pair.clone()); // [P, H]
         let hid = tanh(self.actor_hidden.forward(tanh(hid)));
         let p = g.pair_index.dims()[0];
@@ -252,13 +273,7 @@ impl Policy {
             .select_assign(0, g.pair_index.clone(), scores, IndexingUpdateOp::Add)
             .reshape([b, n * m])
             .mask_fill(g.mask.clone().bool_not(), MASKED);
-        let v = tanh(self.critic_in.forward(global));
-        let v = tanh(self.critic_hidden.forward(v));
-        let values = self.critic_out.forward(v).reshape([b]);
-        Output {
-            log_probs: log_softmax(logits, 1),
-            values,
-        }
+        log_softmax(logits, 1)
     }
 }
 

@@ -128,9 +128,14 @@ pub fn run<R: Rng>(
             e.observe(o);
         }
         let refs: Vec<&Obs> = obs.iter().collect();
-        let out = policy.forward(&graph(f, s, &refs, device));
-        let log_probs: Vec<f32> = read(out.log_probs)?;
-        let values: Vec<f32> = read(out.values)?;
+        let g = graph(f, s, &refs, device);
+        // The critic is only needed for the transitions PPO learns from.
+        let (log_probs, values) = if record.is_some() {
+            let out = policy.forward(&g);
+            (read(out.log_probs)?, read(out.values)?)
+        } else {
+            (read(policy.log_probs(&g))?, vec![0.0; b])
+        };
         for (j, e) in episodes.iter_mut().enumerate() {
             let row = &log_probs[j * pairs..(j + 1) * pairs];
             let a = pick(row, &obs[j].mask, &mut choice);
