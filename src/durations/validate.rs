@@ -4,7 +4,7 @@
 //! **Invariant:** every record that reaches this module ends as a [`Segment`] or a [`QaRow`]
 //! (or stops the ingest under a `fail` policy); none is dropped silently.
 
-use std::collections::{BTreeMap, HashMap};
+use std::collections::BTreeMap;
 
 use super::config::{IngestConfig, Policy};
 use super::keys::{Skill, Subtask};
@@ -241,19 +241,15 @@ impl Qa {
 
     /// The same (video, worker, subtask, start, end) a second time, in any file, is a duplicate.
     fn drop_duplicates(&mut self, ctx: &Context) -> Result<(), Error> {
-        let mut first: HashMap<(&str, &str, Subtask, i64, i64), usize> = HashMap::new();
+        let session = sessions(&self.segments);
+        let mut first: FastMap<(u32, Subtask, i64, i64), usize> = FastMap::default();
         let mut dup = vec![None; self.segments.len()];
         for (i, s) in self.segments.iter().enumerate() {
-            if let Some(&j) = first.get(&(
-                s.video.as_str(),
-                s.worker.as_str(),
-                s.subtask,
-                s.start_us,
-                s.end_us,
-            )) {
-                dup[i] = Some(j);
-            } else {
-                first.insert((&s.video, &s.worker, s.subtask, s.start_us, s.end_us), i);
+            match first.entry((session[i], s.subtask, s.start_us, s.end_us)) {
+                std::collections::hash_map::Entry::Occupied(j) => dup[i] = Some(*j.get()),
+                std::collections::hash_map::Entry::Vacant(v) => {
+                    v.insert(i);
+                }
             }
         }
         self.apply(ctx, "duplicate", dup, |_, o| {
@@ -269,23 +265,16 @@ impl Qa {
     /// Both segments of an overlapping pair are flagged: which of the two is wrong cannot be
     /// told from the annotation alone.
     fn drop_overlaps(&mut self, ctx: &Context) -> Result<(), Error> {
-        let mut order: Vec<usize> = (0..self.segments.len()).collect();
         let s = &self.segments;
-        order.sort_by(|&a, &b| {
-            (&s[a].video, &s[a].worker, s[a].start_us, s[a].end_us).cmp(&(
-                &s[b].video,
-                &s[b].worker,
-                s[b].start_us,
-                s[b].end_us,
-            ))
-        });
+        let session = sessions(s);
+        let mut order: Vec<usize> = (0..s.len()).collect();
+        // Integer keys (the index last, so equal segments keep their input order).
+        order.sort_unstable_by_key(|&a| (session[a], s[a].start_us, s[a].end_us, a));
         let mut partner = vec![None; s.len()];
         let mut reach: Option<(usize, i64)> = None; // segment with the latest end so far in this session
         for w in 0..order.len() {
             let i = order[w];
-            let same_session = w > 0
-                && s[order[w - 1]].video == s[i].video
-                && s[order[w - 1]].worker == s[i].worker;
+            let same_session = w > 0 && session[order[w - 1]] == session[i];
             if !same_session {
                 reach = None;
             }
@@ -355,25 +344,32 @@ pub fn map_label(config: &IngestConfig, label: &str) -> Option<Subtask> {
     Subtask::parse(&normal)
 }
 
-/// Elapsed-in-session: seconds from the worker's first segment start in the video.
-fn fill_elapsed(segments: &mut [Segment]) {
-    let mut first: HashMap<(&str, &str), i64> = HashMap::new();
-    for s in segments.iter() {
-        let e = first.entry((&s.video, &s.worker)).or_insert(s.start_us);
-        *e = (*e).min(s.start_us);
-    }
-    let elapsed: Vec<f64> = segments
+/// A hash map with a fast, still randomly seeded hasher: the keys here are the campaign's own
+/// videos and workers, and SipHash was the largest cost of ingesting a million segments.
+type FastMap<K, V> = std::collections::HashMap<K, V, foldhash::fast::RandomState>;
+
+/// A session number per segment: segments share one exactly when they share video and worker.
+fn sessions(segments: &[Segment]) -> Vec<u32> {
+    let mut ids: FastMap<(&str, &str), u32> = FastMap::default();
+    segments
         .iter()
         .map(|s| {
-            let t0 = first
-                .get(&(s.video.as_str(), s.worker.as_str()))
-                .copied()
-                .unwrap_or(s.start_us);
-            (s.start_us - t0) as f64 / 1e6
+            let next = ids.len() as u32;
+            *ids.entry((s.video.as_str(), s.worker.as_str()))
+                .or_insert(next)
         })
-        .collect();
-    for (s, e) in segments.iter_mut().zip(elapsed) {
-        s.elapsed_in_session_s = e;
+        .collect()
+}
+
+/// Elapsed-in-session: seconds from the worker's first segment start in the video.
+fn fill_elapsed(segments: &mut [Segment]) {
+    let session = sessions(segments);
+    let mut first = vec![i64::MAX; session.iter().map(|&k| k as usize + 1).max().unwrap_or(0)];
+    for (s, &k) in segments.iter().zip(&session) {
+        first[k as usize] = first[k as usize].min(s.start_us);
+    }
+    for (s, &k) in segments.iter_mut().zip(&session) {
+        s.elapsed_in_session_s = (s.start_us - first[k as usize]) as f64 / 1e6;
     }
 }
 
