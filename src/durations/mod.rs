@@ -160,8 +160,16 @@ pub fn run(store: &Store, config: &IngestConfig, progress: Progress) -> Result<I
             summary,
         });
     }
+    let started = std::time::Instant::now();
     let table = build(config, &sources, progress)?;
+    let built = started.elapsed().as_secs_f64();
     let artifact = store.write(&spec, |dir| write_payload(dir, &table))?;
+    tracing::debug!(
+        build_s = built,
+        write_s = started.elapsed().as_secs_f64() - built,
+        segments = table.segments.len(),
+        "ingest"
+    );
     Ok(Ingested {
         artifact,
         summary: table.summary,
@@ -217,11 +225,19 @@ pub fn build(
             fps: config.fps,
             video: None,
         };
+        let t0 = std::time::Instant::now();
         let parsed = crate::ingest::parse(&source.path, &bytes, source.format, &opts)?;
+        let parse_s = t0.elapsed().as_secs_f64();
         let name = source.path.to_string_lossy().into_owned();
         let stem = sources::stem(&source.path);
         let before = (qa.segments.len(), qa.rejected.len(), qa.warnings.len());
         qa.add_file(&ctx, &name, &stem, parsed)?;
+        tracing::debug!(
+            file = %name,
+            parse_s,
+            map_s = t0.elapsed().as_secs_f64() - parse_s,
+            "ingest file"
+        );
         files.push(FileSummary {
             file: name,
             format: source.format.to_string(),
@@ -232,7 +248,12 @@ pub fn build(
         bar.inc(1);
     }
     bar.finish_and_clear();
+    let t0 = std::time::Instant::now();
     qa.finish(&ctx)?;
+    tracing::debug!(
+        finish_s = t0.elapsed().as_secs_f64(),
+        "ingest cross-record rules"
+    );
     if config.strict {
         if let Some(r) = qa.rejected.first() {
             return Err(Error::RuleFailed {
