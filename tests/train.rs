@@ -49,6 +49,12 @@ fn fitted(dir: &Dir) {
     dir.run(&["fit", "--pipeline", "p.toml"]).ok();
 }
 
+/// A fitted campaign with the tiny policy trained on it.
+fn trained(dir: &Dir) {
+    fitted(dir);
+    dir.run(&["train", "--pipeline", "p.toml"]).ok();
+}
+
 fn policy_dir(dir: &Dir) -> std::path::PathBuf {
     let id = std::fs::read_to_string(dir.join("models/policies/latest")).unwrap();
     dir.join(&format!("models/policies/{}", id.trim()))
@@ -150,8 +156,7 @@ fn a_resumed_run_ends_with_the_weights_of_an_uninterrupted_one() {
 #[test]
 fn schedule_and_online_evaluation_with_the_policy() {
     let dir = Dir::new();
-    fitted(&dir);
-    dir.run(&["train", "--pipeline", "p.toml"]).ok();
+    trained(&dir);
     let greedy = dir
         .run(&[
             "--json",
@@ -202,8 +207,7 @@ fn schedule_and_online_evaluation_with_the_policy() {
 #[test]
 fn a_damaged_weights_file_is_refused_with_its_name() {
     let dir = Dir::new();
-    fitted(&dir);
-    dir.run(&["train", "--pipeline", "p.toml"]).ok();
+    trained(&dir);
     let weights = policy_dir(&dir).join("policy.bpk");
     let bytes = std::fs::read(&weights).unwrap();
     std::fs::write(&weights, &bytes[..bytes.len() / 2]).unwrap();
@@ -268,8 +272,7 @@ fn bad_train_settings_are_named() {
 #[test]
 fn compare_reports_every_method_for_every_team() {
     let dir = Dir::new();
-    fitted(&dir);
-    dir.run(&["train", "--pipeline", "p.toml"]).ok();
+    trained(&dir);
     let data = dir
         .run(&[
             "--json",
