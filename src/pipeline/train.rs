@@ -312,6 +312,10 @@ fn curves(rows: &[IterationMetrics]) -> (String, String) {
         "iteration",
         &[
             line("reward", &|m| Some(m.reward)),
+            Series {
+                name: "reward, mean of the last 25".into(),
+                points: moving_mean(rows, 25),
+            },
             line("validation ratio", &|m| {
                 m.validation.as_ref().map(|v| v.ratio_to_best_rule)
             }),
@@ -329,6 +333,19 @@ fn curves(rows: &[IterationMetrics]) -> (String, String) {
     let text =
         |r: Result<String, crate::report::Error>| r.unwrap_or_else(|e| format!("<!-- {e} -->"));
     (text(reward), text(losses))
+}
+
+/// The mean reward of each iteration's last `w` iterations (each iteration draws another
+/// instance, so the raw reward is noisy).
+fn moving_mean(rows: &[IterationMetrics], w: usize) -> Vec<(f64, f64)> {
+    (0..rows.len())
+        .map(|i| {
+            let from = (i + 1).saturating_sub(w);
+            let r = &rows[from..=i];
+            let mean = r.iter().map(|m| m.reward).sum::<f64>() / r.len() as f64;
+            (rows[i].iteration as f64, mean)
+        })
+        .collect()
 }
 
 fn read_validation(dir: &Path) -> Option<rl_train::Validation> {
