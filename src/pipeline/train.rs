@@ -410,3 +410,40 @@ pub fn run_stage(
         progress,
     )
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn row(iteration: usize, reward: f64) -> IterationMetrics {
+        IterationMetrics {
+            iteration,
+            reward,
+            makespan: 0.0,
+            uncertainty: 0.0,
+            policy_loss: 0.0,
+            value_loss: 0.0,
+            entropy: 0.0,
+            approx_kl: 0.0,
+            clip_fraction: 0.0,
+            tasks: 1,
+            executors: 1,
+            seconds: 0.0,
+            wall_time: 0.0,
+            validation: None,
+        }
+    }
+
+    #[test]
+    fn the_moving_mean_covers_the_last_window() {
+        let rows: Vec<_> = [1.0, 3.0, 5.0, 7.0]
+            .iter()
+            .enumerate()
+            .map(|(i, &r)| row(i + 1, r))
+            .collect();
+        assert_eq!(
+            moving_mean(&rows, 2),
+            vec![(1.0, 1.0), (2.0, 2.0), (3.0, 4.0), (4.0, 6.0)]
+        );
+    }
+}

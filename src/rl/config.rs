@@ -273,6 +273,9 @@ mod tests {
         let mut c = TrainConfig::default();
         c.ppo.clip = 1.5;
         assert!(c.check().unwrap().contains("clip"));
+        let mut c = TrainConfig::default();
+        c.net.heads = 3;
+        assert!(c.check().unwrap().contains("divisor of d_model = 32"));
         let c: Result<TrainConfig, _> = toml::from_str("iterations = 3\nbogus = 1\n");
         assert!(c.unwrap_err().to_string().contains("bogus"));
     }
