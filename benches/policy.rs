@@ -2,7 +2,10 @@
 //! executors): one forward pass, a greedy plan, rollout decisions per second with 8
 //! environments in lockstep, and one PPO update of 216 transitions (8 episodes).
 
+mod common;
+
 use burn::prelude::*;
+use common::rebar15;
 use criterion::{criterion_group, criterion_main, Criterion, Throughput};
 use hrc::rl::batch::{graph, Structure};
 use hrc::rl::config::TrainConfig;
@@ -11,33 +14,10 @@ use hrc::rl::infer::{plan, Decode};
 use hrc::rl::instances::realize;
 use hrc::rl::ppo::{gae, update, Batch};
 use hrc::rl::rollout::{self, Choice, Episodes, Transition};
-use hrc::sched::durations::calibration_table;
-use hrc::sched::executor::ExecutorConfig;
-use hrc::sched::instance::Instance;
-use hrc::sched::problem::Problem;
 use hrc::sched::sim::Mode;
-use hrc::sched::task_model::{MeshConfig, TaskModel};
-use hrc::sched::team::TeamConfig;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use std::hint::black_box;
-
-fn rebar15() -> Problem {
-    let tm =
-        TaskModel::generate(&MeshConfig::square(15)).expect("default 15x15 mesh config is valid");
-    let (_, ex) = TeamConfig::default()
-        .executors()
-        .expect("team spec is valid");
-    let inst = Instance::rebar(
-        "rebar-15x15",
-        &tm,
-        &ex,
-        &ExecutorConfig::default(),
-        &calibration_table(),
-    )
-    .expect("table is complete");
-    Problem::new(&inst).expect("generated instance is consistent")
-}
 
 fn inference(c: &mut Criterion) {
     let device = Device::flex();

@@ -3,45 +3,23 @@
 //!
 //! `GA_SECS` (default 1) sets the GA time per instance; `GA_SECS=10` gives the setting.
 
+mod common;
+
+use common::rebar15;
 use criterion::{criterion_group, criterion_main, Criterion, Throughput};
 use hrc::sched::dispatch::{plan_with_rule, Rule};
-use hrc::sched::durations::calibration_table;
 use hrc::sched::evaluate::{makespans, McConfig, Realizations};
 use hrc::sched::execute::ExecOptions;
-use hrc::sched::executor::ExecutorConfig;
 use hrc::sched::fjsp::parse_fjs;
 use hrc::sched::ga::{solve, GaConfig};
-use hrc::sched::instance::Instance;
 use hrc::sched::problem::Problem;
 use hrc::sched::sim::{Mode, Sim, SimOptions};
-use hrc::sched::task_model::{MeshConfig, TaskModel};
-use hrc::sched::team::TeamConfig;
 use std::hint::black_box;
 use std::time::{Duration, Instant};
 
 const BKS: [f64; 10] = [
     40.0, 26.0, 204.0, 60.0, 172.0, 57.0, 139.0, 523.0, 307.0, 195.0,
 ];
-
-fn rebar15() -> Problem {
-    let tm =
-        TaskModel::generate(&MeshConfig::square(15)).expect("default 15x15 mesh config is valid");
-    let (_, ex) = TeamConfig {
-        spec: "3W+1P+6T".into(),
-        skills: vec![],
-    }
-    .executors()
-    .expect("team spec is valid");
-    let inst = Instance::rebar(
-        "rebar-15x15",
-        &tm,
-        &ex,
-        &ExecutorConfig::default(),
-        &calibration_table(),
-    )
-    .expect("table is complete");
-    Problem::new(&inst).expect("generated instance is consistent")
-}
 
 /// Episodes that always take the last pair; one decision per task.
 fn decisions(c: &mut Criterion) {

@@ -1,8 +1,7 @@
 //! `hrc run`: every stage of a pipeline, in order, each skipped when its artifact is up to date.
 //!
 //! A stage is up to date when the store already holds the version its inputs and config
-//! determine (content-derived ids make this a lookup, not a timestamp guess). Stages that are
-//! not built yet are listed as such: `hrc run` never pretends to have produced anything.
+//! determine (content-derived ids make this a lookup, not a timestamp guess).
 
 use std::fmt::Write as _;
 use std::path::Path;
@@ -33,23 +32,12 @@ fn render(p: &Pipeline, reports: &[StageReport]) -> String {
         let status = match r.status {
             StageStatus::Created => "created",
             StageStatus::UpToDate => "up to date",
-            StageStatus::NotBuilt => "NOT BUILT",
         };
         let artifact = r.artifact.as_deref().unwrap_or("-");
         let _ = writeln!(
             out,
             "  {:<9} {:<11} {:<26} {}",
             r.stage, status, artifact, r.note
-        );
-    }
-    let missing = reports
-        .iter()
-        .filter(|r| r.status == StageStatus::NotBuilt)
-        .count();
-    if missing > 0 {
-        let _ = writeln!(
-            out,
-            "{missing} stage(s) are not built yet; nothing was produced for them"
         );
     }
     out

@@ -21,7 +21,7 @@ use crate::progress::Progress;
 pub struct StageReport {
     /// The stage's verb.
     pub stage: &'static str,
-    /// Created, up to date, or not built.
+    /// Created or up to date.
     pub status: StageStatus,
     /// The artifact it wrote or found, as `kind/id`.
     pub artifact: Option<String>,
@@ -37,11 +37,9 @@ pub enum StageStatus {
     Created,
     /// The version was already stored; nothing ran.
     UpToDate,
-    /// hrc has no implementation of this stage yet.
-    NotBuilt,
 }
 
-/// Runs every built stage of a pipeline in order, then lists the ones not built yet.
+/// Runs every stage of a pipeline in order: ingest, fit, train, schedule.
 pub fn run(
     store: &Store,
     pipeline: &Pipeline,
