@@ -6,6 +6,11 @@ TARGET_DIR = $(or $(CARGO_TARGET_DIR),target)
 # Built together with the tests, so `make train` after `make test` reuses that build: a plain
 # `cargo run` resolves features without the dev-dependencies and would rebuild polars.
 HRC = $(TARGET_DIR)/debug/hrc
+# Clippy lints run inside the one build (clippy-driver wraps rustc for this crate only), so the
+# dependencies compile once rather than once for `cargo clippy` and again for the tests. Every
+# target that builds uses the same environment, so none of them rebuilds what another built.
+export RUSTC_WORKSPACE_WRAPPER = clippy-driver
+export CLIPPY_ARGS = -D__CLIPPY_HACKERY__warnings__CLIPPY_HACKERY__
 
 .PHONY: deps test train bench fmt
 
@@ -16,7 +21,7 @@ deps:
 ## Format check, lints, then every test (unit, integration, doc).
 test: deps
 	$(CARGO) fmt --check
-	$(CARGO) clippy --all-targets -- -D warnings
+	$(CARGO) build --all-targets
 	@if $(CARGO) nextest --version >/dev/null 2>&1; then \
 		$(CARGO) nextest run --no-fail-fast && $(CARGO) test --doc; \
 	else \
