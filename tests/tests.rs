@@ -25,3 +25,5 @@ mod ingest_cli;
 mod schedule;
 // `hrc train`, policy scheduling, online evaluation, resuming, damaged and mismatched inputs.
 mod train;
+// `hrc probe`, `hrc suggest`, `hrc review` on videos the tests write with OpenCV.
+mod video;

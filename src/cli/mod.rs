@@ -18,6 +18,7 @@ mod run;
 mod schedule;
 mod synth;
 mod train;
+mod video;
 
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -77,6 +78,14 @@ pub enum Command {
         #[arg(long, default_value = "annotations")]
         out: PathBuf,
     },
+    /// Decode every video file under a folder and write its `manifest.csv` (fps, frames, size,
+    /// codec, constant frame rate, sha256); unreadable files get a status, not a crash.
+    Probe(video::ProbeArgs),
+    /// Contact sheets of a durations version: each segment's first and last frame, captioned.
+    Review(video::ReviewArgs),
+    /// Activity profile of a video: proposed segment boundaries as native CSV, and with
+    /// --durations, the annotated segments the profile contradicts.
+    Suggest(video::SuggestArgs),
     /// Read annotation files into a validated duration table (the `durations` artifact).
     Ingest {
         /// The pipeline whose `[ingest]` section to use (defaults otherwise).
@@ -375,6 +384,9 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
                 &device()?,
             )
         }
+        Command::Probe(args) => video::probe(&printer, &args),
+        Command::Review(args) => video::review(&printer, &store, &args),
+        Command::Suggest(args) => video::suggest(&printer, &store, &args),
         Command::Synth { seed, config, out } => {
             synth::synth(&printer, config.as_deref(), seed, &out)
         }

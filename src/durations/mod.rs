@@ -28,7 +28,8 @@ pub use segment::{QaRow, Segment};
 pub use sources::{collect_sources, Source, Sources};
 pub use summary::{FileSummary, GroupCount, Summary};
 pub use table::{
-    read_parquet, read_samples, segments_frame, write_columns, Sample, Values, SEGMENT_COLUMNS,
+    read_parquet, read_samples, read_spans, segments_frame, write_columns, Sample, Span, Values,
+    SEGMENT_COLUMNS,
 };
 pub use validate::map_label;
 pub use workers::{parse_workers, read_workers};

@@ -1,7 +1,7 @@
 //! The duration table and QA tables as polars DataFrames, written to and read from Parquet.
 //!
 //! **Invariant:** polars types stay inside `durations` (and `report`); other stages get plain
-//! Rust values from [`read_samples`].
+//! Rust values from [`read_samples`] and [`read_spans`].
 
 use std::path::Path;
 
@@ -223,6 +223,74 @@ pub fn read_samples(path: &Path) -> Result<Vec<Sample>, Error> {
     Ok(out)
 }
 
+/// One accepted segment as the video verbs need it: where it is in which video.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Span {
+    /// Video basename.
+    pub video: String,
+    /// Worker id.
+    pub worker: String,
+    /// Subtask id (e.g. `tie_edge`).
+    pub subtask: String,
+    /// The label as annotated.
+    pub label: String,
+    /// Start, exact microseconds.
+    pub start_us: i64,
+    /// End, exact microseconds.
+    pub end_us: i64,
+    /// The annotation file.
+    pub source_file: String,
+    /// The record in it.
+    pub source_record: String,
+}
+
+/// Reads where every segment of a `segments.parquet` lies, checking every value.
+pub fn read_spans(path: &Path) -> Result<Vec<Span>, Error> {
+    let df = read_parquet(path)?;
+    let bad = |what: String| Error::Table(format!("{}: {what}", path.display()));
+    let strs = |name: &str| -> Result<Vec<String>, Error> {
+        let c = df.column(name).map_err(|e| bad(e.to_string()))?;
+        let ca = c.str().map_err(|e| bad(format!("column {name}: {e}")))?;
+        (0..ca.len())
+            .map(|i| {
+                ca.get(i)
+                    .map(str::to_string)
+                    .ok_or_else(|| bad(format!("row {}: {name} is missing", i + 1)))
+            })
+            .collect()
+    };
+    let ints = |name: &str| -> Result<Vec<i64>, Error> {
+        let c = df.column(name).map_err(|e| bad(e.to_string()))?;
+        let ca = c.i64().map_err(|e| bad(format!("column {name}: {e}")))?;
+        (0..ca.len())
+            .map(|i| {
+                ca.get(i)
+                    .ok_or_else(|| bad(format!("row {}: {name} is missing", i + 1)))
+            })
+            .collect()
+    };
+    let (video, worker, subtask, label) = (
+        strs("video")?,
+        strs("worker")?,
+        strs("subtask")?,
+        strs("label")?,
+    );
+    let (file, record) = (strs("source_file")?, strs("source_record")?);
+    let (start, end) = (ints("start_us")?, ints("end_us")?);
+    Ok((0..df.height())
+        .map(|i| Span {
+            video: video[i].clone(),
+            worker: worker[i].clone(),
+            subtask: subtask[i].clone(),
+            label: label[i].clone(),
+            start_us: start[i],
+            end_us: end[i],
+            source_file: file[i].clone(),
+            source_record: record[i].clone(),
+        })
+        .collect())
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -243,6 +311,20 @@ mod tests {
             source_file: "a.csv".into(),
             source_record: format!("line {}", i + 2),
         }
+    }
+
+    #[test]
+    fn spans_read_back_exactly() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("segments.parquet");
+        let segments: Vec<Segment> = (0..3).map(seg).collect();
+        write_parquet(&mut segments_frame(&segments).unwrap(), &path).unwrap();
+        let spans = read_spans(&path).unwrap();
+        assert_eq!(spans.len(), 3);
+        assert_eq!(spans[2].start_us, 20_000_000);
+        assert_eq!(spans[2].end_us, 24_500_000);
+        assert_eq!(spans[2].subtask, "tie_edge");
+        assert_eq!(spans[1].source_record, "line 3");
     }
 
     #[test]

@@ -6,6 +6,7 @@
 
 pub mod compare;
 pub mod fit;
+pub mod footage;
 pub mod schedule;
 pub mod train;
 

@@ -2,33 +2,9 @@
 //! constant_fps,sha256`, as `hrc probe` writes it), keyed by file basename.
 
 use std::collections::BTreeMap;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
-/// A problem reading a videos manifest.
-#[derive(Debug, thiserror::Error)]
-#[non_exhaustive]
-pub enum Error {
-    /// The file could not be read.
-    #[error("reading videos manifest {}", path.display())]
-    Read {
-        /// The manifest.
-        path: PathBuf,
-        /// The underlying error.
-        source: std::io::Error,
-    },
-    /// A row or the header is malformed.
-    #[error("{}:{line}: expected {expected}, found {found}", path.display())]
-    Row {
-        /// The manifest.
-        path: PathBuf,
-        /// 1-based line.
-        line: u64,
-        /// What was expected.
-        expected: String,
-        /// What was found.
-        found: String,
-    },
-}
+use super::Error;
 
 /// What the manifest says about one video.
 #[derive(Debug, Clone, PartialEq)]
@@ -123,6 +99,80 @@ fn parse_manifest(path: &Path, bytes: &[u8]) -> Result<VideoManifest, Error> {
     Ok(videos)
 }
 
+/// One row of `manifest.csv` as `hrc probe` writes it; empty cells are unknowns.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ManifestRow {
+    /// Path relative to the probed folder.
+    pub file: String,
+    /// `ok`, or what is wrong and why.
+    pub status: String,
+    /// Frames per second.
+    pub fps: Option<f64>,
+    /// Frames that decode.
+    pub frame_count: Option<u64>,
+    /// Seconds.
+    pub duration_s: Option<f64>,
+    /// Pixels.
+    pub width: Option<u32>,
+    /// Pixels.
+    pub height: Option<u32>,
+    /// Codec.
+    pub fourcc: Option<String>,
+    /// Whether timestamps follow `index / fps`.
+    pub constant_fps: Option<bool>,
+    /// sha256 of the file.
+    pub sha256: String,
+}
+
+/// The header `hrc probe` writes.
+pub const MANIFEST_COLUMNS: [&str; 10] = [
+    "file",
+    "status",
+    "fps",
+    "frame_count",
+    "duration_s",
+    "width",
+    "height",
+    "fourcc",
+    "constant_fps",
+    "sha256",
+];
+
+/// Writes a manifest atomically (a temporary file renamed over the old one), so a reader
+/// never sees half a manifest.
+pub fn write_manifest(path: &Path, rows: &[ManifestRow]) -> Result<(), Error> {
+    let write_err = |source: std::io::Error| Error::Write {
+        path: path.to_path_buf(),
+        source,
+    };
+    let opt = |v: Option<String>| v.unwrap_or_default();
+    let mut w = csv::Writer::from_writer(Vec::new());
+    let mut put = |record: &[String]| w.write_record(record).map_err(|e| write_err(e.into()));
+    put(&MANIFEST_COLUMNS.map(str::to_string))?;
+    for r in rows {
+        put(&[
+            r.file.clone(),
+            r.status.clone(),
+            opt(r.fps.map(|v| v.to_string())),
+            opt(r.frame_count.map(|v| v.to_string())),
+            opt(r.duration_s.map(|v| format!("{v:.6}"))),
+            opt(r.width.map(|v| v.to_string())),
+            opt(r.height.map(|v| v.to_string())),
+            opt(r.fourcc.clone()),
+            opt(r.constant_fps.map(|v| v.to_string())),
+            r.sha256.clone(),
+        ])?;
+    }
+    let bytes = w.into_inner().map_err(|e| write_err(e.into_error()))?;
+    let tmp = path.with_file_name(format!(
+        ".{}.tmp",
+        path.file_name()
+            .map_or("manifest.csv".into(), |n| n.to_string_lossy())
+    ));
+    std::fs::write(&tmp, bytes).map_err(write_err)?;
+    std::fs::rename(&tmp, path).map_err(write_err)
+}
+
 /// The last path component, so `raw/a.mp4`, `a.mp4` and `C:\v\a.mp4` all match `a.mp4`.
 pub fn basename(name: &str) -> String {
     name.rsplit(['/', '\\']).next().unwrap_or(name).to_string()
@@ -141,6 +191,29 @@ mod tests {
         assert_eq!(m["a.mp4"].duration_s, Some(10.0));
         assert_eq!(m["b.avi"].fps, None);
         assert_eq!(basename("C:\\v\\c.mp4"), "c.mp4");
+    }
+
+    #[test]
+    fn written_manifests_read_back() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("manifest.csv");
+        let row = ManifestRow {
+            file: "day1/a.avi".into(),
+            status: "truncated: the header says 10 frames, 5 decode".into(),
+            fps: Some(29.97),
+            frame_count: Some(5),
+            duration_s: Some(5.0 / 29.97),
+            width: Some(640),
+            height: Some(360),
+            fourcc: Some("MJPG".into()),
+            constant_fps: Some(true),
+            sha256: "ab".into(),
+        };
+        write_manifest(&path, std::slice::from_ref(&row)).unwrap();
+        let m = read_manifest(&path).unwrap();
+        assert_eq!(m["a.avi"].status, row.status);
+        assert_eq!(m["a.avi"].fps, Some(29.97));
+        assert_eq!(m["a.avi"].frame_count, Some(5));
     }
 
     #[test]

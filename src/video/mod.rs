@@ -1,12 +1,25 @@
-//! Videos: the manifest `hrc probe` writes (fps, frame count, duration per file) and the
-//! frame-to-time conversion that frame-based annotations need.
+//! Footage: `hrc probe` (what each video file is, measured by decoding it, into `manifest.csv`),
+//! the frame-to-time conversion frame-based annotations need, activity profiles and the
+//! boundaries they suggest (`hrc suggest`), and contact sheets for checking annotations
+//! (`hrc review`). OpenCV (videoio, imgproc, imgcodecs) does the decoding and drawing.
 //!
-//! Probing footage with OpenCV (issue #6) is not built yet; reading a manifest is, so
-//! frame-based annotations can already be aligned with a hand-written or probed manifest.
+//! The durations stage reads the manifest; the verbs that check annotations against footage
+//! take plain [`suggest::Annotated`] and [`review::Mark`] values, so nothing here depends on
+//! the duration table.
 
+pub mod activity;
+pub mod capture;
+mod error;
 mod manifest;
+pub mod probe;
+pub mod review;
+pub mod suggest;
 
-pub use manifest::{basename, read_manifest, Error, VideoInfo, VideoManifest};
+pub use error::Error;
+pub use manifest::{
+    basename, read_manifest, write_manifest, ManifestRow, VideoInfo, VideoManifest,
+    MANIFEST_COLUMNS,
+};
 
 /// Microseconds at a 0-based frame index for a constant frame rate, rounded to the nearest.
 pub fn frame_to_micros(frame: i64, fps: f64) -> Option<i64> {
