@@ -321,11 +321,7 @@ fn review_draws_a_contact_sheet_per_video() {
     assert_eq!(sheets[1]["video"], "site.avi");
     assert_eq!(sheets[1]["segments"], 3);
     let png = sheets[1]["files"][0].as_str().unwrap();
-    let image = imgcodecs::imread(
-        dir.path().join(png),
-        imgcodecs::IMREAD_COLOR,
-    )
-    .unwrap();
+    let image = imgcodecs::imread(dir.path().join(png), imgcodecs::IMREAD_COLOR).unwrap();
     // One row of three segments, each two 256-pixel thumbnails of a 16:9 frame.
     assert_eq!(
         (image.cols(), image.rows()),

@@ -246,27 +246,44 @@ pub fn moving_average(values: &[f32], window: usize) -> Vec<f32> {
 /// A value at frame `i` is the change from frame `i - 1`, so a run of active values
 /// `p..=q` makes frames `p - 1..=q` active.
 pub fn active_intervals(profile: &Profile, settings: &ActivitySettings) -> Vec<Interval> {
+    let raw = &profile.raw;
+    let half = settings.smooth_frames / 2;
+    // Smoothing moves a strong edge up to `half` frames early or late; the raw values within
+    // that reach place it exactly.
+    let refine_start = |p: usize| {
+        (p.saturating_sub(half)..=(p + half).min(raw.len() - 1))
+            .find(|&j| f64::from(raw[j]) > settings.high)
+            .unwrap_or(p)
+    };
+    let refine_end = |i: usize| {
+        let last = i.saturating_sub(1);
+        (last.saturating_sub(half)..=(last + half).min(raw.len() - 1))
+            .rev()
+            .find(|&j| f64::from(raw[j]) > settings.low)
+            .map_or(i, |j| j + 1)
+    };
     let mut runs: Vec<Interval> = Vec::new();
     let mut start: Option<usize> = None;
+    let close = |p: usize, i: usize, runs: &mut Vec<Interval>| {
+        let (p, i) = (refine_start(p), refine_end(i));
+        runs.push(Interval {
+            start_frame: p.saturating_sub(1) as u64,
+            end_frame: i.max(p + 1) as u64,
+        });
+    };
     for (i, &v) in profile.smoothed.iter().enumerate() {
         let v = f64::from(v);
         match start {
             None if v > settings.high => start = Some(i),
             Some(p) if v < settings.low => {
-                runs.push(Interval {
-                    start_frame: p.saturating_sub(1) as u64,
-                    end_frame: i as u64,
-                });
+                close(p, i, &mut runs);
                 start = None;
             }
             _ => {}
         }
     }
     if let Some(p) = start {
-        runs.push(Interval {
-            start_frame: p.saturating_sub(1) as u64,
-            end_frame: profile.smoothed.len() as u64,
-        });
+        close(p, profile.smoothed.len(), &mut runs);
     }
     let frames = |s: f64| (s * profile.fps).round() as u64;
     let mut merged: Vec<Interval> = Vec::with_capacity(runs.len());
@@ -307,6 +324,22 @@ mod tests {
         assert_eq!(got.len(), 1, "{got:?}");
         assert!(got[0].start_frame.abs_diff(19) <= 2, "{got:?}");
         assert!(got[0].end_frame.abs_diff(41) <= 2, "{got:?}");
+    }
+
+    #[test]
+    fn strong_edges_are_placed_exactly_despite_smoothing() {
+        let s = ActivitySettings::default();
+        let raw: Vec<f32> = (0..80)
+            .map(|i| if (20..=40).contains(&i) { 0.5 } else { 0.0 })
+            .collect();
+        let got = active_intervals(&profile_of(raw, &s), &s);
+        assert_eq!(
+            got,
+            vec![Interval {
+                start_frame: 19,
+                end_frame: 41
+            }]
+        );
     }
 
     #[test]

@@ -31,7 +31,8 @@ pub fn read_manifest(path: &Path) -> Result<VideoManifest, Error> {
     parse_manifest(path, &bytes)
 }
 
-fn parse_manifest(path: &Path, bytes: &[u8]) -> Result<VideoManifest, Error> {
+/// Parses manifest bytes; `path` is only named in errors.
+pub fn parse_manifest(path: &Path, bytes: &[u8]) -> Result<VideoManifest, Error> {
     let row_err = |line: u64, expected: &str, found: String| Error::Row {
         path: path.to_path_buf(),
         line,
@@ -214,6 +215,23 @@ mod tests {
         assert_eq!(m["a.avi"].status, row.status);
         assert_eq!(m["a.avi"].fps, Some(29.97));
         assert_eq!(m["a.avi"].frame_count, Some(5));
+    }
+
+    proptest::proptest! {
+        #[test]
+        fn arbitrary_bytes_never_panic(bytes in proptest::collection::vec(proptest::num::u8::ANY, 0..400)) {
+            if let Err(e) = parse_manifest(Path::new("m.csv"), &bytes) {
+                proptest::prop_assert!(e.to_string().starts_with("m.csv"));
+            }
+        }
+
+        #[test]
+        fn mangled_manifests_never_panic(cut in 0usize..200, junk in "[,\"\n0-9a-z.-]{0,40}") {
+            let text = "file,status,fps,frame_count,duration_s\nraw/a.mp4,ok,25,250,10\nb.avi,unreadable,,,\n";
+            let mut bytes = text.as_bytes()[..cut.min(text.len())].to_vec();
+            bytes.extend(junk.as_bytes());
+            let _ = parse_manifest(Path::new("m.csv"), &bytes);
+        }
     }
 
     #[test]
