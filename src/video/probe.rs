@@ -173,8 +173,8 @@ pub fn probe_file(path: &Path, name: &str, on_frame: &mut dyn FnMut(u64)) -> Res
     })
 }
 
-/// Every regular file under `dir` (recursively, sorted, hidden files and the manifest itself
-/// left out), as (path, name relative to `dir`).
+/// Every regular file under `dir` (recursively, sorted; hidden files, the manifest itself and
+/// a top-level `README.md` left out), as (path, name relative to `dir`).
 pub fn footage_files(dir: &Path) -> Result<Vec<(PathBuf, String)>, Error> {
     let mut out = Vec::new();
     let mut stack = vec![dir.to_path_buf()];
@@ -200,7 +200,7 @@ pub fn footage_files(dir: &Path) -> Result<Vec<(PathBuf, String)>, Error> {
                     .map(|c| c.as_os_str().to_string_lossy())
                     .collect::<Vec<_>>()
                     .join("/");
-                if name != MANIFEST_FILE {
+                if name != MANIFEST_FILE && name != "README.md" {
                     out.push((path, name));
                 }
             }
