@@ -17,6 +17,7 @@ mod output;
 mod run;
 mod schedule;
 mod synth;
+mod teams;
 mod train;
 mod video;
 
@@ -86,6 +87,9 @@ pub enum Command {
     /// Activity profile of a video: proposed segment boundaries as native CSV, and with
     /// --durations, the annotated segments the profile contradicts.
     Suggest(video::SuggestArgs),
+    /// Every team of each size planned by each method and run under Monte Carlo realizations,
+    /// ranked by expected makespan (the `teams` artifact, with a Gantt chart per size).
+    Teams(teams::TeamsArgs),
     /// Read annotation files into a validated duration table (the `durations` artifact).
     Ingest {
         /// The pipeline whose `[ingest]` section to use (defaults otherwise).
@@ -385,6 +389,7 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
             )
         }
         Command::Probe(args) => video::probe(&printer, &args),
+        Command::Teams(args) => teams::teams(&printer, &store, &args, &device()?),
         Command::Review(args) => video::review(&printer, &store, &args),
         Command::Suggest(args) => video::suggest(&printer, &store, &args),
         Command::Synth { seed, config, out } => {

@@ -69,6 +69,8 @@ pub struct Pipeline {
     pub schedule: crate::pipeline::schedule::ScheduleConfig,
     /// `[train]`: the GAT-PPO training run.
     pub train: crate::rl::config::TrainConfig,
+    /// `[teams]`: the team composition study.
+    pub teams: crate::pipeline::teams::TeamsConfig,
 }
 
 /// The `[pipeline]` section.

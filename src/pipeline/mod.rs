@@ -8,6 +8,7 @@ pub mod compare;
 pub mod fit;
 pub mod footage;
 pub mod schedule;
+pub mod teams;
 pub mod train;
 
 use serde::Serialize;

@@ -197,6 +197,36 @@ impl Problem {
         })
     }
 
+    /// The same problem with every fuzzy pair at a lower bound of its mean realized duration
+    /// (a left Riemann sum of the sampling rule's quantile function, which is non-decreasing,
+    /// so the sum never exceeds the mean).
+    ///
+    /// Executing a fixed plan makes the makespan a maximum of sums of durations, a convex
+    /// function, so by Jensen E[C] ≥ C(E[d]) ≥ any lower bound of this problem: no plan's
+    /// expected makespan lies below [`lower_bound`](super::bound::lower_bound) of it.
+    pub fn at_mean_draws(&self) -> Problem {
+        const STEPS: usize = 512;
+        let mut p = self.clone();
+        for (d, f) in p.dur.iter_mut().zip(&p.fuzzy) {
+            if let Some(f) = f {
+                let sum: f64 = (0..STEPS)
+                    .map(|i| f.inverse_cdf(i as f64 / STEPS as f64))
+                    .sum();
+                *d = sum / STEPS as f64;
+            }
+        }
+        let m = p.n_execs();
+        p.min_dur = (0..p.n_tasks())
+            .map(|i| {
+                p.capable(i)
+                    .iter()
+                    .map(|&k| p.dur[i * m + k as usize])
+                    .fold(INFEASIBLE, f64::min)
+            })
+            .collect();
+        p
+    }
+
     /// Number of tasks.
     pub fn n_tasks(&self) -> usize {
         self.task_ids.len()

@@ -1,0 +1,604 @@
+//! The team composition study (`hrc teams`): every team of each size with at least one worker,
+//! planned by each method and executed under Monte Carlo SVTNN realizations, ranked by expected
+//! makespan (ties: RD, then fewer robots), stored as the `teams` artifact with a Gantt chart of
+//! the best team per size.
+//!
+//! A size-n study has n(n+1)/2 teams (15, 36 and 55 for 5, 8 and 10). Teams are evaluated in
+//! order of their point lower bound, and a team is pruned, unplanned, when a lower bound of the
+//! expected makespan of any of its plans already reaches the best E[C] found at its size, so it
+//! cannot rank first. The bound is the makespan lower bound with every duration at (a lower
+//! bound of) its mean: a fixed plan's makespan is convex in the durations, so by Jensen no plan
+//! expects to finish sooner ([`Problem::at_mean_draws`]). Pruned teams stay in the table,
+//! marked, with their bound.
+
+use std::collections::BTreeMap;
+use std::path::Path;
+
+use anyhow::{bail, Context};
+use burn::prelude::Device;
+use serde::{Deserialize, Serialize};
+
+use super::schedule::{self, Budget, Method, PolicyRun};
+use super::train::LoadedPolicy;
+use crate::artifacts::{Spec, Store, Upstream, Written};
+use crate::config::Pipeline;
+use crate::durations::{write_columns, Values};
+use crate::progress::Progress;
+use crate::rl::infer::Decode;
+use crate::sched::bound::lower_bound;
+use crate::sched::executor::ExecutorKind;
+use crate::sched::gantt::{render_svg, GanttOptions};
+use crate::sched::instance::Instance;
+use crate::sched::problem::Problem;
+use crate::sched::schedule::Schedule;
+use crate::sched::team::Team;
+
+/// The artifact kind.
+pub const KIND: &str = "teams";
+/// Payload format version.
+pub const FORMAT: u32 = 1;
+
+/// `[teams]`: what the study enumerates and how it evaluates.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct TeamsConfig {
+    /// Team sizes (executors per team).
+    pub sizes: Vec<u32>,
+    /// Planning methods; the first ranks the teams (default policy, ga, mwkr).
+    pub methods: Vec<String>,
+    /// Monte Carlo realizations per plan.
+    pub realizations: usize,
+    /// Seed of planning (GA, policy sampling) and of the realizations.
+    pub seed: u64,
+    /// GA evaluation budget per team.
+    pub ga_budget: u64,
+    /// Policy plans: the best of this many samples, or greedy when 0.
+    pub samples: usize,
+    /// Skip teams whose expected-makespan lower bound reaches the best E[C] of their size.
+    pub prune: bool,
+}
+
+impl Default for TeamsConfig {
+    fn default() -> Self {
+        TeamsConfig {
+            sizes: vec![5, 8, 10],
+            methods: vec!["policy".into(), "ga".into(), "mwkr".into()],
+            realizations: 1000,
+            seed: 0,
+            ga_budget: 20_000,
+            samples: 16,
+            prune: true,
+        }
+    }
+}
+
+impl TeamsConfig {
+    /// Rejects settings that cannot run, naming the key.
+    pub fn check(&self) -> anyhow::Result<Vec<Method>> {
+        if self.sizes.is_empty() || self.sizes.iter().any(|&s| s == 0 || s > 30) {
+            bail!(
+                "[teams] sizes must be 1..=30 executors, found {:?}",
+                self.sizes
+            );
+        }
+        if self.realizations < 2 {
+            bail!(
+                "[teams] realizations must be at least 2 (a confidence interval needs two), found {}",
+                self.realizations
+            );
+        }
+        if self.methods.is_empty() {
+            bail!(
+                "[teams] methods is empty: give at least one, e.g. [\"policy\", \"ga\", \"mwkr\"]"
+            );
+        }
+        self.methods
+            .iter()
+            .map(|m| m.parse::<Method>())
+            .collect::<anyhow::Result<Vec<_>>>()
+            .context("in [teams] methods")
+    }
+}
+
+/// Every team of `size` executors with at least one worker.
+pub fn compositions(size: u32) -> Vec<Team> {
+    let mut out = Vec::new();
+    for workers in 1..=size {
+        for placing in 0..=size - workers {
+            out.push(Team {
+                workers,
+                placing,
+                tying: size - workers - placing,
+            });
+        }
+    }
+    out
+}
+
+/// A team as the paper writes it: zero terms left out (`3W+5T`).
+pub fn short_name(t: &Team) -> String {
+    let mut parts = vec![format!("{}W", t.workers)];
+    if t.placing > 0 {
+        parts.push(format!("{}P", t.placing));
+    }
+    if t.tying > 0 {
+        parts.push(format!("{}T", t.tying));
+    }
+    parts.join("+")
+}
+
+/// One team under one method.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct TeamRow {
+    /// Executors in the team.
+    pub size: u32,
+    /// The team, e.g. `3W+1P+6T`.
+    pub team: String,
+    /// Workers.
+    pub workers: u32,
+    /// Placing robots.
+    pub placing: u32,
+    /// Tying robots.
+    pub tying: u32,
+    /// The planning method.
+    pub method: String,
+    /// Rank within its size by the ranking method (1 = best); None for other methods and pruned teams.
+    pub rank: Option<usize>,
+    /// Not planned: its expected-makespan bound reached the best E[C] of its size.
+    pub pruned: bool,
+    /// Lower bound of E[C] over all its plans, s.
+    pub bound: f64,
+    /// Planned makespan C_plan, s.
+    pub planned: Option<f64>,
+    /// E[C], s.
+    pub expected: Option<f64>,
+    /// 95% confidence interval of E[C] (normal approximation), s.
+    pub expected_ci: Option<[f64; 2]>,
+    /// Std[C], s.
+    pub std: Option<f64>,
+    /// (E[C] − C_plan) / C_plan.
+    pub rd: Option<f64>,
+    /// 95th percentile of C, s.
+    pub var95: Option<f64>,
+    /// P[C ≤ C_plan].
+    pub p_on_time: Option<f64>,
+    /// Planned busy share of the workers, placing robots, tying robots (None without any).
+    pub utilization: [Option<f64>; 3],
+}
+
+/// The best team of one size.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Best {
+    /// Executors.
+    pub size: u32,
+    /// The team.
+    pub team: String,
+    /// E[C] under the ranking method, s.
+    pub expected: f64,
+    /// The Gantt chart's file in the artifact.
+    pub gantt: String,
+}
+
+/// What the study found.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct Study {
+    /// The ranking method.
+    pub ranked_by: String,
+    /// Every (team, method), sizes in order, ranked teams first.
+    pub rows: Vec<TeamRow>,
+    /// Best team per size.
+    pub best: Vec<Best>,
+    /// Teams planned and teams pruned, over all sizes.
+    pub planned_teams: usize,
+    /// Teams pruned.
+    pub pruned_teams: usize,
+}
+
+/// The study and where it is stored.
+pub struct Studied {
+    /// The artifact.
+    pub artifact: Written,
+    /// Its content.
+    pub study: Study,
+}
+
+/// What the study needs besides its config.
+pub struct StudyInputs<'a> {
+    /// The pipeline (mesh, executors, worker skills).
+    pub pipeline: &'a Pipeline,
+    /// The svtnn version timing the workers.
+    pub svtnn: &'a str,
+    /// The policy, when a method is `policy`.
+    pub policy: Option<&'a LoadedPolicy>,
+    /// Its device.
+    pub device: &'a Device,
+}
+
+/// Runs (or finds) the study of `cfg` and stores it.
+pub fn study(
+    store: &Store,
+    inputs: &StudyInputs<'_>,
+    cfg: &TeamsConfig,
+    progress: Progress,
+) -> anyhow::Result<Studied> {
+    let methods = cfg.check()?;
+    let (_, svtnn_id) = super::train::duration_table(store, inputs.svtnn)?;
+    let uses_policy = methods.contains(&Method::Policy);
+    let policy = match (uses_policy, inputs.policy) {
+        (true, None) => {
+            bail!("method `policy` needs a trained policy (`hrc train`, then --policy ID|latest)")
+        }
+        (true, Some(p)) => Some(p),
+        (false, _) => None,
+    };
+    let mut upstream = vec![Upstream {
+        kind: super::fit::KIND.into(),
+        id: svtnn_id.clone(),
+    }];
+    if let Some(p) = policy {
+        upstream.push(Upstream {
+            kind: super::train::KIND.into(),
+            id: p.id.clone(),
+        });
+    }
+    let p = inputs.pipeline;
+    let spec = Spec {
+        kind: KIND.into(),
+        format: FORMAT,
+        config: serde_json::json!({ "teams": cfg, "task": p.task, "skills": p.team.skills, "executors": p.executors }),
+        seed: Some(cfg.seed),
+        inputs: vec![],
+        upstream,
+    };
+    if let Some(existing) = store.existing(&spec)? {
+        store.set_latest(KIND, &existing.id)?;
+        let study = read_study(&existing.dir.join("teams.json"))?;
+        return Ok(Studied {
+            artifact: existing,
+            study,
+        });
+    }
+    let total: usize = cfg.sizes.iter().map(|&s| compositions(s).len()).sum();
+    let bar = progress.bar(total as u64, "teams", "teams");
+    let run = policy.map(|loaded| PolicyRun {
+        loaded,
+        decode: match cfg.samples {
+            0 => Decode::Greedy,
+            k => Decode::Sample { k, seed: cfg.seed },
+        },
+        device: inputs.device,
+    });
+    let mut rows = Vec::new();
+    let mut best = Vec::new();
+    let mut gantts: Vec<(String, String)> = Vec::new();
+    let (mut planned_teams, mut pruned_teams) = (0, 0);
+    for &size in &cfg.sizes {
+        let mut teams: Vec<(Team, Instance, f64, f64)> = Vec::new();
+        for team in compositions(size) {
+            let spec = team.to_string();
+            let (instance, _) = schedule::pipeline_instance(store, p, &svtnn_id, Some(&spec))?;
+            let problem = Problem::new(&instance)?;
+            let point = lower_bound(&problem).value;
+            let shortest = lower_bound(&problem.at_mean_draws()).value;
+            teams.push((team, instance, point, shortest));
+        }
+        teams.sort_by(|a, b| a.2.total_cmp(&b.2));
+        let mut size_rows: Vec<TeamRow> = Vec::new();
+        let mut best_here: Option<Leader> = None;
+        for (team, instance, _, shortest) in teams {
+            bar.set_message(format!("{size} executors: {}", short_name(&team)));
+            let base = TeamRow {
+                size,
+                team: short_name(&team),
+                workers: team.workers,
+                placing: team.placing,
+                tying: team.tying,
+                method: String::new(),
+                rank: None,
+                pruned: false,
+                bound: shortest,
+                planned: None,
+                expected: None,
+                expected_ci: None,
+                std: None,
+                rd: None,
+                var95: None,
+                p_on_time: None,
+                utilization: [None; 3],
+            };
+            let best_mean = best_here.as_ref().map(|b| b.key.0);
+            if cfg.prune && best_mean.is_some_and(|m| shortest >= m) {
+                pruned_teams += 1;
+                for m in &cfg.methods {
+                    size_rows.push(TeamRow {
+                        method: m.clone(),
+                        pruned: true,
+                        ..base.clone()
+                    });
+                }
+                bar.inc(1);
+                continue;
+            }
+            planned_teams += 1;
+            let label = team.to_string();
+            for (k, method) in methods.iter().enumerate() {
+                let s = schedule::plan(
+                    &instance,
+                    &label,
+                    *method,
+                    Budget::Count(cfg.ga_budget),
+                    cfg.seed,
+                    run.as_ref(),
+                )
+                .with_context(|| format!("planning {label} with {}", cfg.methods[k]))?;
+                let r = schedule::evaluate(&instance, &s, cfg.realizations, cfg.seed, None)?;
+                let half = 1.96 * r.std / (r.n as f64).sqrt();
+                size_rows.push(TeamRow {
+                    method: cfg.methods[k].clone(),
+                    planned: Some(r.planned),
+                    expected: Some(r.mean),
+                    expected_ci: Some([r.mean - half, r.mean + half]),
+                    std: Some(r.std),
+                    rd: Some(r.rd),
+                    var95: Some(r.var95),
+                    p_on_time: Some(r.p_on_time),
+                    utilization: utilization(&instance, &s),
+                    ..base.clone()
+                });
+                let key = (r.mean, r.rd, team.placing + team.tying);
+                if k == 0 && best_here.as_ref().is_none_or(|b| key < b.key) {
+                    best_here = Some(Leader {
+                        key,
+                        schedule: s,
+                        instance: instance.clone(),
+                    });
+                }
+            }
+            bar.inc(1);
+        }
+        rank(&mut size_rows, &cfg.methods[0]);
+        if let Some(leader) = best_here {
+            let file = format!("gantt-{size}.svg");
+            gantts.push((
+                file.clone(),
+                render_svg(&leader.instance, &leader.schedule, &GanttOptions::default())?,
+            ));
+            let name = size_rows
+                .iter()
+                .find(|r| r.rank == Some(1))
+                .map_or(String::new(), |r| r.team.clone());
+            best.push(Best {
+                size,
+                team: name,
+                expected: leader.key.0,
+                gantt: file,
+            });
+        }
+        rows.extend(size_rows);
+    }
+    bar.finish_and_clear();
+    let study = Study {
+        ranked_by: cfg.methods[0].clone(),
+        rows,
+        best,
+        planned_teams,
+        pruned_teams,
+    };
+    let written = store.write(&spec, |dir| -> anyhow::Result<serde_json::Value> {
+        std::fs::write(dir.join("teams.json"), serde_json::to_string_pretty(&study)?)?;
+        write_parquet(&dir.join("teams.parquet"), &study.rows)?;
+        for (file, svg) in &gantts {
+            std::fs::write(dir.join(file), svg)?;
+        }
+        Ok(serde_json::json!({ "best": study.best, "planned_teams": planned_teams, "pruned_teams": pruned_teams }))
+    })?;
+    Ok(Studied {
+        artifact: written,
+        study,
+    })
+}
+
+/// The best team of a size so far under the ranking method.
+struct Leader {
+    /// (E[C], RD, robots): lower is better, in that order.
+    key: (f64, f64, u32),
+    schedule: Schedule,
+    instance: Instance,
+}
+
+/// Ranks the teams of one size by the ranking method's rows; the others keep `rank: None`.
+fn rank(rows: &mut [TeamRow], by: &str) {
+    let mut order: Vec<usize> = (0..rows.len())
+        .filter(|&i| rows[i].method == by && !rows[i].pruned)
+        .collect();
+    order.sort_by(|&a, &b| {
+        let key = |r: &TeamRow| {
+            (
+                r.expected.unwrap_or(f64::INFINITY),
+                r.rd.unwrap_or(f64::INFINITY),
+                r.placing + r.tying,
+            )
+        };
+        let (ka, kb) = (key(&rows[a]), key(&rows[b]));
+        ka.0.total_cmp(&kb.0)
+            .then(ka.1.total_cmp(&kb.1))
+            .then(ka.2.cmp(&kb.2))
+    });
+    for (r, &i) in order.iter().enumerate() {
+        rows[i].rank = Some(r + 1);
+    }
+    // Teams in rank order, each team's methods together, pruned teams last.
+    let team_rank: BTreeMap<String, usize> = rows
+        .iter()
+        .filter_map(|r| r.rank.map(|k| (r.team.clone(), k)))
+        .collect();
+    rows.sort_by_key(|r| {
+        (
+            team_rank.get(&r.team).copied().unwrap_or(usize::MAX),
+            r.team.clone(),
+            r.method != by,
+        )
+    });
+}
+
+/// Planned busy time over available time, per executor type.
+fn utilization(instance: &Instance, s: &Schedule) -> [Option<f64>; 3] {
+    let kind_of: BTreeMap<&str, ExecutorKind> = instance
+        .executors
+        .iter()
+        .map(|e| (e.id.as_str(), e.kind))
+        .collect();
+    // Benchmark machines have no place in a rebar team; they are not counted.
+    let slot = |k: ExecutorKind| match k {
+        ExecutorKind::Worker => Some(0),
+        ExecutorKind::PlacingRobot => Some(1),
+        ExecutorKind::TyingRobot => Some(2),
+        ExecutorKind::Machine => None,
+    };
+    let mut count = [0usize; 3];
+    for e in &instance.executors {
+        if let Some(i) = slot(e.kind) {
+            count[i] += 1;
+        }
+    }
+    let mut busy = [0.0f64; 3];
+    for a in &s.assignments {
+        if let Some(i) = kind_of.get(a.executor.as_str()).and_then(|&k| slot(k)) {
+            busy[i] += a.end - a.start;
+        }
+    }
+    std::array::from_fn(|i| {
+        (count[i] > 0 && s.makespan > 0.0).then(|| busy[i] / (count[i] as f64 * s.makespan))
+    })
+}
+
+fn write_parquet(path: &Path, rows: &[TeamRow]) -> anyhow::Result<()> {
+    let f = |g: &dyn Fn(&TeamRow) -> Option<f64>| Values::OptF64(rows.iter().map(g).collect());
+    write_columns(
+        path,
+        vec![
+            (
+                "size",
+                Values::U64(rows.iter().map(|r| u64::from(r.size)).collect()),
+            ),
+            (
+                "team",
+                Values::Str(rows.iter().map(|r| r.team.clone()).collect()),
+            ),
+            (
+                "workers",
+                Values::U64(rows.iter().map(|r| u64::from(r.workers)).collect()),
+            ),
+            (
+                "placing",
+                Values::U64(rows.iter().map(|r| u64::from(r.placing)).collect()),
+            ),
+            (
+                "tying",
+                Values::U64(rows.iter().map(|r| u64::from(r.tying)).collect()),
+            ),
+            (
+                "method",
+                Values::Str(rows.iter().map(|r| r.method.clone()).collect()),
+            ),
+            ("rank", f(&|r| r.rank.map(|k| k as f64))),
+            (
+                "pruned",
+                Values::U64(rows.iter().map(|r| u64::from(r.pruned)).collect()),
+            ),
+            ("bound", Values::F64(rows.iter().map(|r| r.bound).collect())),
+            ("planned", f(&|r| r.planned)),
+            ("expected", f(&|r| r.expected)),
+            ("expected_ci_low", f(&|r| r.expected_ci.map(|c| c[0]))),
+            ("expected_ci_high", f(&|r| r.expected_ci.map(|c| c[1]))),
+            ("std", f(&|r| r.std)),
+            ("rd", f(&|r| r.rd)),
+            ("var95", f(&|r| r.var95)),
+            ("p_on_time", f(&|r| r.p_on_time)),
+            ("utilization_workers", f(&|r| r.utilization[0])),
+            ("utilization_placing", f(&|r| r.utilization[1])),
+            ("utilization_tying", f(&|r| r.utilization[2])),
+        ],
+    )?;
+    Ok(())
+}
+
+/// Reads a stored study.
+pub fn read_study(path: &Path) -> anyhow::Result<Study> {
+    let text =
+        std::fs::read_to_string(path).with_context(|| format!("reading {}", path.display()))?;
+    serde_json::from_str(&text)
+        .with_context(|| format!("reading {}: not a team study", path.display()))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn every_team_with_a_worker_is_enumerated_once() {
+        for n in [1u32, 5, 8, 10] {
+            let teams = compositions(n);
+            assert_eq!(teams.len() as u32, n * (n + 1) / 2, "size {n}");
+            assert!(teams.iter().all(|t| t.size() == n && t.workers >= 1));
+            let mut names: Vec<String> = teams.iter().map(Team::to_string).collect();
+            names.sort();
+            names.dedup();
+            assert_eq!(names.len() as u32, n * (n + 1) / 2);
+        }
+        let t = Team {
+            workers: 3,
+            placing: 0,
+            tying: 5,
+        };
+        assert_eq!(short_name(&t), "3W+5T");
+    }
+
+    fn row(team: &str, method: &str, expected: f64, rd: f64, robots: u32) -> TeamRow {
+        TeamRow {
+            size: 5,
+            team: team.into(),
+            workers: 5 - robots,
+            placing: 0,
+            tying: robots,
+            method: method.into(),
+            rank: None,
+            pruned: false,
+            bound: 0.0,
+            planned: Some(expected),
+            expected: Some(expected),
+            expected_ci: None,
+            std: None,
+            rd: Some(rd),
+            var95: None,
+            p_on_time: None,
+            utilization: [None; 3],
+        }
+    }
+
+    #[test]
+    fn ranks_by_expected_makespan_then_rd_then_robots() {
+        let mut rows = vec![
+            row("a", "policy", 100.0, 0.1, 2),
+            row("a", "ga", 90.0, 0.1, 2),
+            row("b", "policy", 100.0, 0.1, 1),
+            row("c", "policy", 100.0, 0.05, 3),
+            row("d", "policy", 99.0, 0.3, 4),
+        ];
+        rank(&mut rows, "policy");
+        let order: Vec<(&str, &str, Option<usize>)> = rows
+            .iter()
+            .map(|r| (r.team.as_str(), r.method.as_str(), r.rank))
+            .collect();
+        assert_eq!(
+            order,
+            [
+                ("d", "policy", Some(1)),
+                ("c", "policy", Some(2)),
+                ("b", "policy", Some(3)),
+                ("a", "policy", Some(4)),
+                ("a", "ga", None),
+            ]
+        );
+    }
+}
