@@ -12,7 +12,7 @@ HRC = $(TARGET_DIR)/debug/hrc
 export RUSTC_WORKSPACE_WRAPPER = clippy-driver
 export CLIPPY_ARGS = -D__CLIPPY_HACKERY__warnings__CLIPPY_HACKERY__
 
-.PHONY: deps test train bench fmt
+.PHONY: deps test train report bench fmt
 
 ## Install the system packages the build needs (idempotent).
 deps:
@@ -32,6 +32,12 @@ test: deps
 train: deps
 	$(CARGO) build --quiet --tests --bins
 	$(HRC) run --pipeline $(PIPELINE)
+
+## The report of the trained pipeline (after `make train`): trains the two ablation policies
+## and runs the team study when they are missing, then writes models/reports/<id>/report.md.
+report: deps
+	$(CARGO) build --quiet --tests --bins
+	$(HRC) report --pipeline $(PIPELINE)
 
 ## Criterion benchmarks (release profile); figures go in BENCHMARKS.md.
 bench: deps

@@ -9,6 +9,7 @@ use common::rebar15;
 use criterion::{criterion_group, criterion_main, Criterion, Throughput};
 use hrc::rl::batch::{graph, Structure};
 use hrc::rl::config::TrainConfig;
+use hrc::rl::features::FeatureView;
 use hrc::rl::features::ProblemFeatures;
 use hrc::rl::infer::{plan, Decode};
 use hrc::rl::instances::realize;
@@ -37,7 +38,17 @@ fn inference(c: &mut Criterion) {
     });
     c.bench_function("policy_greedy_plan_15x15", |b| {
         b.iter(|| {
-            black_box(plan(&policy, &p, Decode::Greedy, Mode::Active, &device).expect("plan"))
+            black_box(
+                plan(
+                    &policy,
+                    &p,
+                    Decode::Greedy,
+                    Mode::Active,
+                    FeatureView::Fuzzy,
+                    &device,
+                )
+                .expect("plan"),
+            )
         })
     });
     let mut g = c.benchmark_group("policy_rollout_15x15_8envs");

@@ -25,5 +25,7 @@ mod ingest_cli;
 mod schedule;
 // `hrc train`, policy scheduling, online evaluation, resuming, damaged and mismatched inputs.
 mod train;
+// `hrc teams` and `hrc report` on a tiny trained campaign.
+mod report;
 // `hrc probe`, `hrc suggest`, `hrc review` on videos the tests write with OpenCV.
 mod video;

@@ -14,6 +14,7 @@ mod device;
 mod fit;
 mod ingest;
 mod output;
+mod report;
 mod run;
 mod schedule;
 mod synth;
@@ -90,6 +91,9 @@ pub enum Command {
     /// Every team of each size planned by each method and run under Monte Carlo realizations,
     /// ranked by expected makespan (the `teams` artifact, with a Gantt chart per size).
     Teams(teams::TeamsArgs),
+    /// The report (`make report`): data, fits, training, best teams, robustness, ablations and
+    /// online dispatch, as `models/reports/<id>/report.md`; trains the ablations it needs.
+    Report(report::ReportArgs),
     /// Read annotation files into a validated duration table (the `durations` artifact).
     Ingest {
         /// The pipeline whose `[ingest]` section to use (defaults otherwise).
@@ -390,6 +394,7 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
         }
         Command::Probe(args) => video::probe(&printer, &args),
         Command::Teams(args) => teams::teams(&printer, &store, &args, &device()?),
+        Command::Report(args) => report::report(&printer, &store, &args, &device()?),
         Command::Review(args) => video::review(&printer, &store, &args),
         Command::Suggest(args) => video::suggest(&printer, &store, &args),
         Command::Synth { seed, config, out } => {

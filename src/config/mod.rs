@@ -71,6 +71,8 @@ pub struct Pipeline {
     pub train: crate::rl::config::TrainConfig,
     /// `[teams]`: the team composition study.
     pub teams: crate::pipeline::teams::TeamsConfig,
+    /// `[report]`: the comparisons of `hrc report`.
+    pub report: crate::pipeline::report::ReportConfig,
 }
 
 /// The `[pipeline]` section.

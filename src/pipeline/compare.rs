@@ -146,7 +146,14 @@ pub fn rebar(
             let plan = ga::solve(&p, &ga_cfg).plan;
             let r = monte_carlo(&p, &plan, &mc)?;
             push("ga".into(), r.planned, r.mean);
-            let greedy = infer::plan(&loaded.policy, &p, Decode::Greedy, loaded.meta.mode, device)?;
+            let greedy = infer::plan(
+                &loaded.policy,
+                &p,
+                Decode::Greedy,
+                loaded.meta.mode,
+                loaded.meta.features,
+                device,
+            )?;
             let r = monte_carlo(&p, &greedy, &mc)?;
             push("policy greedy".into(), r.planned, r.mean);
             let sampled = infer::plan(
@@ -157,6 +164,7 @@ pub fn rebar(
                     seed: cfg.seed,
                 },
                 loaded.meta.mode,
+                loaded.meta.features,
                 device,
             )?;
             let r = monte_carlo(&p, &sampled, &mc)?;
@@ -168,7 +176,7 @@ pub fn rebar(
                     realize(&p, &mut d)
                 })
                 .collect();
-            let online = infer::online(&loaded.policy, &p, &draws, device)?;
+            let online = infer::online(&loaded.policy, &p, &draws, loaded.meta.features, device)?;
             let r = summarize(greedy.makespan(), online);
             push("policy online".into(), r.planned, r.mean);
         }
@@ -249,13 +257,21 @@ pub fn fjsp_gaps(
         let inst = fjsp::parse_fjs(name, &text).with_context(|| format!("{}", path.display()))?;
         let p = Problem::new(&inst)?;
         loaded.check(&p)?;
-        let greedy =
-            infer::plan(&loaded.policy, &p, Decode::Greedy, loaded.meta.mode, device)?.makespan();
+        let greedy = infer::plan(
+            &loaded.policy,
+            &p,
+            Decode::Greedy,
+            loaded.meta.mode,
+            loaded.meta.features,
+            device,
+        )?
+        .makespan();
         let sampled = infer::plan(
             &loaded.policy,
             &p,
             Decode::Sample { k: samples, seed },
             loaded.meta.mode,
+            loaded.meta.features,
             device,
         )?
         .makespan();

@@ -7,6 +7,7 @@
 pub mod compare;
 pub mod fit;
 pub mod footage;
+pub mod report;
 pub mod schedule;
 pub mod teams;
 pub mod train;

@@ -189,6 +189,7 @@ pub fn plan(
                 &p,
                 run.decode,
                 run.loaded.meta.mode,
+                run.loaded.meta.features,
                 run.device,
             )?;
             (plan, None, None)
@@ -383,10 +384,15 @@ pub fn evaluate_online(
     loaded.check(&p)?;
     let planned = match planned {
         Some(x) => x,
-        None => {
-            crate::rl::infer::plan(&loaded.policy, &p, Decode::Greedy, loaded.meta.mode, device)?
-                .makespan()
-        }
+        None => crate::rl::infer::plan(
+            &loaded.policy,
+            &p,
+            Decode::Greedy,
+            loaded.meta.mode,
+            loaded.meta.features,
+            device,
+        )?
+        .makespan(),
     };
     // Realizations run in batches: one forward pass per decision for the whole batch.
     let mut makespans = Vec::with_capacity(n);
@@ -403,6 +409,7 @@ pub fn evaluate_online(
             &loaded.policy,
             &p,
             &draws,
+            loaded.meta.features,
             device,
         )?);
     }
@@ -423,7 +430,7 @@ pub fn observed(store: &Store, durations_ref: &str) -> anyhow::Result<ObservedTa
 }
 
 /// A schedule's assignment and times as a plan of the problem's indices.
-fn to_plan(p: &Problem, s: &Schedule) -> anyhow::Result<Plan> {
+pub fn to_plan(p: &Problem, s: &Schedule) -> anyhow::Result<Plan> {
     let task_index: HashMap<&str, usize> = p
         .task_ids
         .iter()

@@ -22,6 +22,7 @@ use crate::durations::{Skill, Subtask};
 use crate::progress::Progress;
 use crate::report::{line_chart, Series};
 use crate::rl::config::{Family, TrainConfig};
+use crate::rl::features::FeatureView;
 use crate::rl::instances::Sampler;
 use crate::rl::model::{Policy, PolicyConfig};
 use crate::rl::train::{self as rl_train, IterationMetrics, Trained};
@@ -47,6 +48,9 @@ pub struct PolicyMeta {
     pub lambda: f64,
     /// Decision mode it was trained in (and plans in).
     pub mode: crate::sched::sim::Mode,
+    /// Duration features it reads (fuzzy unless trained as the point-feature ablation).
+    #[serde(default, skip_serializing_if = "FeatureView::is_fuzzy")]
+    pub features: FeatureView,
     /// The `svtnn` version trained on (none for job shops).
     pub svtnn: Option<String>,
     /// Iterations trained.
@@ -225,6 +229,7 @@ pub fn train(
             .collect(),
         lambda: cfg.lambda,
         mode: cfg.mode,
+        features: cfg.features,
         svtnn: svtnn_id,
         iterations: cfg.iterations,
     };

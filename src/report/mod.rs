@@ -2,9 +2,14 @@
 //! curves (Gantt charts are drawn by `sched::gantt`). Functions return SVG text; writing it is the caller's job.
 
 mod curves;
+mod document;
 mod svtnn_plot;
 
 pub use curves::{line_chart, Series};
+pub use document::{
+    headline, render_markdown, CountRow, PolicyRow, ReportData, RobustRow, Sources, SvtnnRow,
+    TeamFinding,
+};
 pub use svtnn_plot::{svtnn_histograms, Panel};
 
 /// A plotting failure (plotters reports drawing errors as text).

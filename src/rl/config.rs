@@ -1,6 +1,7 @@
 //! `[train]`: everything a training run depends on, so the policy artifact's id is a hash of it
 //! (with the SVTNN artifact it trains on and the code's format version).
 
+use super::features::FeatureView;
 use serde::{Deserialize, Serialize};
 
 use super::model::PolicyConfig;
@@ -161,6 +162,10 @@ pub struct TrainConfig {
     pub ppo: PpoConfig,
     /// Network sizes.
     pub net: NetConfig,
+    /// Duration features: fuzzy (default, the SVTNN) or point (the ablation). Left out of the
+    /// serialized config when fuzzy, so existing artifact ids stay as they were.
+    #[serde(skip_serializing_if = "FeatureView::is_fuzzy")]
+    pub features: FeatureView,
 }
 
 impl Default for TrainConfig {
@@ -177,6 +182,7 @@ impl Default for TrainConfig {
             instances: InstanceRanges::default(),
             ppo: PpoConfig::default(),
             net: NetConfig::default(),
+            features: FeatureView::Fuzzy,
         }
     }
 }

@@ -28,6 +28,24 @@ pub const FP: usize = 9;
 /// the earliest start among the pairs offered now.
 pub const FD: usize = 2;
 
+/// What the policy sees of a pair's duration.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum FeatureView {
+    /// The SVTNN: a1..a4, T, I, F and its score (the paper's model).
+    #[default]
+    Fuzzy,
+    /// Only the point estimate, as if every duration were crisp (the ablation).
+    Point,
+}
+
+impl FeatureView {
+    /// Whether this is the default view (so configs that keep it serialize as before).
+    pub fn is_fuzzy(&self) -> bool {
+        *self == FeatureView::Fuzzy
+    }
+}
+
 /// The per-problem, per-episode-constant part of the graph.
 #[derive(Clone, Debug)]
 pub struct ProblemFeatures {
@@ -81,8 +99,13 @@ fn critical_path(p: &Problem) -> f64 {
 }
 
 impl ProblemFeatures {
-    /// Computes the static features of a problem.
+    /// Computes the static features of a problem, SVTNNs in full.
     pub fn new(p: &Problem) -> ProblemFeatures {
+        ProblemFeatures::of(p, FeatureView::Fuzzy)
+    }
+
+    /// Computes the static features of a problem as `view` shows durations.
+    pub fn of(p: &Problem, view: FeatureView) -> ProblemFeatures {
         let (n, m) = (p.n_tasks(), p.n_execs());
         let total: f64 = (0..n).map(|i| p.min_dur(i)).sum();
         let scale = (total / m as f64).max(critical_path(p)).max(1e-9);
@@ -97,9 +120,9 @@ impl ProblemFeatures {
             for &k in capable {
                 let k = k as usize;
                 let d = p.dur(i, k);
-                let (a, t, ind, f, score) = match p.fuzzy(i, k) {
-                    Some(x) => (x.a, x.t, x.i, x.f, x.score()),
-                    None => ([d; 4], 1.0, 0.0, 0.0, d),
+                let (a, t, ind, f, score) = match (view, p.fuzzy(i, k)) {
+                    (FeatureView::Fuzzy, Some(x)) => (x.a, x.t, x.i, x.f, x.score()),
+                    _ => ([d; 4], 1.0, 0.0, 0.0, d),
                 };
                 let row = &mut pair[(i * m + k) * FP..(i * m + k + 1) * FP];
                 for v in 0..4 {

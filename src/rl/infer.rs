@@ -6,7 +6,7 @@ use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 
 use super::batch::Structure;
-use super::features::ProblemFeatures;
+use super::features::{FeatureView, ProblemFeatures};
 use super::instances::points;
 use super::model::Policy;
 use super::rollout::{self, Choice, Episodes};
@@ -35,9 +35,10 @@ pub fn plan(
     p: &Problem,
     decode: Decode,
     mode: Mode,
+    features: FeatureView,
     device: &Device,
 ) -> Result<Plan, RlError> {
-    let f = ProblemFeatures::new(p);
+    let f = ProblemFeatures::of(p, features);
     let s = Structure::new(&f, device);
     let done = match decode {
         Decode::Greedy => rollout::run::<ChaCha8Rng>(
@@ -85,9 +86,10 @@ pub fn online(
     policy: &Policy,
     p: &Problem,
     realizations: &[Vec<f64>],
+    features: FeatureView,
     device: &Device,
 ) -> Result<Vec<f64>, RlError> {
-    let f = ProblemFeatures::new(p);
+    let f = ProblemFeatures::of(p, features);
     let s = Structure::new(&f, device);
     let done = rollout::run::<ChaCha8Rng>(
         policy,

@@ -25,7 +25,7 @@ use serde::{Deserialize, Serialize};
 
 use super::batch::Structure;
 use super::config::TrainConfig;
-use super::features::ProblemFeatures;
+use super::features::{FeatureView, ProblemFeatures};
 use super::instances::{points, realize, Sampler};
 use super::model::{Policy, PolicyConfig};
 use super::ppo::{gae, update, Batch};
@@ -117,11 +117,12 @@ pub fn validate(
     set: &[Problem],
     lambda: f64,
     mode: Mode,
+    features: FeatureView,
     device: &Device,
 ) -> Result<Validation, RlError> {
     let (mut ratio, mut pm, mut bm) = (0.0, 0.0, 0.0);
     for p in set {
-        let f = ProblemFeatures::new(p);
+        let f = ProblemFeatures::of(p, features);
         let s = Structure::new(&f, device);
         let d = vec![points(p)];
         let set = Episodes {
@@ -437,7 +438,7 @@ pub fn train(
         let mut rng = iteration_rng(cfg.seed, t);
         let inst = sampler.instance(&mut rng, &format!("train-{t}"))?;
         let p = Problem::new(&inst).map_err(super::instances::InstanceDrawError::from)?;
-        let f = ProblemFeatures::new(&p);
+        let f = ProblemFeatures::of(&p, cfg.features);
         let durations: Vec<Vec<f64>> = (0..cfg.envs).map(|_| realize(&p, &mut rng)).collect();
         let actor = policy.valid();
         let s_plain = Structure::new(&f, device);
@@ -497,6 +498,7 @@ pub fn train(
                 &validation,
                 cfg.lambda,
                 cfg.mode,
+                cfg.features,
                 device,
             )?)
         } else {

@@ -1,0 +1,626 @@
+//! `hrc report` (`make report`): trains or finds what the report needs (the policy, its λ = 0 and
+//! point-feature ablations, the team study), computes the robustness, ablation and online
+//! comparisons, and stores `report.md`, `report.json` and its figures as the `reports` artifact,
+//! with every artifact it read as upstream.
+
+use std::path::Path;
+
+use anyhow::{bail, Context};
+use burn::prelude::Device;
+use serde::{Deserialize, Serialize};
+use statrs::distribution::{ContinuousCDF, StudentsT};
+
+use super::schedule::{self, Budget, Method, PolicyRun};
+use super::teams::{self, StudyInputs};
+use super::train::{self, LoadedPolicy, Resume, Start};
+use crate::artifacts::{Spec, Store, Upstream, Written};
+use crate::config::Pipeline;
+use crate::durations;
+use crate::progress::Progress;
+use crate::report::{
+    line_chart, render_markdown, CountRow, PolicyRow, ReportData, RobustRow, Series, Sources,
+    SvtnnRow, TeamFinding,
+};
+use crate::rl::features::FeatureView;
+use crate::rl::infer::Decode;
+use crate::sched::dispatch::best_rule;
+use crate::sched::evaluate::{makespans, summarize, McConfig, Realizations, Robustness};
+use crate::sched::execute::ExecOptions;
+use crate::sched::instance::Instance;
+use crate::sched::problem::Problem;
+use crate::sched::schedule::Schedule;
+use crate::sched::sim::SimOptions;
+
+/// The artifact kind.
+pub const KIND: &str = "reports";
+/// Payload format version.
+pub const FORMAT: u32 = 1;
+
+/// The paper's best team per size (its team-composition findings).
+pub const PAPER_TEAMS: [(u32, &str); 3] = [(5, "3W+1P+1T"), (8, "3W+5T"), (10, "3W+1P+6T")];
+
+/// `[report]`: how the comparisons are run.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct ReportConfig {
+    /// Realizations per plan and source.
+    pub realizations: usize,
+    /// Seed of the GA, the policy's sampling and the realizations.
+    pub seed: u64,
+    /// Policy plans: best of this many samples.
+    pub samples: usize,
+    /// GA evaluation budget (point estimates).
+    pub ga_budget: u64,
+    /// The teams the robustness, ablation and online sections are run on.
+    pub cases: Vec<String>,
+}
+
+impl Default for ReportConfig {
+    fn default() -> Self {
+        ReportConfig {
+            realizations: 2000,
+            seed: 0,
+            samples: 16,
+            ga_budget: 100_000,
+            cases: PAPER_TEAMS.iter().map(|(_, t)| t.to_string()).collect(),
+        }
+    }
+}
+
+/// The report and where it is stored.
+pub struct Reported {
+    /// The artifact.
+    pub artifact: Written,
+    /// What it says.
+    pub data: ReportData,
+}
+
+/// One plan of a case, with its realized makespans under one source.
+struct Run {
+    method: String,
+    planned: f64,
+    c: Vec<f64>,
+}
+
+/// Builds (or finds) the report of `pipeline` on the `svtnn` version.
+pub fn report(
+    store: &Store,
+    pipeline: &Pipeline,
+    svtnn: &str,
+    device: &Device,
+    progress: Progress,
+) -> anyhow::Result<Reported> {
+    let cfg = &pipeline.report;
+    if cfg.realizations < 2 {
+        bail!(
+            "[report] realizations must be at least 2, found {}",
+            cfg.realizations
+        );
+    }
+    if cfg.cases.is_empty() {
+        bail!("[report] cases is empty: give the teams to compare on, e.g. [\"3W+1P+6T\"]");
+    }
+    let svtnn_version = store.resolve(super::fit::KIND, svtnn, "hrc fit")?;
+    let svtnn_id = svtnn_version.manifest.id.clone();
+    let durations_id = svtnn_version
+        .manifest
+        .upstream
+        .iter()
+        .find(|u| u.kind == durations::KIND)
+        .map(|u| u.id.clone())
+        .context("the svtnn artifact names no durations artifact upstream")?;
+    let durations_version = store.resolve(durations::KIND, &durations_id, "hrc ingest")?;
+
+    // The three policies: the pipeline's, and the two ablations of it.
+    let start = Start {
+        resume: Resume::Continue,
+        stop_after: None,
+    };
+    let mut train_cfg = pipeline.train.clone();
+    let mut trained = Vec::new();
+    for (role, lambda, features) in [
+        ("policy", train_cfg.lambda, train_cfg.features),
+        ("λ = 0", 0.0, train_cfg.features),
+        ("point features", train_cfg.lambda, FeatureView::Point),
+    ] {
+        train_cfg.lambda = lambda;
+        train_cfg.features = features;
+        let out = train::train(
+            store,
+            &train_cfg,
+            &pipeline.executors,
+            &svtnn_id,
+            start,
+            device,
+            progress,
+        )
+        .with_context(|| format!("training the {role} policy for the report"))?;
+        trained.push((
+            role,
+            out.artifact.id.clone(),
+            train::load(store, &out.artifact.id, device)?,
+        ));
+        train_cfg = pipeline.train.clone();
+    }
+    let main = &trained[0].2;
+
+    let studied = teams::study(
+        store,
+        &StudyInputs {
+            pipeline,
+            svtnn: &svtnn_id,
+            policy: Some(main),
+            device,
+        },
+        &pipeline.teams,
+        progress,
+    )?;
+    let sources = Sources {
+        durations: durations_id.clone(),
+        svtnn: svtnn_id.clone(),
+        policy: trained[0].1.clone(),
+        policy_lambda0: trained[1].1.clone(),
+        policy_point: trained[2].1.clone(),
+        teams: studied.artifact.id.clone(),
+    };
+    let mut upstream = vec![
+        Upstream {
+            kind: durations::KIND.into(),
+            id: durations_id.clone(),
+        },
+        Upstream {
+            kind: super::fit::KIND.into(),
+            id: svtnn_id.clone(),
+        },
+        Upstream {
+            kind: teams::KIND.into(),
+            id: studied.artifact.id.clone(),
+        },
+    ];
+    for (_, id, _) in &trained {
+        upstream.push(Upstream {
+            kind: train::KIND.into(),
+            id: id.clone(),
+        });
+    }
+    let spec = Spec {
+        kind: KIND.into(),
+        format: FORMAT,
+        config: serde_json::json!({ "report": cfg, "task": pipeline.task, "skills": pipeline.team.skills, "executors": pipeline.executors }),
+        seed: Some(cfg.seed),
+        inputs: vec![],
+        upstream,
+    };
+    if let Some(existing) = store.existing(&spec)? {
+        store.set_latest(KIND, &existing.id)?;
+        let path = existing.dir.join("report.json");
+        let text = std::fs::read_to_string(&path)
+            .with_context(|| format!("reading {}", path.display()))?;
+        return Ok(Reported {
+            artifact: existing,
+            data: serde_json::from_str(&text)
+                .with_context(|| format!("reading {}", path.display()))?,
+        });
+    }
+
+    // 1–2: data and fits.
+    let summary = durations::read_summary(&durations_version.dir)?;
+    let counts = summary
+        .groups
+        .iter()
+        .map(|g| CountRow {
+            subtask: g.subtask.id().to_string(),
+            skill: g.skill.id().to_string(),
+            segments: g.segments,
+        })
+        .collect();
+    let fits = super::fit::read_fits(&svtnn_version.dir.join("svtnn.json"))?;
+    let svtnn_rows = fits
+        .iter()
+        .map(|g| SvtnnRow {
+            subtask: g.subtask.clone(),
+            skill: g.skill.clone(),
+            a: g.svtnn.a,
+            tif: [g.svtnn.t, g.svtnn.i, g.svtnn.f],
+            n: g.n,
+            n_own: g.n_own,
+            pooled: g.pooled_from.is_some(),
+        })
+        .collect();
+
+    // 5: robustness on each case, 6: ablations, 7: online.
+    let observed = schedule::observed(store, &durations_id)?;
+    let bar = progress.bar(cfg.cases.len() as u64, "report", "cases");
+    let (mut robustness, mut ablations, mut online) = (Vec::new(), Vec::new(), Vec::new());
+    for case in &cfg.cases {
+        bar.set_message(case.clone());
+        let (instance, team) = schedule::pipeline_instance(store, pipeline, &svtnn_id, Some(case))?;
+        let p = Problem::new(&instance)?;
+        let policy_plan = |loaded: &LoadedPolicy| -> anyhow::Result<Schedule> {
+            let run = PolicyRun {
+                loaded,
+                decode: Decode::Sample {
+                    k: cfg.samples,
+                    seed: cfg.seed,
+                },
+                device,
+            };
+            schedule::plan(
+                &instance,
+                &team,
+                Method::Policy,
+                Budget::Count(0),
+                cfg.seed,
+                Some(&run),
+            )
+        };
+        let main_plan = policy_plan(main)?;
+        let ga_plan = schedule::plan(
+            &instance,
+            &team,
+            Method::Ga,
+            Budget::Count(cfg.ga_budget),
+            cfg.seed,
+            None,
+        )?;
+        let (rule, _) = best_rule(&p, SimOptions::default())?;
+        let rule_plan = schedule::plan(
+            &instance,
+            &team,
+            Method::Rule(rule),
+            Budget::Count(0),
+            cfg.seed,
+            None,
+        )?;
+        for (source, realizations) in [
+            ("svtnn", Realizations::Svtnn),
+            ("observed", Realizations::Observed(&observed)),
+        ] {
+            let mc = McConfig {
+                realizations: cfg.realizations,
+                seed: cfg.seed,
+                source: realizations,
+                exec: ExecOptions::default(),
+            };
+            let runs = [
+                run_plan(
+                    &instance,
+                    &main_plan,
+                    &format!("policy (best of {})", cfg.samples),
+                    &mc,
+                )?,
+                run_plan(&instance, &ga_plan, "ga (point estimates)", &mc)?,
+                run_plan(
+                    &instance,
+                    &rule_plan,
+                    &format!("best rule {} (point estimates)", rule.name()),
+                    &mc,
+                )?,
+            ];
+            robustness.extend(rows(case, source, &runs));
+        }
+        let mc = McConfig {
+            realizations: cfg.realizations,
+            seed: cfg.seed,
+            source: Realizations::Svtnn,
+            exec: ExecOptions::default(),
+        };
+        let mut runs = Vec::new();
+        for (role, _, loaded) in &trained {
+            let plan = if std::ptr::eq(loaded, main) {
+                main_plan.clone()
+            } else {
+                policy_plan(loaded)?
+            };
+            runs.push(run_plan(&instance, &plan, role, &mc)?);
+        }
+        ablations.extend(rows(case, "svtnn", &runs));
+        let fixed = run_plan(&instance, &main_plan, "fixed plan (policy)", &mc)?;
+        let online_r = schedule::evaluate_online(
+            &instance,
+            main,
+            Some(main_plan.makespan),
+            cfg.realizations,
+            cfg.seed,
+            device,
+        )?;
+        let mut o = rows(case, "svtnn", &[fixed]);
+        o.push(robust_row(
+            case,
+            "svtnn",
+            "online dispatch (policy)",
+            &online_r,
+            &o[0],
+            None,
+        ));
+        online.extend(o);
+        bar.inc(1);
+    }
+    bar.finish_and_clear();
+
+    // 4: teams beside the paper's.
+    let team_findings = PAPER_TEAMS
+        .iter()
+        .filter_map(|(size, paper)| {
+            let best = studied.study.best.iter().find(|b| b.size == *size)?;
+            let ours = studied
+                .study
+                .rows
+                .iter()
+                .filter(|r| r.size == *size && r.method == studied.study.ranked_by);
+            let paper_row = ours.clone().find(|r| r.team == *paper);
+            Some(TeamFinding {
+                size: *size,
+                ours: best.team.clone(),
+                expected: best.expected,
+                paper: paper.to_string(),
+                paper_rank: paper_row.and_then(|r| r.rank),
+                paper_expected: paper_row.and_then(|r| r.expected),
+                teams: ours.count(),
+                gantt: format!("figures/teams-{}", best.gantt),
+            })
+        })
+        .collect();
+
+    let histograms: Vec<String> = durations::Subtask::ALL
+        .iter()
+        .map(|s| format!("figures/svtnn-{}.svg", s.id()))
+        .filter(|f| {
+            svtnn_version
+                .dir
+                .join("plots")
+                .join(f.trim_start_matches("figures/svtnn-"))
+                .is_file()
+        })
+        .collect();
+    let data = ReportData {
+        mesh: format!(
+            "{}x{}",
+            pipeline.task.main_bars, pipeline.task.distribution_bars
+        ),
+        sources,
+        segments: summary.segments,
+        rejected: summary.rejected,
+        counts,
+        svtnn: svtnn_rows,
+        histograms,
+        policies: trained
+            .iter()
+            .map(|(role, id, l)| PolicyRow {
+                role: role.to_string(),
+                id: id.clone(),
+                lambda: l.meta.lambda,
+                features: if l.meta.features.is_fuzzy() {
+                    "fuzzy"
+                } else {
+                    "point"
+                }
+                .into(),
+                iterations: l.meta.iterations,
+                validation_ratio: last_validation(&store_dir(store, id)),
+            })
+            .collect(),
+        training_figures: vec![
+            "figures/policy-reward.svg".into(),
+            "figures/policy-loss.svg".into(),
+            "figures/validation.svg".into(),
+        ],
+        teams: team_findings,
+        robustness,
+        ablations,
+        online,
+        samples: cfg.samples,
+    };
+    let validation_svg = validation_chart(store, &trained)?;
+    let markdown = render_markdown(&data);
+    let written = store.write(&spec, |dir| -> anyhow::Result<serde_json::Value> {
+        let figures = dir.join("figures");
+        std::fs::create_dir_all(&figures)?;
+        for h in &data.histograms {
+            let name = h.trim_start_matches("figures/svtnn-");
+            std::fs::copy(svtnn_version.dir.join("plots").join(name), dir.join(h))?;
+        }
+        let main_dir = store_dir(store, &trained[0].1);
+        std::fs::copy(
+            main_dir.join("reward.svg"),
+            figures.join("policy-reward.svg"),
+        )?;
+        std::fs::copy(main_dir.join("loss.svg"), figures.join("policy-loss.svg"))?;
+        std::fs::write(figures.join("validation.svg"), &validation_svg)?;
+        for b in &studied.study.best {
+            std::fs::copy(
+                studied.artifact.dir.join(&b.gantt),
+                figures.join(format!("teams-{}", b.gantt)),
+            )?;
+        }
+        std::fs::write(
+            dir.join("report.json"),
+            serde_json::to_string_pretty(&data)?,
+        )?;
+        std::fs::write(dir.join("report.md"), &markdown)?;
+        Ok(serde_json::json!({ "sources": data.sources, "teams": data.teams }))
+    })?;
+    Ok(Reported {
+        artifact: written,
+        data,
+    })
+}
+
+fn store_dir(store: &Store, id: &str) -> std::path::PathBuf {
+    store.root().join(train::KIND).join(id)
+}
+
+fn last_validation(dir: &Path) -> Option<f64> {
+    let text = std::fs::read_to_string(dir.join("validation.json")).ok()?;
+    let rows: Vec<serde_json::Value> = serde_json::from_str(&text).ok()?;
+    rows.last()?
+        .get("validation")?
+        .get("ratio_to_best_rule")?
+        .as_f64()
+}
+
+/// Validation greedy makespan / best rule over training, one curve per policy.
+fn validation_chart(
+    store: &Store,
+    trained: &[(&str, String, LoadedPolicy)],
+) -> anyhow::Result<String> {
+    let mut series = Vec::new();
+    for (role, id, _) in trained {
+        let path = store_dir(store, id).join("validation.json");
+        let text = std::fs::read_to_string(&path)
+            .with_context(|| format!("reading {}", path.display()))?;
+        let rows: Vec<serde_json::Value> =
+            serde_json::from_str(&text).with_context(|| format!("reading {}", path.display()))?;
+        let points = rows
+            .iter()
+            .filter_map(|r| {
+                Some((
+                    r.get("iteration")?.as_f64()?,
+                    r.get("validation")?.get("ratio_to_best_rule")?.as_f64()?,
+                ))
+            })
+            .collect();
+        series.push(Series {
+            name: format!("{role} ({id})"),
+            points,
+        });
+    }
+    Ok(line_chart(
+        "validation: greedy makespan / best rule",
+        "iteration",
+        &series,
+    )?)
+}
+
+fn run_plan(
+    instance: &Instance,
+    s: &Schedule,
+    method: &str,
+    mc: &McConfig<'_>,
+) -> anyhow::Result<Run> {
+    let p = Problem::new(instance)?;
+    let plan = schedule::to_plan(&p, s)?;
+    Ok(Run {
+        method: method.to_string(),
+        planned: s.makespan,
+        c: makespans(&p, &plan, mc)?,
+    })
+}
+
+/// Rows of one case and source; the first run is the reference of the others.
+fn rows(case: &str, source: &str, runs: &[Run]) -> Vec<RobustRow> {
+    let reference = summarize(runs[0].planned, runs[0].c.clone());
+    let first = robust_row(
+        case,
+        source,
+        &runs[0].method,
+        &reference,
+        &RobustRow::blank(),
+        None,
+    );
+    let mut out = vec![first.clone()];
+    for r in &runs[1..] {
+        let stats = summarize(r.planned, r.c.clone());
+        out.push(robust_row(
+            case,
+            source,
+            &r.method,
+            &stats,
+            &first,
+            Some(paired_p(&r.c, &runs[0].c)),
+        ));
+    }
+    out
+}
+
+fn robust_row(
+    case: &str,
+    source: &str,
+    method: &str,
+    r: &Robustness,
+    reference: &RobustRow,
+    p_value: Option<f64>,
+) -> RobustRow {
+    let half = 1.96 * r.std / (r.n as f64).sqrt();
+    RobustRow {
+        team: case.to_string(),
+        source: source.to_string(),
+        method: method.to_string(),
+        n: r.n,
+        planned: r.planned,
+        mean: r.mean,
+        ci: [r.mean - half, r.mean + half],
+        std: r.std,
+        rd: r.rd,
+        mean_abs_rd: r.mean_abs_rd,
+        p_on_time: r.p_on_time,
+        vs_reference: if reference.mean > 0.0 {
+            (r.mean - reference.mean) / reference.mean
+        } else {
+            0.0
+        },
+        p_value,
+    }
+}
+
+impl RobustRow {
+    fn blank() -> RobustRow {
+        RobustRow {
+            team: String::new(),
+            source: String::new(),
+            method: String::new(),
+            n: 0,
+            planned: 0.0,
+            mean: 0.0,
+            ci: [0.0; 2],
+            std: 0.0,
+            rd: 0.0,
+            mean_abs_rd: 0.0,
+            p_on_time: 0.0,
+            vs_reference: 0.0,
+            p_value: None,
+        }
+    }
+}
+
+/// Two-sided p-value of the paired t-test of `a − b` (1 when every difference is zero).
+pub fn paired_p(a: &[f64], b: &[f64]) -> f64 {
+    let d: Vec<f64> = a.iter().zip(b).map(|(x, y)| x - y).collect();
+    let n = d.len() as f64;
+    if d.len() < 2 {
+        return 1.0;
+    }
+    let mean = d.iter().sum::<f64>() / n;
+    let var = d.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / (n - 1.0);
+    if var <= 0.0 {
+        return if mean == 0.0 { 1.0 } else { 0.0 };
+    }
+    let t = mean / (var / n).sqrt();
+    match StudentsT::new(0.0, 1.0, n - 1.0) {
+        Ok(dist) => (2.0 * (1.0 - dist.cdf(t.abs()))).clamp(0.0, 1.0),
+        Err(_) => 1.0,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn paired_test_tells_a_shift_from_noise() {
+        let b: Vec<f64> = (0..200).map(|i| 100.0 + (i % 7) as f64).collect();
+        let shifted: Vec<f64> = b
+            .iter()
+            .enumerate()
+            .map(|(i, x)| x + 1.0 + 0.1 * (i % 3) as f64)
+            .collect();
+        assert!(paired_p(&shifted, &b) < 1e-6);
+        let noise: Vec<f64> = b
+            .iter()
+            .enumerate()
+            .map(|(i, x)| x + if i % 2 == 0 { 0.5 } else { -0.5 })
+            .collect();
+        assert!(paired_p(&noise, &b) > 0.5);
+        assert_eq!(paired_p(&b, &b), 1.0);
+    }
+}
