@@ -204,6 +204,11 @@ fn the_report_agrees_with_the_artifacts_it_cites() {
         .unwrap(),
     )
     .unwrap();
+    assert_eq!(
+        report["teams"].as_array().unwrap().len(),
+        2,
+        "sizes 3 and 4"
+    );
     for t in report["teams"].as_array().unwrap() {
         let best = study["best"]
             .as_array()

@@ -48,7 +48,9 @@ pub fn report(
         let _ = writeln!(
             human,
             "  best of {} executors: {} (paper: {})",
-            t.size, t.ours, t.paper
+            t.size,
+            t.ours,
+            t.paper.as_deref().unwrap_or("none reported")
         );
     }
     let line = crate::report::headline(&reported.data.robustness);

@@ -339,26 +339,33 @@ pub fn report(
     bar.finish_and_clear();
 
     // 4: teams beside the paper's.
-    let team_findings = PAPER_TEAMS
+    let team_findings = studied
+        .study
+        .best
         .iter()
-        .filter_map(|(size, paper)| {
-            let best = studied.study.best.iter().find(|b| b.size == *size)?;
+        .map(|best| {
+            let paper = PAPER_TEAMS
+                .iter()
+                .find(|(s, _)| *s == best.size)
+                .map(|(_, t)| t.to_string());
             let ours = studied
                 .study
                 .rows
                 .iter()
-                .filter(|r| r.size == *size && r.method == studied.study.ranked_by);
-            let paper_row = ours.clone().find(|r| r.team == *paper);
-            Some(TeamFinding {
-                size: *size,
+                .filter(|r| r.size == best.size && r.method == studied.study.ranked_by);
+            let paper_row = paper
+                .as_ref()
+                .and_then(|p| ours.clone().find(|r| r.team == *p));
+            TeamFinding {
+                size: best.size,
                 ours: best.team.clone(),
                 expected: best.expected,
-                paper: paper.to_string(),
+                paper,
                 paper_rank: paper_row.and_then(|r| r.rank),
                 paper_expected: paper_row.and_then(|r| r.expected),
                 teams: ours.count(),
                 gantt: format!("figures/teams-{}", best.gantt),
-            })
+            }
         })
         .collect();
 

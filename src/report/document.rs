@@ -78,8 +78,8 @@ pub struct TeamFinding {
     pub ours: String,
     /// Its E[C], s.
     pub expected: f64,
-    /// The paper's best team.
-    pub paper: String,
+    /// The paper's best team of this size, if it reports one.
+    pub paper: Option<String>,
     /// The paper's team in our ranking (None if it was pruned).
     pub paper_rank: Option<usize>,
     /// Its E[C] in our study (None if pruned).
@@ -287,46 +287,30 @@ pub fn render_markdown(d: &ReportData) -> String {
         "| executors | ours | E[C] (s) | paper | paper's team in our ranking | its E[C] (s) | agree |\n|---|---|---|---|---|---|---|"
     );
     for t in &d.teams {
+        let paper = t.paper.as_deref();
+        let rank = match (paper, t.paper_rank) {
+            (None, _) => "–".to_string(),
+            (Some(_), None) => "pruned (bound above our best)".into(),
+            (Some(_), Some(r)) => format!("{r} of {}", t.teams),
+        };
+        let agree = match paper {
+            None => "–",
+            Some(p) if p == t.ours => "yes",
+            Some(_) => "no",
+        };
         let _ = writeln!(
             out,
-            "| {} | {} | {:.1} | {} | {} | {} | {} |",
+            "| {} | {} | {:.1} | {} | {rank} | {} | {agree} |",
             t.size,
             t.ours,
             t.expected,
-            t.paper,
-            t.paper_rank
-                .map_or("pruned (bound above our best)".into(), |r| format!(
-                    "{r} of {}",
-                    t.teams
-                )),
+            paper.unwrap_or("–"),
             t.paper_expected.map_or("–".into(), |e| format!("{e:.1}")),
-            if t.ours == t.paper { "yes" } else { "no" }
         );
     }
     let _ = writeln!(out);
     for t in &d.teams {
-        let verdict = if t.ours == t.paper {
-            format!(
-                "our best {}-executor team is the paper's, {}.",
-                t.size, t.paper
-            )
-        } else {
-            match (t.paper_rank, t.paper_expected) {
-                (Some(r), Some(e)) => format!(
-                    "our best {}-executor team is {} where the paper found {}; the paper's team ranks {r} of {} here, {} in E[C].",
-                    t.size,
-                    t.ours,
-                    t.paper,
-                    t.teams,
-                    pct((e - t.expected) / t.expected)
-                ),
-                _ => format!(
-                    "our best {}-executor team is {} where the paper found {}; the paper's team was pruned: no plan of it can expect to finish as early as ours.",
-                    t.size, t.ours, t.paper
-                ),
-            }
-        };
-        let _ = writeln!(out, "- {verdict}");
+        let _ = writeln!(out, "- {}", verdict(t));
     }
     let _ = writeln!(out);
     for t in &d.teams {
@@ -371,6 +355,29 @@ pub fn render_markdown(d: &ReportData) -> String {
     out
 }
 
+/// What a team finding says, in words.
+fn verdict(t: &TeamFinding) -> String {
+    let (size, ours) = (t.size, &t.ours);
+    let Some(paper) = &t.paper else {
+        return format!("the paper reports no best {size}-executor team; ours is {ours}.");
+    };
+    if paper == ours {
+        return format!("our best {size}-executor team is the paper's, {paper}.");
+    }
+    match (t.paper_rank, t.paper_expected) {
+        (Some(r), Some(e)) => format!(
+            "our best {size}-executor team is {ours} where the paper found {paper}; the paper's \
+             team ranks {r} of {} here, {} in E[C].",
+            t.teams,
+            pct((e - t.expected) / t.expected)
+        ),
+        _ => format!(
+            "our best {size}-executor team is {ours} where the paper found {paper}; the paper's \
+             team was pruned: no plan of it can expect to finish as early as ours."
+        ),
+    }
+}
+
 /// The comparison with the paper's reported improvement: the paper's 3.8% is a lower relative
 /// deviation RD between realized and planned makespan than deterministic scheduling (its
 /// section on robustness), so ours is stated as RD too, beside E[C].
@@ -397,8 +404,8 @@ pub fn headline(rows: &[RobustRow]) -> String {
          Here, averaged over the teams above under SVTNN realizations, RD is {:.2}% for the \
          policy's plan, {:.2}% for the GA's and {:.2}% for the best rule's (plans on point \
          estimates): the policy's RD is {:+.2} percentage points against the GA's and {:+.2} \
-         against the rule's (negative: the policy deviates less). In expected makespan, the GA's \
-         plan finishes {} relative to the policy's.",
+         against the rule's (negative: the policy deviates less). The GA's plan's E[C] is {} \
+         relative to the policy's (negative: the GA's plan finishes sooner on average).",
         100.0 * rd_policy,
         100.0 * rd_ga,
         100.0 * rd_rule,
