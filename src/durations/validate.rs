@@ -37,6 +37,22 @@ pub struct Context<'a> {
     pub videos: &'a VideoManifest,
 }
 
+/// Files with at least this many records are mapped in parallel.
+const PARALLEL_MIN: usize = 50_000;
+
+/// `records` cut into `n` runs of about equal length, in order (each element moved once).
+fn chunks(mut records: Vec<RawSegment>, n: usize) -> Vec<Vec<RawSegment>> {
+    let size = records.len().div_ceil(n.max(1)).max(1);
+    let mut out = Vec::with_capacity(n);
+    while records.len() > size {
+        let tail = records.split_off(records.len() - size);
+        out.push(tail);
+    }
+    out.push(records);
+    out.reverse();
+    out
+}
+
 impl Qa {
     /// Applies a rule's policy to a record; returns whether the record is still kept.
     fn flag(&mut self, ctx: &Context, rule: &str, row: QaRow) -> Result<bool, Error> {
@@ -79,10 +95,34 @@ impl Qa {
             self.warnings
                 .push(qa(file, &w.record, w.rule.as_str(), w.message, w.raw));
         }
-        for raw in parsed.segments {
-            if let Some(seg) = self.map_record(ctx, file, stem, parsed.fps, raw)? {
-                self.segments.push(seg);
+        // Records map independently, so large files map in parallel chunks, merged in order:
+        // the same tables, and the same first failure, as one pass.
+        let fps = parsed.fps;
+        let map_all = |records: Vec<RawSegment>| -> Result<Qa, Error> {
+            let mut part = Qa::default();
+            part.segments.reserve(records.len());
+            for raw in records {
+                if let Some(seg) = part.map_record(ctx, file, stem, fps, raw)? {
+                    part.segments.push(seg);
+                }
             }
+            Ok(part)
+        };
+        let threads = rayon::current_num_threads();
+        let parts: Vec<Result<Qa, Error>> = if parsed.segments.len() < PARALLEL_MIN || threads < 2 {
+            vec![map_all(parsed.segments)]
+        } else {
+            use rayon::prelude::*;
+            chunks(parsed.segments, threads)
+                .into_par_iter()
+                .map(map_all)
+                .collect()
+        };
+        for part in parts {
+            let part = part?;
+            self.segments.extend(part.segments);
+            self.rejected.extend(part.rejected);
+            self.warnings.extend(part.warnings);
         }
         Ok(())
     }
@@ -393,4 +433,66 @@ fn describe(s: &Segment) -> String {
         s.start_s(),
         s.end_s()
     )
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::ingest::Format;
+
+    fn record(i: usize) -> RawSegment {
+        let us = i as i64 * 10_000_000;
+        RawSegment {
+            video: format!("v{}.mp4", i % 3),
+            worker: if i % 101 == 0 { "W9" } else { "W1" }.into(),
+            label: if i % 77 == 0 { "dance" } else { "tie edge" }.into(),
+            start: Instant::Micros(us),
+            end: Instant::Micros(us + 5_000_000),
+            record: format!("line {}", i + 2),
+            raw: format!("row {i}"),
+            ..RawSegment::default()
+        }
+    }
+
+    #[test]
+    fn parallel_mapping_equals_one_pass() {
+        let config = IngestConfig::default();
+        let workers = BTreeMap::from([("W1".to_string(), Skill::Expert)]);
+        let videos = VideoManifest::new();
+        let ctx = Context {
+            config: &config,
+            workers: &workers,
+            videos: &videos,
+        };
+        let run = |threads: usize| {
+            let pool = rayon::ThreadPoolBuilder::new()
+                .num_threads(threads)
+                .build()
+                .unwrap();
+            pool.install(|| {
+                let mut parsed = Parsed::new(Format::NativeCsv);
+                parsed.segments = (0..120_000).map(record).collect();
+                let mut qa = Qa::default();
+                qa.add_file(&ctx, "a.csv", "a", parsed).unwrap();
+                qa
+            })
+        };
+        let (one, four) = (run(1), run(4));
+        assert_eq!(one.segments, four.segments);
+        assert_eq!(one.rejected, four.rejected);
+        assert_eq!(one.warnings, four.warnings);
+        assert!(one.rejected.iter().any(|r| r.reason == "unknown_label"));
+        assert!(one.rejected.iter().any(|r| r.reason == "unknown_worker"));
+        assert_eq!(one.segments.len() + one.rejected.len(), 120_000);
+    }
+
+    #[test]
+    fn chunks_keep_order_and_every_record() {
+        let records: Vec<RawSegment> = (0..10).map(record).collect();
+        let parts = chunks(records.clone(), 3);
+        assert_eq!(parts.len(), 3);
+        assert_eq!(parts.concat(), records);
+        assert_eq!(chunks(records.clone(), 1).concat(), records);
+        assert_eq!(chunks(Vec::new(), 4).concat(), Vec::<RawSegment>::new());
+    }
 }

@@ -75,6 +75,11 @@ impl Columns {
 
 /// Reads a native CSV file.
 pub(crate) fn parse(path: &Path, bytes: &[u8]) -> Result<Parsed, ParseError> {
+    parse_in(path, bytes, rayon::current_num_threads())
+}
+
+/// [`parse`] with large unquoted files split into up to `threads` chunks.
+fn parse_in(path: &Path, bytes: &[u8], threads: usize) -> Result<Parsed, ParseError> {
     let bytes = strip_bom(bytes);
     // A header is a few dozen bytes; refuse a giant first line before the csv reader buffers it.
     if first_line(bytes).len() > MAX_HEADER {
@@ -104,23 +109,117 @@ pub(crate) fn parse(path: &Path, bytes: &[u8]) -> Result<Parsed, ParseError> {
         ));
     }
     let cols = Columns::from_header(path, &rec, bytes)?;
+    let body = Body {
+        start: (rdr.position().byte() as usize).min(bytes.len()),
+        line: rdr.position().line(),
+    };
+    let mut out = Parsed::new(Format::NativeCsv);
+    for part in split_body(path, bytes, &cols, body, threads) {
+        let part = part?;
+        out.segments.extend(part.segments);
+        out.diagnostics.extend(part.diagnostics);
+    }
+    Ok(out)
+}
+
+/// Where a run of data rows starts in the file: byte offset and 1-based line.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+struct Body {
+    start: usize,
+    line: u64,
+}
+
+/// Files above this size are read in parallel chunks when no cell is quoted.
+const PARALLEL_MIN: usize = 4 << 20;
+
+/// Reads the data rows from `body` on, in parallel chunks split at line ends when the rows hold
+/// no quote (so no cell can hold a line break), else in one piece; results in file order.
+fn split_body(
+    path: &Path,
+    bytes: &[u8],
+    cols: &Columns,
+    body: Body,
+    threads: usize,
+) -> Vec<Result<Parsed, ParseError>> {
+    let rest = &bytes[body.start..];
+    if rest.len() < PARALLEL_MIN || threads < 2 || rest.contains(&b'"') {
+        return vec![parse_rows(path, bytes, cols, body, bytes.len())];
+    }
+    // Chunk ends: just after a '\n' near each k/threads of the body.
+    let mut bounds = vec![body.start];
+    for k in 1..threads {
+        let target = body.start + rest.len() * k / threads;
+        let prev = *bounds.last().unwrap_or(&body.start);
+        if target <= prev {
+            continue;
+        }
+        if let Some(nl) = bytes[target..].iter().position(|&b| b == b'\n') {
+            bounds.push(target + nl + 1);
+        }
+    }
+    bounds.push(bytes.len());
+    bounds.dedup();
+    // The line each chunk starts on: the body's line plus the line ends before it.
+    let ends: Vec<u64> = bounds
+        .windows(2)
+        .map(|w| bytes[w[0]..w[1]].iter().filter(|&&b| b == b'\n').count() as u64)
+        .collect();
+    let mut starts = Vec::with_capacity(ends.len());
+    let mut line = body.line;
+    for n in &ends {
+        starts.push(line);
+        line += n;
+    }
+    use rayon::prelude::*;
+    bounds
+        .windows(2)
+        .zip(starts)
+        .collect::<Vec<_>>()
+        .into_par_iter()
+        .map(|(w, line)| parse_rows(path, bytes, cols, Body { start: w[0], line }, w[1]))
+        .collect()
+}
+
+/// Reads the rows of `bytes[body.start..end]`; records are named by their line in the file.
+fn parse_rows(
+    path: &Path,
+    bytes: &[u8],
+    cols: &Columns,
+    body: Body,
+    end: usize,
+) -> Result<Parsed, ParseError> {
+    let chunk = &bytes[body.start..end];
+    let mut rdr = ReaderBuilder::new()
+        .has_headers(false)
+        .flexible(true)
+        .from_reader(chunk);
+    let mut rec = ByteRecord::new();
     let mut out = Parsed::new(Format::NativeCsv);
     // One segment per line at most: reserving up front avoids re-copying a growing Vec of
     // large records (the count comes from the input's size, not from a number in it).
     out.segments
-        .reserve(bytes.iter().filter(|&&b| b == b'\n').count());
+        .reserve(chunk.iter().filter(|&&b| b == b'\n').count());
+    let at = |p: &csv::Position| {
+        let mut q = csv::Position::new();
+        q.set_byte(p.byte() + body.start as u64)
+            .set_line(p.line() + body.line - 1);
+        q
+    };
     loop {
         match rdr.read_byte_record(&mut rec) {
             Ok(true) => {}
             Ok(false) => break,
-            Err(e) => return Err(csv_error(path, &e)),
+            Err(e) => {
+                let line = e.position().map(|p| p.line() + body.line - 1);
+                return Err(csv_error_at(path, line, &e));
+            }
         }
-        let (start, line) = record_start(bytes, rec.position());
-        let end = (rdr.position().byte() as usize).min(bytes.len());
-        let raw_bytes = bytes.get(start..end).unwrap_or(&[]);
+        let (start, line) = record_start(bytes, rec.position().map(at).as_ref());
+        let stop = (rdr.position().byte() as usize + body.start).min(end);
+        let raw_bytes = bytes.get(start..stop).unwrap_or(&[]);
         let raw = clip_bytes(raw_bytes.trim_ascii_end(), RAW_MAX);
         let record = format!("line {line}");
-        match read_row(&cols, &rec) {
+        match read_row(cols, &rec) {
             Ok(mut seg) => {
                 seg.record = record;
                 seg.raw = raw;
@@ -142,9 +241,12 @@ fn first_line(bytes: &[u8]) -> &[u8] {
 }
 
 fn csv_error(path: &Path, e: &csv::Error) -> ParseError {
-    let record = e
-        .position()
-        .map_or_else(|| "byte 0".to_string(), |p| format!("line {}", p.line()));
+    csv_error_at(path, e.position().map(csv::Position::line), e)
+}
+
+/// A CSV syntax error at a 1-based line of the file (None: before any record).
+fn csv_error_at(path: &Path, line: Option<u64>, e: &csv::Error) -> ParseError {
+    let record = line.map_or_else(|| "byte 0".to_string(), |l| format!("line {l}"));
     ParseError::new(path, record, "CSV text", &e.to_string())
 }
 
@@ -246,6 +348,40 @@ mod tests {
             Ok(p) => p,
             Err(e) => panic!("unexpected error: {e}"),
         }
+    }
+
+    #[test]
+    fn chunks_read_exactly_what_one_pass_reads() {
+        // Over PARALLEL_MIN, unquoted, with bad rows and CRLF line ends scattered through it.
+        let mut text = String::from("video,worker,label,start_s,end_s,units\r\n");
+        let mut i = 0u64;
+        while text.len() < PARALLEL_MIN + (1 << 20) {
+            let row = match i % 997 {
+                0 => format!("v{}.mp4,W1,tie edge,{i}.5,{i}.25,3\r\n", i % 5),
+                1 => "\r\n".to_string(),
+                2 => format!("v.mp4,W2,,{i},{}\n", i + 1),
+                _ => format!(
+                    "v{}.mp4,W{},tie middle,{i}.125,{}.5,2\n",
+                    i % 5,
+                    i % 7,
+                    i + 1
+                ),
+            };
+            text.push_str(&row);
+            i += 1;
+        }
+        let one = parse_in(Path::new("t.csv"), text.as_bytes(), 1).unwrap();
+        for threads in [2, 3, 8] {
+            let many = parse_in(Path::new("t.csv"), text.as_bytes(), threads).unwrap();
+            assert_eq!(many.segments, one.segments, "{threads} threads");
+            assert_eq!(many.diagnostics, one.diagnostics, "{threads} threads");
+        }
+        assert!(one.segments.len() > 50_000);
+        assert!(!one.diagnostics.is_empty());
+        // Line 2 ends before it starts, 3 is blank, 4 has no label.
+        assert_eq!(one.diagnostics[0].record, "line 2");
+        assert_eq!(one.diagnostics[1].record, "line 4");
+        assert_eq!(one.segments[0].record, "line 5");
     }
 
     #[test]
