@@ -39,9 +39,10 @@ report: deps
 	$(CARGO) build --quiet --tests --bins
 	$(HRC) report --pipeline $(PIPELINE)
 
-## Criterion benchmarks (release profile); figures go in BENCHMARKS.md.
+## Criterion benchmarks (release profile; plain rustc, since clippy-driver turns MIR
+## optimizations off); figures go in BENCHMARKS.md.
 bench: deps
-	$(CARGO) bench
+	env -u RUSTC_WORKSPACE_WRAPPER -u CLIPPY_ARGS $(CARGO) bench
 
 fmt:
 	$(CARGO) fmt
