@@ -17,7 +17,7 @@ use serde::Serialize;
 use super::train::LoadedPolicy;
 use crate::config::Pipeline;
 use crate::durations::Skill;
-use crate::rl::infer::{self, Decode};
+use crate::rl::infer::Decode;
 use crate::rl::instances::{realize, Sampler};
 use crate::sched::dispatch::best_rule;
 use crate::sched::durations::DurationTable;
@@ -146,25 +146,15 @@ pub fn rebar(
             let plan = ga::solve(&p, &ga_cfg).plan;
             let r = monte_carlo(&p, &plan, &mc)?;
             push("ga".into(), r.planned, r.mean);
-            let greedy = infer::plan(
-                &loaded.policy,
-                &p,
-                Decode::Greedy,
-                loaded.meta.mode,
-                loaded.meta.features,
-                device,
-            )?;
+            let greedy = loaded.plan(&p, Decode::Greedy, device)?;
             let r = monte_carlo(&p, &greedy, &mc)?;
             push("policy greedy".into(), r.planned, r.mean);
-            let sampled = infer::plan(
-                &loaded.policy,
+            let sampled = loaded.plan(
                 &p,
                 Decode::Sample {
                     k: cfg.samples,
                     seed: cfg.seed,
                 },
-                loaded.meta.mode,
-                loaded.meta.features,
                 device,
             )?;
             let r = monte_carlo(&p, &sampled, &mc)?;
@@ -176,7 +166,7 @@ pub fn rebar(
                     realize(&p, &mut d)
                 })
                 .collect();
-            let online = infer::online(&loaded.policy, &p, &draws, loaded.meta.features, device)?;
+            let online = loaded.online(&p, &draws, device)?;
             let r = summarize(greedy.makespan(), online);
             push("policy online".into(), r.planned, r.mean);
         }
@@ -257,24 +247,10 @@ pub fn fjsp_gaps(
         let inst = fjsp::parse_fjs(name, &text).with_context(|| format!("{}", path.display()))?;
         let p = Problem::new(&inst)?;
         loaded.check(&p)?;
-        let greedy = infer::plan(
-            &loaded.policy,
-            &p,
-            Decode::Greedy,
-            loaded.meta.mode,
-            loaded.meta.features,
-            device,
-        )?
-        .makespan();
-        let sampled = infer::plan(
-            &loaded.policy,
-            &p,
-            Decode::Sample { k: samples, seed },
-            loaded.meta.mode,
-            loaded.meta.features,
-            device,
-        )?
-        .makespan();
+        let greedy = loaded.plan(&p, Decode::Greedy, device)?.makespan();
+        let sampled = loaded
+            .plan(&p, Decode::Sample { k: samples, seed }, device)?
+            .makespan();
         rows.push(FjspRow {
             instance: name.into(),
             bks,

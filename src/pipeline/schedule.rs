@@ -184,14 +184,7 @@ pub fn plan(
                 );
             };
             run.loaded.check(&p)?;
-            let plan = crate::rl::infer::plan(
-                &run.loaded.policy,
-                &p,
-                run.decode,
-                run.loaded.meta.mode,
-                run.loaded.meta.features,
-                run.device,
-            )?;
+            let plan = run.loaded.plan(&p, run.decode, run.device)?;
             (plan, None, None)
         }
     };
@@ -384,15 +377,7 @@ pub fn evaluate_online(
     loaded.check(&p)?;
     let planned = match planned {
         Some(x) => x,
-        None => crate::rl::infer::plan(
-            &loaded.policy,
-            &p,
-            Decode::Greedy,
-            loaded.meta.mode,
-            loaded.meta.features,
-            device,
-        )?
-        .makespan(),
+        None => loaded.plan(&p, Decode::Greedy, device)?.makespan(),
     };
     // Realizations run in batches: one forward pass per decision for the whole batch.
     let mut makespans = Vec::with_capacity(n);
@@ -405,13 +390,7 @@ pub fn evaluate_online(
                 crate::rl::instances::realize(&p, &mut rng)
             })
             .collect();
-        makespans.extend(crate::rl::infer::online(
-            &loaded.policy,
-            &p,
-            &draws,
-            loaded.meta.features,
-            device,
-        )?);
+        makespans.extend(loaded.online(&p, &draws, device)?);
     }
     Ok(crate::sched::evaluate::summarize(planned, makespans))
 }

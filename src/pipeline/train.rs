@@ -376,6 +376,33 @@ pub fn load(store: &Store, reference: &str, device: &Device) -> anyhow::Result<L
 }
 
 impl LoadedPolicy {
+    /// Plans `p` in the mode and with the features the policy was trained with.
+    pub fn plan(
+        &self,
+        p: &Problem,
+        decode: crate::rl::infer::Decode,
+        device: &Device,
+    ) -> Result<crate::sched::plan::Plan, crate::rl::RlError> {
+        crate::rl::infer::plan(
+            &self.policy,
+            p,
+            decode,
+            self.meta.mode,
+            self.meta.features,
+            device,
+        )
+    }
+
+    /// Dispatches `p` online under each realization; returns the realized makespans.
+    pub fn online(
+        &self,
+        p: &Problem,
+        realizations: &[Vec<f64>],
+        device: &Device,
+    ) -> Result<Vec<f64>, crate::rl::RlError> {
+        crate::rl::infer::online(&self.policy, p, realizations, self.meta.features, device)
+    }
+
     /// Refuses a problem with executor kinds the policy was not trained for.
     pub fn check(&self, p: &Problem) -> anyhow::Result<()> {
         for (k, kind) in p.exec_kind.iter().enumerate() {

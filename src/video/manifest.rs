@@ -4,6 +4,7 @@
 use std::collections::BTreeMap;
 use std::path::Path;
 
+use super::probe::Probe;
 use super::Error;
 
 /// What the manifest says about one video.
@@ -100,31 +101,6 @@ pub fn parse_manifest(path: &Path, bytes: &[u8]) -> Result<VideoManifest, Error>
     Ok(videos)
 }
 
-/// One row of `manifest.csv` as `hrc probe` writes it; empty cells are unknowns.
-#[derive(Debug, Clone, PartialEq)]
-pub struct ManifestRow {
-    /// Path relative to the probed folder.
-    pub file: String,
-    /// `ok`, or what is wrong and why.
-    pub status: String,
-    /// Frames per second.
-    pub fps: Option<f64>,
-    /// Frames that decode.
-    pub frame_count: Option<u64>,
-    /// Seconds.
-    pub duration_s: Option<f64>,
-    /// Pixels.
-    pub width: Option<u32>,
-    /// Pixels.
-    pub height: Option<u32>,
-    /// Codec.
-    pub fourcc: Option<String>,
-    /// Whether timestamps follow `index / fps`.
-    pub constant_fps: Option<bool>,
-    /// sha256 of the file.
-    pub sha256: String,
-}
-
 /// The header `hrc probe` writes.
 pub const MANIFEST_COLUMNS: [&str; 10] = [
     "file",
@@ -141,7 +117,7 @@ pub const MANIFEST_COLUMNS: [&str; 10] = [
 
 /// Writes a manifest atomically (a temporary file renamed over the old one), so a reader
 /// never sees half a manifest.
-pub fn write_manifest(path: &Path, rows: &[ManifestRow]) -> Result<(), Error> {
+pub fn write_manifest(path: &Path, rows: &[Probe]) -> Result<(), Error> {
     let write_err = |source: std::io::Error| Error::Write {
         path: path.to_path_buf(),
         source,
@@ -153,7 +129,7 @@ pub fn write_manifest(path: &Path, rows: &[ManifestRow]) -> Result<(), Error> {
     for r in rows {
         put(&[
             r.file.clone(),
-            r.status.clone(),
+            r.status.to_string(),
             opt(r.fps.map(|v| v.to_string())),
             opt(r.frame_count.map(|v| v.to_string())),
             opt(r.duration_s.map(|v| format!("{v:.6}"))),
@@ -182,6 +158,7 @@ pub fn basename(name: &str) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::video::probe::Status;
 
     #[test]
     fn reads_rows_by_basename() {
@@ -198,9 +175,12 @@ mod tests {
     fn written_manifests_read_back() {
         let dir = tempfile::tempdir().unwrap();
         let path = dir.path().join("manifest.csv");
-        let row = ManifestRow {
+        let row = Probe {
             file: "day1/a.avi".into(),
-            status: "truncated: the header says 10 frames, 5 decode".into(),
+            status: Status::Truncated {
+                header_frames: 10,
+                decoded_frames: 5,
+            },
             fps: Some(29.97),
             frame_count: Some(5),
             duration_s: Some(5.0 / 29.97),
@@ -212,7 +192,10 @@ mod tests {
         };
         write_manifest(&path, std::slice::from_ref(&row)).unwrap();
         let m = read_manifest(&path).unwrap();
-        assert_eq!(m["a.avi"].status, row.status);
+        assert_eq!(
+            m["a.avi"].status,
+            "truncated: the header says 10 frames, 5 decode"
+        );
         assert_eq!(m["a.avi"].fps, Some(29.97));
         assert_eq!(m["a.avi"].frame_count, Some(5));
     }

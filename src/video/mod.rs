@@ -17,7 +17,7 @@ pub mod suggest;
 
 pub use error::Error;
 pub use manifest::{
-    basename, parse_manifest, read_manifest, write_manifest, ManifestRow, VideoInfo, VideoManifest,
+    basename, parse_manifest, read_manifest, write_manifest, VideoInfo, VideoManifest,
     MANIFEST_COLUMNS,
 };
 

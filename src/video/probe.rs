@@ -9,7 +9,6 @@ use std::path::{Path, PathBuf};
 
 use super::capture;
 use super::error::Error;
-use super::manifest::ManifestRow;
 use crate::artifacts::sha256_file;
 use crate::progress::Progress;
 
@@ -78,24 +77,6 @@ pub struct Probe {
     pub constant_fps: Option<bool>,
     /// sha256 of the file's bytes.
     pub sha256: String,
-}
-
-impl Probe {
-    /// The manifest row for this file.
-    pub fn row(&self) -> ManifestRow {
-        ManifestRow {
-            file: self.file.clone(),
-            status: self.status.to_string(),
-            fps: self.fps,
-            frame_count: self.frame_count,
-            duration_s: self.duration_s,
-            width: self.width,
-            height: self.height,
-            fourcc: self.fourcc.clone(),
-            constant_fps: self.constant_fps,
-            sha256: self.sha256.clone(),
-        }
-    }
 }
 
 /// Probes one file; `on_frame` is called after each decoded frame (for progress).
@@ -232,7 +213,6 @@ pub fn probe_folder(dir: &Path, progress: Progress) -> Result<Vec<Probe>, Error>
         probes.push(probe);
     }
     bar.finish_and_clear();
-    let rows: Vec<ManifestRow> = probes.iter().map(Probe::row).collect();
-    super::manifest::write_manifest(&dir.join(MANIFEST_FILE), &rows)?;
+    super::manifest::write_manifest(&dir.join(MANIFEST_FILE), &probes)?;
     Ok(probes)
 }
