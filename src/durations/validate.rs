@@ -308,8 +308,10 @@ impl Qa {
         let s = &self.segments;
         let session = sessions(s);
         let mut order: Vec<usize> = (0..s.len()).collect();
-        // Integer keys (the index last, so equal segments keep their input order).
-        order.sort_unstable_by_key(|&a| (session[a], s[a].start_us, s[a].end_us, a));
+        // Integer keys (the index last, so equal segments keep their input order and the
+        // parallel sort gives the one order a sequential sort would).
+        use rayon::slice::ParallelSliceMut;
+        order.par_sort_unstable_by_key(|&a| (session[a], s[a].start_us, s[a].end_us, a));
         let mut partner = vec![None; s.len()];
         let mut reach: Option<(usize, i64)> = None; // segment with the latest end so far in this session
         for w in 0..order.len() {
