@@ -3,8 +3,6 @@
 //! comparisons, and stores `report.md`, `report.json` and its figures as the `reports` artifact,
 //! with every artifact it read as upstream.
 
-use std::path::Path;
-
 use anyhow::{bail, Context};
 use burn::prelude::Device;
 use serde::{Deserialize, Serialize};
@@ -75,6 +73,9 @@ pub struct Reported {
     pub data: ReportData,
 }
 
+/// A policy of the report: role, artifact id, the loaded network, its artifact folder.
+type Trained<'a> = (&'a str, String, LoadedPolicy, std::path::PathBuf);
+
 /// One plan of a case, with its realized makespans under one source.
 struct Run {
     method: String,
@@ -139,6 +140,7 @@ pub fn report(
             role,
             out.artifact.id.clone(),
             train::load(store, &out.artifact.id, device)?,
+            out.artifact.dir.clone(),
         ));
         train_cfg = pipeline.train.clone();
     }
@@ -177,7 +179,7 @@ pub fn report(
             id: studied.artifact.id.clone(),
         },
     ];
-    for (_, id, _) in &trained {
+    for (_, id, _, _) in &trained {
         upstream.push(Upstream {
             kind: train::KIND.into(),
             id: id.clone(),
@@ -306,7 +308,7 @@ pub fn report(
             exec: ExecOptions::default(),
         };
         let mut runs = Vec::new();
-        for (role, _, loaded) in &trained {
+        for (role, _, loaded, _) in &trained {
             let plan = if std::ptr::eq(loaded, main) {
                 main_plan.clone()
             } else {
@@ -393,7 +395,7 @@ pub fn report(
         histograms,
         policies: trained
             .iter()
-            .map(|(role, id, l)| PolicyRow {
+            .map(|(role, id, l, dir)| PolicyRow {
                 role: role.to_string(),
                 id: id.clone(),
                 lambda: l.meta.lambda,
@@ -404,7 +406,7 @@ pub fn report(
                 }
                 .into(),
                 iterations: l.meta.iterations,
-                validation_ratio: last_validation(&store_dir(store, id)),
+                validation_ratio: train::read_validation(dir).map(|v| v.ratio_to_best_rule),
             })
             .collect(),
         training_figures: vec![
@@ -418,7 +420,7 @@ pub fn report(
         online,
         samples: cfg.samples,
     };
-    let validation_svg = validation_chart(store, &trained)?;
+    let validation_svg = validation_chart(&trained)?;
     let markdown = render_markdown(&data);
     let written = store.write(&spec, |dir| -> anyhow::Result<serde_json::Value> {
         let figures = dir.join("figures");
@@ -427,7 +429,7 @@ pub fn report(
             let name = h.trim_start_matches("figures/svtnn-");
             std::fs::copy(svtnn_version.dir.join("plots").join(name), dir.join(h))?;
         }
-        let main_dir = store_dir(store, &trained[0].1);
+        let main_dir = &trained[0].3;
         std::fs::copy(
             main_dir.join("reward.svg"),
             figures.join("policy-reward.svg"),
@@ -453,27 +455,11 @@ pub fn report(
     })
 }
 
-fn store_dir(store: &Store, id: &str) -> std::path::PathBuf {
-    store.root().join(train::KIND).join(id)
-}
-
-fn last_validation(dir: &Path) -> Option<f64> {
-    let text = std::fs::read_to_string(dir.join("validation.json")).ok()?;
-    let rows: Vec<serde_json::Value> = serde_json::from_str(&text).ok()?;
-    rows.last()?
-        .get("validation")?
-        .get("ratio_to_best_rule")?
-        .as_f64()
-}
-
 /// Validation greedy makespan / best rule over training, one curve per policy.
-fn validation_chart(
-    store: &Store,
-    trained: &[(&str, String, LoadedPolicy)],
-) -> anyhow::Result<String> {
+fn validation_chart(trained: &[Trained<'_>]) -> anyhow::Result<String> {
     let mut series = Vec::new();
-    for (role, id, _) in trained {
-        let path = store_dir(store, id).join("validation.json");
+    for (role, id, _, dir) in trained {
+        let path = dir.join("validation.json");
         let text = std::fs::read_to_string(&path)
             .with_context(|| format!("reading {}", path.display()))?;
         let rows: Vec<serde_json::Value> =

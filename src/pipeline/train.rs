@@ -353,7 +353,8 @@ fn moving_mean(rows: &[IterationMetrics], w: usize) -> Vec<(f64, f64)> {
         .collect()
 }
 
-fn read_validation(dir: &Path) -> Option<rl_train::Validation> {
+/// The last validation of a policy artifact folder, if it has one.
+pub fn read_validation(dir: &Path) -> Option<rl_train::Validation> {
     let text = std::fs::read_to_string(dir.join("validation.json")).ok()?;
     let rows: Vec<serde_json::Value> = serde_json::from_str(&text).ok()?;
     serde_json::from_value(rows.last()?.get("validation")?.clone()).ok()
