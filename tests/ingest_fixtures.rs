@@ -49,15 +49,15 @@ fn boris_project() {
     let s = seg(&p, r#"observation "observation #1" events 1 and 2"#);
     assert_eq!((s.start, s.end), (us(3_300_000), us(7_750_000)));
     assert_eq!(
-        (s.video.as_str(), s.worker.as_str(), s.label.as_str()),
+        (&*s.video, &*s.worker, &*s.label),
         ("video_test_25fps_360s.mp4", "subject1", "s")
     );
     // observation #2 events 10-11: 227.765 and 253.49 on the playlist clock; the first file
     // (video_test_25fps_180s.mp4) lasts 179.96 s, so 47.805..73.53 in the 360 s file.
     let s = seg(&p, r#"observation "observation #2" events 10 and 11"#);
     assert_eq!((s.start, s.end), (us(47_805_000), us(73_530_000)));
-    assert_eq!(s.video, "video_test_25fps_360s.mp4");
-    assert_eq!(s.worker, "No focal subject");
+    assert_eq!(&*s.video, "video_test_25fps_360s.mp4");
+    assert_eq!(&*s.worker, "No focal subject");
     // modifiers events 6-7: state r with the literal modifier "None", 30.425..40.825.
     let s = seg(&p, r#"observation "modifiers" events 6 and 7"#);
     assert_eq!(
@@ -129,7 +129,7 @@ fn boris_aggregated_export() {
     let s = seg(&p, "line 2");
     assert_eq!((s.start, s.end), (us(1_800_000), us(8_125_000)));
     assert_eq!(
-        (s.worker.as_str(), s.session.as_str()),
+        (&*s.worker, s.session.as_str()),
         ("No focal subject", "observation #2")
     );
     // line 5: POINT p at 32.825 (Duration NA).
@@ -141,7 +141,7 @@ fn boris_aggregated_export() {
     // line 12: subject2 s 286.215..292.065 in video_test_25fps_360s.mp4 (playlist clock).
     let s = seg(&p, "line 12");
     assert_eq!(
-        (s.start, s.end, s.video.as_str()),
+        (s.start, s.end, &*s.video),
         (
             us(286_215_000),
             us(292_065_000),
@@ -158,14 +158,14 @@ fn boris_tabular_export() {
     // lines 20-21: 3.300 START / 7.750 STOP, subject1 s.
     let s = seg(&p, "lines 20 and 21");
     assert_eq!(
-        (s.start, s.end, s.worker.as_str()),
+        (s.start, s.end, &*s.worker),
         (us(3_300_000), us(7_750_000), "subject1")
     );
     assert_eq!(s.session, "observation #1");
     // lines 26-27: subject2 38.425..46.100.
     let s = seg(&p, "lines 26 and 27");
     assert_eq!(
-        (s.start, s.end, s.worker.as_str()),
+        (s.start, s.end, &*s.worker),
         (us(38_425_000), us(46_100_000), "subject2")
     );
 }
@@ -180,13 +180,13 @@ fn elan() {
     let s = seg(&p, "annotation a1");
     assert_eq!((s.start, s.end), (us(5_000_000), us(48_843_000)));
     assert_eq!(
-        (s.video.as_str(), s.worker.as_str(), s.label.as_str()),
+        (&*s.video, &*s.worker, &*s.label),
         ("example.mp4", "Event", "Pear Story")
     );
     // a18: REF_ANNOTATION of a2 (ts2 = 0 .. ts15 = 3190) on child tier Motion.
     let s = seg(&p, "annotation a18");
     assert_eq!(
-        (s.start, s.end, s.worker.as_str()),
+        (s.start, s.end, &*s.worker),
         (us(5_000_000), us(8_190_000), "Motion")
     );
     // a115: ts3 = 0 .. ts4 (unaligned, 1st of 8 between ts3 and ts14 = 3000 in tier token-ts).
@@ -207,16 +207,10 @@ fn cvat() {
     // track 0 (II): frame 10 outside=0, frame 13 outside=1 -> [10, 13).
     let s = seg(&p, "track 0 shape frame 10");
     assert_eq!((s.start, s.end), (Instant::Frame(10), Instant::Frame(13)));
-    assert_eq!(
-        (s.video.as_str(), s.worker.as_str(), s.label.as_str()),
-        ("t.mp4", "0", "II")
-    );
+    assert_eq!((&*s.video, &*s.worker, &*s.label), ("t.mp4", "0", "II"));
     // track 1 (klhg): attribute hgl=hgkf on the opening shape.
     let s = seg(&p, "track 1 shape frame 10");
-    assert_eq!(
-        (s.label.as_str(), s.modifiers.as_str()),
-        ("klhg", "hgl=hgkf")
-    );
+    assert_eq!((&*s.label, s.modifiers.as_str()), ("klhg", "hgl=hgkf"));
     // track 2 (II): polyline frame 13 outside=0, frame 16 outside=1 -> [13, 16).
     let s = seg(&p, "track 2 shape frame 13");
     assert_eq!((s.start, s.end), (Instant::Frame(13), Instant::Frame(16)));
@@ -234,11 +228,11 @@ fn label_studio() {
     // result 1: ranges [{start 1, end 10}] Car -> 0-based [0, 10).
     let s = seg(&p, "task 427616 annotation 1478 result 1");
     assert_eq!(
-        (s.start, s.end, s.label.as_str()),
+        (s.start, s.end, &*s.label),
         (Instant::Frame(0), Instant::Frame(10), "Car")
     );
     assert_eq!(
-        (s.video.as_str(), s.worker.as_str()),
+        (&*s.video, &*s.worker),
         ("opossum_snow_short.mp4", "videoLabels")
     );
     // result 2: [{start 5, end 15}] croquet_ball -> [4, 15).
@@ -254,7 +248,7 @@ fn via3() {
     let s = seg(&p, "metadata 1_j6Bqbgxj");
     assert_eq!((s.start, s.end), (us(259_049_420), us(263_091_080)));
     assert_eq!(
-        (s.video.as_str(), s.label.as_str(), s.worker.as_str()),
+        (&*s.video, &*s.label, &*s.worker),
         ("01NVb-003-065-3 echo.mp4", "4CV", "")
     );
     // metadata 1_wt73NJNZ: z [290.569, 295.0686].
@@ -272,7 +266,7 @@ fn activitynet() {
     // v_test1: segment [0.3, 0.6] "Rock climbing", fps 30.
     let s = seg(&p, "video v_test1 annotation 1");
     assert_eq!(
-        (s.start, s.end, s.label.as_str()),
+        (s.start, s.end, &*s.label),
         (us(300_000), us(600_000), "Rock climbing")
     );
     assert_eq!((s.fps, s.media_duration_s), (Some(30.0), Some(1.0)));
@@ -296,7 +290,7 @@ fn thumos() {
     let s = seg(&p, "line 1");
     assert_eq!((s.start, s.end), (us(72_800_000), us(76_400_000)));
     assert_eq!(
-        (s.video.as_str(), s.label.as_str()),
+        (&*s.video, &*s.label),
         ("video_validation_0000266", "BaseballPitch")
     );
     // line 30: video_validation_0000690  251.6 256.2

@@ -19,8 +19,8 @@ fn spans(p: &Parsed) -> Vec<(String, String, i64, i64)> {
         .iter()
         .map(|s| {
             (
-                s.worker.clone(),
-                s.label.clone(),
+                s.worker.to_string(),
+                s.label.to_string(),
                 s.start.value(),
                 s.end.value(),
             )
@@ -103,7 +103,7 @@ fn boris_pairs_by_subject_code_and_modifier() {
         (Some(60), Some(120))
     );
     assert_eq!(
-        (p.segments[0].video.as_str(), p.segments[0].fps),
+        (&*p.segments[0].video, p.segments[0].fps),
         ("a.mp4", Some(30.0))
     );
     assert_eq!(p.segments[1].kind, SegmentKind::Point);
@@ -129,7 +129,7 @@ fn boris_playlist_crossing_and_past_the_end() {
         spans(&p),
         own(&[("No focal subject", "tie", 2_000_000, 4_500_000)])
     );
-    assert_eq!(p.segments[0].video, "b.mp4");
+    assert_eq!(&*p.segments[0].video, "b.mp4");
     assert_eq!(rules(&p), vec![Rule::CrossesMedia, Rule::UnknownMedia]);
 }
 
@@ -204,7 +204,7 @@ tie &amp; bind</ANNOTATION_VALUE></ALIGNABLE_ANNOTATION></ANNOTATION>
         (p.segments[0].start, p.fps),
         (Instant::Frame(25), Some(25.0))
     );
-    assert_eq!(p.segments[0].video, "site 1.mp4");
+    assert_eq!(&*p.segments[0].video, "site 1.mp4");
     assert_eq!(rules(&p), vec![Rule::ZeroLength]);
 }
 
@@ -225,7 +225,7 @@ fn cvat_label_attribute_splits_a_worker_track() {
             ("4", "crane", 90, 100)
         ])
     );
-    assert_eq!(p.segments[0].video, "site.mp4");
+    assert_eq!(&*p.segments[0].video, "site.mp4");
 }
 
 #[test]
@@ -267,7 +267,7 @@ fn label_studio_export_list_with_rectangles_and_seconds() {
         ])
     );
     assert_eq!(
-        (p.segments[0].video.as_str(), p.segments[0].session.as_str()),
+        (&*p.segments[0].video, p.segments[0].session.as_str()),
         ("site.mp4", "5")
     );
     assert_eq!(p.segments[2].start, Instant::Micros(3_100_000));
@@ -291,10 +291,7 @@ fn via_resolves_options_and_worker_attribute() {
         ])
     );
     assert_eq!(
-        (
-            p.segments[0].video.as_str(),
-            p.segments[0].modifiers.as_str()
-        ),
+        (&*p.segments[0].video, p.segments[0].modifiers.as_str()),
         ("site 1.mp4", "units=4")
     );
     assert_eq!(p.segments[1].kind, SegmentKind::Point);
@@ -355,5 +352,5 @@ fn video_option_fills_only_unnamed_videos() {
         &opts,
     )
     .expect("valid project");
-    assert_eq!(p.segments[0].video, "cam1.mp4");
+    assert_eq!(&*p.segments[0].video, "cam1.mp4");
 }

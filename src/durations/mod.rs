@@ -280,10 +280,15 @@ pub fn build(
 
 /// Writes the payload files into a version folder.
 fn write_payload(dir: &std::path::Path, table: &DurationTable) -> Result<serde_json::Value, Error> {
-    table::write_parquet(
-        &mut segments_frame(&table.segments)?,
-        &dir.join("segments.parquet"),
-    )?;
+    let t0 = std::time::Instant::now();
+    let mut frame = segments_frame(&table.segments)?;
+    let frame_s = t0.elapsed().as_secs_f64();
+    table::write_parquet(&mut frame, &dir.join("segments.parquet"))?;
+    tracing::debug!(
+        frame_s,
+        parquet_s = t0.elapsed().as_secs_f64() - frame_s,
+        "ingest segments.parquet"
+    );
     table::write_parquet(
         &mut table::qa_frame(&table.rejected)?,
         &dir.join("rejected.parquet"),

@@ -3,23 +3,25 @@
 use serde::Serialize;
 
 use super::keys::{Skill, Subtask};
+use crate::ingest::{Name, RecordId};
 
 /// One observed execution of one subtask, mapped and validated.
 ///
 /// Times are exact integer microseconds on the video's own clock; the frame index the tool
-/// wrote, if any, is kept beside them.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+/// wrote, if any, is kept beside them. Names are shared ([`Name`]): a table of a million
+/// segments holds each video, worker, label and file name once.
+#[derive(Debug, Clone, PartialEq)]
 pub struct Segment {
     /// Video basename (the session).
-    pub video: String,
+    pub video: Name,
     /// Worker id after mapping.
-    pub worker: String,
+    pub worker: Name,
     /// The worker's skill level, from the workers file.
     pub skill: Skill,
     /// Canonical subtask.
     pub subtask: Subtask,
     /// The label as the tool wrote it.
-    pub label: String,
+    pub label: Name,
     /// Start, µs.
     pub start_us: i64,
     /// End, µs.
@@ -33,9 +35,9 @@ pub struct Segment {
     /// Seconds from the worker's first segment start in this video to this segment's start.
     pub elapsed_in_session_s: f64,
     /// The annotation file.
-    pub source_file: String,
+    pub source_file: Name,
     /// The record in it.
-    pub source_record: String,
+    pub source_record: RecordId,
 }
 
 impl Segment {

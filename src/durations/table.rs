@@ -32,52 +32,53 @@ pub const SEGMENT_COLUMNS: &[&str] = &[
     "end_frame",
 ];
 
-/// The duration table as a DataFrame (columns [`SEGMENT_COLUMNS`]).
+/// The duration table as a DataFrame (columns [`SEGMENT_COLUMNS`]), its columns built in
+/// parallel.
 pub fn segments_frame(segments: &[Segment]) -> Result<DataFrame, Error> {
-    let col_str = |name: &str, f: &dyn Fn(&Segment) -> &str| {
-        Column::new(name.into(), segments.iter().map(f).collect::<Vec<&str>>())
-    };
-    let col_f64 = |name: &str, f: &dyn Fn(&Segment) -> f64| {
-        Column::new(name.into(), segments.iter().map(f).collect::<Vec<f64>>())
-    };
-    let columns = vec![
-        col_str("video", &|s| &s.video),
-        col_str("worker", &|s| &s.worker),
-        col_str("skill", &|s| s.skill.id()),
-        col_str("subtask", &|s| s.subtask.id()),
-        col_str("label", &|s| &s.label),
-        col_f64("start_s", &|s| s.start_s()),
-        col_f64("end_s", &|s| s.end_s()),
-        col_f64("duration_s", &|s| s.duration_s()),
-        col_f64("units", &|s| s.units),
-        col_f64("duration_per_unit_s", &|s| s.duration_per_unit_s()),
-        col_f64("elapsed_in_session_s", &|s| s.elapsed_in_session_s),
-        col_str("source_file", &|s| &s.source_file),
-        col_str("source_record", &|s| &s.source_record),
-        Column::new(
-            "start_us".into(),
+    use rayon::prelude::*;
+    let columns = SEGMENT_COLUMNS
+        .par_iter()
+        .map(|&name| segment_column(name, segments))
+        .collect::<Result<Vec<Column>, Error>>()?;
+    DataFrame::new(segments.len(), columns).map_err(|e| Error::Table(e.to_string()))
+}
+
+/// One column of [`segments_frame`].
+fn segment_column(name: &str, segments: &[Segment]) -> Result<Column, Error> {
+    let text = |f: fn(&Segment) -> &str| segments.iter().map(f).collect::<Vec<&str>>();
+    let real = |f: fn(&Segment) -> f64| segments.iter().map(f).collect::<Vec<f64>>();
+    let int = |f: fn(&Segment) -> Option<i64>| segments.iter().map(f).collect::<Vec<_>>();
+    let name = PlSmallStr::from(name);
+    Ok(match name.as_str() {
+        "video" => Column::new(name, text(|s| &s.video)),
+        "worker" => Column::new(name, text(|s| &s.worker)),
+        "skill" => Column::new(name, text(|s| s.skill.id())),
+        "subtask" => Column::new(name, text(|s| s.subtask.id())),
+        "label" => Column::new(name, text(|s| &s.label)),
+        "start_s" => Column::new(name, real(Segment::start_s)),
+        "end_s" => Column::new(name, real(Segment::end_s)),
+        "duration_s" => Column::new(name, real(Segment::duration_s)),
+        "units" => Column::new(name, real(|s| s.units)),
+        "duration_per_unit_s" => Column::new(name, real(Segment::duration_per_unit_s)),
+        "elapsed_in_session_s" => Column::new(name, real(|s| s.elapsed_in_session_s)),
+        "source_file" => Column::new(name, text(|s| &s.source_file)),
+        "source_record" => Column::new(name, text(|s| &s.source_record)),
+        "start_us" => Column::new(
+            name,
             segments.iter().map(|s| s.start_us).collect::<Vec<i64>>(),
         ),
-        Column::new(
-            "end_us".into(),
+        "end_us" => Column::new(
+            name,
             segments.iter().map(|s| s.end_us).collect::<Vec<i64>>(),
         ),
-        Column::new(
-            "start_frame".into(),
-            segments
-                .iter()
-                .map(|s| s.start_frame)
-                .collect::<Vec<Option<i64>>>(),
-        ),
-        Column::new(
-            "end_frame".into(),
-            segments
-                .iter()
-                .map(|s| s.end_frame)
-                .collect::<Vec<Option<i64>>>(),
-        ),
-    ];
-    DataFrame::new(segments.len(), columns).map_err(|e| Error::Table(e.to_string()))
+        "start_frame" => Column::new(name, int(|s| s.start_frame)),
+        "end_frame" => Column::new(name, int(|s| s.end_frame)),
+        other => {
+            return Err(Error::Table(format!(
+                "no builder for the segments column `{other}`"
+            )))
+        }
+    })
 }
 
 /// A QA table (`rejected.parquet`, `warnings.parquet`): source_file, source_record, reason, message, raw.
@@ -95,14 +96,20 @@ pub fn qa_frame(rows: &[QaRow]) -> Result<DataFrame, Error> {
     DataFrame::new(rows.len(), columns).map_err(|e| Error::Table(e.to_string()))
 }
 
+/// zstd level of the Parquet files: level 1 writes a million segments in about half the time of
+/// polars' default (3) for a file about 10% larger.
+const ZSTD_LEVEL: i32 = 1;
+
 /// Writes a DataFrame to a Parquet file (zstd-compressed).
 pub fn write_parquet(df: &mut DataFrame, path: &Path) -> Result<(), Error> {
+    let level = polars::polars_utils::compression::ZstdLevel::try_new(ZSTD_LEVEL)
+        .map_err(|e| Error::Table(e.to_string()))?;
     let file = std::fs::File::create(path).map_err(|source| Error::Write {
         path: path.to_path_buf(),
         source,
     })?;
     ParquetWriter::new(file)
-        .with_compression(ParquetCompression::Zstd(None))
+        .with_compression(ParquetCompression::Zstd(Some(level)))
         .finish(df)
         .map_err(|e| Error::Table(format!("writing {}: {e}", path.display())))?;
     Ok(())
@@ -309,7 +316,7 @@ mod tests {
             units: 3.0,
             elapsed_in_session_s: i as f64 * 10.0,
             source_file: "a.csv".into(),
-            source_record: format!("line {}", i + 2),
+            source_record: compact_str::format_compact!("line {}", i + 2),
         }
     }
 

@@ -10,8 +10,8 @@ use super::config::{IngestConfig, Policy};
 use super::keys::{Skill, Subtask};
 use super::segment::{QaRow, Segment};
 use super::Error;
-use crate::ingest::{Instant, Parsed, RawSegment, SegmentKind};
-use crate::video::{frame_to_micros, VideoManifest};
+use crate::ingest::{FastMap, Instant, Name, Parsed, RawSegment, SegmentKind};
+use crate::video::{frame_to_micros, VideoInfo, VideoManifest};
 
 /// Relative tolerance for comparing a file's fps with the manifest's.
 const FPS_TOLERANCE: f64 = 1e-3;
@@ -40,17 +40,56 @@ pub struct Context<'a> {
 /// Files with at least this many records are mapped in parallel.
 const PARALLEL_MIN: usize = 50_000;
 
-/// `records` cut into `n` runs of about equal length, in order (each element moved once).
-fn chunks(mut records: Vec<RawSegment>, n: usize) -> Vec<Vec<RawSegment>> {
-    let size = records.len().div_ceil(n.max(1)).max(1);
-    let mut out = Vec::with_capacity(n);
-    while records.len() > size {
-        let tail = records.split_off(records.len() - size);
-        out.push(tail);
+/// What a mapping pass has looked up so far: each distinct label, worker and video name is
+/// resolved once, not once per record (the normalized-label string and the map lookups were
+/// a third of mapping a million records).
+#[derive(Default)]
+struct Lookups<'a> {
+    /// Label as written → subtask.
+    labels: FastMap<Name, Option<Subtask>>,
+    /// Worker as written → worker after `[ingest.workers]`, and its skill if the workers file has it.
+    workers: FastMap<Name, (Name, Option<Skill>)>,
+    /// Video as written ("" for none) → its basename and manifest entry.
+    videos: FastMap<Name, (Name, Option<&'a VideoInfo>)>,
+}
+
+impl<'a> Lookups<'a> {
+    fn label(&mut self, config: &IngestConfig, label: &Name) -> Option<Subtask> {
+        if let Some(&s) = self.labels.get(label) {
+            return s;
+        }
+        let s = map_label(config, label);
+        self.labels.insert(label.clone(), s);
+        s
     }
-    out.push(records);
-    out.reverse();
-    out
+
+    fn worker(&mut self, ctx: &Context, worker: &Name) -> (Name, Option<Skill>) {
+        if let Some(w) = self.workers.get(worker) {
+            return w.clone();
+        }
+        let mapped: Name = match ctx.config.workers.get(&**worker) {
+            Some(m) => m.as_str().into(),
+            None => worker.clone(),
+        };
+        let skill = ctx.workers.get(&*mapped).copied();
+        self.workers.insert(worker.clone(), (mapped.clone(), skill));
+        (mapped, skill)
+    }
+
+    fn video(
+        &mut self,
+        ctx: &Context<'a>,
+        video: &Name,
+        stem: &str,
+    ) -> (Name, Option<&'a VideoInfo>) {
+        if let Some(v) = self.videos.get(video) {
+            return v.clone();
+        }
+        let base: Name = crate::video::basename(if video.is_empty() { stem } else { video }).into();
+        let found = (base.clone(), ctx.videos.get(&*base));
+        self.videos.insert(video.clone(), found.clone());
+        found
+    }
 }
 
 impl Qa {
@@ -95,14 +134,16 @@ impl Qa {
             self.warnings
                 .push(qa(file, &w.record, w.rule.as_str(), w.message, w.raw));
         }
-        // Records map independently, so large files map in parallel chunks, merged in order:
+        // Records map independently, so large files map in parallel runs, merged in order:
         // the same tables, and the same first failure, as one pass.
         let fps = parsed.fps;
-        let map_all = |records: Vec<RawSegment>| -> Result<Qa, Error> {
+        let file: Name = file.into();
+        let map_all = |records: &mut dyn Iterator<Item = RawSegment>| -> Result<Qa, Error> {
             let mut part = Qa::default();
-            part.segments.reserve(records.len());
+            let mut lookups = Lookups::default();
+            part.segments.reserve(records.size_hint().0);
             for raw in records {
-                if let Some(seg) = part.map_record(ctx, file, stem, fps, raw)? {
+                if let Some(seg) = part.map_record(ctx, &mut lookups, &file, stem, fps, raw)? {
                     part.segments.push(seg);
                 }
             }
@@ -110,16 +151,38 @@ impl Qa {
         };
         let threads = rayon::current_num_threads();
         let parts: Vec<Result<Qa, Error>> = if parsed.segments.len() < PARALLEL_MIN || threads < 2 {
-            vec![map_all(parsed.segments)]
+            vec![map_all(&mut parsed.segments.into_iter())]
         } else {
             use rayon::prelude::*;
-            chunks(parsed.segments, threads)
+            // At most one run per thread, each with its own lookups.
+            let run = parsed.segments.len().div_ceil(threads);
+            parsed
+                .segments
                 .into_par_iter()
-                .map(map_all)
+                .with_min_len(run)
+                .fold(
+                    || {
+                        let mut part = Qa::default();
+                        part.segments.reserve(run);
+                        Ok((part, Lookups::default()))
+                    },
+                    |acc: Result<(Qa, Lookups), Error>, raw| {
+                        let (mut part, mut lookups) = acc?;
+                        if let Some(seg) =
+                            part.map_record(ctx, &mut lookups, &file, stem, fps, raw)?
+                        {
+                            part.segments.push(seg);
+                        }
+                        Ok((part, lookups))
+                    },
+                )
+                .map(|r| r.map(|(part, _)| part))
                 .collect()
         };
+        let parts = parts.into_iter().collect::<Result<Vec<Qa>, Error>>()?;
+        self.segments
+            .reserve(parts.iter().map(|p| p.segments.len()).sum());
         for part in parts {
-            let part = part?;
             self.segments.extend(part.segments);
             self.rejected.extend(part.rejected);
             self.warnings.extend(part.warnings);
@@ -128,10 +191,11 @@ impl Qa {
     }
 
     /// Maps one record; `None` when a rule rejected it.
-    fn map_record(
+    fn map_record<'a>(
         &mut self,
-        ctx: &Context,
-        file: &str,
+        ctx: &Context<'a>,
+        lookups: &mut Lookups<'a>,
+        file: &Name,
         stem: &str,
         file_fps: Option<f64>,
         raw: RawSegment,
@@ -151,12 +215,7 @@ impl Qa {
             }
             return Ok(None);
         }
-        let video = crate::video::basename(if raw.video.is_empty() {
-            stem
-        } else {
-            &raw.video
-        });
-        let info = ctx.videos.get(&video);
+        let (video, info) = lookups.video(ctx, &raw.video, stem);
         let declared_fps = raw.fps.or(file_fps);
         if let (Some(f), Some(m)) = (declared_fps, info.and_then(|i| i.fps)) {
             if (f - m).abs() > FPS_TOLERANCE * m
@@ -172,7 +231,7 @@ impl Qa {
                 return Ok(None);
             }
         }
-        let Some(subtask) = map_label(ctx.config, &raw.label) else {
+        let Some(subtask) = lookups.label(ctx.config, &raw.label) else {
             self.flag(
                 ctx,
                 "unknown_label",
@@ -186,13 +245,8 @@ impl Qa {
             )?;
             return Ok(None);
         };
-        let worker = ctx
-            .config
-            .workers
-            .get(&raw.worker)
-            .cloned()
-            .unwrap_or_else(|| raw.worker.clone());
-        let Some(&skill) = ctx.workers.get(&worker) else {
+        let (worker, skill) = lookups.worker(ctx, &raw.worker);
+        let Some(skill) = skill else {
             self.flag(
                 ctx,
                 "unknown_worker",
@@ -265,105 +319,152 @@ impl Qa {
             end_frame,
             units,
             elapsed_in_session_s: 0.0,
-            source_file: file.to_string(),
+            source_file: file.clone(),
             source_record: raw.record,
         }))
     }
 
-    /// The cross-record rules, once every file is in: duplicates, then overlaps; then the
-    /// elapsed-in-session times of what is kept.
+    /// The cross-record rules, once every file is in: duplicates, then overlaps (among the
+    /// segments the duplicate rule kept); then the elapsed-in-session times of what is kept.
+    ///
+    /// Both rules work on one order of the segments, by session, start, end and input index,
+    /// sorted once on compact integer keys.
     pub fn finish(&mut self, ctx: &Context) -> Result<(), Error> {
-        self.drop_duplicates(ctx)?;
-        self.drop_overlaps(ctx)?;
-        fill_elapsed(&mut self.segments);
-        Ok(())
-    }
-
-    /// The same (video, worker, subtask, start, end) a second time, in any file, is a duplicate.
-    fn drop_duplicates(&mut self, ctx: &Context) -> Result<(), Error> {
         let session = sessions(&self.segments);
-        let mut first: FastMap<(u32, Subtask, i64, i64), usize> = FastMap::default();
-        let mut dup = vec![None; self.segments.len()];
-        for (i, s) in self.segments.iter().enumerate() {
-            match first.entry((session[i], s.subtask, s.start_us, s.end_us)) {
-                std::collections::hash_map::Entry::Occupied(j) => dup[i] = Some(*j.get()),
-                std::collections::hash_map::Entry::Vacant(v) => {
-                    v.insert(i);
-                }
-            }
-        }
-        self.apply(ctx, "duplicate", dup, |_, o| {
+        let order = session_order(&self.segments, &session);
+        let mut keep = vec![true; self.segments.len()];
+        let dup = duplicates(&self.segments, &session, &order);
+        self.apply(ctx, "duplicate", &dup, &mut keep, |o| {
             format!(
                 "same video, worker, subtask and times as {} {}",
                 o.source_file, o.source_record
             )
-        })
-    }
-
-    /// A segment that starts before the same worker's previous segment (in the same video) ends.
-    ///
-    /// Both segments of an overlapping pair are flagged: which of the two is wrong cannot be
-    /// told from the annotation alone.
-    fn drop_overlaps(&mut self, ctx: &Context) -> Result<(), Error> {
-        let s = &self.segments;
-        let session = sessions(s);
-        let mut order: Vec<usize> = (0..s.len()).collect();
-        // Integer keys (the index last, so equal segments keep their input order and the
-        // parallel sort gives the one order a sequential sort would).
-        use rayon::slice::ParallelSliceMut;
-        order.par_sort_unstable_by_key(|&a| (session[a], s[a].start_us, s[a].end_us, a));
-        let mut partner = vec![None; s.len()];
-        let mut reach: Option<(usize, i64)> = None; // segment with the latest end so far in this session
-        for w in 0..order.len() {
-            let i = order[w];
-            let same_session = w > 0 && session[order[w - 1]] == session[i];
-            if !same_session {
-                reach = None;
-            }
-            if let Some((j, end)) = reach {
-                if s[i].start_us < end {
-                    partner[i] = Some(j);
-                    partner[j].get_or_insert(i);
-                }
-            }
-            if reach.is_none_or(|(_, end)| s[i].end_us > end) {
-                reach = Some((i, s[i].end_us));
-            }
-        }
-        self.apply(ctx, "overlap", partner, |_, o| {
+        })?;
+        let partner = overlaps(&self.segments, &session, &order, &keep);
+        self.apply(ctx, "overlap", &partner, &mut keep, |o| {
             format!(
                 "overlaps {} {} of the same worker in the same video",
                 o.source_file, o.source_record
             )
-        })
+        })?;
+        fill_elapsed(&mut self.segments, &session, &keep);
+        let mut k = keep.into_iter();
+        self.segments.retain(|_| k.next().unwrap_or(true));
+        Ok(())
     }
 
-    /// Flags every segment `i` with `other[i] = Some(j)` under `rule`, removing rejected ones.
+    /// Flags every kept segment `i` with `other[i] = Some(j)` under `rule`, in input order;
+    /// a rejected one is marked not kept.
     fn apply(
         &mut self,
         ctx: &Context,
         rule: &str,
-        other: Vec<Option<usize>>,
-        message: impl Fn(&Segment, &Segment) -> String,
+        other: &[Option<u32>],
+        keep: &mut [bool],
+        message: impl Fn(&Segment) -> String,
     ) -> Result<(), Error> {
-        let mut keep = vec![true; self.segments.len()];
         for (i, o) in other.iter().enumerate() {
             if let Some(j) = *o {
-                let (s, partner) = (&self.segments[i], &self.segments[j]);
+                let (s, partner) = (&self.segments[i], &self.segments[j as usize]);
                 let row = qa(
                     &s.source_file,
                     &s.source_record,
                     rule,
-                    message(s, partner),
+                    message(partner),
                     describe(s),
                 );
                 keep[i] = self.flag(ctx, rule, row)?;
             }
         }
-        let mut k = keep.into_iter();
-        self.segments.retain(|_| k.next().unwrap_or(true));
         Ok(())
     }
+}
+
+/// A session number per segment: segments share one exactly when they share video and worker.
+fn sessions(segments: &[Segment]) -> Vec<u32> {
+    let mut ids: FastMap<(&str, &str), u32> = FastMap::default();
+    segments
+        .iter()
+        .map(|s| {
+            let next = ids.len() as u32;
+            *ids.entry((&*s.video, &*s.worker)).or_insert(next)
+        })
+        .collect()
+}
+
+/// Segment indices ordered by (session, start, end, index); the index last, so the parallel
+/// sort gives the one order a sequential sort would.
+fn session_order(segments: &[Segment], session: &[u32]) -> Vec<u32> {
+    use rayon::slice::ParallelSliceMut;
+    let mut keys: Vec<(u32, i64, i64, u32)> = segments
+        .iter()
+        .zip(session)
+        .enumerate()
+        .map(|(i, (s, &k))| (k, s.start_us, s.end_us, i as u32))
+        .collect();
+    keys.par_sort_unstable();
+    keys.into_iter().map(|k| k.3).collect()
+}
+
+/// For each segment, the first earlier one with the same video, worker, subtask, start and
+/// end (in any file). Equal times are adjacent in `order`, in input order.
+fn duplicates(segments: &[Segment], session: &[u32], order: &[u32]) -> Vec<Option<u32>> {
+    let mut first = vec![None; segments.len()];
+    let same_times = |a: u32, b: u32| {
+        let (x, y) = (&segments[a as usize], &segments[b as usize]);
+        session[a as usize] == session[b as usize]
+            && (x.start_us, x.end_us) == (y.start_us, y.end_us)
+    };
+    let mut run_start = 0;
+    while run_start < order.len() {
+        let mut run_end = run_start + 1;
+        while run_end < order.len() && same_times(order[run_start], order[run_end]) {
+            run_end += 1;
+        }
+        // The first segment of each subtask in this run (a run holds at most one per subtask
+        // that is not a duplicate).
+        let mut seen: Vec<(Subtask, u32)> = Vec::new();
+        for &i in &order[run_start..run_end] {
+            let subtask = segments[i as usize].subtask;
+            match seen.iter().find(|(s, _)| *s == subtask) {
+                Some(&(_, j)) => first[i as usize] = Some(j),
+                None => seen.push((subtask, i)),
+            }
+        }
+        run_start = run_end;
+    }
+    first
+}
+
+/// For each kept segment that starts before a kept segment of the same worker in the same
+/// video ends, that segment. Both of an overlapping pair are flagged: which of the two is
+/// wrong cannot be told from the annotation alone.
+fn overlaps(
+    segments: &[Segment],
+    session: &[u32],
+    order: &[u32],
+    keep: &[bool],
+) -> Vec<Option<u32>> {
+    let mut partner = vec![None; segments.len()];
+    let mut reach: Option<(u32, i64)> = None; // the segment with the latest end so far in this session
+    let mut current = None;
+    for &i in order.iter().filter(|&&i| keep[i as usize]) {
+        let s = &segments[i as usize];
+        if current != Some(session[i as usize]) {
+            current = Some(session[i as usize]);
+            reach = None;
+        }
+        if let Some((j, end)) = reach {
+            if s.start_us < end {
+                partner[i as usize] = Some(j);
+                partner[j as usize].get_or_insert(i);
+            }
+        }
+        if reach.is_none_or(|(_, end)| s.end_us > end) {
+            reach = Some((i, s.end_us));
+        }
+    }
+    partner
 }
 
 /// Label → subtask: the configured map first, then canonical ids and T-codes, ignoring case,
@@ -386,31 +487,18 @@ pub fn map_label(config: &IngestConfig, label: &str) -> Option<Subtask> {
     Subtask::parse(&normal)
 }
 
-/// A hash map with a fast, still randomly seeded hasher: the keys here are the campaign's own
-/// videos and workers, and SipHash was the largest cost of ingesting a million segments.
-type FastMap<K, V> = std::collections::HashMap<K, V, foldhash::fast::RandomState>;
-
-/// A session number per segment: segments share one exactly when they share video and worker.
-fn sessions(segments: &[Segment]) -> Vec<u32> {
-    let mut ids: FastMap<(&str, &str), u32> = FastMap::default();
-    segments
-        .iter()
-        .map(|s| {
-            let next = ids.len() as u32;
-            *ids.entry((s.video.as_str(), s.worker.as_str()))
-                .or_insert(next)
-        })
-        .collect()
-}
-
-/// Elapsed-in-session: seconds from the worker's first segment start in the video.
-fn fill_elapsed(segments: &mut [Segment]) {
-    let session = sessions(segments);
+/// Elapsed-in-session: seconds from the worker's first kept segment start in the video.
+fn fill_elapsed(segments: &mut [Segment], session: &[u32], keep: &[bool]) {
     let mut first = vec![i64::MAX; session.iter().map(|&k| k as usize + 1).max().unwrap_or(0)];
-    for (s, &k) in segments.iter().zip(&session) {
+    for ((s, &k), _) in segments
+        .iter()
+        .zip(session)
+        .zip(keep)
+        .filter(|(_, &kept)| kept)
+    {
         first[k as usize] = first[k as usize].min(s.start_us);
     }
-    for (s, &k) in segments.iter_mut().zip(&session) {
+    for (s, &k) in segments.iter_mut().zip(session) {
         s.elapsed_in_session_s = (s.start_us - first[k as usize]) as f64 / 1e6;
     }
 }
@@ -445,12 +533,12 @@ mod tests {
     fn record(i: usize) -> RawSegment {
         let us = i as i64 * 10_000_000;
         RawSegment {
-            video: format!("v{}.mp4", i % 3),
+            video: format!("v{}.mp4", i % 3).into(),
             worker: if i % 101 == 0 { "W9" } else { "W1" }.into(),
             label: if i % 77 == 0 { "dance" } else { "tie edge" }.into(),
             start: Instant::Micros(us),
             end: Instant::Micros(us + 5_000_000),
-            record: format!("line {}", i + 2),
+            record: compact_str::format_compact!("line {}", i + 2),
             raw: format!("row {i}"),
             ..RawSegment::default()
         }
@@ -488,13 +576,106 @@ mod tests {
         assert_eq!(one.segments.len() + one.rejected.len(), 120_000);
     }
 
-    #[test]
-    fn chunks_keep_order_and_every_record() {
-        let records: Vec<RawSegment> = (0..10).map(record).collect();
-        let parts = chunks(records.clone(), 3);
-        assert_eq!(parts.len(), 3);
-        assert_eq!(parts.concat(), records);
-        assert_eq!(chunks(records.clone(), 1).concat(), records);
-        assert_eq!(chunks(Vec::new(), 4).concat(), Vec::<RawSegment>::new());
+    /// A segment of the cross-record tests: few videos, workers and times, so ties,
+    /// duplicates and overlaps are common.
+    fn segment(video: u8, worker: u8, subtask: u8, start: i64, len: i64, i: usize) -> Segment {
+        Segment {
+            video: format!("v{video}").into(),
+            worker: format!("W{worker}").into(),
+            skill: Skill::Expert,
+            subtask: Subtask::ALL[subtask as usize % Subtask::ALL.len()],
+            label: "l".into(),
+            start_us: start,
+            end_us: start + len,
+            start_frame: None,
+            end_frame: None,
+            units: 1.0,
+            elapsed_in_session_s: 0.0,
+            source_file: if i % 2 == 0 { "a.csv" } else { "b.csv" }.into(),
+            source_record: compact_str::format_compact!("line {i}"),
+        }
+    }
+
+    proptest::proptest! {
+        /// The one-sort duplicate and overlap rules agree with their definitions, checked
+        /// pair by pair: a duplicate is a later copy of (video, worker, subtask, start, end);
+        /// among the rest, a segment is an overlap exactly when it intersects another of the
+        /// same video and worker; elapsed time counts from the session's first kept start.
+        #[test]
+        fn cross_record_rules_match_their_definitions(
+            raw in proptest::collection::vec((0u8..2, 0u8..2, 0u8..3, 0i64..12, 1i64..4), 0..40),
+            warn_duplicates in proptest::bool::ANY,
+        ) {
+            let segs: Vec<Segment> = raw
+                .iter()
+                .enumerate()
+                .map(|(i, &(v, w, t, start, len))| segment(v, w, t, start, len, i))
+                .collect();
+            let mut config = IngestConfig::default();
+            if warn_duplicates {
+                config.rules.insert("duplicate".into(), Policy::Warn);
+            }
+            let workers = BTreeMap::new();
+            let videos = VideoManifest::new();
+            let ctx = Context { config: &config, workers: &workers, videos: &videos };
+            let mut qa = Qa { segments: segs.clone(), ..Qa::default() };
+            qa.finish(&ctx).unwrap();
+
+            let session = |s: &Segment| (s.video.clone(), s.worker.clone());
+            let is_dup: Vec<bool> = (0..segs.len())
+                .map(|i| (0..i).any(|j| session(&segs[j]) == session(&segs[i])
+                    && (segs[j].subtask, segs[j].start_us, segs[j].end_us)
+                        == (segs[i].subtask, segs[i].start_us, segs[i].end_us)))
+                .collect();
+            let after_dup: Vec<usize> =
+                (0..segs.len()).filter(|&i| warn_duplicates || !is_dup[i]).collect();
+            let overlapping: Vec<usize> = after_dup
+                .iter()
+                .copied()
+                .filter(|&i| after_dup.iter().any(|&j| j != i
+                    && session(&segs[j]) == session(&segs[i])
+                    && segs[i].start_us < segs[j].end_us
+                    && segs[j].start_us < segs[i].end_us))
+                .collect();
+            let kept: Vec<usize> =
+                after_dup.iter().copied().filter(|i| !overlapping.contains(i)).collect();
+
+            let records = |rows: &[QaRow], rule: &str| -> Vec<String> {
+                rows.iter().filter(|r| r.reason == rule).map(|r| r.source_record.clone()).collect()
+            };
+            let names = |idx: &[usize]| -> Vec<String> {
+                idx.iter().map(|&i| segs[i].source_record.to_string()).collect()
+            };
+            let dups: Vec<usize> = (0..segs.len()).filter(|&i| is_dup[i]).collect();
+            let (dup_rows, dup_kept) = if warn_duplicates {
+                (records(&qa.warnings, "duplicate"), records(&qa.rejected, "duplicate"))
+            } else {
+                (records(&qa.rejected, "duplicate"), records(&qa.warnings, "duplicate"))
+            };
+            proptest::prop_assert_eq!(dup_rows, names(&dups));
+            proptest::prop_assert!(dup_kept.is_empty());
+            proptest::prop_assert_eq!(records(&qa.rejected, "overlap"), names(&overlapping));
+            let got: Vec<String> = qa.segments.iter().map(|s| s.source_record.to_string()).collect();
+            proptest::prop_assert_eq!(got, names(&kept));
+            for s in &qa.segments {
+                let first = kept
+                    .iter()
+                    .filter(|&&j| session(&segs[j]) == session(s))
+                    .map(|&j| segs[j].start_us)
+                    .min()
+                    .unwrap();
+                proptest::prop_assert_eq!(s.elapsed_in_session_s, (s.start_us - first) as f64 / 1e6);
+            }
+            // Every overlap message names a partner that really overlaps it.
+            for r in qa.rejected.iter().filter(|r| r.reason == "overlap") {
+                let me = segs.iter().find(|s| s.source_record == r.source_record.as_str()).unwrap();
+                let other = segs
+                    .iter()
+                    .find(|s| r.message.contains(&format!("{} {} ", s.source_file, s.source_record)))
+                    .unwrap();
+                proptest::prop_assert!(session(me) == session(other)
+                    && me.start_us < other.end_us && other.start_us < me.end_us);
+            }
+        }
     }
 }

@@ -47,7 +47,7 @@ pub(crate) fn parse(path: &Path, bytes: &[u8]) -> Result<Parsed, ParseError> {
             continue;
         }
         let base = RawSegment {
-            video: id.clone(),
+            video: id.clone().into(),
             session: text_of(meta.and_then(|m| m.get("subset"))),
             fps: f64_of(meta.and_then(|m| m.get("fps"))),
             media_duration_s: f64_of(
@@ -120,10 +120,10 @@ fn read_annotation(a: &Value, record: String, base: &RawSegment, out: &mut Parse
         );
     }
     out.push_checked(RawSegment {
-        label,
+        label: label.into(),
         start: Instant::Micros(s),
         end: Instant::Micros(e),
-        record,
+        record: record.into(),
         raw,
         ..base.clone()
     });

@@ -77,18 +77,18 @@ impl Common {
             obs => obs.to_string(),
         };
         RawSegment {
-            video: media_name(row.get(self.media)),
+            video: media_name(row.get(self.media)).into(),
             worker: if subject.is_empty() {
                 "No focal subject".into()
             } else {
                 subject.into()
             },
-            label: row.get(self.behavior).to_string(),
+            label: row.get(self.behavior).into(),
             modifiers: modifiers.join("|"),
             session,
             fps: table.number(row.get(self.fps)),
             media_duration_s: table.number(row.get(self.duration)),
-            record: row.record(),
+            record: row.record().into(),
             raw: row.raw.clone(),
             ..RawSegment::default()
         }

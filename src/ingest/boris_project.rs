@@ -238,12 +238,12 @@ impl<'a> Observation<'a> {
             Err((rule, msg)) => return out.reject(rec, rule, msg, raw),
         };
         out.push_checked(RawSegment {
-            video: media.map_or_else(String::new, |m| m.name.clone()),
-            worker: subject_name(&start.subject).to_string(),
-            label: start.code.clone(),
+            video: media.map_or_else(String::new, |m| m.name.clone()).into(),
+            worker: subject_name(&start.subject).into(),
+            label: start.code.clone().into(),
             start: Instant::Micros(t0 - shift),
             end: Instant::Micros(t1 - shift),
-            record: rec,
+            record: rec.into(),
             raw,
             kind,
             start_frame: start.frame,

@@ -22,7 +22,7 @@ use std::path::Path;
 use super::boris_aggregated::{common_columns, Common};
 use super::delimited::{read_table, Row, Table};
 use super::diagnostic::{clip, ParseError, Rule, RAW_MAX};
-use super::event::{Instant, Parsed, RawSegment, SegmentKind};
+use super::event::{Instant, Name, Parsed, RawSegment, SegmentKind};
 use super::text::single_value;
 use super::Format;
 
@@ -48,7 +48,7 @@ pub(crate) fn parse(path: &Path, bytes: &[u8]) -> Result<Parsed, ParseError> {
     let status = table.col(&["Status", "Behavior type"]);
     let frame = table.col(&["Image index"]);
     let mut out = Parsed::new(Format::BorisTabular);
-    let mut open: BTreeMap<(String, String, String, String), Open> = BTreeMap::new();
+    let mut open: BTreeMap<(String, Name, Name, String), Open> = BTreeMap::new();
     let mut fps = Vec::new();
     for row in &table.rows {
         let mut seg = common.segment(&table, row);
@@ -135,7 +135,7 @@ fn pair(start: Open, stop: RawSegment, row: &Row) -> RawSegment {
     let mut seg = start.seg;
     seg.end = stop.end;
     seg.end_frame = stop.end_frame;
-    seg.record = format!("lines {} and {}", start.line, row.line);
+    seg.record = compact_str::format_compact!("lines {} and {}", start.line, row.line);
     seg.raw = clip(&format!("{} / {}", seg.raw, row.raw), RAW_MAX);
     seg
 }
@@ -161,7 +161,10 @@ pub(crate) fn playlist_warnings(out: &mut Parsed, table: &Table, common: &Common
     for row in &table.rows {
         let seg = common.segment(table, row);
         if !seg.video.is_empty() {
-            media.entry(seg.session).or_default().insert(seg.video);
+            media
+                .entry(seg.session)
+                .or_default()
+                .insert(seg.video.to_string());
         }
     }
     for (obs, files) in media.into_iter().filter(|(_, f)| f.len() > 1) {

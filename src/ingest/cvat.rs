@@ -247,13 +247,13 @@ impl Doc {
             .map(|(n, v)| format!("{n}={v}"))
             .collect();
         RawSegment {
-            video: self.source.clone(),
-            worker: worker.to_string(),
-            label: label.to_string(),
+            video: self.source.clone().into(),
+            worker: worker.into(),
+            label: label.into(),
             start: Instant::Frame(s.frame),
             end: Instant::Frame(s.frame),
             modifiers: modifiers.join("|"),
-            record: format!("track {} shape frame {}", track.id, s.frame),
+            record: compact_str::format_compact!("track {} shape frame {}", track.id, s.frame),
             raw: clip(&format!("{} {}", track.raw, s.raw), RAW_MAX),
             ..RawSegment::default()
         }
@@ -287,11 +287,15 @@ impl Doc {
                     j += 1;
                 }
                 out.push_checked(RawSegment {
-                    video: self.source.clone(),
-                    label: label.clone(),
+                    video: self.source.clone().into(),
+                    label: label.clone().into(),
                     start: Instant::Frame(frames[i].0),
                     end: Instant::Frame(frames[j].0.saturating_add(self.step)),
-                    record: format!("tag {label:?} frames {}..{}", frames[i].0, frames[j].0),
+                    record: compact_str::format_compact!(
+                        "tag {label:?} frames {}..{}",
+                        frames[i].0,
+                        frames[j].0
+                    ),
                     raw: frames[i].1.clone(),
                     ..RawSegment::default()
                 });

@@ -116,12 +116,12 @@ pub(crate) fn parse(path: &Path, bytes: &[u8]) -> Result<Parsed, ParseError> {
                 return Err((Rule::EmptyLabel, "annotation value is empty".to_string()));
             }
             Ok(RawSegment {
-                video: video.clone(),
-                worker: doc.tiers[a.tier].worker.clone(),
-                label,
+                video: video.clone().into(),
+                worker: doc.tiers[a.tier].worker.clone().into(),
+                label: label.into(),
                 start: to_instant(s + origin),
                 end: to_instant(e + origin),
-                record: format!("annotation {}", a.id),
+                record: compact_str::format_compact!("annotation {}", a.id),
                 raw: a.raw.clone(),
                 units: units.get(a.id.as_str()).copied(),
                 estimated: est,

@@ -7,10 +7,42 @@
 //! Mapping labels to subtasks, matching videos to the manifest and converting frames to seconds
 //! are left to later stages.
 
+use std::sync::Arc;
+
+use compact_str::CompactString;
 use serde::Serialize;
 
 use super::diagnostic::{Diagnostic, Rule};
 use super::Format;
+
+/// A name many records share (video, worker, label, file): cloning it is a reference-count
+/// increment, so a reader that interns names allocates each once per file, not once per row.
+pub type Name = Arc<str>;
+
+/// A hash map with a fast, still randomly seeded hasher, for keys that come from the files
+/// being read (SipHash was the largest cost of ingesting a million segments).
+pub type FastMap<K, V> = std::collections::HashMap<K, V, foldhash::fast::RandomState>;
+
+/// Hands out one shared [`Name`] per distinct text, so a million rows naming ten videos hold
+/// ten strings. Checks UTF-8 once per distinct text.
+#[derive(Debug, Default)]
+pub struct Interner(FastMap<Box<[u8]>, Name>);
+
+impl Interner {
+    /// The shared name for `bytes`, or `None` when they are not UTF-8.
+    pub fn get(&mut self, bytes: &[u8]) -> Option<Name> {
+        if let Some(name) = self.0.get(bytes) {
+            return Some(name.clone());
+        }
+        let name: Name = std::str::from_utf8(bytes).ok()?.into();
+        self.0.insert(bytes.into(), name.clone());
+        Some(name)
+    }
+}
+
+/// Where a record is in its file ("line 12", "event 7"): short, so kept inline without an
+/// allocation per record.
+pub type RecordId = CompactString;
 
 /// A point on a video's clock as the tool wrote it: exact microseconds, or a frame index
 /// (converted later with the manifest's or pipeline's fps).
@@ -58,15 +90,15 @@ pub enum SegmentKind {
 }
 
 /// One observed execution, before label/worker mapping and validation.
-#[derive(Debug, Clone, PartialEq, Default, Serialize)]
+#[derive(Debug, Clone, PartialEq, Default)]
 pub struct RawSegment {
     /// Media file basename as the file names it ("" if the tool names none; then the lead uses
     /// the annotation file stem).
-    pub video: String,
+    pub video: Name,
     /// The tool's subject / tier / track / participant, unmapped.
-    pub worker: String,
+    pub worker: Name,
     /// The tool's behaviour / code / annotation value, unmapped.
-    pub label: String,
+    pub label: Name,
     /// Start on the video's clock.
     pub start: Instant,
     /// End on the video's clock (exclusive for frames).
@@ -74,7 +106,7 @@ pub struct RawSegment {
     /// Unit count when the file gives one (native CSV column, an attribute…).
     pub units: Option<f64>,
     /// Where in the file: "line 12", "event 7", "annotation a23", "track 3 shape frame 40"...
-    pub record: String,
+    pub record: RecordId,
     /// The raw text of that record (at most [`RAW_MAX`](super::diagnostic::RAW_MAX) bytes), for the QA table.
     pub raw: String,
     /// Interval or point event.
@@ -98,7 +130,7 @@ pub struct RawSegment {
 }
 
 /// Everything a reader got out of one file.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq)]
 pub struct Parsed {
     /// The format the file was read as.
     pub format: Format,
@@ -130,9 +162,9 @@ impl Parsed {
     }
 
     /// Records a rejected record.
-    pub fn reject(&mut self, record: String, rule: Rule, message: String, raw: String) {
+    pub fn reject(&mut self, record: impl Into<String>, rule: Rule, message: String, raw: String) {
         self.diagnostics.push(Diagnostic {
-            record,
+            record: record.into(),
             rule,
             message,
             raw,
@@ -144,7 +176,7 @@ impl Parsed {
     pub fn push_checked(&mut self, seg: RawSegment) {
         match check(&seg) {
             None => self.segments.push(seg),
-            Some((rule, message)) => self.reject(seg.record, rule, message, seg.raw),
+            Some((rule, message)) => self.reject(seg.record.as_str(), rule, message, seg.raw),
         }
     }
 }

@@ -152,11 +152,11 @@ fn read_task(t: &Task<'_>, fps: Option<f64>, out: &mut Parsed) {
                 continue;
             }
             let base = RawSegment {
-                video: video.clone(),
-                worker: text_of(res.get("from_name")),
+                video: video.clone().into(),
+                worker: text_of(res.get("from_name")).into(),
                 session: task_id.clone(),
                 fps,
-                record,
+                record: record.into(),
                 raw: raw_of(res),
                 ..RawSegment::default()
             };
@@ -236,7 +236,7 @@ fn timeline(value: &Value, base: &RawSegment, out: &mut Parsed) -> Outcome {
         ))?;
     for (i, r) in ranges.iter().enumerate() {
         let record = if ranges.len() > 1 {
-            format!("{} range {}", base.record, i + 1)
+            compact_str::format_compact!("{} range {}", base.record, i + 1)
         } else {
             base.record.clone()
         };
@@ -261,7 +261,7 @@ fn timeline(value: &Value, base: &RawSegment, out: &mut Parsed) -> Outcome {
         }
         for label in &labels {
             out.push_checked(RawSegment {
-                label: label.clone(),
+                label: label.clone().into(),
                 start: Instant::Frame(s - 1),
                 end: Instant::Frame(e),
                 record: record.clone(),
@@ -278,7 +278,7 @@ fn seconds_region(value: &Value, base: &RawSegment, out: &mut Parsed) -> Outcome
     let e = micros_of(value.get("end")).map_err(|m| (Rule::Unparseable, m))?;
     for label in labels {
         out.push_checked(RawSegment {
-            label,
+            label: label.into(),
             start: Instant::Micros(s),
             end: Instant::Micros(e),
             ..base.clone()
@@ -329,10 +329,10 @@ fn rectangle(value: &Value, base: &RawSegment, out: &mut Parsed) -> Outcome {
     for (s, e) in spans {
         for label in &labels {
             out.push_checked(RawSegment {
-                label: label.clone(),
+                label: label.clone().into(),
                 start: Instant::Frame(s),
                 end: Instant::Frame(e),
-                record: format!("{} frame {}", base.record, s + 1),
+                record: compact_str::format_compact!("{} frame {}", base.record, s + 1),
                 ..base.clone()
             });
         }

@@ -46,7 +46,7 @@ use serde::Serialize;
 
 pub use detect::detect;
 pub use diagnostic::{Diagnostic, ParseError, Rule, FOUND_MAX, RAW_MAX};
-pub use event::{Instant, Parsed, RawSegment, SegmentKind};
+pub use event::{FastMap, Instant, Interner, Name, Parsed, RawSegment, RecordId, SegmentKind};
 
 /// A supported annotation format. `Display`/`FromStr` use the kebab-case names of `--format`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize)]
@@ -170,8 +170,9 @@ fn apply_options(parsed: &mut Parsed, opts: &ParseOptions) {
         parsed.fps = opts.fps;
     }
     if let Some(video) = &opts.video {
+        let video = Name::from(video.as_str());
         for seg in parsed.segments.iter_mut().filter(|s| s.video.is_empty()) {
-            seg.video.clone_from(video);
+            seg.video = video.clone();
         }
     }
 }

@@ -14,7 +14,7 @@ use std::path::Path;
 use csv::{ByteRecord, ReaderBuilder};
 
 use super::diagnostic::{clip_bytes, ParseError, Rule, FOUND_MAX, RAW_MAX};
-use super::event::{Instant, Parsed, RawSegment};
+use super::event::{Instant, Interner, Name, Parsed, RawSegment, RecordId, SegmentKind};
 use super::text::{record_start, strip_bom};
 use super::time::{parse_micros, TimeError};
 use super::Format;
@@ -113,9 +113,13 @@ fn parse_in(path: &Path, bytes: &[u8], threads: usize) -> Result<Parsed, ParseEr
         start: (rdr.position().byte() as usize).min(bytes.len()),
         line: rdr.position().line(),
     };
+    let parts = split_body(path, bytes, &cols, body, threads)
+        .into_iter()
+        .collect::<Result<Vec<Parsed>, ParseError>>()?;
     let mut out = Parsed::new(Format::NativeCsv);
-    for part in split_body(path, bytes, &cols, body, threads) {
-        let part = part?;
+    out.segments
+        .reserve_exact(parts.iter().map(|p| p.segments.len()).sum());
+    for part in parts {
         out.segments.extend(part.segments);
         out.diagnostics.extend(part.diagnostics);
     }
@@ -194,6 +198,7 @@ fn parse_rows(
         .flexible(true)
         .from_reader(chunk);
     let mut rec = ByteRecord::new();
+    let mut names = Interner::default();
     let mut out = Parsed::new(Format::NativeCsv);
     // One segment per line at most: reserving up front avoids re-copying a growing Vec of
     // large records (the count comes from the input's size, not from a number in it).
@@ -218,14 +223,10 @@ fn parse_rows(
         let stop = (rdr.position().byte() as usize + body.start).min(end);
         let raw_bytes = bytes.get(start..stop).unwrap_or(&[]);
         let raw = clip_bytes(raw_bytes.trim_ascii_end(), RAW_MAX);
-        let record = format!("line {line}");
-        match read_row(cols, &rec) {
-            Ok(mut seg) => {
-                seg.record = record;
-                seg.raw = raw;
-                out.push_checked(seg);
-            }
-            Err((rule, message)) => out.reject(record, rule, message, raw),
+        let record = compact_str::format_compact!("line {line}");
+        match read_row(cols, &rec, &mut names) {
+            Ok(row) => out.push_checked(row.segment(record, raw)),
+            Err((rule, message)) => out.reject(record.as_str(), rule, message, raw),
         }
     }
     Ok(out)
@@ -252,26 +253,61 @@ fn csv_error_at(path: &Path, line: Option<u64>, e: &csv::Error) -> ParseError {
 
 type RowError = (Rule, String);
 
-/// One data row to a segment (record and raw are filled by the caller).
-fn read_row(cols: &Columns, rec: &ByteRecord) -> Result<RawSegment, RowError> {
-    let video = cell_text(rec, cols.video, "video")?;
-    let worker = cell_text(rec, cols.worker, "worker")?;
-    let label = cell_text(rec, cols.label, "label")?;
+/// The cells of one data row.
+struct Row {
+    video: Name,
+    worker: Name,
+    label: Name,
+    start_us: i64,
+    end_us: i64,
+    units: Option<f64>,
+    start_frame: Option<i64>,
+    end_frame: Option<i64>,
+}
+
+impl Row {
+    /// The segment of this row. Every field is written out: `..RawSegment::default()` would
+    /// clone three empty shared names per row, and their one reference count, touched by every
+    /// parsing thread, made the parallel parse no faster than one thread.
+    fn segment(self, record: RecordId, raw: String) -> RawSegment {
+        RawSegment {
+            video: self.video,
+            worker: self.worker,
+            label: self.label,
+            start: Instant::Micros(self.start_us),
+            end: Instant::Micros(self.end_us),
+            units: self.units,
+            record,
+            raw,
+            kind: SegmentKind::Interval,
+            start_frame: self.start_frame,
+            end_frame: self.end_frame,
+            modifiers: String::new(),
+            session: String::new(),
+            fps: None,
+            media_duration_s: None,
+            estimated: false,
+        }
+    }
+}
+
+/// Reads the cells of one data row.
+fn read_row(cols: &Columns, rec: &ByteRecord, names: &mut Interner) -> Result<Row, RowError> {
+    let video = cell_text(rec, cols.video, "video", names)?;
+    let worker = cell_text(rec, cols.worker, "worker", names)?;
+    let label = cell_text(rec, cols.label, "label", names)?;
     if label.is_empty() {
         return Err((Rule::EmptyLabel, "label is empty".to_string()));
     }
-    let start = seconds(rec, cols.start, "start_s")?;
-    let end = seconds(rec, cols.end, "end_s")?;
-    Ok(RawSegment {
+    Ok(Row {
         video,
         worker,
         label,
-        start: Instant::Micros(start),
-        end: Instant::Micros(end),
+        start_us: seconds(rec, cols.start, "start_s")?,
+        end_us: seconds(rec, cols.end, "end_s")?,
         units: optional(rec, cols.units, "units", parse_units)?,
         start_frame: optional(rec, cols.start_frame, "start_frame", parse_frame)?,
         end_frame: optional(rec, cols.end_frame, "end_frame", parse_frame)?,
-        ..RawSegment::default()
     })
 }
 
@@ -284,11 +320,16 @@ fn cell<'r>(rec: &'r ByteRecord, i: usize, name: &str) -> Result<&'r [u8], RowEr
     })
 }
 
-fn cell_text(rec: &ByteRecord, i: usize, name: &str) -> Result<String, RowError> {
+fn cell_text(
+    rec: &ByteRecord,
+    i: usize,
+    name: &str,
+    names: &mut Interner,
+) -> Result<Name, RowError> {
     let b = cell(rec, i, name)?;
-    std::str::from_utf8(b)
-        .map(str::to_string)
-        .map_err(|_| (Rule::Unparseable, format!("`{name}` is not UTF-8")))
+    names
+        .get(b)
+        .ok_or_else(|| (Rule::Unparseable, format!("`{name}` is not UTF-8")))
 }
 
 fn seconds(rec: &ByteRecord, i: usize, name: &str) -> Result<i64, RowError> {

@@ -36,11 +36,11 @@ pub(crate) fn parse(path: &Path, bytes: &[u8]) -> Result<Parsed, ParseError> {
             Ok((video, s, e)) => {
                 readable += 1;
                 out.push_checked(RawSegment {
-                    video: video.to_string(),
-                    label: label.clone(),
+                    video: video.into(),
+                    label: label.clone().into(),
                     start: Instant::Micros(s),
                     end: Instant::Micros(e),
-                    record,
+                    record: record.into(),
                     raw,
                     ..RawSegment::default()
                 });

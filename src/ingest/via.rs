@@ -44,7 +44,7 @@ pub(crate) fn parse(path: &Path, bytes: &[u8]) -> Result<Parsed, ParseError> {
         let record = format!("metadata {mid}");
         match segment(&root, &attributes, m) {
             Ok(mut seg) => {
-                seg.record = record;
+                seg.record = record.into();
                 seg.raw = raw_of(m);
                 out.push_checked(seg);
             }
@@ -143,9 +143,9 @@ fn segment(
         .map(|(_, (n, v))| format!("{n}={v}"))
         .collect();
     Ok(RawSegment {
-        video: video_of(root, m),
-        worker,
-        label: values[label_at].1.clone(),
+        video: video_of(root, m).into(),
+        worker: worker.into(),
+        label: values[label_at].1.clone().into(),
         start: Instant::Micros(start),
         end: Instant::Micros(end),
         kind,
