@@ -144,6 +144,45 @@ fn probe_of_a_missing_folder_is_exit_1() {
     );
 }
 
+/// `hrc` hands the footage commands to `hrc-video` beside it, and says so when it is missing;
+/// `hrc` itself does not load OpenCV's video libraries.
+#[test]
+fn footage_commands_run_in_hrc_video_beside_hrc() {
+    let dir = Dir::new();
+    let alone = dir.join("bin/hrc");
+    std::fs::create_dir_all(alone.parent().unwrap()).unwrap();
+    std::fs::copy(env!("CARGO_BIN_EXE_hrc"), &alone).unwrap();
+    let out = std::process::Command::new(&alone)
+        .current_dir(dir.path())
+        .args(["probe", "nowhere"])
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "{err}");
+    assert!(
+        err.contains("hrc-video") && err.contains("cargo build --bins"),
+        "{err}"
+    );
+    // The helper refuses the commands that are hrc's.
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_hrc-video"))
+        .args(["ingest"])
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("runs only the footage commands"));
+    #[cfg(target_os = "linux")]
+    {
+        let maps = std::process::Command::new(env!("CARGO_BIN_EXE_hrc"))
+            .args(["--version"])
+            .env("LD_DEBUG", "libs")
+            .output()
+            .unwrap();
+        let loaded = String::from_utf8_lossy(&maps.stderr);
+        assert!(loaded.contains("libc.so"), "LD_DEBUG lists the libraries loaded");
+        assert!(!loaded.contains("libopencv_videoio"), "hrc loads libopencv_videoio");
+    }
+}
+
 /// Proposed intervals from `hrc suggest`'s native CSV: (start_frame, end_frame).
 fn proposals(path: &Path) -> Vec<(i64, i64)> {
     let mut r = csv::Reader::from_path(path).unwrap();

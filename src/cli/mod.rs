@@ -341,8 +341,18 @@ pub enum DebugAction {
     },
 }
 
-/// Parses the command line, runs it and returns the exit code. Called by the binary.
+/// Parses the command line, runs it and returns the exit code. Called by the `hrc` binary.
 pub fn main() -> ExitCode {
+    entry(run)
+}
+
+/// The same for the `hrc-video` binary, which runs the footage commands `hrc` hands it.
+pub fn footage_main() -> ExitCode {
+    entry(video::run)
+}
+
+/// Parse, set up logging, run with `run`, and map the outcome to an exit code.
+fn entry(run: fn(Cli) -> anyhow::Result<()>) -> ExitCode {
     install_panic_hook();
     let cli = match Cli::try_parse() {
         Ok(cli) => cli,
@@ -392,11 +402,11 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
                 &device()?,
             )
         }
-        Command::Probe(args) => video::probe(&printer, &args),
         Command::Teams(args) => teams::teams(&printer, &store, &args, &device()?),
         Command::Report(args) => report::report(&printer, &store, &args, &device()?),
-        Command::Review(args) => video::review(&printer, &store, &args),
-        Command::Suggest(args) => video::suggest(&printer, &store, &args),
+        // OpenCV is linked into `hrc-video` only: loading its 240 shared libraries took
+        // 0.2 s at every start of `hrc`.
+        Command::Probe(_) | Command::Review(_) | Command::Suggest(_) => video::delegate(),
         Command::Synth { seed, config, out } => {
             synth::synth(&printer, config.as_deref(), seed, &out)
         }

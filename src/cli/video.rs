@@ -1,8 +1,13 @@
 //! `hrc probe`, `hrc review`, `hrc suggest`: the footage verbs.
+//!
+//! They run in a second program, `hrc-video`, installed beside `hrc`: only it links OpenCV,
+//! whose 240 shared libraries (FFmpeg, GStreamer, GDAL, ...) took 0.2 s to load at every start.
+//! `hrc` hands these commands to it with the same arguments ([`delegate`]).
 
 use std::fmt::Write as _;
 use std::path::PathBuf;
 
+use anyhow::Context as _;
 use clap::Args;
 
 use super::output::Printer;
@@ -11,6 +16,52 @@ use crate::pipeline::footage::{self, Reviewed, SuggestRequest, Suggested};
 use crate::video::activity::{ActivitySettings, Roi};
 use crate::video::probe::{self, Probe, Status};
 use crate::video::suggest::CheckSettings;
+
+/// Name of the program that runs the footage commands.
+pub const FOOTAGE_PROGRAM: &str = "hrc-video";
+
+/// Runs this command line in `hrc-video` beside the running program, which it replaces
+/// (on Unix), so its output and exit code are this command's.
+pub fn delegate() -> anyhow::Result<()> {
+    let me = std::env::current_exe().context("finding the running hrc program")?;
+    let helper = me.with_file_name(format!("{FOOTAGE_PROGRAM}{}", std::env::consts::EXE_SUFFIX));
+    if !helper.is_file() {
+        anyhow::bail!(
+            "the footage commands run in `{FOOTAGE_PROGRAM}`, which is not beside hrc ({} is missing); \
+             build both programs with `cargo build --bins` or install them with `cargo install --path .`",
+            helper.display()
+        );
+    }
+    let mut command = std::process::Command::new(&helper);
+    command.args(std::env::args_os().skip(1));
+    #[cfg(unix)]
+    {
+        use std::os::unix::process::CommandExt;
+        let e = command.exec();
+        Err(e).with_context(|| format!("starting {}", helper.display()))
+    }
+    #[cfg(not(unix))]
+    {
+        let status = command
+            .status()
+            .with_context(|| format!("starting {}", helper.display()))?;
+        std::process::exit(status.code().unwrap_or(1));
+    }
+}
+
+/// Runs a footage command: the dispatch of `hrc-video`.
+pub fn run(cli: super::Cli) -> anyhow::Result<()> {
+    let printer = Printer::new(cli.json, cli.quiet);
+    let store = Store::new(&cli.models);
+    match cli.command {
+        super::Command::Probe(args) => probe(&printer, &args),
+        super::Command::Review(args) => review(&printer, &store, &args),
+        super::Command::Suggest(args) => suggest(&printer, &store, &args),
+        _ => anyhow::bail!(
+            "{FOOTAGE_PROGRAM} runs only the footage commands (probe, review, suggest); run hrc for the others"
+        ),
+    }
+}
 
 /// Flags of `hrc probe`.
 #[derive(Debug, Args)]
