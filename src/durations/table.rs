@@ -96,20 +96,19 @@ pub fn qa_frame(rows: &[QaRow]) -> Result<DataFrame, Error> {
     DataFrame::new(rows.len(), columns).map_err(|e| Error::Table(e.to_string()))
 }
 
-/// zstd level of the Parquet files: level 1 writes a million segments in about half the time of
-/// polars' default (3) for a file about 10% larger.
-const ZSTD_LEVEL: i32 = 1;
-
-/// Writes a DataFrame to a Parquet file (zstd-compressed).
+/// Writes a DataFrame to a Parquet file, LZ4-compressed.
+///
+/// polars compresses pages on the one thread that writes the file, so the codec's speed is
+/// wall time: for a million segments LZ4 wrote the table in 0.64-0.86 s against 0.82-1.11 s
+/// for zstd level 1 (and more at polars' default level 3), for a file 22% larger than
+/// zstd-1's (38.5 MB vs 31.5 MB). Every Parquet reader reads LZ4_RAW.
 pub fn write_parquet(df: &mut DataFrame, path: &Path) -> Result<(), Error> {
-    let level = polars::polars_utils::compression::ZstdLevel::try_new(ZSTD_LEVEL)
-        .map_err(|e| Error::Table(e.to_string()))?;
     let file = std::fs::File::create(path).map_err(|source| Error::Write {
         path: path.to_path_buf(),
         source,
     })?;
     ParquetWriter::new(file)
-        .with_compression(ParquetCompression::Zstd(Some(level)))
+        .with_compression(ParquetCompression::Lz4Raw)
         .finish(df)
         .map_err(|e| Error::Table(format!("writing {}: {e}", path.display())))?;
     Ok(())

@@ -114,9 +114,9 @@ impl Qa {
     }
 
     /// Adds one parsed file: its readers' diagnostics, then each record mapped and checked.
-    pub fn add_file(
+    pub fn add_file<'a>(
         &mut self,
-        ctx: &Context,
+        ctx: &Context<'a>,
         file: &str,
         stem: &str,
         parsed: Parsed,
@@ -138,52 +138,49 @@ impl Qa {
         // the same tables, and the same first failure, as one pass.
         let fps = parsed.fps;
         let file: Name = file.into();
-        let map_all = |records: &mut dyn Iterator<Item = RawSegment>| -> Result<Qa, Error> {
+        // A run's state, boxed: the parallel fold moves its accumulator per record.
+        type Run<'a> = Result<Box<(Qa, Lookups<'a>)>, Box<Error>>;
+        // Room for every record in each run: pages never written cost nothing, and the first
+        // run's table then takes the others without being copied to a larger one.
+        let n = parsed.segments.len();
+        let start = || -> Run<'a> {
             let mut part = Qa::default();
-            let mut lookups = Lookups::default();
-            part.segments.reserve(records.size_hint().0);
-            for raw in records {
-                if let Some(seg) = part.map_record(ctx, &mut lookups, &file, stem, fps, raw)? {
-                    part.segments.push(seg);
-                }
+            part.segments.reserve(n);
+            Ok(Box::new((part, Lookups::default())))
+        };
+        let step = |run: Run<'a>, raw: RawSegment| -> Run<'a> {
+            let mut run = run?;
+            let (part, lookups) = &mut *run;
+            if let Some(seg) = part
+                .map_record(ctx, lookups, &file, stem, fps, raw)
+                .map_err(Box::new)?
+            {
+                part.segments.push(seg);
             }
-            Ok(part)
+            Ok(run)
         };
         let threads = rayon::current_num_threads();
-        let parts: Vec<Result<Qa, Error>> = if parsed.segments.len() < PARALLEL_MIN || threads < 2 {
-            vec![map_all(&mut parsed.segments.into_iter())]
+        let runs: Vec<Run> = if n < PARALLEL_MIN || threads < 2 {
+            vec![parsed.segments.into_iter().fold(start(), step)]
         } else {
             use rayon::prelude::*;
             // At most one run per thread, each with its own lookups.
-            let run = parsed.segments.len().div_ceil(threads);
+            let run = n.div_ceil(threads);
             parsed
                 .segments
                 .into_par_iter()
                 .with_min_len(run)
-                .fold(
-                    || {
-                        let mut part = Qa::default();
-                        part.segments.reserve(run);
-                        Ok((part, Lookups::default()))
-                    },
-                    |acc: Result<(Qa, Lookups), Error>, raw| {
-                        let (mut part, mut lookups) = acc?;
-                        if let Some(seg) =
-                            part.map_record(ctx, &mut lookups, &file, stem, fps, raw)?
-                        {
-                            part.segments.push(seg);
-                        }
-                        Ok((part, lookups))
-                    },
-                )
-                .map(|r| r.map(|(part, _)| part))
+                .fold(start, step)
                 .collect()
         };
-        let parts = parts.into_iter().collect::<Result<Vec<Qa>, Error>>()?;
-        self.segments
-            .reserve(parts.iter().map(|p| p.segments.len()).sum());
-        for part in parts {
-            self.segments.extend(part.segments);
+        for run in runs {
+            let (part, _) = *run.map_err(|e| *e)?;
+            if self.segments.is_empty() {
+                // The first run's table becomes the table: one copy fewer of the largest part.
+                self.segments = part.segments;
+            } else {
+                self.segments.extend(part.segments);
+            }
             self.rejected.extend(part.rejected);
             self.warnings.extend(part.warnings);
         }
