@@ -178,8 +178,14 @@ fn footage_commands_run_in_hrc_video_beside_hrc() {
             .output()
             .unwrap();
         let loaded = String::from_utf8_lossy(&maps.stderr);
-        assert!(loaded.contains("libc.so"), "LD_DEBUG lists the libraries loaded");
-        assert!(!loaded.contains("libopencv_videoio"), "hrc loads libopencv_videoio");
+        assert!(
+            loaded.contains("libc.so"),
+            "LD_DEBUG lists the libraries loaded"
+        );
+        assert!(
+            !loaded.contains("libopencv_videoio"),
+            "hrc loads libopencv_videoio"
+        );
     }
 }
 

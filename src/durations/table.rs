@@ -32,53 +32,96 @@ pub const SEGMENT_COLUMNS: &[&str] = &[
     "end_frame",
 ];
 
-/// The duration table as a DataFrame (columns [`SEGMENT_COLUMNS`]), its columns built in
-/// parallel.
+/// Rows per Parquet row group of `segments.parquet`, and per piece of the frame built at once.
+pub const ROW_GROUP: usize = 1 << 18;
+
+/// The duration table as a DataFrame (columns [`SEGMENT_COLUMNS`]).
+///
+/// Built in pieces of [`ROW_GROUP`] rows in parallel, each piece in one pass over its segments
+/// (a pass per column read the whole table 17 times); the pieces stay separate chunks, which the
+/// writer takes as row groups without copying.
 pub fn segments_frame(segments: &[Segment]) -> Result<DataFrame, Error> {
-    use rayon::prelude::*;
-    let columns = SEGMENT_COLUMNS
-        .par_iter()
-        .map(|&name| segment_column(name, segments))
-        .collect::<Result<Vec<Column>, Error>>()?;
-    DataFrame::new(segments.len(), columns).map_err(|e| Error::Table(e.to_string()))
+    frame_in_pieces(segments, ROW_GROUP)
 }
 
-/// One column of [`segments_frame`].
-fn segment_column(name: &str, segments: &[Segment]) -> Result<Column, Error> {
-    let text = |f: fn(&Segment) -> &str| segments.iter().map(f).collect::<Vec<&str>>();
-    let real = |f: fn(&Segment) -> f64| segments.iter().map(f).collect::<Vec<f64>>();
-    let int = |f: fn(&Segment) -> Option<i64>| segments.iter().map(f).collect::<Vec<_>>();
-    let name = PlSmallStr::from(name);
-    Ok(match name.as_str() {
-        "video" => Column::new(name, text(|s| &s.video)),
-        "worker" => Column::new(name, text(|s| &s.worker)),
-        "skill" => Column::new(name, text(|s| s.skill.id())),
-        "subtask" => Column::new(name, text(|s| s.subtask.id())),
-        "label" => Column::new(name, text(|s| &s.label)),
-        "start_s" => Column::new(name, real(Segment::start_s)),
-        "end_s" => Column::new(name, real(Segment::end_s)),
-        "duration_s" => Column::new(name, real(Segment::duration_s)),
-        "units" => Column::new(name, real(|s| s.units)),
-        "duration_per_unit_s" => Column::new(name, real(Segment::duration_per_unit_s)),
-        "elapsed_in_session_s" => Column::new(name, real(|s| s.elapsed_in_session_s)),
-        "source_file" => Column::new(name, text(|s| &s.source_file)),
-        "source_record" => Column::new(name, text(|s| &s.source_record)),
-        "start_us" => Column::new(
-            name,
-            segments.iter().map(|s| s.start_us).collect::<Vec<i64>>(),
-        ),
-        "end_us" => Column::new(
-            name,
-            segments.iter().map(|s| s.end_us).collect::<Vec<i64>>(),
-        ),
-        "start_frame" => Column::new(name, int(|s| s.start_frame)),
-        "end_frame" => Column::new(name, int(|s| s.end_frame)),
-        other => {
-            return Err(Error::Table(format!(
-                "no builder for the segments column `{other}`"
-            )))
-        }
-    })
+/// [`segments_frame`] in pieces of `rows` rows.
+fn frame_in_pieces(segments: &[Segment], rows: usize) -> Result<DataFrame, Error> {
+    use rayon::prelude::*;
+    let pieces = segments
+        .par_chunks(rows.max(1))
+        .map(segments_piece)
+        .collect::<Result<Vec<DataFrame>, Error>>()?;
+    let mut pieces = pieces.into_iter();
+    let Some(mut frame) = pieces.next() else {
+        return segments_piece(&[]);
+    };
+    for piece in pieces {
+        frame
+            .vstack_mut_owned(piece)
+            .map_err(|e| Error::Table(e.to_string()))?;
+    }
+    Ok(frame)
+}
+
+/// One piece of [`segments_frame`].
+fn segments_piece(segments: &[Segment]) -> Result<DataFrame, Error> {
+    let n = segments.len();
+    let text = |name: &str| StringChunkedBuilder::new(name.into(), n);
+    let (mut video, mut worker, mut skill, mut subtask, mut label) = (
+        text("video"),
+        text("worker"),
+        text("skill"),
+        text("subtask"),
+        text("label"),
+    );
+    let (mut file, mut record) = (text("source_file"), text("source_record"));
+    let real = || Vec::<f64>::with_capacity(n);
+    let (mut start_s, mut end_s, mut duration_s) = (real(), real(), real());
+    let (mut units, mut per_unit, mut elapsed) = (real(), real(), real());
+    let int = || Vec::<i64>::with_capacity(n);
+    let (mut start_us, mut end_us) = (int(), int());
+    let frame = || Vec::<Option<i64>>::with_capacity(n);
+    let (mut start_frame, mut end_frame) = (frame(), frame());
+    for s in segments {
+        video.append_value(&*s.video);
+        worker.append_value(&*s.worker);
+        skill.append_value(s.skill.id());
+        subtask.append_value(s.subtask.id());
+        label.append_value(&*s.label);
+        start_s.push(s.start_s());
+        end_s.push(s.end_s());
+        duration_s.push(s.duration_s());
+        units.push(s.units);
+        per_unit.push(s.duration_per_unit_s());
+        elapsed.push(s.elapsed_in_session_s);
+        file.append_value(&*s.source_file);
+        record.append_value(&*s.source_record);
+        start_us.push(s.start_us);
+        end_us.push(s.end_us);
+        start_frame.push(s.start_frame);
+        end_frame.push(s.end_frame);
+    }
+    let text = |b: StringChunkedBuilder| b.finish().into_column();
+    let columns = vec![
+        text(video),
+        text(worker),
+        text(skill),
+        text(subtask),
+        text(label),
+        Column::new("start_s".into(), start_s),
+        Column::new("end_s".into(), end_s),
+        Column::new("duration_s".into(), duration_s),
+        Column::new("units".into(), units),
+        Column::new("duration_per_unit_s".into(), per_unit),
+        Column::new("elapsed_in_session_s".into(), elapsed),
+        text(file),
+        text(record),
+        Column::new("start_us".into(), start_us),
+        Column::new("end_us".into(), end_us),
+        Column::new("start_frame".into(), start_frame),
+        Column::new("end_frame".into(), end_frame),
+    ];
+    DataFrame::new(n, columns).map_err(|e| Error::Table(e.to_string()))
 }
 
 /// A QA table (`rejected.parquet`, `warnings.parquet`): source_file, source_record, reason, message, raw.
@@ -109,6 +152,7 @@ pub fn write_parquet(df: &mut DataFrame, path: &Path) -> Result<(), Error> {
     })?;
     ParquetWriter::new(file)
         .with_compression(ParquetCompression::Lz4Raw)
+        .with_row_group_size(Some(ROW_GROUP))
         .finish(df)
         .map_err(|e| Error::Table(format!("writing {}: {e}", path.display())))?;
     Ok(())
@@ -331,6 +375,20 @@ mod tests {
         assert_eq!(spans[2].end_us, 24_500_000);
         assert_eq!(spans[2].subtask, "tie_edge");
         assert_eq!(spans[1].source_record, "line 3");
+    }
+
+    #[test]
+    fn a_frame_built_in_pieces_equals_one_built_at_once() {
+        let dir = tempfile::tempdir().unwrap();
+        let segments: Vec<_> = (0..7).map(seg).collect();
+        let whole = frame_in_pieces(&segments, 100).unwrap();
+        let mut pieces = frame_in_pieces(&segments, 3).unwrap();
+        assert_eq!(pieces.first_col_n_chunks(), 3);
+        assert!(pieces.equals_missing(&whole));
+        let path = dir.path().join("s.parquet");
+        write_parquet(&mut pieces, &path).unwrap();
+        assert!(read_parquet(&path).unwrap().equals_missing(&whole));
+        assert_eq!(frame_in_pieces(&[], 3).unwrap().height(), 0);
     }
 
     #[test]

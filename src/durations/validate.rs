@@ -330,21 +330,21 @@ impl Qa {
         let session = sessions(&self.segments);
         let order = session_order(&self.segments, &session);
         let mut keep = vec![true; self.segments.len()];
-        let dup = duplicates(&self.segments, &session, &order);
+        let dup = duplicates(&self.segments, &order);
         self.apply(ctx, "duplicate", &dup, &mut keep, |o| {
             format!(
                 "same video, worker, subtask and times as {} {}",
                 o.source_file, o.source_record
             )
         })?;
-        let partner = overlaps(&self.segments, &session, &order, &keep);
+        let partner = overlaps(&order, &keep);
         self.apply(ctx, "overlap", &partner, &mut keep, |o| {
             format!(
                 "overlaps {} {} of the same worker in the same video",
                 o.source_file, o.source_record
             )
         })?;
-        fill_elapsed(&mut self.segments, &session, &keep);
+        fill_elapsed(&mut self.segments, &order, &keep);
         let mut k = keep.into_iter();
         self.segments.retain(|_| k.next().unwrap_or(true));
         Ok(())
@@ -377,58 +377,70 @@ impl Qa {
     }
 }
 
-/// A session number per segment: segments share one exactly when they share video and worker.
-fn sessions(segments: &[Segment]) -> Vec<u32> {
-    let mut ids: FastMap<(&str, &str), u32> = FastMap::default();
+/// A session key per segment: segments share one exactly when they share video and worker.
+///
+/// Videos and workers are numbered separately (a campaign has far fewer of each than of
+/// sessions, so the maps stay in cache), and names are shared, so most lookups hash the
+/// address of a name seen before rather than its text.
+fn sessions(segments: &[Segment]) -> Vec<u64> {
+    #[derive(Default)]
+    struct Numbers<'s> {
+        by_address: FastMap<usize, u32>,
+        by_text: FastMap<&'s str, u32>,
+    }
+    impl<'s> Numbers<'s> {
+        fn of(&mut self, name: &'s Name) -> u32 {
+            let text = &**name;
+            *self
+                .by_address
+                .entry(text.as_ptr() as usize)
+                .or_insert_with(|| {
+                    let next = self.by_text.len() as u32;
+                    *self.by_text.entry(text).or_insert(next)
+                })
+        }
+    }
+    let (mut videos, mut workers) = (Numbers::default(), Numbers::default());
     segments
         .iter()
-        .map(|s| {
-            let next = ids.len() as u32;
-            *ids.entry((&*s.video, &*s.worker)).or_insert(next)
-        })
+        .map(|s| (u64::from(videos.of(&s.video)) << 32) | u64::from(workers.of(&s.worker)))
         .collect()
 }
 
-/// Segment indices ordered by (session, start, end, index); the index last, so the parallel
+/// One segment's place in the session order: session, start, end, index.
+type Key = (u64, i64, i64, u32);
+
+/// The segments' keys sorted by (session, start, end, index); the index last, so the parallel
 /// sort gives the one order a sequential sort would.
-fn session_order(segments: &[Segment], session: &[u32]) -> Vec<u32> {
-    use rayon::slice::ParallelSliceMut;
-    let mut keys: Vec<(u32, i64, i64, u32)> = segments
-        .iter()
+fn session_order(segments: &[Segment], session: &[u64]) -> Vec<Key> {
+    use rayon::prelude::*;
+    let mut keys: Vec<Key> = segments
+        .par_iter()
         .zip(session)
         .enumerate()
         .map(|(i, (s, &k))| (k, s.start_us, s.end_us, i as u32))
         .collect();
     keys.par_sort_unstable();
-    keys.into_iter().map(|k| k.3).collect()
+    keys
 }
 
 /// For each segment, the first earlier one with the same video, worker, subtask, start and
 /// end (in any file). Equal times are adjacent in `order`, in input order.
-fn duplicates(segments: &[Segment], session: &[u32], order: &[u32]) -> Vec<Option<u32>> {
+fn duplicates(segments: &[Segment], order: &[Key]) -> Vec<Option<u32>> {
     let mut first = vec![None; segments.len()];
-    let same_times = |a: u32, b: u32| {
-        let (x, y) = (&segments[a as usize], &segments[b as usize]);
-        session[a as usize] == session[b as usize]
-            && (x.start_us, x.end_us) == (y.start_us, y.end_us)
-    };
-    let mut run_start = 0;
-    while run_start < order.len() {
-        let mut run_end = run_start + 1;
-        while run_end < order.len() && same_times(order[run_start], order[run_end]) {
-            run_end += 1;
+    for run in order.chunk_by(|a, b| (a.0, a.1, a.2) == (b.0, b.1, b.2)) {
+        if run.len() < 2 {
+            continue;
         }
-        // The first segment of each subtask in this run (a run holds at most one per subtask
-        // that is not a duplicate).
+        // The first segment of each subtask in this run.
         let mut seen: Vec<(Subtask, u32)> = Vec::new();
-        for &i in &order[run_start..run_end] {
+        for &(.., i) in run {
             let subtask = segments[i as usize].subtask;
             match seen.iter().find(|(s, _)| *s == subtask) {
                 Some(&(_, j)) => first[i as usize] = Some(j),
                 None => seen.push((subtask, i)),
             }
         }
-        run_start = run_end;
     }
     first
 }
@@ -436,29 +448,23 @@ fn duplicates(segments: &[Segment], session: &[u32], order: &[u32]) -> Vec<Optio
 /// For each kept segment that starts before a kept segment of the same worker in the same
 /// video ends, that segment. Both of an overlapping pair are flagged: which of the two is
 /// wrong cannot be told from the annotation alone.
-fn overlaps(
-    segments: &[Segment],
-    session: &[u32],
-    order: &[u32],
-    keep: &[bool],
-) -> Vec<Option<u32>> {
-    let mut partner = vec![None; segments.len()];
+fn overlaps(order: &[Key], keep: &[bool]) -> Vec<Option<u32>> {
+    let mut partner = vec![None; keep.len()];
     let mut reach: Option<(u32, i64)> = None; // the segment with the latest end so far in this session
     let mut current = None;
-    for &i in order.iter().filter(|&&i| keep[i as usize]) {
-        let s = &segments[i as usize];
-        if current != Some(session[i as usize]) {
-            current = Some(session[i as usize]);
+    for &(session, start, end, i) in order.iter().filter(|k| keep[k.3 as usize]) {
+        if current != Some(session) {
+            current = Some(session);
             reach = None;
         }
-        if let Some((j, end)) = reach {
-            if s.start_us < end {
+        if let Some((j, reach_end)) = reach {
+            if start < reach_end {
                 partner[i as usize] = Some(j);
                 partner[j as usize].get_or_insert(i);
             }
         }
-        if reach.is_none_or(|(_, end)| s.end_us > end) {
-            reach = Some((i, s.end_us));
+        if reach.is_none_or(|(_, reach_end)| end > reach_end) {
+            reach = Some((i, end));
         }
     }
     partner
@@ -484,19 +490,18 @@ pub fn map_label(config: &IngestConfig, label: &str) -> Option<Subtask> {
     Subtask::parse(&normal)
 }
 
-/// Elapsed-in-session: seconds from the worker's first kept segment start in the video.
-fn fill_elapsed(segments: &mut [Segment], session: &[u32], keep: &[bool]) {
-    let mut first = vec![i64::MAX; session.iter().map(|&k| k as usize + 1).max().unwrap_or(0)];
-    for ((s, &k), _) in segments
-        .iter()
-        .zip(session)
-        .zip(keep)
-        .filter(|(_, &kept)| kept)
-    {
-        first[k as usize] = first[k as usize].min(s.start_us);
+/// Elapsed-in-session: seconds from the worker's first kept segment start in the video (the
+/// first kept key of each session in the session order).
+fn fill_elapsed(segments: &mut [Segment], order: &[Key], keep: &[bool]) {
+    let mut first = vec![0i64; segments.len()];
+    for run in order.chunk_by(|a, b| a.0 == b.0) {
+        let start = run.iter().find(|k| keep[k.3 as usize]).map_or(0, |k| k.1);
+        for k in run {
+            first[k.3 as usize] = start;
+        }
     }
-    for (s, &k) in segments.iter_mut().zip(session) {
-        s.elapsed_in_session_s = (s.start_us - first[k as usize]) as f64 / 1e6;
+    for (s, first) in segments.iter_mut().zip(first) {
+        s.elapsed_in_session_s = (s.start_us - first) as f64 / 1e6;
     }
 }
 
