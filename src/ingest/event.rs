@@ -24,18 +24,30 @@ pub type Name = Arc<str>;
 pub type FastMap<K, V> = std::collections::HashMap<K, V, foldhash::fast::RandomState>;
 
 /// Hands out one shared [`Name`] per distinct text, so a million rows naming ten videos hold
-/// ten strings. Checks UTF-8 once per distinct text.
+/// ten strings. Checks UTF-8 once per distinct text; the last name is checked first.
 #[derive(Debug, Default)]
-pub struct Interner(FastMap<Box<[u8]>, Name>);
+pub struct Interner {
+    names: FastMap<Box<[u8]>, Name>,
+    last: Option<Name>,
+}
 
 impl Interner {
     /// The shared name for `bytes`, or `None` when they are not UTF-8.
     pub fn get(&mut self, bytes: &[u8]) -> Option<Name> {
-        if let Some(name) = self.0.get(bytes) {
-            return Some(name.clone());
+        if let Some(last) = &self.last {
+            if last.as_bytes() == bytes {
+                return Some(last.clone());
+            }
         }
-        let name: Name = std::str::from_utf8(bytes).ok()?.into();
-        self.0.insert(bytes.into(), name.clone());
+        let name = match self.names.get(bytes) {
+            Some(name) => name.clone(),
+            None => {
+                let name: Name = std::str::from_utf8(bytes).ok()?.into();
+                self.names.insert(bytes.into(), name.clone());
+                name
+            }
+        };
+        self.last = Some(name.clone());
         Some(name)
     }
 }

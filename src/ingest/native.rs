@@ -13,7 +13,7 @@ use std::path::Path;
 
 use csv::{ByteRecord, ReaderBuilder};
 
-use super::diagnostic::{clip_bytes, ParseError, Rule, FOUND_MAX, RAW_MAX};
+use super::diagnostic::{clip, clip_bytes, ParseError, Rule, FOUND_MAX, RAW_MAX};
 use super::event::{Instant, Interner, Name, Parsed, RawSegment, RecordId, SegmentKind};
 use super::text::{record_start, strip_bom};
 use super::time::{parse_micros, TimeError};
@@ -198,7 +198,11 @@ fn parse_rows(
         .flexible(true)
         .from_reader(chunk);
     let mut rec = ByteRecord::new();
-    let mut names = Interner::default();
+    let mut names = Names::default();
+    // Checked once for the chunk, so each row's raw text is a slice of it (a line end is
+    // always a character boundary); a chunk that is not UTF-8 is checked row by row.
+    let text = std::str::from_utf8(chunk).ok();
+    let mut number = itoa::Buffer::new();
     let mut out = Parsed::new(Format::NativeCsv);
     // One segment per line at most: reserving up front avoids re-copying a growing Vec of
     // large records (the count comes from the input's size, not from a number in it).
@@ -221,9 +225,15 @@ fn parse_rows(
         }
         let (start, line) = record_start(bytes, rec.position().map(at).as_ref());
         let stop = (rdr.position().byte() as usize + body.start).min(end);
-        let raw_bytes = bytes.get(start..stop).unwrap_or(&[]);
-        let raw = clip_bytes(raw_bytes.trim_ascii_end(), RAW_MAX);
-        let record = compact_str::format_compact!("line {line}");
+        let raw = match text.and_then(|t| t.get(start - body.start..stop - body.start)) {
+            Some(row) => clip(row.trim_ascii_end(), RAW_MAX),
+            None => clip_bytes(
+                bytes.get(start..stop).unwrap_or(&[]).trim_ascii_end(),
+                RAW_MAX,
+            ),
+        };
+        let mut record = RecordId::const_new("line ");
+        record.push_str(number.format(line));
         match read_row(cols, &rec, &mut names) {
             Ok(row) => out.push_checked(row.segment(record, raw)),
             Err((rule, message)) => out.reject(record.as_str(), rule, message, raw),
@@ -292,10 +302,18 @@ impl Row {
 }
 
 /// Reads the cells of one data row.
-fn read_row(cols: &Columns, rec: &ByteRecord, names: &mut Interner) -> Result<Row, RowError> {
-    let video = cell_text(rec, cols.video, "video", names)?;
-    let worker = cell_text(rec, cols.worker, "worker", names)?;
-    let label = cell_text(rec, cols.label, "label", names)?;
+/// One interner per name column, each remembering its last name: videos come in long runs.
+#[derive(Default)]
+struct Names {
+    video: Interner,
+    worker: Interner,
+    label: Interner,
+}
+
+fn read_row(cols: &Columns, rec: &ByteRecord, names: &mut Names) -> Result<Row, RowError> {
+    let video = cell_text(rec, cols.video, "video", &mut names.video)?;
+    let worker = cell_text(rec, cols.worker, "worker", &mut names.worker)?;
+    let label = cell_text(rec, cols.label, "label", &mut names.label)?;
     if label.is_empty() {
         return Err((Rule::EmptyLabel, "label is empty".to_string()));
     }
