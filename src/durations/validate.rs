@@ -41,8 +41,8 @@ pub struct Context<'a> {
 const PARALLEL_MIN: usize = 50_000;
 
 /// What a mapping pass has looked up so far: each distinct label, worker and video name is
-/// resolved once, not once per record (the normalized-label string and the map lookups were
-/// a third of mapping a million records).
+/// resolved once, not once per record ([`map_label`] builds a normalized string per call, and
+/// the workers and manifest maps are B-trees of strings).
 #[derive(Default)]
 struct Lookups<'a> {
     /// Label as written → subtask.

@@ -225,7 +225,10 @@ fn parse_rows(
         }
         let (start, line) = record_start(bytes, rec.position().map(at).as_ref());
         let stop = (rdr.position().byte() as usize + body.start).min(end);
-        let raw = match text.and_then(|t| t.get(start - body.start..stop - body.start)) {
+        let in_chunk = start
+            .checked_sub(body.start)
+            .zip(stop.checked_sub(body.start));
+        let raw = match text.zip(in_chunk).and_then(|(t, (a, b))| t.get(a..b)) {
             Some(row) => clip(row.trim_ascii_end(), RAW_MAX),
             None => clip_bytes(
                 bytes.get(start..stop).unwrap_or(&[]).trim_ascii_end(),
@@ -301,7 +304,6 @@ impl Row {
     }
 }
 
-/// Reads the cells of one data row.
 /// One interner per name column, each remembering its last name: videos come in long runs.
 #[derive(Default)]
 struct Names {
@@ -310,6 +312,7 @@ struct Names {
     label: Interner,
 }
 
+/// Reads the cells of one data row.
 fn read_row(cols: &Columns, rec: &ByteRecord, names: &mut Names) -> Result<Row, RowError> {
     let video = cell_text(rec, cols.video, "video", &mut names.video)?;
     let worker = cell_text(rec, cols.worker, "worker", &mut names.worker)?;
