@@ -25,6 +25,8 @@ mod ingest_cli;
 mod schedule;
 // `hrc train`, policy scheduling, online evaluation, resuming, damaged and mismatched inputs.
 mod train;
+// The field loop: exports dropped into a field folder, refit, warm start; `hrc init`; messages.
+mod field;
 // `hrc teams` and `hrc report` on a tiny trained campaign.
 mod report;
 // `hrc probe`, `hrc suggest`, `hrc review` on videos the tests write with OpenCV.

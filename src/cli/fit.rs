@@ -15,12 +15,13 @@ pub fn fit(
     store: &Store,
     pipeline: Option<&Path>,
     durations: &str,
+    against: Option<&str>,
 ) -> anyhow::Result<()> {
     let settings = match pipeline {
         Some(p) => Pipeline::load(p)?.fit,
         None => FitSettings::default(),
     };
-    let fitted = fit::fit(store, durations, &settings, printer.progress())?;
+    let fitted = fit::fit(store, durations, &settings, against, printer.progress())?;
     printer.result("fit", &fitted, &render(&fitted))
 }
 
@@ -62,6 +63,17 @@ pub fn render(f: &Fitted) -> String {
             s.f,
             g.pooled_from.as_ref().map_or("-".to_string(), |p| p.join("+"))
         );
+    }
+    if let Some(c) = &f.changes {
+        let _ = writeln!(
+            out,
+            "against svtnn/{} (fitted on durations/{}): {} of {} groups changed",
+            c.against,
+            c.against_durations.as_deref().unwrap_or("?"),
+            c.changed().count(),
+            c.groups.len()
+        );
+        out.push_str(&crate::svtnn::change::render(&c.groups));
     }
     out
 }

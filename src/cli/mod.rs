@@ -12,6 +12,7 @@ mod config;
 mod debug;
 mod device;
 mod fit;
+mod init;
 mod ingest;
 mod output;
 mod report;
@@ -94,6 +95,10 @@ pub enum Command {
     /// The report (`make report`): data, fits, training, best teams, robustness, ablations and
     /// online dispatch, as `models/reports/<id>/report.md`; trains the ablations it needs.
     Report(report::ReportArgs),
+    /// Set up a site's field annotations: a folder (exports, workers file, README) and a
+    /// pipeline that ingests it, refits and retrains; given exports are copied in and read for
+    /// their labels and subjects.
+    Init(init::InitArgs),
     /// Read annotation files into a validated duration table (the `durations` artifact).
     Ingest {
         /// The pipeline whose `[ingest]` section to use (defaults otherwise).
@@ -177,6 +182,11 @@ pub enum Command {
         /// The durations artifact: an id, a unique prefix, or `latest`.
         #[arg(long, default_value = "latest")]
         durations: String,
+        /// Compare the fit with this earlier `svtnn` version (id or prefix): per (subtask,
+        /// skill) the old and new vertices, n, and whether the change is beyond the old fit's
+        /// bootstrap interval. Default: the `latest` svtnn before this fit, if another.
+        #[arg(long, value_name = "ID")]
+        against: Option<String>,
     },
     /// Plan a schedule with a baseline method (dispatching rule, GA or exact solver).
     Schedule {
@@ -407,6 +417,7 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
         // OpenCV is linked into `hrc-video` only: loading its 240 shared libraries took
         // 0.2 s at every start of `hrc`.
         Command::Probe(_) | Command::Review(_) | Command::Suggest(_) => video::delegate(),
+        Command::Init(args) => init::init(&printer, &args),
         Command::Synth { seed, config, out } => {
             synth::synth(&printer, config.as_deref(), seed, &out)
         }
@@ -517,7 +528,14 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
         Command::Fit {
             pipeline,
             durations,
-        } => fit::fit(&printer, &store, pipeline.as_deref(), &durations),
+            against,
+        } => fit::fit(
+            &printer,
+            &store,
+            pipeline.as_deref(),
+            &durations,
+            against.as_deref(),
+        ),
         Command::Config {
             action: ConfigAction::Show { pipeline },
         } => config::show(&printer, &pipeline),

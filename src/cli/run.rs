@@ -39,6 +39,9 @@ fn render(p: &Pipeline, reports: &[StageReport]) -> String {
             "  {:<9} {:<11} {:<26} {}",
             r.stage, status, artifact, r.note
         );
+        for line in r.details.lines() {
+            let _ = writeln!(out, "  {line}");
+        }
     }
     out
 }

@@ -26,7 +26,8 @@ pub use config::{IngestConfig, Policy};
 pub use keys::{KeyError, Skill, Subtask};
 pub use segment::{QaRow, Segment};
 pub use sources::{collect_sources, Source, Sources};
-pub use summary::{FileSummary, GroupCount, Summary};
+pub use summary::{FileSummary, GroupCount, Summary, Unmapped};
+pub(crate) use summary::toml_key;
 pub use table::{
     read_parquet, read_samples, read_spans, segments_frame, write_columns, Sample, Span, Values,
     SEGMENT_COLUMNS,
@@ -62,6 +63,22 @@ pub enum Error {
         /// The underlying error.
         source: std::io::Error,
     },
+    /// The workers file does not exist.
+    #[error("no workers file at {}: pass --workers FILE (or set workers_file under [ingest] in the pipeline). It is a CSV with the header `worker,skill` and one row per observed worker, e.g. `W01,expert`, the skill one of apprentice, journeyman, expert; `hrc init` writes one listing the workers of your exports", path.display())]
+    MissingWorkers {
+        /// The path looked at.
+        path: PathBuf,
+    },
+    /// `[ingest.labels]` maps a label to something that is not a subtask.
+    #[error("[ingest.labels] maps `{label}` to `{target}`, which is not a subtask; use one of {known} (or T1..T8)")]
+    BadLabelTarget {
+        /// The tool label.
+        label: String,
+        /// What it maps to.
+        target: String,
+        /// The subtask ids.
+        known: String,
+    },
     /// The workers file is malformed.
     #[error("{}:{line}: expected {expected}, found {found}", path.display())]
     Workers {
@@ -92,7 +109,7 @@ pub enum Error {
     #[error(transparent)]
     BadFormat(#[from] crate::ingest::UnknownFormat),
     /// No annotation file was found.
-    #[error("no annotation files found in {paths}; give files or folders holding annotations")]
+    #[error("no annotation files found in {paths}: put your tool's exports there, or name files or folders that hold annotations")]
     NoSources {
         /// The paths searched.
         paths: String,
@@ -151,7 +168,13 @@ pub struct Ingested {
 /// config exists, builds the table and stores it.
 pub fn run(store: &Store, config: &IngestConfig, progress: Progress) -> Result<Ingested, Error> {
     check_rules(config)?;
+    check_labels(config)?;
     let sources = collect_sources(config)?;
+    if !config.workers_file.is_file() {
+        return Err(Error::MissingWorkers {
+            path: config.workers_file.clone(),
+        });
+    }
     let spec = spec(config, &sources)?;
     if let Some(existing) = store.existing(&spec)? {
         store.set_latest(KIND, &existing.id)?;
@@ -269,7 +292,7 @@ pub fn build(
             });
         }
     }
-    let summary = Summary::new(&qa, files, &sources.skipped);
+    let summary = Summary::new(&qa, files, &sources.skipped, &config.workers_file);
     Ok(DurationTable {
         segments: qa.segments,
         rejected: qa.rejected,
@@ -312,6 +335,21 @@ pub fn read_summary(dir: &std::path::Path) -> Result<Summary, Error> {
         source,
     })?;
     serde_json::from_str(&text).map_err(|e| Error::Table(format!("{}: {e}", path.display())))
+}
+
+/// Every value of `[ingest.labels]` must name a subtask: a typo there would otherwise reject
+/// the label's segments as unknown while the config looks right.
+fn check_labels(config: &IngestConfig) -> Result<(), Error> {
+    for (label, target) in &config.labels {
+        if Subtask::parse(target).is_none() {
+            return Err(Error::BadLabelTarget {
+                label: label.clone(),
+                target: target.clone(),
+                known: Subtask::ALL.map(Subtask::id).join(", "),
+            });
+        }
+    }
+    Ok(())
 }
 
 /// Every key of `[ingest.rules]` must be a rule some part of ingest applies.

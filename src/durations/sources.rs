@@ -40,12 +40,29 @@ pub fn collect_sources(config: &IngestConfig) -> Result<Sources, Error> {
         .map(str::parse::<Format>)
         .transpose()?;
     let mut sources = Sources::default();
+    // A field folder keeps its workers file (and may keep the videos manifest) beside the
+    // exports: those are read as what they are, never sniffed as annotations.
+    let own_files = [
+        (&config.workers_file, "the workers file"),
+        (&config.video_manifest, "the videos manifest"),
+    ]
+    .map(|(p, why)| (std::fs::canonicalize(p).ok(), why));
     for path in &config.paths {
         if path.is_dir() {
             let mut found = Vec::new();
             walk(path, &mut found)?;
             found.sort();
             for file in found {
+                let canonical = std::fs::canonicalize(&file).ok();
+                if let Some((_, why)) = own_files
+                    .iter()
+                    .find(|(p, _)| p.is_some() && *p == canonical)
+                {
+                    sources
+                        .skipped
+                        .push((file.to_string_lossy().into_owned(), (*why).to_string()));
+                    continue;
+                }
                 match forced.or(sniff(&file)?) {
                     Some(format) => sources.files.push(Source { path: file, format }),
                     None => sources.skipped.push((

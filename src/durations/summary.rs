@@ -33,6 +33,20 @@ pub struct FileSummary {
     pub warnings: usize,
 }
 
+/// A label or worker of the annotations that maps to nothing, listed once with what fixes it.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Unmapped {
+    /// `label` or `worker`.
+    pub what: String,
+    /// The name as the annotation files write it.
+    pub name: String,
+    /// Records that carry it (each is rejected, as `unknown_label` or `unknown_worker`, or
+    /// under another rule that caught it first).
+    pub records: usize,
+    /// The config line or workers-file row that would map it.
+    pub fix: String,
+}
+
 /// The QA summary of an ingest.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Summary {
@@ -52,11 +66,22 @@ pub struct Summary {
     pub warnings_by_reason: BTreeMap<String, usize>,
     /// Files in named folders that were not read, with the reason.
     pub skipped: Vec<(String, String)>,
+    /// Labels and workers that map to nothing, most records first.
+    #[serde(default)]
+    pub unmapped: Vec<Unmapped>,
+    /// The readers' notes on whole files: (file, rule, message).
+    #[serde(default)]
+    pub notes: Vec<(String, String, String)>,
 }
 
 impl Summary {
     /// Counts a finished QA pass.
-    pub(super) fn new(qa: &Qa, files: Vec<FileSummary>, skipped: &[(String, String)]) -> Summary {
+    pub(super) fn new(
+        qa: &Qa,
+        files: Vec<FileSummary>,
+        skipped: &[(String, String)],
+        workers_file: &std::path::Path,
+    ) -> Summary {
         let mut groups: BTreeMap<(Subtask, Skill), usize> = BTreeMap::new();
         for s in &qa.segments {
             *groups.entry((s.subtask, s.skill)).or_default() += 1;
@@ -84,6 +109,12 @@ impl Summary {
             rejected_by_reason: by_reason(&qa.rejected),
             warnings_by_reason: by_reason(&qa.warnings),
             skipped: skipped.to_vec(),
+            unmapped: unmapped(qa, workers_file),
+            notes: qa
+                .notes
+                .iter()
+                .map(|r| (r.source_file.clone(), r.reason.clone(), r.message.clone()))
+                .collect(),
         }
     }
 
@@ -144,6 +175,110 @@ impl Summary {
         for (file, why) in &self.skipped {
             let _ = writeln!(out, "  skipped {file}: {why}");
         }
+        for (file, rule, message) in &self.notes {
+            let _ = writeln!(out, "  note ({rule}) {file}: {message}");
+        }
+        out.push_str(&self.render_unmapped());
         out
+    }
+
+    /// The labels and workers that map to nothing, one line each with its fix (empty when
+    /// everything mapped).
+    pub fn render_unmapped(&self) -> String {
+        use std::fmt::Write as _;
+        let mut out = String::new();
+        for what in ["label", "worker"] {
+            let rows: Vec<&Unmapped> = self.unmapped.iter().filter(|u| u.what == what).collect();
+            if rows.is_empty() {
+                continue;
+            }
+            let _ = writeln!(
+                out,
+                "  {} {what}{} map{} to nothing; their records are rejected:",
+                rows.len(),
+                if rows.len() == 1 { "" } else { "s" },
+                if rows.len() == 1 { "s" } else { "" },
+            );
+            for u in rows {
+                let _ = writeln!(
+                    out,
+                    "    `{}` ({} record{}): {}",
+                    u.name,
+                    u.records,
+                    if u.records == 1 { "" } else { "s" },
+                    u.fix
+                );
+            }
+        }
+        out
+    }
+}
+
+/// The unmapped labels and workers of a QA pass, most records first, then by name.
+fn unmapped(qa: &Qa, workers_file: &std::path::Path) -> Vec<Unmapped> {
+    let subtasks = Subtask::ALL.map(Subtask::id).join("|");
+    let mut out: Vec<Unmapped> = qa
+        .unmapped_labels
+        .iter()
+        .map(|(label, &records)| Unmapped {
+            what: "label".into(),
+            name: label.to_string(),
+            records,
+            fix: format!("add under [ingest.labels]: {} = \"<{subtasks}>\"", toml_key(label)),
+        })
+        .collect();
+    let mut workers: Vec<Unmapped> = qa
+        .unmapped_workers
+        .iter()
+        .map(|((written, mapped), &records)| Unmapped {
+            what: "worker".into(),
+            name: written.to_string(),
+            records,
+            fix: if written == mapped {
+                format!(
+                    "add the row `{mapped},<apprentice|journeyman|expert>` to {}, or map it to a worker there under [ingest.workers]: {} = \"<worker id>\"",
+                    workers_file.display(),
+                    toml_key(written)
+                )
+            } else {
+                format!(
+                    "[ingest.workers] maps it to `{mapped}`, which {} lacks: add the row `{mapped},<apprentice|journeyman|expert>`",
+                    workers_file.display()
+                )
+            },
+        })
+        .collect();
+    let order = |a: &Unmapped, b: &Unmapped| b.records.cmp(&a.records).then(a.name.cmp(&b.name));
+    out.sort_by(order);
+    workers.sort_by(order);
+    out.extend(workers);
+    out
+}
+
+/// A TOML key for a name: bare when it can be, else a quoted string.
+pub(crate) fn toml_key(name: &str) -> String {
+    let bare = !name.is_empty()
+        && name
+            .chars()
+            .all(|c| c.is_ascii_alphanumeric() || c == '_' || c == '-');
+    if bare {
+        name.to_string()
+    } else {
+        toml::Value::String(name.to_string()).to_string()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn toml_keys_are_bare_or_quoted_and_parse_back() {
+        assert_eq!(toml_key("tie_corner"), "tie_corner");
+        for name in ["Tie corner", "a\"b", "back\\slash", "", "ünï"] {
+            let key = toml_key(name);
+            let doc: toml::Table = toml::from_str(&format!("{key} = 1")).unwrap();
+            assert!(doc.contains_key(name), "{name:?} -> {key}");
+        }
     }
 }

@@ -25,6 +25,13 @@ pub struct Qa {
     pub rejected: Vec<QaRow>,
     /// Kept records that a rule warned about.
     pub warnings: Vec<QaRow>,
+    /// Labels as written that map to no subtask, with their record counts.
+    pub unmapped_labels: BTreeMap<Name, usize>,
+    /// Workers that are not in the workers file: (as written, after `[ingest.workers]`) with
+    /// their record counts, whatever else was wrong with those records.
+    pub unmapped_workers: BTreeMap<(Name, Name), usize>,
+    /// The readers' file-level notes (also in `warnings`), which people should read.
+    pub notes: Vec<QaRow>,
 }
 
 /// Everything the mapping needs besides the records.
@@ -131,8 +138,9 @@ impl Qa {
             }
         }
         for w in parsed.warnings {
-            self.warnings
-                .push(qa(file, &w.record, w.rule.as_str(), w.message, w.raw));
+            let row = qa(file, &w.record, w.rule.as_str(), w.message, w.raw);
+            self.notes.push(row.clone());
+            self.warnings.push(row);
         }
         // Records map independently, so large files map in parallel runs, merged in order:
         // the same tables, and the same first failure, as one pass.
@@ -183,6 +191,12 @@ impl Qa {
             }
             self.rejected.extend(part.rejected);
             self.warnings.extend(part.warnings);
+            for (label, n) in part.unmapped_labels {
+                *self.unmapped_labels.entry(label).or_default() += n;
+            }
+            for (worker, n) in part.unmapped_workers {
+                *self.unmapped_workers.entry(worker).or_default() += n;
+            }
         }
         Ok(())
     }
@@ -228,7 +242,17 @@ impl Qa {
                 return Ok(None);
             }
         }
+        // Workers are looked up before the label is judged, so the list of unknown workers is
+        // whole even while labels are still unmapped.
+        let (worker, skill) = lookups.worker(ctx, &raw.worker);
+        if skill.is_none() {
+            *self
+                .unmapped_workers
+                .entry((raw.worker.clone(), worker.clone()))
+                .or_default() += 1;
+        }
         let Some(subtask) = lookups.label(ctx.config, &raw.label) else {
+            *self.unmapped_labels.entry(raw.label.clone()).or_default() += 1;
             self.flag(
                 ctx,
                 "unknown_label",
@@ -242,7 +266,6 @@ impl Qa {
             )?;
             return Ok(None);
         };
-        let (worker, skill) = lookups.worker(ctx, &raw.worker);
         let Some(skill) = skill else {
             self.flag(
                 ctx,

@@ -11,9 +11,17 @@ use super::Error;
 /// The header must name `worker` and `skill` (other columns are ignored); every row needs both,
 /// a known skill level, and a worker id not seen before in the file.
 pub fn read_workers(path: &Path) -> Result<BTreeMap<String, Skill>, Error> {
-    let bytes = std::fs::read(path).map_err(|source| Error::Read {
-        path: path.to_path_buf(),
-        source,
+    let bytes = std::fs::read(path).map_err(|source| {
+        if source.kind() == std::io::ErrorKind::NotFound {
+            Error::MissingWorkers {
+                path: path.to_path_buf(),
+            }
+        } else {
+            Error::Read {
+                path: path.to_path_buf(),
+                source,
+            }
+        }
     })?;
     parse_workers(path, &bytes)
 }

@@ -52,11 +52,13 @@ pub enum Rule {
     Cancelled,
     /// A CVAT track still visible at its end with no `stop_frame` to close it.
     UnclosedTrack,
+    /// Note: a Label Studio export whose only time ranges are `videorectangle` object tracks.
+    NoTimelineLabels,
 }
 
 impl Rule {
     /// Every rule a reader applies.
-    pub const ALL: [Rule; 17] = [
+    pub const ALL: [Rule; 18] = [
         Rule::UnpairedState,
         Rule::EndBeforeStart,
         Rule::ZeroLength,
@@ -74,6 +76,7 @@ impl Rule {
         Rule::NotTemporal,
         Rule::Cancelled,
         Rule::UnclosedTrack,
+        Rule::NoTimelineLabels,
     ];
 
     /// The snake_case name used in QA tables.
@@ -96,6 +99,7 @@ impl Rule {
             Rule::NotTemporal => "not_temporal",
             Rule::Cancelled => "cancelled",
             Rule::UnclosedTrack => "unclosed_track",
+            Rule::NoTimelineLabels => "no_timeline_labels",
         }
     }
 }

@@ -57,7 +57,40 @@ pub(crate) fn parse(path: &Path, bytes: &[u8]) -> Result<Parsed, ParseError> {
         read_task(t, fps, &mut out);
     }
     out.fps = single_value(fps_seen);
+    note_rectangles_only(&tasks, &mut out);
     Ok(out)
+}
+
+/// A file whose only time ranges are `videorectangle` tracks was labelled with an object
+/// tracker, not on the timeline: its segments are the spans each box is visible, which are
+/// rarely subtask durations. Say so once for the file (the spans are still read).
+fn note_rectangles_only(tasks: &[Task<'_>], out: &mut Parsed) {
+    let (mut timeline, mut rectangles) = (0usize, 0usize);
+    for t in tasks {
+        for ann in &t.annotations {
+            let results = ann.get("result").and_then(Value::as_array);
+            for res in results.into_iter().flatten() {
+                match res.get("type").and_then(Value::as_str) {
+                    Some("timelinelabels" | "labels") => timeline += 1,
+                    Some("videorectangle") => rectangles += 1,
+                    _ => {}
+                }
+            }
+        }
+    }
+    if timeline == 0 && rectangles > 0 {
+        out.warnings.push(super::diagnostic::Diagnostic {
+            record: "file".into(),
+            rule: Rule::NoTimelineLabels,
+            message: format!(
+                "the export holds no timeline labels: its {rectangles} result(s) are videorectangle \
+                 object tracks, read as the frames each box is visible. Subtask durations come \
+                 from a TimelineLabels control on the video (<TimelineLabels name=\"W01\" \
+                 toName=\"video\">); label the subtasks on the timeline and export again"
+            ),
+            raw: String::new(),
+        });
+    }
 }
 
 fn describe(v: &Value) -> String {

@@ -13,6 +13,7 @@ use crate::artifacts::{Spec, Store, Upstream, Written};
 use crate::durations::{self, Sample, Values};
 use crate::progress::Progress;
 use crate::report::{svtnn_histograms, Panel};
+use crate::svtnn::change::{self, Change, GroupChange};
 use crate::svtnn::{fit_groups, FitSettings, GroupFit, GroupInput};
 
 /// The artifact kind this stage writes.
@@ -29,17 +30,45 @@ pub struct Fitted {
     pub durations: String,
     /// The fitted groups.
     pub groups: Vec<GroupFit>,
+    /// What changed against an earlier fit: the one asked for, else the `latest` before this
+    /// fit when that was another version; `None` when there is nothing to compare with.
+    pub changes: Option<Changes>,
 }
 
-/// Fits the `durations` version `reference` (`latest` or an id) with `settings`.
+/// A fit compared with an earlier one, group by group.
+#[derive(Debug, Serialize)]
+pub struct Changes {
+    /// The earlier `svtnn` version.
+    pub against: String,
+    /// Its durations version.
+    pub against_durations: Option<String>,
+    /// Every group of either fit.
+    pub groups: Vec<GroupChange>,
+}
+
+impl Changes {
+    /// Groups whose number is not the same in both fits.
+    pub fn changed(&self) -> impl Iterator<Item = &GroupChange> {
+        self.groups.iter().filter(|g| g.change != Change::Unchanged)
+    }
+}
+
+/// Fits the `durations` version `reference` (`latest` or an id) with `settings`, and
+/// compares the result with `against` (an `svtnn` id or prefix; `None`: the `latest` before
+/// this fit, when that is another version).
 pub fn fit(
     store: &Store,
     reference: &str,
     settings: &FitSettings,
+    against: Option<&str>,
     progress: Progress,
 ) -> anyhow::Result<Fitted> {
     settings.validate()?;
     let source = store.resolve(durations::KIND, reference, "hrc ingest")?;
+    let earlier = match against {
+        Some(r) => Some(store.resolve(KIND, r, "hrc fit")?.manifest.id),
+        None => store.latest(KIND)?,
+    };
     let spec = Spec {
         kind: KIND.into(),
         format: FORMAT,
@@ -54,10 +83,12 @@ pub fn fit(
     if let Some(existing) = store.existing(&spec)? {
         store.set_latest(KIND, &existing.id)?;
         let groups = read_fits(&existing.dir.join("svtnn.json"))?;
+        let changes = compared(store, earlier, against.is_some(), &existing.id, &groups)?;
         return Ok(Fitted {
             artifact: existing,
             durations: source.manifest.id,
             groups,
+            changes,
         });
     }
     let samples = durations::read_samples(&source.dir.join("segments.parquet"))?;
@@ -73,11 +104,40 @@ pub fn fit(
     let fits = fit_groups(&groups, settings)?;
     spinner.finish_and_clear();
     let artifact = store.write(&spec, |dir| write_payload(dir, &groups, &fits))?;
+    let changes = compared(store, earlier, against.is_some(), &artifact.id, &fits)?;
     Ok(Fitted {
         artifact,
         durations: source.manifest.id,
         groups: fits,
+        changes,
     })
+}
+
+/// The comparison with `earlier`; none when there is no earlier fit, or when the default
+/// (`latest`) is this very version and no comparison was asked for.
+fn compared(
+    store: &Store,
+    earlier: Option<String>,
+    asked: bool,
+    this: &str,
+    fits: &[GroupFit],
+) -> anyhow::Result<Option<Changes>> {
+    let Some(id) = earlier.filter(|id| asked || id != this) else {
+        return Ok(None);
+    };
+    let version = store.load(KIND, &id)?;
+    let old = read_fits(&version.dir.join("svtnn.json"))?;
+    let against_durations = version
+        .manifest
+        .upstream
+        .iter()
+        .find(|u| u.kind == durations::KIND)
+        .map(|u| u.id.clone());
+    Ok(Some(Changes {
+        against: id,
+        against_durations,
+        groups: change::compare(&old, fits),
+    }))
 }
 
 /// Observations grouped by (subtask, skill), in a fixed order.

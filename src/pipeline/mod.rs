@@ -9,6 +9,7 @@ pub mod fit;
 pub mod footage;
 pub mod report;
 pub mod schedule;
+pub mod site;
 pub mod teams;
 pub mod train;
 
@@ -30,6 +31,10 @@ pub struct StageReport {
     pub artifact: Option<String>,
     /// A short note for people.
     pub note: String,
+    /// Lines under the note for people: labels and workers that map to nothing (ingest), what
+    /// the refit changed (fit).
+    #[serde(skip_serializing_if = "String::is_empty")]
+    pub details: String,
 }
 
 /// The outcome of a stage in a pipeline run.
@@ -52,28 +57,39 @@ pub fn run(
     let mut reports = Vec::new();
     let ingested = durations::run(store, &pipeline.ingest, progress)?;
     let s = &ingested.summary;
-    reports.push(report(
+    let mut ingest = report(
         "ingest",
         &ingested.artifact,
         format!(
             "{} segments, {} rejected, {} warnings",
             s.segments, s.rejected, s.warnings
         ),
-    ));
-    let fitted = fit::fit(store, &ingested.artifact.id, &pipeline.fit, progress)?;
+    );
+    ingest.details = s.render_unmapped();
+    reports.push(ingest);
+    let fitted = fit::fit(store, &ingested.artifact.id, &pipeline.fit, None, progress)?;
     let pooled = fitted
         .groups
         .iter()
         .filter(|g| g.pooled_from.is_some())
         .count();
-    reports.push(report(
+    let mut fit_report = report(
         "fit",
         &fitted.artifact,
         format!(
             "{} (subtask, skill) groups, {pooled} pooled",
             fitted.groups.len()
         ),
-    ));
+    );
+    if let Some(c) = &fitted.changes {
+        fit_report.note.push_str(&format!(
+            "; {} of them changed against svtnn/{}",
+            c.changed().count(),
+            c.against
+        ));
+        fit_report.details = crate::svtnn::change::render(&c.groups);
+    }
+    reports.push(fit_report);
     let trained = train::run_stage(store, pipeline, &fitted.artifact.id, device, progress)?;
     let resumed = match trained.resumed_from {
         Some(i) if i > 0 => format!(", resumed from iteration {i}"),
@@ -85,11 +101,20 @@ pub fn run(
             v.ratio_to_best_rule
         )
     });
+    let warm = trained
+        .warm_start
+        .as_ref()
+        .map_or(String::new(), |(parent, start)| {
+            let at_start = start.as_ref().map_or(String::new(), |v| {
+                format!(", which scored {:.3} x best rule here", v.ratio_to_best_rule)
+            });
+            format!("; warm start from policies/{parent}{at_start}")
+        });
     reports.push(report(
         "train",
         &trained.artifact,
         format!(
-            "{} PPO iterations{resumed}{validation}",
+            "{} PPO iterations{resumed}{validation}{warm}",
             pipeline.train.iterations
         ),
     ));
@@ -127,5 +152,6 @@ fn report(stage: &'static str, w: &Written, note: String) -> StageReport {
         },
         artifact: Some(format!("{}/{}", w.kind, w.id)),
         note,
+        details: String::new(),
     }
 }

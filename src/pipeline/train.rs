@@ -53,6 +53,9 @@ pub struct PolicyMeta {
     pub features: FeatureView,
     /// The `svtnn` version trained on (none for job shops).
     pub svtnn: Option<String>,
+    /// The policy whose weights a warm start began from.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub parent: Option<String>,
     /// Iterations trained.
     pub iterations: usize,
 }
@@ -90,21 +93,62 @@ fn spec(
     cfg: &TrainConfig,
     executors: &ExecutorConfig,
     svtnn: Option<&str>,
+    parent: Option<&str>,
 ) -> anyhow::Result<Spec> {
+    let upstream = |kind: &str, id: Option<&str>| {
+        id.map(|id| Upstream {
+            kind: kind.into(),
+            id: id.to_string(),
+        })
+    };
     Ok(Spec {
         kind: KIND.into(),
         format: FORMAT,
         config: serde_json::json!({ "train": cfg, "executors": executors }),
         seed: Some(cfg.seed),
         inputs: vec![],
-        upstream: svtnn
-            .map(|id| Upstream {
-                kind: super::fit::KIND.into(),
-                id: id.to_string(),
-            })
+        upstream: upstream(super::fit::KIND, svtnn)
             .into_iter()
+            .chain(upstream(KIND, parent))
             .collect(),
     })
+}
+
+/// The policy a warm start of `config` begins from: the newest stored policy of the same
+/// `[train]` and `[executors]` settings (whether or not it was itself warm-started) that was
+/// trained on another `svtnn` version; `None` when the store has none.
+fn warm_start_parent(
+    store: &Store,
+    config: &serde_json::Value,
+    svtnn: Option<&str>,
+) -> anyhow::Result<Option<crate::artifacts::Version>> {
+    // `warm_start` itself does not change what a policy is trained for.
+    let settings = |c: &serde_json::Value| {
+        let mut c = c.clone();
+        if let Some(train) = c.get_mut("train").and_then(|t| t.as_object_mut()) {
+            train.remove("warm_start");
+        }
+        c
+    };
+    let wanted = settings(config);
+    let trained_on = |v: &crate::artifacts::Version| {
+        v.manifest
+            .upstream
+            .iter()
+            .find(|u| u.kind == super::fit::KIND)
+            .map(|u| u.id.clone())
+    };
+    let mut candidates: Vec<crate::artifacts::Version> = store
+        .list(Some(KIND))?
+        .into_iter()
+        .filter(|v| v.manifest.format == FORMAT && settings(&v.manifest.config) == wanted)
+        .filter(|v| trained_on(v).as_deref() != svtnn)
+        .collect();
+    // Newest last; ties (same second) broken by id so the choice does not depend on listing order.
+    candidates.sort_by(|a, b| {
+        (&a.manifest.created_at, &a.manifest.id).cmp(&(&b.manifest.created_at, &b.manifest.id))
+    });
+    Ok(candidates.pop())
 }
 
 /// Where a training run of `spec` keeps its checkpoint.
@@ -143,6 +187,9 @@ pub struct TrainOutcome {
     pub resumed_from: Option<usize>,
     /// The last validation, if any.
     pub validation: Option<rl_train::Validation>,
+    /// The policy a warm start began from, and the validation of its weights on this run's
+    /// validation set before any update.
+    pub warm_start: Option<(String, Option<rl_train::Validation>)>,
 }
 
 /// Trains (or finds) the policy of `cfg` on the `svtnn` version `svtnn`.
@@ -167,7 +214,14 @@ pub fn train(
         }
         Family::Fjsp => (DurationTable::new(), None),
     };
-    let spec = spec(cfg, executors, svtnn_id.as_deref())?;
+    let scratch = spec(cfg, executors, svtnn_id.as_deref(), None)?;
+    let parent = if cfg.warm_start {
+        warm_start_parent(store, &scratch.config, svtnn_id.as_deref())?
+    } else {
+        None
+    };
+    let parent_id = parent.as_ref().map(|p| p.manifest.id.clone());
+    let spec = spec(cfg, executors, svtnn_id.as_deref(), parent_id.as_deref())?;
     if let Some(existing) = store.existing(&spec)? {
         store.set_latest(KIND, &existing.id)?;
         let validation = read_validation(&existing.dir);
@@ -175,8 +229,10 @@ pub fn train(
             artifact: existing,
             resumed_from: None,
             validation,
+            warm_start: parent_id.map(|p| (p, None)),
         });
     }
+    let init = parent.as_ref().map(|p| p.dir.join("policy.bpk"));
     let dir = run_dir(store, &spec);
     let checkpoint = rl_train::checkpoint_iteration(&dir);
     match (checkpoint, resume) {
@@ -206,6 +262,7 @@ pub fn train(
     let opts = rl_train::RunOptions {
         resume: resume == Resume::Continue,
         stop_after,
+        init: init.as_deref(),
     };
     let trained = rl_train::train(cfg, &sampler, &dir, opts, device, &mut |m| {
         if let Some(v) = &m.validation {
@@ -231,6 +288,7 @@ pub fn train(
         mode: cfg.mode,
         features: cfg.features,
         svtnn: svtnn_id,
+        parent: parent_id.clone(),
         iterations: cfg.iterations,
     };
     let validation = trained
@@ -244,6 +302,7 @@ pub fn train(
         artifact,
         resumed_from: Some(trained.resumed_from),
         validation,
+        warm_start: parent_id.map(|p| (p, trained.start_validation.clone())),
     })
 }
 
@@ -283,10 +342,16 @@ fn write_payload(
         &out.join("tensorboard").join("events.out.tfevents.hrc"),
         &trained.metrics,
     )?;
-    let validation: Vec<_> = trained
-        .metrics
-        .iter()
-        .filter_map(|m| m.validation.as_ref().map(|v| (m.iteration, v)))
+    // A warm start's row 0 is its parent's weights on this run's validation set.
+    let start = trained.start_validation.as_ref().map(|v| (0, v));
+    let validation: Vec<_> = start
+        .into_iter()
+        .chain(
+            trained
+                .metrics
+                .iter()
+                .filter_map(|m| m.validation.as_ref().map(|v| (m.iteration, v))),
+        )
         .map(|(i, v)| serde_json::json!({ "iteration": i, "validation": v }))
         .collect();
     std::fs::write(
@@ -297,11 +362,18 @@ fn write_payload(
     std::fs::write(out.join("reward.svg"), reward)?;
     std::fs::write(out.join("loss.svg"), losses)?;
     let last = trained.metrics.last();
-    Ok(serde_json::json!({
+    let mut summary = serde_json::json!({
         "iterations": trained.metrics.len(),
         "final_reward": last.map(|m| m.reward),
         "validation": validation.last(),
-    }))
+    });
+    if let Some(parent) = &meta.parent {
+        summary["warm_start"] = serde_json::json!({
+            "parent": parent,
+            "start_validation": trained.start_validation,
+        });
+    }
+    Ok(summary)
 }
 
 fn curves(rows: &[IterationMetrics]) -> (String, String) {
@@ -360,14 +432,19 @@ pub fn read_validation(dir: &Path) -> Option<rl_train::Validation> {
     serde_json::from_value(rows.last()?.get("validation")?.clone()).ok()
 }
 
+/// Reads `policy.json` of a stored policy.
+fn read_meta(dir: &Path) -> anyhow::Result<PolicyMeta> {
+    let meta_path = dir.join("policy.json");
+    let text = std::fs::read_to_string(&meta_path)
+        .with_context(|| format!("reading {}", meta_path.display()))?;
+    serde_json::from_str(&text)
+        .with_context(|| format!("{}: not a policy description", meta_path.display()))
+}
+
 /// Loads a policy artifact (`latest` or an id) onto `device`.
 pub fn load(store: &Store, reference: &str, device: &Device) -> anyhow::Result<LoadedPolicy> {
     let version = store.resolve(KIND, reference, "hrc train")?;
-    let meta_path = version.dir.join("policy.json");
-    let text = std::fs::read_to_string(&meta_path)
-        .with_context(|| format!("reading {}", meta_path.display()))?;
-    let meta: PolicyMeta = serde_json::from_str(&text)
-        .with_context(|| format!("{}: not a policy description", meta_path.display()))?;
+    let meta = read_meta(&version.dir)?;
     let policy = rl_train::load_policy(&meta.net, &version.dir.join("policy.bpk"), device)?;
     Ok(LoadedPolicy {
         policy,

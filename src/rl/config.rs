@@ -166,6 +166,11 @@ pub struct TrainConfig {
     /// serialized config when fuzzy, so existing artifact ids stay as they were.
     #[serde(skip_serializing_if = "FeatureView::is_fuzzy")]
     pub features: FeatureView,
+    /// Start from the weights of the newest stored policy of the same settings trained on
+    /// another `svtnn` version (a refit), recorded as the new policy's parent; from scratch
+    /// when there is none (default false). Left out of the serialized config when false.
+    #[serde(skip_serializing_if = "std::ops::Not::not")]
+    pub warm_start: bool,
 }
 
 impl Default for TrainConfig {
@@ -183,6 +188,7 @@ impl Default for TrainConfig {
             ppo: PpoConfig::default(),
             net: NetConfig::default(),
             features: FeatureView::Fuzzy,
+            warm_start: false,
         }
     }
 }

@@ -86,6 +86,9 @@ struct State {
     config: TrainConfig,
     iterations_done: usize,
     metrics: Vec<IterationMetrics>,
+    /// A warm start's validation of its initial weights, before the first update.
+    #[serde(default)]
+    start_validation: Option<Validation>,
 }
 
 /// A finished training run.
@@ -98,6 +101,8 @@ pub struct Trained {
     pub metrics: Vec<IterationMetrics>,
     /// Iteration the run started at (0, or the checkpoint it resumed from).
     pub resumed_from: usize,
+    /// For a warm start: the validation of the initial weights, before any update.
+    pub start_validation: Option<Validation>,
 }
 
 /// The fixed validation instances of a config.
@@ -388,11 +393,14 @@ fn now_unix() -> f64 {
 
 /// How a training run starts and stops.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
-pub struct RunOptions {
+pub struct RunOptions<'a> {
     /// Continue from the run folder's checkpoint, if any.
     pub resume: bool,
     /// Stop with an error after this iteration, as a killed run would (for tests of resuming).
     pub stop_after: Option<usize>,
+    /// Start from these weights (a warm start) instead of a seeded initialization; a resumed
+    /// checkpoint wins over them. The optimizer starts fresh either way.
+    pub init: Option<&'a Path>,
 }
 
 /// Trains a policy. `run_dir` holds the checkpoint and live logs. `on_iteration` sees every
@@ -401,7 +409,7 @@ pub fn train(
     cfg: &TrainConfig,
     sampler: &Sampler<'_>,
     run_dir: &Path,
-    opts: RunOptions,
+    opts: RunOptions<'_>,
     device: &Device,
     on_iteration: &mut dyn FnMut(&IterationMetrics),
 ) -> Result<Trained, RlError> {
@@ -414,24 +422,40 @@ pub fn train(
     fs::create_dir_all(run_dir).map_err(RlError::io(run_dir))?;
     let train_device = device.clone().autodiff();
     let net = cfg.policy();
+    let validation = validation_set(cfg, sampler)?;
     let (mut policy, mut optim, mut state) = if opts.resume && files.checkpoint().exists() {
         let (p, o, s) = load_checkpoint(&files, cfg, &net, &train_device)?;
         (p, o, s)
     } else {
         train_device.seed(cfg.seed);
+        let (policy, start_validation) = match opts.init {
+            Some(weights) => {
+                let p = load_policy(&net, weights, &train_device)?;
+                let v = validate(
+                    &p.valid(),
+                    &validation,
+                    cfg.lambda,
+                    cfg.mode,
+                    cfg.features,
+                    device,
+                )?;
+                (p, Some(v))
+            }
+            None => (net.init(&train_device), None),
+        };
         let state = State {
             config: cfg.clone(),
             iterations_done: 0,
             metrics: Vec::new(),
+            start_validation,
         };
-        (net.init(&train_device), optimizer(cfg), state)
+        (policy, optimizer(cfg), state)
     };
     let resumed_from = state.iterations_done;
     // The live logs restart from what the checkpoint knows.
     let path = files.metrics();
     fs::write(&path, metrics_csv(&state.metrics)).map_err(RlError::io(&path))?;
     write_events(&files.events(), &state.metrics)?;
-    let validation = validation_set(cfg, sampler)?;
 
     for t in state.iterations_done..cfg.iterations {
         let started = Instant::now();
@@ -539,5 +563,6 @@ pub fn train(
         net,
         metrics: state.metrics,
         resumed_from,
+        start_validation: state.start_validation,
     })
 }

@@ -37,6 +37,16 @@ pub enum InstanceError {
         /// Skill level.
         skill: Skill,
     },
+    /// No executor of the team can do a subtask the mesh needs.
+    #[error("{subtask} needs {needs}; {team} has none (add one to the team, or give another kind the subtask under [executors])")]
+    NoCapableExecutor {
+        /// The subtask.
+        subtask: Subtask,
+        /// The kinds that could do it, as words (`a worker`, `a worker or a placing robot`).
+        needs: String,
+        /// The team, as `3W+1P+6T`.
+        team: String,
+    },
     /// A worker has no skill level.
     #[error("worker {0} has no skill level")]
     MissingSkill(String),
@@ -153,6 +163,7 @@ impl Instance {
         model: &dyn DurationModel,
     ) -> Result<Instance, InstanceError> {
         cfg.validate()?;
+        check_capable(tasks, executors, cfg)?;
         let mut durations = Vec::new();
         for t in &tasks.tasks {
             for e in executors.iter().filter(|e| cfg.can_do(e.kind, t.subtask)) {
@@ -181,6 +192,46 @@ impl Instance {
             durations,
         })
     }
+}
+
+/// Every subtask of the mesh has an executor in the team that can do it: said per subtask and
+/// team, before the per-task "no capable executor" of `Problem` would name a task id.
+fn check_capable(
+    tasks: &TaskModel,
+    executors: &[Executor],
+    cfg: &ExecutorConfig,
+) -> Result<(), InstanceError> {
+    for t in &tasks.tasks {
+        if executors.iter().any(|e| cfg.can_do(e.kind, t.subtask)) {
+            continue;
+        }
+        let count = |k: ExecutorKind| executors.iter().filter(|e| e.kind == k).count();
+        let kinds = [
+            (ExecutorKind::Worker, "a worker"),
+            (ExecutorKind::PlacingRobot, "a placing robot"),
+            (ExecutorKind::TyingRobot, "a tying robot"),
+        ];
+        let able: Vec<&str> = kinds
+            .iter()
+            .filter(|(k, _)| cfg.can_do(*k, t.subtask))
+            .map(|(_, word)| *word)
+            .collect();
+        return Err(InstanceError::NoCapableExecutor {
+            subtask: t.subtask,
+            needs: if able.is_empty() {
+                "an executor, but no kind is configured to do it".to_string()
+            } else {
+                able.join(" or ")
+            },
+            team: format!(
+                "{}W+{}P+{}T",
+                count(ExecutorKind::Worker),
+                count(ExecutorKind::PlacingRobot),
+                count(ExecutorKind::TyingRobot)
+            ),
+        });
+    }
+    Ok(())
 }
 
 fn task_spec(t: &super::task_model::Task) -> TaskSpec {
@@ -255,6 +306,30 @@ mod tests {
             &calibration_table(),
         )
         .unwrap()
+    }
+
+    #[test]
+    fn a_team_without_a_worker_is_told_which_subtask_needs_one() {
+        let tm = TaskModel::generate(&MeshConfig::default()).unwrap();
+        let (_, ex) = TeamConfig {
+            spec: "0W+1P+1T".into(),
+            skills: vec![],
+        }
+        .executors()
+        .unwrap();
+        let err = Instance::rebar(
+            "rebar-5x5",
+            &tm,
+            &ex,
+            &ExecutorConfig::default(),
+            &calibration_table(),
+        )
+        .unwrap_err()
+        .to_string();
+        assert!(
+            err.starts_with("place_supports needs a worker; 0W+1P+1T has none"),
+            "{err}"
+        );
     }
 
     #[test]

@@ -27,6 +27,7 @@
 //! vectors run as unit tests in `ops`.)
 
 mod bootstrap;
+pub mod change;
 pub mod fit;
 pub mod measures;
 pub mod number;
