@@ -58,7 +58,10 @@ fn field_exports_dropped_into_the_folder_refit_and_warm_start_the_policy() {
         stage(&first, "train"),
     );
     assert_eq!(d1.0, "created", "{first}");
-    assert!(!first.contains("warm start"), "nothing to start from:\n{first}");
+    assert!(
+        !first.contains("warm start"),
+        "nothing to start from:\n{first}"
+    );
 
     for (from, to) in [
         ("boris/test_export_events_tabular.tsv", "site-a.tsv"),
@@ -115,16 +118,25 @@ fn field_exports_dropped_into_the_folder_refit_and_warm_start_the_policy() {
     }
     // ELAN's other tiers carry labels no map names: listed once each, with the line to add.
     assert!(
-        second.contains("map to nothing; their records are rejected"),
+        second.contains("labels map to no subtask (place_supports, transport_rebar,"),
         "{second}"
     );
     assert_eq!(
-        second.matches("`Arm` (").count(),
+        second.matches("`non-motion` (").count(),
         1,
         "one line per label:\n{second}"
     );
     assert!(
-        second.contains("add under [ingest.labels]: Arm = \"<place_supports|"),
+        second.contains(
+            "`non-motion` (9 records): add under [ingest.labels]: non-motion = \"<subtask>\""
+        ),
+        "{second}"
+    );
+    assert!(second.contains("more labels with"), "{second}");
+    assert!(
+        second.contains(
+            "add the row `Gs Type,<apprentice|journeyman|expert>` to annotations/workers.csv"
+        ),
         "{second}"
     );
     // The new policy started from the old one and says so, in the output and the manifest.
@@ -151,7 +163,10 @@ fn field_exports_dropped_into_the_folder_refit_and_warm_start_the_policy() {
     // The fit's lineage names the field exports it came from.
     let (_, new_svtnn) = s2.1.split_once('/').unwrap();
     let lineage = dir.run(&["artifacts", "show", new_svtnn]).ok();
-    for file in ["annotations/field/site-a.tsv", "annotations/field/site-b.eaf"] {
+    for file in [
+        "annotations/field/site-a.tsv",
+        "annotations/field/site-b.eaf",
+    ] {
         assert!(lineage.contains(file), "{lineage}");
     }
 
@@ -209,18 +224,24 @@ fn init_lays_out_the_folder_and_lists_what_the_exports_hold() {
     let export = format!("{FIXTURES}/boris/test_export_events_tabular.tsv");
     let out = dir.run(&["init", &export]).ok();
     assert!(out.contains("wrote     pipelines/field.toml"), "{out}");
-    assert!(dir.join("annotations/field/test_export_events_tabular.tsv").is_file());
+    assert!(dir
+        .join("annotations/field/test_export_events_tabular.tsv")
+        .is_file());
     let workers = std::fs::read_to_string(dir.join("annotations/field/workers.csv")).unwrap();
     assert_eq!(workers, "worker,skill\nsubject1,\nsubject2,\n");
     let pipeline = std::fs::read_to_string(dir.join("pipelines/field.toml")).unwrap();
     assert!(pipeline.contains("# s = \"<subtask>\"   # "), "{pipeline}");
-    assert!(pipeline.contains("# subject1 = \"<worker id>\""), "{pipeline}");
+    assert!(
+        pipeline.contains("# subject1 = \"<worker id>\""),
+        "{pipeline}"
+    );
     // The pipeline runs as written, and stops at the first worker without a skill.
     let err = dir
         .run(&["ingest", "--pipeline", "pipelines/field.toml"])
         .user_error();
     assert!(
-        err.contains("annotations/field/workers.csv:2") && err.contains("apprentice, journeyman or expert"),
+        err.contains("annotations/field/workers.csv:2")
+            && err.contains("apprentice, journeyman or expert"),
         "{err}"
     );
     // A second init leaves the person's edits alone.
@@ -233,7 +254,12 @@ fn init_lays_out_the_folder_and_lists_what_the_exports_hold() {
     let data = dir
         .run(&["--json", "ingest", "--pipeline", "pipelines/field.toml"])
         .json_data();
-    assert!(data["summary"]["rejected_by_reason"]["unknown_label"].as_u64().unwrap() > 0);
+    assert!(
+        data["summary"]["rejected_by_reason"]["unknown_label"]
+            .as_u64()
+            .unwrap()
+            > 0
+    );
     assert!(
         data["summary"]["unmapped"]
             .as_array()
@@ -303,14 +329,18 @@ fn unmapped_labels_and_workers_are_listed_once_with_their_fix() {
     let out = dir
         .run(&["ingest", "--workers", "workers.csv", "a.csv"])
         .ok();
-    assert!(out.contains("1 label maps to nothing"), "{out}");
+    assert!(out.contains("1 label maps to no subtask"), "{out}");
     assert!(
-        out.contains("`lunch break` (4 records): add under [ingest.labels]: \"lunch break\" = \"<place_supports|"),
+        out.contains(
+            "`lunch break` (4 records): add under [ingest.labels]: \"lunch break\" = \"<subtask>\""
+        ),
         "{out}"
     );
-    assert!(out.contains("1 worker maps to nothing"), "{out}");
+    assert!(out.contains("1 worker is not in the workers file"), "{out}");
     assert!(
-        out.contains("`Bob` (2 records): add the row `Bob,<apprentice|journeyman|expert>` to workers.csv"),
+        out.contains(
+            "`Bob` (2 records): add the row `Bob,<apprentice|journeyman|expert>` to workers.csv"
+        ),
         "{out}"
     );
     assert_eq!(out.matches("`lunch break` (").count(), 1, "{out}");
@@ -351,7 +381,14 @@ fn a_label_studio_export_of_only_video_rectangles_says_it_has_no_timeline_labels
                                        {"frame": 50, "enabled": false, "x": 1, "y": 1, "width": 5, "height": 5, "time": 2.0}]}}]}]}]"#,
     );
     let out = dir
-        .run(&["ingest", "--workers", "workers.csv", "--fps", "25", "ls.json"])
+        .run(&[
+            "ingest",
+            "--workers",
+            "workers.csv",
+            "--fps",
+            "25",
+            "ls.json",
+        ])
         .ok();
     assert!(
         out.contains("holds no timeline labels") && out.contains("TimelineLabels"),

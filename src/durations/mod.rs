@@ -26,8 +26,8 @@ pub use config::{IngestConfig, Policy};
 pub use keys::{KeyError, Skill, Subtask};
 pub use segment::{QaRow, Segment};
 pub use sources::{collect_sources, Source, Sources};
-pub use summary::{FileSummary, GroupCount, Summary, Unmapped};
 pub(crate) use summary::toml_key;
+pub use summary::{FileSummary, GroupCount, Summary, Unmapped};
 pub use table::{
     read_parquet, read_samples, read_spans, segments_frame, write_columns, Sample, Span, Values,
     SEGMENT_COLUMNS,

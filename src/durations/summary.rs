@@ -183,7 +183,8 @@ impl Summary {
     }
 
     /// The labels and workers that map to nothing, one line each with its fix (empty when
-    /// everything mapped).
+    /// everything mapped); the [`UNMAPPED_SHOWN`] with the most records of each, then a count
+    /// of the rest (all of them are in `summary.json`).
     pub fn render_unmapped(&self) -> String {
         use std::fmt::Write as _;
         let mut out = String::new();
@@ -192,21 +193,36 @@ impl Summary {
             if rows.is_empty() {
                 continue;
             }
-            let _ = writeln!(
-                out,
-                "  {} {what}{} map{} to nothing; their records are rejected:",
-                rows.len(),
-                if rows.len() == 1 { "" } else { "s" },
-                if rows.len() == 1 { "s" } else { "" },
-            );
-            for u in rows {
+            let plural =
+                |n: usize, word: &str| format!("{n} {word}{}", if n == 1 { "" } else { "s" });
+            let head = match what {
+                "label" => format!(
+                    "{} no subtask ({}); their records are rejected:",
+                    if rows.len() == 1 { "maps to" } else { "map to" },
+                    Subtask::ALL.map(Subtask::id).join(", ")
+                ),
+                _ => format!(
+                    "{} in the workers file; their records are rejected:",
+                    if rows.len() == 1 { "is not" } else { "are not" }
+                ),
+            };
+            let _ = writeln!(out, "  {} {head}", plural(rows.len(), what));
+            for u in rows.iter().take(UNMAPPED_SHOWN) {
                 let _ = writeln!(
                     out,
-                    "    `{}` ({} record{}): {}",
+                    "    `{}` ({}): {}",
                     u.name,
-                    u.records,
-                    if u.records == 1 { "" } else { "s" },
+                    plural(u.records, "record"),
                     u.fix
+                );
+            }
+            if rows.len() > UNMAPPED_SHOWN {
+                let rest = &rows[UNMAPPED_SHOWN..];
+                let _ = writeln!(
+                    out,
+                    "    … and {} more {what}s with {} (each one is in the durations artifact's summary.json)",
+                    rest.len(),
+                    plural(rest.iter().map(|u| u.records).sum(), "record")
                 );
             }
         }
@@ -214,9 +230,11 @@ impl Summary {
     }
 }
 
+/// Unmapped labels (and workers) listed by name in a rendered summary.
+pub const UNMAPPED_SHOWN: usize = 12;
+
 /// The unmapped labels and workers of a QA pass, most records first, then by name.
 fn unmapped(qa: &Qa, workers_file: &std::path::Path) -> Vec<Unmapped> {
-    let subtasks = Subtask::ALL.map(Subtask::id).join("|");
     let mut out: Vec<Unmapped> = qa
         .unmapped_labels
         .iter()
@@ -224,7 +242,10 @@ fn unmapped(qa: &Qa, workers_file: &std::path::Path) -> Vec<Unmapped> {
             what: "label".into(),
             name: label.to_string(),
             records,
-            fix: format!("add under [ingest.labels]: {} = \"<{subtasks}>\"", toml_key(label)),
+            fix: format!(
+                "add under [ingest.labels]: {} = \"<subtask>\"",
+                toml_key(label)
+            ),
         })
         .collect();
     let mut workers: Vec<Unmapped> = qa
@@ -236,7 +257,7 @@ fn unmapped(qa: &Qa, workers_file: &std::path::Path) -> Vec<Unmapped> {
             records,
             fix: if written == mapped {
                 format!(
-                    "add the row `{mapped},<apprentice|journeyman|expert>` to {}, or map it to a worker there under [ingest.workers]: {} = \"<worker id>\"",
+                    "add the row `{mapped},<apprentice|journeyman|expert>` to {}, or map it to a worker of that file under [ingest.workers]: {} = \"<worker id>\"",
                     workers_file.display(),
                     toml_key(written)
                 )

@@ -106,7 +106,10 @@ pub fn run(
         .as_ref()
         .map_or(String::new(), |(parent, start)| {
             let at_start = start.as_ref().map_or(String::new(), |v| {
-                format!(", which scored {:.3} x best rule here", v.ratio_to_best_rule)
+                format!(
+                    ", which scored {:.3} x best rule here",
+                    v.ratio_to_best_rule
+                )
             });
             format!("; warm start from policies/{parent}{at_start}")
         });

@@ -114,7 +114,10 @@ pub fn init(opts: &InitOptions) -> anyhow::Result<Initialized> {
     };
     let mut files = Vec::new();
     let readme = opts.dir.join("README.md");
-    files.push((readme.clone(), write(&readme, &readme_text(opts), opts.force)?));
+    files.push((
+        readme.clone(),
+        write(&readme, &readme_text(opts), opts.force)?,
+    ));
     files.push((
         workers_file.clone(),
         write(&workers_file, &workers_text(&workers)?, opts.force)?,
@@ -139,7 +142,10 @@ pub fn init(opts: &InitOptions) -> anyhow::Result<Initialized> {
 }
 
 /// Names by count, most records first, then by name.
-fn ranked(counts: BTreeMap<String, usize>, subtask: impl Fn(&str) -> Option<Subtask>) -> Vec<Found> {
+fn ranked(
+    counts: BTreeMap<String, usize>,
+    subtask: impl Fn(&str) -> Option<Subtask>,
+) -> Vec<Found> {
     let mut found: Vec<Found> = counts
         .into_iter()
         .map(|(name, records)| Found {
@@ -286,7 +292,9 @@ workers_file = {workers_value}
         workers_value = path(workers_file),
         fps = match opts.fps {
             Some(f) => format!("fps = {f}\n"),
-            None => "# fps = 25.0   # for frame-based exports (CVAT, Label Studio) that declare none\n".into(),
+            None =>
+                "# fps = 25.0   # for frame-based exports (CVAT, Label Studio) that declare none\n"
+                    .into(),
         },
     );
     if !labels.is_empty() {
@@ -396,9 +404,16 @@ mod tests {
         let p = crate::config::Pipeline::parse(&o.pipeline, &text).unwrap();
         assert_eq!(p.ingest.paths, vec![o.dir.clone()]);
         assert_eq!(p.ingest.workers_file, o.dir.join("workers.csv"));
-        assert_eq!(p.ingest.labels.len(), 1, "only recognized labels are active lines");
+        assert_eq!(
+            p.ingest.labels.len(),
+            1,
+            "only recognized labels are active lines"
+        );
         assert_eq!(p.ingest.labels["Tie corner"], "tie_corner");
-        assert!(text.contains("# 'B \"x\"' = \"<subtask>\"   # 2 records"), "{text}");
+        assert!(
+            text.contains("# 'B \"x\"' = \"<subtask>\"   # 2 records"),
+            "{text}"
+        );
         assert!(p.train.warm_start);
     }
 
