@@ -50,20 +50,29 @@ fn render(done: &Initialized, args: &InitArgs) -> String {
         };
         let _ = writeln!(out, "{what:<9} {}", path.display());
     }
-    for e in &done.exports {
-        let _ = writeln!(out, "export    {}", e.display());
+    if !done.exports.is_empty() {
+        let _ = writeln!(
+            out,
+            "exports   {} file{} in {}",
+            done.exports.len(),
+            if done.exports.len() == 1 { "" } else { "s" },
+            done.dir.display()
+        );
     }
     for (file, why) in &done.skipped {
         let _ = writeln!(out, "skipped   {file}: {why}");
     }
     if !done.labels.is_empty() {
         let mapped = done.labels.iter().filter(|l| l.subtask.is_some()).count();
-        let _ = writeln!(
-            out,
-            "{} labels found, {mapped} recognized as subtasks; map the others under [ingest.labels] in {}:",
-            done.labels.len(),
-            args.pipeline.display()
-        );
+        let todo = if mapped == done.labels.len() {
+            "all recognized as subtasks".to_string()
+        } else {
+            format!(
+                "{mapped} recognized as subtasks; map the others under [ingest.labels] in {}",
+                args.pipeline.display()
+            )
+        };
+        let _ = writeln!(out, "{} labels found, {todo}:", done.labels.len());
         for l in &done.labels {
             let _ = writeln!(
                 out,
