@@ -222,6 +222,8 @@ fn field_exports_dropped_into_the_folder_refit_and_warm_start_the_policy() {
 fn init_lays_out_the_folder_and_lists_what_the_exports_hold() {
     let dir = Dir::new();
     let export = format!("{FIXTURES}/boris/test_export_events_tabular.tsv");
+    // As on a fresh clone: the stubs are there, and are replaced since nobody edited them.
+    dir.run(&["init"]).ok();
     let out = dir.run(&["init", &export]).ok();
     assert!(out.contains("wrote     pipelines/field.toml"), "{out}");
     assert!(dir

@@ -10,7 +10,8 @@
 //! must decide.
 //!
 //! **Invariant:** a file a person may have edited is never overwritten without `force`; a
-//! file that already holds exactly what would be written is left as it is.
+//! file that already holds exactly what would be written is left as it is, and one that holds
+//! what `init` writes without exports (the stubs committed in the repository) is replaced.
 
 use std::collections::BTreeMap;
 use std::fmt::Write as _;
@@ -112,24 +113,33 @@ pub fn init(opts: &InitOptions) -> anyhow::Result<Initialized> {
         let workers = ranked(subjects, |_| None);
         (copied, sources.skipped, labels, workers)
     };
+    // What `init` writes without exports (the committed stubs) is replaced as if absent: no
+    // person has edited it.
     let mut files = Vec::new();
     let readme = opts.dir.join("README.md");
-    files.push((
-        readme.clone(),
-        write(&readme, &readme_text(opts), opts.force)?,
-    ));
+    let text = readme_text(opts);
+    files.push((readme.clone(), write(&readme, &text, &text, opts.force)?));
     files.push((
         workers_file.clone(),
-        write(&workers_file, &workers_text(&workers)?, opts.force)?,
+        write(
+            &workers_file,
+            &workers_text(&workers)?,
+            &workers_text(&[])?,
+            opts.force,
+        )?,
     ));
-    let pipeline = pipeline_text(opts, &workers_file, &labels, &workers);
     if let Some(parent) = opts.pipeline.parent().filter(|p| !p.as_os_str().is_empty()) {
         std::fs::create_dir_all(parent)
             .with_context(|| format!("creating {}", parent.display()))?;
     }
     files.push((
         opts.pipeline.clone(),
-        write(&opts.pipeline, &pipeline, opts.force)?,
+        write(
+            &opts.pipeline,
+            &pipeline_text(opts, &workers_file, &labels, &workers),
+            &pipeline_text(opts, &workers_file, &[], &[]),
+            opts.force,
+        )?,
     ));
     Ok(Initialized {
         dir: opts.dir.clone(),
@@ -192,11 +202,12 @@ fn copy_into(dir: &Path, path: &Path, bytes: &[u8], done: &[PathBuf]) -> anyhow:
     Ok(dest)
 }
 
-/// Writes `text` to `path` unless a file with other content is there and `force` is off.
-fn write(path: &Path, text: &str, force: bool) -> anyhow::Result<FileOutcome> {
+/// Writes `text` to `path` unless a file with other content than `text` or the untouched
+/// `stub` is there and `force` is off.
+fn write(path: &Path, text: &str, stub: &str, force: bool) -> anyhow::Result<FileOutcome> {
     let outcome = match std::fs::read(path) {
         Ok(existing) if existing == text.as_bytes() => return Ok(FileOutcome::Unchanged),
-        Ok(_) if !force => return Ok(FileOutcome::Kept),
+        Ok(existing) if !force && existing != stub.as_bytes() => return Ok(FileOutcome::Kept),
         _ => FileOutcome::Written,
     };
     std::fs::write(path, text).with_context(|| format!("writing {}", path.display()))?;
