@@ -53,11 +53,14 @@ pub fn collect_sources(config: &IngestConfig) -> Result<Sources, Error> {
             walk(path, &mut found)?;
             found.sort();
             for file in found {
-                let canonical = std::fs::canonicalize(&file).ok();
-                if let Some((_, why)) = own_files
-                    .iter()
-                    .find(|(p, _)| p.is_some() && *p == canonical)
-                {
+                // Names first: a folder of 10,000 exports needs no 10,000 canonicalizations.
+                let own = own_files.iter().find(|(p, _)| {
+                    p.as_ref().is_some_and(|p| {
+                        p.file_name() == file.file_name()
+                            && std::fs::canonicalize(&file).ok().as_ref() == Some(p)
+                    })
+                });
+                if let Some((_, why)) = own {
                     sources
                         .skipped
                         .push((file.to_string_lossy().into_owned(), (*why).to_string()));
