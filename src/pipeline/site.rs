@@ -429,6 +429,30 @@ mod tests {
     }
 
     #[test]
+    fn the_stages_after_ingest_are_the_default_pipelines_with_a_warm_start() {
+        let tmp = tempfile::tempdir().unwrap();
+        let o = opts(tmp.path());
+        let field = crate::config::Pipeline::parse(
+            &o.pipeline,
+            &pipeline_text(&o, &o.dir.join("workers.csv"), &[], &[]),
+        )
+        .unwrap();
+        let default = crate::config::Pipeline::load(
+            &Path::new(env!("CARGO_MANIFEST_DIR")).join("pipelines/default.toml"),
+        )
+        .unwrap();
+        assert_eq!(field.fit, default.fit);
+        assert_eq!(field.task, default.task);
+        assert_eq!(field.team, default.team);
+        assert_eq!(field.executors, default.executors);
+        assert_eq!(field.schedule, default.schedule);
+        let mut train = field.train.clone();
+        assert!(train.warm_start);
+        train.warm_start = false;
+        assert_eq!(train, default.train);
+    }
+
+    #[test]
     fn an_edited_file_is_kept_unless_forced() {
         let tmp = tempfile::tempdir().unwrap();
         let mut o = opts(tmp.path());
