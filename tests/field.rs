@@ -349,6 +349,31 @@ fn unmapped_labels_and_workers_are_listed_once_with_their_fix() {
 }
 
 #[test]
+fn fitting_a_table_without_segments_says_why_instead_of_writing_an_empty_fit() {
+    let dir = Dir::new();
+    dir.write("workers.csv", "worker,skill\n");
+    dir.write(
+        "a.csv",
+        "video,worker,label,start_s,end_s\nv.mp4,W1,lunch,0,10\n",
+    );
+    let ingested = dir
+        .run(&["--json", "ingest", "--workers", "workers.csv", "a.csv"])
+        .json_data();
+    assert_eq!(ingested["summary"]["segments"], 0);
+    let err = dir.run(&["fit"]).user_error();
+    let id = ingested["artifact"]["id"].as_str().unwrap();
+    assert!(
+        err.contains(&format!("durations/{id} holds no accepted segment"))
+            && err.contains("--durations"),
+        "{err}"
+    );
+    assert!(
+        !dir.join("models/svtnn").exists(),
+        "no svtnn artifact is written"
+    );
+}
+
+#[test]
 fn a_label_map_to_no_subtask_is_an_error_naming_both() {
     let dir = Dir::new();
     dir.write("workers.csv", "worker,skill\nW1,expert\n");

@@ -92,6 +92,14 @@ pub fn fit(
         });
     }
     let samples = durations::read_samples(&source.dir.join("segments.parquet"))?;
+    if samples.is_empty() {
+        anyhow::bail!(
+            "durations/{} holds no accepted segment, so there is nothing to fit: its summary.json \
+             says why each record was rejected (`hrc ingest` prints the labels and workers that map \
+             to nothing); fix the maps and ingest again, or pass --durations ID of another version",
+            source.manifest.id
+        );
+    }
     let groups = group(&samples);
     let spinner = progress.spinner(
         "fit",

@@ -80,12 +80,16 @@ pub struct GroupChange {
     pub beyond: Vec<usize>,
 }
 
-/// Compares every group of `old` and `new`, in (subtask, skill) order of the union.
+/// Compares every group of `old` and `new`: the new fit's groups in its order (a fit lists
+/// them in Table 1 and skill order), then those only the old one has, in its order.
 pub fn compare(old: &[GroupFit], new: &[GroupFit]) -> Vec<GroupChange> {
     let key = |g: &GroupFit| (g.subtask.clone(), g.skill.clone());
-    let mut keys: Vec<(String, String)> = old.iter().chain(new).map(key).collect();
-    keys.sort();
-    keys.dedup();
+    let mut keys: Vec<(String, String)> = Vec::new();
+    for k in new.iter().chain(old).map(key) {
+        if !keys.contains(&k) {
+            keys.push(k);
+        }
+    }
     keys.into_iter()
         .map(|(subtask, skill)| {
             let find = |fits: &[GroupFit]| {
@@ -230,11 +234,11 @@ mod tests {
         assert_eq!(
             got,
             vec![
-                ("mark_rebar".into(), Change::Removed, vec![]),
                 ("place_supports".into(), Change::Added, vec![]),
                 ("tie_corner".into(), Change::Unchanged, vec![]),
                 ("tie_edge".into(), Change::WithinCi, vec![]),
                 ("tie_middle".into(), Change::BeyondCi, vec![4]),
+                ("mark_rebar".into(), Change::Removed, vec![]),
             ]
         );
     }
