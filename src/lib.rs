@@ -8,6 +8,7 @@
 //! annotations/ --ingest--> durations --fit--> svtnn --train--> policies --schedule--> plans
 //! ```
 //!
+//! * [`domain`] holds the keys every stage shares: subtask types, skill levels, executor kinds.
 //! * [`ingest`] reads annotation files of many tools into raw records with diagnostics.
 //! * [`durations`] maps and validates them into the duration table (Parquet) and its QA tables.
 //! * [`svtnn`] is the neutrosophic-number library and the empirical-quantile fit.
@@ -40,6 +41,7 @@
 pub mod artifacts;
 pub mod cli;
 pub mod config;
+pub mod domain;
 pub mod durations;
 pub mod ingest;
 pub mod pipeline;

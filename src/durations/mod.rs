@@ -12,7 +12,6 @@
 //! nothing is dropped without a row saying why.
 
 pub mod config;
-mod keys;
 mod segment;
 mod sources;
 mod summary;
@@ -23,7 +22,6 @@ mod workers;
 use std::path::PathBuf;
 
 pub use config::{IngestConfig, Policy};
-pub use keys::{KeyError, Skill, Subtask};
 pub use segment::{QaRow, Segment};
 pub use sources::{collect_sources, Source, Sources};
 pub(crate) use summary::toml_key;
@@ -36,6 +34,7 @@ pub use validate::map_label;
 pub use workers::{parse_workers, read_workers};
 
 use crate::artifacts::{self, hash_input, Spec, Store, Written};
+use crate::domain::Subtask;
 use crate::progress::Progress;
 
 /// The artifact kind this stage writes.

@@ -2,7 +2,7 @@
 
 use serde::Serialize;
 
-use super::keys::{Skill, Subtask};
+use crate::domain::{Skill, Subtask};
 use crate::ingest::{Name, RecordId};
 
 /// One observed execution of one subtask, mapped and validated.

@@ -4,8 +4,8 @@ use std::collections::BTreeMap;
 
 use serde::{Deserialize, Serialize};
 
-use super::keys::{Skill, Subtask};
 use super::validate::Qa;
+use crate::domain::{Skill, Subtask};
 
 /// Accepted segments of one (subtask, skill) group.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]

@@ -7,9 +7,9 @@ use std::path::Path;
 
 use polars::prelude::*;
 
-use super::keys::{Skill, Subtask};
 use super::segment::{QaRow, Segment};
 use super::Error;
+use crate::domain::{Skill, Subtask};
 
 /// Column order of `segments.parquet`.
 pub const SEGMENT_COLUMNS: &[&str] = &[

@@ -7,9 +7,9 @@
 use std::collections::BTreeMap;
 
 use super::config::{IngestConfig, Policy};
-use super::keys::{Skill, Subtask};
 use super::segment::{QaRow, Segment};
 use super::Error;
+use crate::domain::{Skill, Subtask};
 use crate::ingest::{FastMap, Instant, Name, Parsed, RawSegment, SegmentKind};
 use crate::video::{frame_to_micros, VideoInfo, VideoManifest};
 

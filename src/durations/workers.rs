@@ -3,8 +3,8 @@
 use std::collections::BTreeMap;
 use std::path::Path;
 
-use super::keys::Skill;
 use super::Error;
+use crate::domain::Skill;
 
 /// Reads a workers file into worker id → skill.
 ///

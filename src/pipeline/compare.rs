@@ -16,7 +16,7 @@ use serde::Serialize;
 
 use super::train::LoadedPolicy;
 use crate::config::Pipeline;
-use crate::durations::Skill;
+use crate::domain::Skill;
 use crate::rl::infer::Decode;
 use crate::rl::instances::{realize, Sampler};
 use crate::sched::dispatch::best_rule;

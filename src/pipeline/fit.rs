@@ -150,7 +150,8 @@ fn compared(
 
 /// Observations grouped by (subtask, skill), in a fixed order.
 fn group(samples: &[Sample]) -> Vec<GroupInput> {
-    let mut groups: BTreeMap<(durations::Subtask, durations::Skill), GroupInput> = BTreeMap::new();
+    let mut groups: BTreeMap<(crate::domain::Subtask, crate::domain::Skill), GroupInput> =
+        BTreeMap::new();
     for s in samples {
         let g = groups
             .entry((s.subtask, s.skill))

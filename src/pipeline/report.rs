@@ -371,7 +371,7 @@ pub fn report(
         })
         .collect();
 
-    let histograms: Vec<String> = durations::Subtask::ALL
+    let histograms: Vec<String> = crate::domain::Subtask::ALL
         .iter()
         .map(|s| format!("figures/svtnn-{}.svg", s.id()))
         .filter(|f| {

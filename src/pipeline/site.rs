@@ -20,7 +20,8 @@ use std::path::{Path, PathBuf};
 use anyhow::{bail, Context};
 use serde::Serialize;
 
-use crate::durations::{self, IngestConfig, Subtask};
+use crate::domain::Subtask;
+use crate::durations::{self, IngestConfig};
 
 /// What to set up.
 #[derive(Debug, Clone)]

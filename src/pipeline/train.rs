@@ -18,7 +18,8 @@ use serde::{Deserialize, Serialize};
 
 use crate::artifacts::{Spec, Store, Upstream, Written};
 use crate::config::Pipeline;
-use crate::durations::{Skill, Subtask};
+use crate::domain::ExecutorKind;
+use crate::domain::{Skill, Subtask};
 use crate::progress::Progress;
 use crate::report::{line_chart, Series};
 use crate::rl::config::{Family, TrainConfig};
@@ -27,7 +28,7 @@ use crate::rl::instances::Sampler;
 use crate::rl::model::{Policy, PolicyConfig};
 use crate::rl::train::{self as rl_train, IterationMetrics, Trained};
 use crate::sched::durations::DurationTable;
-use crate::sched::executor::{ExecutorConfig, ExecutorKind};
+use crate::sched::executor::ExecutorConfig;
 use crate::sched::problem::Problem;
 
 /// The artifact kind this stage writes.

@@ -11,7 +11,7 @@
 //! precedence chain of shortest durations), a lower bound of the makespan, so features of a small
 //! and a large mesh fall in the same range.
 
-use crate::sched::executor::ExecutorKind;
+use crate::domain::ExecutorKind;
 use crate::sched::problem::Problem;
 
 /// Features per subtask node: status one-hot (waiting, ready, scheduled, finished), mean a1..a4,

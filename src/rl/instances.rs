@@ -4,7 +4,7 @@
 use rand::Rng;
 
 use super::config::{Family, InstanceRanges, Range};
-use crate::durations::Skill;
+use crate::domain::Skill;
 use crate::sched::durations::DurationTable;
 use crate::sched::executor::ExecutorConfig;
 use crate::sched::instance::{Instance, InstanceError};
@@ -134,7 +134,7 @@ impl Sampler<'_> {
 /// eligible count capped at `machines`). Tasks `J<j>.O<k>` chain within a job, as `fjsp.rs`
 /// reads Brandimarte files.
 pub fn random_fjsp(rng: &mut impl Rng, name: &str, jobs: u32, machines: u32) -> Instance {
-    use crate::sched::executor::ExecutorKind;
+    use crate::domain::ExecutorKind;
     use crate::sched::instance::{DurationSpec, ExecutorSpec, TaskSpec};
     let mut inst = Instance {
         name: name.to_string(),

@@ -4,7 +4,7 @@
 //! both plug in without `sched` knowing how they were made. Robots are crisp (see `executor`).
 //! Deterministic planning uses the graded mean of the scaled SVTNN as its point estimate.
 
-use crate::durations::{Skill, Subtask};
+use crate::domain::{Skill, Subtask};
 use crate::svtnn::Svtnn;
 use std::collections::HashMap;
 

@@ -11,7 +11,7 @@ use super::durations::ObservedTable;
 use super::execute::{ExecOptions, PlanRunner};
 use super::plan::Plan;
 use super::problem::Problem;
-use crate::durations::{Skill, Subtask};
+use crate::domain::{Skill, Subtask};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use rayon::prelude::*;

@@ -3,42 +3,10 @@
 //! Workers can do every subtask and have uncertain durations (see `durations`); robots do what their
 //! rate table lists, at a crisp rate per unit. Team composition is `team`'s job.
 
-use crate::durations::{Skill, Subtask};
+use crate::domain::ExecutorKind;
+use crate::domain::{Skill, Subtask};
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
-use std::fmt;
-
-/// Kind of executor.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum ExecutorKind {
-    /// Human worker (W).
-    Worker,
-    /// Placing robot (P).
-    PlacingRobot,
-    /// Tying robot (T).
-    TyingRobot,
-    /// A generic machine, as in FJSP benchmark instances (M).
-    Machine,
-}
-
-impl ExecutorKind {
-    /// Humans are the class the safety rule separates from machines.
-    pub fn is_human(self) -> bool {
-        self == ExecutorKind::Worker
-    }
-}
-
-impl fmt::Display for ExecutorKind {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        f.write_str(match self {
-            ExecutorKind::Worker => "worker",
-            ExecutorKind::PlacingRobot => "placing_robot",
-            ExecutorKind::TyingRobot => "tying_robot",
-            ExecutorKind::Machine => "machine",
-        })
-    }
-}
 
 /// One executor of a team.
 #[derive(Clone, Debug, PartialEq, Eq, Hash)]

@@ -5,8 +5,8 @@
 //! token keeps its line so errors can say where they are. The header's machine count is taken as
 //! given: machines that no operation uses are allowed (mk06, mk08, mk10 have some).
 
-use super::executor::ExecutorKind;
 use super::instance::{DurationSpec, ExecutorSpec, Instance, TaskSpec};
+use crate::domain::ExecutorKind;
 
 /// Error in an `.fjs` file.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]

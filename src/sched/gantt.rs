@@ -7,7 +7,7 @@
 
 use super::instance::Instance;
 use super::schedule::Schedule;
-use crate::durations::Subtask;
+use crate::domain::Subtask;
 use plotters::element::DashedPathElement;
 use plotters::prelude::*;
 use std::collections::HashMap;

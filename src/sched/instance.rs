@@ -5,9 +5,10 @@
 //! the instance's consistency and indexing it for the solvers is `problem`'s job.
 
 use super::durations::{point_estimate, DurationModel};
-use super::executor::{Executor, ExecutorConfig, ExecutorError, ExecutorKind};
+use super::executor::{Executor, ExecutorConfig, ExecutorError};
 use super::task_model::TaskModel;
-use crate::durations::{Skill, Subtask};
+use crate::domain::ExecutorKind;
+use crate::domain::{Skill, Subtask};
 use crate::svtnn::Svtnn;
 use serde::{Deserialize, Serialize};
 

@@ -4,9 +4,9 @@
 //! pair is absent), predecessors and successors flat adjacency lists. Every solver, the simulator
 //! and the evaluator work on a `Problem`; only `schedule` and `check` go back to ids.
 
-use super::executor::ExecutorKind;
 use super::instance::Instance;
-use crate::durations::{Skill, Subtask};
+use crate::domain::ExecutorKind;
+use crate::domain::{Skill, Subtask};
 use crate::svtnn::Svtnn;
 use std::collections::HashMap;
 

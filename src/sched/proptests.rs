@@ -5,13 +5,13 @@ use super::bnb::{solve as bnb, BnbConfig};
 use super::bound::lower_bound;
 use super::check::{check, CheckOptions};
 use super::dispatch::{plan_with_rule, Rule};
-use super::executor::ExecutorKind;
 use super::ga::{solve as ga, GaConfig};
 use super::instance::{DurationSpec, ExecutorSpec, Instance, TaskSpec};
 use super::plan::Plan;
 use super::problem::Problem;
 use super::schedule::Schedule;
 use super::sim::{Mode, SimOptions};
+use crate::domain::ExecutorKind;
 use proptest::prelude::*;
 
 /// (n tasks, m executors, predecessor picks, capability masks, durations, zones, human flags)

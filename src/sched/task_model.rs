@@ -10,7 +10,7 @@
 //! how "edges after their two corners" is written). The result is a petgraph DAG checked for cycles.
 //! Durations and executors are left to `executor`, `durations` and `instance`.
 
-use crate::durations::Subtask;
+use crate::domain::Subtask;
 use petgraph::algo::toposort;
 use petgraph::graph::{DiGraph, NodeIndex};
 use serde::{Deserialize, Serialize};

@@ -1,7 +1,8 @@
 //! Teams: a count per executor kind parsed from text such as `3W+1P+6T`, plus worker skills.
 
-use super::executor::{Executor, ExecutorKind};
-use crate::durations::Skill;
+use super::executor::Executor;
+use crate::domain::ExecutorKind;
+use crate::domain::Skill;
 use serde::{Deserialize, Serialize};
 use std::fmt;
 use std::str::FromStr;

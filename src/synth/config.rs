@@ -8,8 +8,8 @@
 
 use serde::{Deserialize, Serialize};
 
-use super::keys::{Skill, Subtask};
 use super::SynthError;
+use crate::domain::{Skill, Subtask};
 
 /// Configuration of a synthetic observation campaign; `Default` is the shipped campaign.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]

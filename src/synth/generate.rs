@@ -14,11 +14,11 @@ use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 
 use super::config::{AnnotationConfig, SynthConfig};
-use super::keys::Skill;
 use super::mesh::{decompose, WorkItem};
 use super::model::{DurationModel, SegmentDraw};
 use super::truth::{self, GroupTruth};
 use super::SynthError;
+use crate::domain::Skill;
 
 /// A generated worker.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]

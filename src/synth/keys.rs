@@ -3,7 +3,7 @@
 //! The ids match `DESIGN.md` (Domain model): canonical subtask ids with T-codes from Table 1 of the
 //! paper, and the skill levels `apprentice`, `journeyman`, `expert`.
 
-pub use crate::durations::{Skill, Subtask};
+pub use crate::domain::{Skill, Subtask};
 
 /// The labels written into synthetic annotations, each with the canonical subtask id it stands for,
 /// so the ingest label map can map them back.

@@ -8,8 +8,8 @@
 
 use rand::Rng;
 
-use super::keys::Subtask;
 use super::SynthConfig;
+use crate::domain::Subtask;
 
 /// One segment-to-be: a subtask on a group of units.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]

@@ -14,8 +14,8 @@ use rand::Rng;
 use rand_distr::{Distribution, LogNormal};
 
 use super::config::{PerSkill, SynthConfig};
-use super::keys::{Skill, Subtask};
 use super::SynthError;
+use crate::domain::{Skill, Subtask};
 
 /// Milliseconds in an hour.
 const MS_PER_HOUR: f64 = 3_600_000.0;

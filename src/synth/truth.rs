@@ -11,8 +11,8 @@ use serde::{Deserialize, Serialize};
 
 use super::config::SynthConfig;
 use super::generate::{simulate_session, stream};
-use super::keys::{Skill, Subtask};
 use super::model::DurationModel;
+use crate::domain::{Skill, Subtask};
 
 /// Generating model and true per-unit duration quantiles of one (subtask, skill) group.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]

@@ -1,5 +1,7 @@
-//! The canonical keys of a duration table: subtask types and skill levels.
+//! The domain keys every stage shares: subtask types, skill levels and executor kinds.
 //!
+//! They sit at the bottom of the crate (this module imports nothing of hrc), so the stages
+//! (`durations`, `svtnn` fits, `sched`, `rl`, `synth`) name them without importing each other.
 //! Canonical subtask ids follow the paper's Table 1 (DESIGN.md, "Subtask types"); the T-codes
 //! `T1`..`T8` are accepted everywhere as aliases.
 
@@ -170,6 +172,38 @@ impl std::str::FromStr for Skill {
     type Err = KeyError;
     fn from_str(s: &str) -> Result<Self, Self::Err> {
         Skill::parse(s).ok_or_else(|| KeyError::UnknownSkill(s.trim().to_string()))
+    }
+}
+
+/// Kind of executor.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ExecutorKind {
+    /// Human worker (W).
+    Worker,
+    /// Placing robot (P).
+    PlacingRobot,
+    /// Tying robot (T).
+    TyingRobot,
+    /// A generic machine, as in FJSP benchmark instances (M).
+    Machine,
+}
+
+impl ExecutorKind {
+    /// Humans are the class the safety rule separates from machines.
+    pub fn is_human(self) -> bool {
+        self == ExecutorKind::Worker
+    }
+}
+
+impl std::fmt::Display for ExecutorKind {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(match self {
+            ExecutorKind::Worker => "worker",
+            ExecutorKind::PlacingRobot => "placing_robot",
+            ExecutorKind::TyingRobot => "tying_robot",
+            ExecutorKind::Machine => "machine",
+        })
     }
 }
 
