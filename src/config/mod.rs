@@ -5,11 +5,16 @@
 //! (`hrc config show`). Unknown keys are errors with their line and column: a typo never
 //! silently falls back to a default.
 //!
-//! Each stage owns the type of its own section; this module only gathers them.
+//! Each stage library owns the type of its own section and this module gathers them; the
+//! sections of the stages in `pipeline` are defined here (`sections`), so that `config` imports
+//! nothing above the stage libraries.
 
 use std::path::{Path, PathBuf};
 
 use serde::{Deserialize, Serialize};
+
+mod sections;
+pub use sections::{ReportConfig, ScheduleConfig, TeamsConfig};
 
 /// A problem with a pipeline file.
 #[derive(Debug, thiserror::Error)]
@@ -66,13 +71,13 @@ pub struct Pipeline {
     /// `[executors]`: capabilities and robot rates.
     pub executors: crate::sched::executor::ExecutorConfig,
     /// `[schedule]`: how `hrc run` plans the pipeline's case.
-    pub schedule: crate::pipeline::schedule::ScheduleConfig,
+    pub schedule: ScheduleConfig,
     /// `[train]`: the GAT-PPO training run.
     pub train: crate::rl::config::TrainConfig,
     /// `[teams]`: the team composition study.
-    pub teams: crate::pipeline::teams::TeamsConfig,
+    pub teams: TeamsConfig,
     /// `[report]`: the comparisons of `hrc report`.
-    pub report: crate::pipeline::report::ReportConfig,
+    pub report: ReportConfig,
 }
 
 /// The `[pipeline]` section.

@@ -5,7 +5,6 @@
 
 use anyhow::{bail, Context};
 use burn::prelude::Device;
-use serde::{Deserialize, Serialize};
 use statrs::distribution::{ContinuousCDF, StudentsT};
 
 use super::schedule::{self, Budget, Method, PolicyRun};
@@ -33,37 +32,6 @@ use crate::sched::sim::SimOptions;
 pub const KIND: &str = "reports";
 /// Payload format version.
 pub const FORMAT: u32 = 1;
-
-/// The paper's best team per size (its team-composition findings).
-pub const PAPER_TEAMS: [(u32, &str); 3] = [(5, "3W+1P+1T"), (8, "3W+5T"), (10, "3W+1P+6T")];
-
-/// `[report]`: how the comparisons are run.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields, default)]
-pub struct ReportConfig {
-    /// Realizations per plan and source.
-    pub realizations: usize,
-    /// Seed of the GA, the policy's sampling and the realizations.
-    pub seed: u64,
-    /// Policy plans: best of this many samples.
-    pub samples: usize,
-    /// GA evaluation budget (point estimates).
-    pub ga_budget: u64,
-    /// The teams the robustness, ablation and online sections are run on.
-    pub cases: Vec<String>,
-}
-
-impl Default for ReportConfig {
-    fn default() -> Self {
-        ReportConfig {
-            realizations: 2000,
-            seed: 0,
-            samples: 16,
-            ga_budget: 100_000,
-            cases: PAPER_TEAMS.iter().map(|(_, t)| t.to_string()).collect(),
-        }
-    }
-}
 
 /// The report and where it is stored.
 pub struct Reported {
@@ -346,7 +314,7 @@ pub fn report(
         .best
         .iter()
         .map(|best| {
-            let paper = PAPER_TEAMS
+            let paper = crate::sched::team::PAPER_TEAMS
                 .iter()
                 .find(|(s, _)| *s == best.size)
                 .map(|(_, t)| t.to_string());

@@ -14,6 +14,7 @@ use serde::Serialize;
 
 use crate::artifacts::Store;
 use crate::config::Pipeline;
+use crate::config::ScheduleConfig;
 use crate::durations;
 use crate::sched::dispatch::{plan_with_rule, Rule};
 use crate::sched::durations::ObservedTable;
@@ -200,32 +201,6 @@ pub fn plan(
 fn fuzzy_times(p: &Problem, plan: &Plan) -> Option<fuzzy::FuzzyTimes> {
     let any_fuzzy = (0..p.n_tasks()).any(|i| p.fuzzy(i, plan.exec[i] as usize).is_some());
     any_fuzzy.then(|| fuzzy::propagate(p, plan))
-}
-
-/// `[schedule]`: how `hrc run` plans the pipeline's case.
-#[derive(Debug, Clone, PartialEq, Serialize, serde::Deserialize)]
-#[serde(deny_unknown_fields, default)]
-pub struct ScheduleConfig {
-    /// fifo, spt, lpt, mor, mwkr, eft, ga, exact or policy (default ga).
-    pub method: String,
-    /// Evaluation (GA) or node (exact) budget; a count, not a time, so the artifact is the same
-    /// on every machine (default 200000).
-    pub budget: u64,
-    /// Seed of the GA and of policy sampling (default 0).
-    pub seed: u64,
-    /// With method `policy`: the best of this many sampled plans, or greedy when 0 (default 16).
-    pub samples: usize,
-}
-
-impl Default for ScheduleConfig {
-    fn default() -> Self {
-        ScheduleConfig {
-            method: "ga".into(),
-            budget: 200_000,
-            seed: 0,
-            samples: 16,
-        }
-    }
 }
 
 impl ScheduleConfig {

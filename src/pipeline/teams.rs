@@ -22,6 +22,7 @@ use super::schedule::{self, Budget, Method, PolicyRun};
 use super::train::LoadedPolicy;
 use crate::artifacts::{Spec, Store, Upstream, Written};
 use crate::config::Pipeline;
+use crate::config::TeamsConfig;
 use crate::domain::ExecutorKind;
 use crate::durations::{write_columns, Values};
 use crate::progress::Progress;
@@ -37,40 +38,6 @@ use crate::sched::team::Team;
 pub const KIND: &str = "teams";
 /// Payload format version.
 pub const FORMAT: u32 = 1;
-
-/// `[teams]`: what the study enumerates and how it evaluates.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields, default)]
-pub struct TeamsConfig {
-    /// Team sizes (executors per team).
-    pub sizes: Vec<u32>,
-    /// Planning methods; the first ranks the teams (default policy, ga, mwkr).
-    pub methods: Vec<String>,
-    /// Monte Carlo realizations per plan.
-    pub realizations: usize,
-    /// Seed of planning (GA, policy sampling) and of the realizations.
-    pub seed: u64,
-    /// GA evaluation budget per team.
-    pub ga_budget: u64,
-    /// Policy plans: the best of this many samples, or greedy when 0.
-    pub samples: usize,
-    /// Skip teams whose expected-makespan lower bound reaches the best E[C] of their size.
-    pub prune: bool,
-}
-
-impl Default for TeamsConfig {
-    fn default() -> Self {
-        TeamsConfig {
-            sizes: vec![5, 8, 10],
-            methods: vec!["policy".into(), "ga".into(), "mwkr".into()],
-            realizations: 1000,
-            seed: 0,
-            ga_budget: 20_000,
-            samples: 16,
-            prune: true,
-        }
-    }
-}
 
 impl TeamsConfig {
     /// Rejects settings that cannot run, naming the key.

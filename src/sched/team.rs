@@ -43,6 +43,9 @@ pub enum TeamError {
     },
 }
 
+/// The paper's best team per size (its team-composition findings).
+pub const PAPER_TEAMS: [(u32, &str); 3] = [(5, "3W+1P+1T"), (8, "3W+5T"), (10, "3W+1P+6T")];
+
 /// Team composition: counts per kind.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
 pub struct Team {

@@ -1,0 +1,96 @@
+//! The sections of the stages that live in `pipeline` (`[schedule]`, `[teams]`, `[report]`):
+//! plain data with their defaults, here so that `config` needs nothing above it. Their
+//! checks and conversions are `impl` blocks beside the stage that runs them.
+
+use serde::{Deserialize, Serialize};
+
+/// `[schedule]`: how `hrc run` plans the pipeline's case.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct ScheduleConfig {
+    /// fifo, spt, lpt, mor, mwkr, eft, ga, exact or policy (default ga).
+    pub method: String,
+    /// Evaluation (GA) or node (exact) budget; a count, not a time, so the artifact is the same
+    /// on every machine (default 200000).
+    pub budget: u64,
+    /// Seed of the GA and of policy sampling (default 0).
+    pub seed: u64,
+    /// With method `policy`: the best of this many sampled plans, or greedy when 0 (default 16).
+    pub samples: usize,
+}
+
+impl Default for ScheduleConfig {
+    fn default() -> Self {
+        ScheduleConfig {
+            method: "ga".into(),
+            budget: 200_000,
+            seed: 0,
+            samples: 16,
+        }
+    }
+}
+
+/// `[teams]`: what the study enumerates and how it evaluates.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct TeamsConfig {
+    /// Team sizes (executors per team).
+    pub sizes: Vec<u32>,
+    /// Planning methods; the first ranks the teams (default policy, ga, mwkr).
+    pub methods: Vec<String>,
+    /// Monte Carlo realizations per plan.
+    pub realizations: usize,
+    /// Seed of planning (GA, policy sampling) and of the realizations.
+    pub seed: u64,
+    /// GA evaluation budget per team.
+    pub ga_budget: u64,
+    /// Policy plans: the best of this many samples, or greedy when 0.
+    pub samples: usize,
+    /// Skip teams whose expected-makespan lower bound reaches the best E[C] of their size.
+    pub prune: bool,
+}
+
+impl Default for TeamsConfig {
+    fn default() -> Self {
+        TeamsConfig {
+            sizes: vec![5, 8, 10],
+            methods: vec!["policy".into(), "ga".into(), "mwkr".into()],
+            realizations: 1000,
+            seed: 0,
+            ga_budget: 20_000,
+            samples: 16,
+            prune: true,
+        }
+    }
+}
+
+/// `[report]`: how the comparisons are run.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct ReportConfig {
+    /// Realizations per plan and source.
+    pub realizations: usize,
+    /// Seed of the GA, the policy's sampling and the realizations.
+    pub seed: u64,
+    /// Policy plans: best of this many samples.
+    pub samples: usize,
+    /// GA evaluation budget (point estimates).
+    pub ga_budget: u64,
+    /// The teams the robustness, ablation and online sections are run on.
+    pub cases: Vec<String>,
+}
+
+impl Default for ReportConfig {
+    fn default() -> Self {
+        ReportConfig {
+            realizations: 2000,
+            seed: 0,
+            samples: 16,
+            ga_budget: 100_000,
+            cases: crate::sched::team::PAPER_TEAMS
+                .iter()
+                .map(|(_, t)| t.to_string())
+                .collect(),
+        }
+    }
+}
