@@ -100,15 +100,36 @@ impl Store {
         if self.latest(kind)?.as_deref() == Some(id) {
             return Ok(());
         }
-        let kind_dir = self.kind_dir(kind);
-        let temp = kind_dir.join(format!(
-            ".latest-{}-{}",
-            std::process::id(),
-            TEMP_COUNTER.fetch_add(1, Ordering::Relaxed)
-        ));
-        write_synced(&temp, format!("{id}\n").as_bytes())?;
-        let target = kind_dir.join(LATEST_FILE);
-        std::fs::rename(&temp, &target).map_err(|e| Error::io("renaming", &target, e))
+        let target = self.kind_dir(kind).join(LATEST_FILE);
+        write_file_atomically(&target, format!("{id}\n").as_bytes())
+            .map_err(|e| Error::io("writing", &target, e))
+    }
+}
+
+/// Writes a whole file so that a reader sees the old content or the new, never a part: the
+/// bytes go to a synced temporary dot-file beside `path` (unique per process and call), which
+/// is then renamed over it. The one helper for every file hrc replaces in place (`latest`,
+/// the videos manifest, proposals).
+pub fn write_file_atomically(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
+    use std::io::Write;
+    let name = path
+        .file_name()
+        .map_or_else(|| "file".into(), |n| n.to_string_lossy());
+    let temp = path.with_file_name(format!(
+        ".{name}.{}-{}.tmp",
+        std::process::id(),
+        TEMP_COUNTER.fetch_add(1, Ordering::Relaxed)
+    ));
+    let written = std::fs::File::create(&temp).and_then(|mut file| {
+        file.write_all(bytes)?;
+        file.sync_all()
+    });
+    match written.and_then(|()| std::fs::rename(&temp, path)) {
+        Ok(()) => Ok(()),
+        Err(e) => {
+            let _ = std::fs::remove_file(&temp);
+            Err(e)
+        }
     }
 }
 
@@ -269,6 +290,27 @@ fn sync_dir(dir: &Path) {
 mod tests {
     use super::*;
     use crate::artifacts::manifest::Upstream;
+
+    #[test]
+    fn an_atomic_write_replaces_the_file_and_leaves_no_temporary_behind() {
+        let tmp = tempfile::tempdir().unwrap();
+        let path = tmp.path().join("manifest.csv");
+        write_file_atomically(&path, b"old\n").unwrap();
+        write_file_atomically(&path, b"new\n").unwrap();
+        assert_eq!(std::fs::read(&path).unwrap(), b"new\n");
+        let names: Vec<_> = std::fs::read_dir(tmp.path())
+            .unwrap()
+            .map(|e| e.unwrap().file_name())
+            .collect();
+        assert_eq!(names, vec![std::ffi::OsString::from("manifest.csv")]);
+        let missing = tmp.path().join("no-such-folder").join("f");
+        assert!(write_file_atomically(&missing, b"x").is_err());
+        // A folder where the file should go: the rename fails and the temporary is removed.
+        std::fs::create_dir(tmp.path().join("taken")).unwrap();
+        std::fs::write(tmp.path().join("taken").join("inside"), b"").unwrap();
+        assert!(write_file_atomically(&tmp.path().join("taken"), b"x").is_err());
+        assert_eq!(std::fs::read_dir(tmp.path()).unwrap().count(), 2);
+    }
 
     fn spec(config: i64) -> Spec {
         Spec {

@@ -141,13 +141,7 @@ pub fn write_manifest(path: &Path, rows: &[Probe]) -> Result<(), Error> {
         ])?;
     }
     let bytes = w.into_inner().map_err(|e| write_err(e.into_error()))?;
-    let tmp = path.with_file_name(format!(
-        ".{}.tmp",
-        path.file_name()
-            .map_or("manifest.csv".into(), |n| n.to_string_lossy())
-    ));
-    std::fs::write(&tmp, bytes).map_err(write_err)?;
-    std::fs::rename(&tmp, path).map_err(write_err)
+    crate::artifacts::write_file_atomically(path, &bytes).map_err(write_err)
 }
 
 /// The last path component, so `raw/a.mp4`, `a.mp4` and `C:\v\a.mp4` all match `a.mp4`.

@@ -221,7 +221,7 @@ fn write_file(path: &Path, bytes: &[u8]) -> Result<(), Error> {
             source,
         })?;
     }
-    std::fs::write(path, bytes).map_err(|source| Error::Write {
+    crate::artifacts::write_file_atomically(path, bytes).map_err(|source| Error::Write {
         path: path.to_path_buf(),
         source,
     })
