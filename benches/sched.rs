@@ -7,7 +7,7 @@ mod common;
 
 use common::rebar15;
 use criterion::{criterion_group, criterion_main, Criterion, Throughput};
-use hrc::sched::dispatch::{plan_with_rule, Rule};
+use hrc::sched::dispatch::{plan_with_rule, DispatchRule};
 use hrc::sched::evaluate::{makespans, McConfig, Realizations};
 use hrc::sched::execute::ExecOptions;
 use hrc::sched::fjsp::parse_fjs;
@@ -52,7 +52,8 @@ fn decisions(c: &mut Criterion) {
 
 fn monte_carlo(c: &mut Criterion) {
     let p = rebar15();
-    let plan = plan_with_rule(&p, Rule::Mwkr, SimOptions::default()).expect("rule plans are total");
+    let plan = plan_with_rule(&p, DispatchRule::Mwkr, SimOptions::default())
+        .expect("rule plans are total");
     let cfg = McConfig {
         realizations: 10_000,
         seed: 1,

@@ -5,7 +5,7 @@
 use std::path::Path;
 
 use hrc::ingest::{
-    detect, parse, Format, Instant, ParseOptions, Parsed, RawSegment, Rule, SegmentKind,
+    detect, parse, Format, ParseOptions, Parsed, QaRule, RawSegment, SegmentKind, Timestamp,
 };
 
 const DIR: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/data/fixtures/");
@@ -24,8 +24,8 @@ fn seg<'a>(p: &'a Parsed, record: &str) -> &'a RawSegment {
         .unwrap_or_else(|| panic!("no segment {record}"))
 }
 
-fn us(v: i64) -> Instant {
-    Instant::Micros(v)
+fn us(v: i64) -> Timestamp {
+    Timestamp::Micros(v)
 }
 
 fn count(p: &Parsed, kind: SegmentKind) -> usize {
@@ -75,7 +75,7 @@ fn boris_project() {
     assert_eq!(
         (d.rule, d.record.as_str()),
         (
-            Rule::UnpairedState,
+            QaRule::UnpairedState,
             r#"observation "live not paired" event 12"#
         )
     );
@@ -124,7 +124,7 @@ fn boris_aggregated_export() {
         ),
         (10, 8)
     );
-    assert_eq!(p.warnings[0].rule, Rule::PlaylistClock);
+    assert_eq!(p.warnings[0].rule, QaRule::PlaylistClock);
     // line 2: STATE s, Start 1.800, Stop 8.125.
     let s = seg(&p, "line 2");
     assert_eq!((s.start, s.end), (us(1_800_000), us(8_125_000)));
@@ -206,14 +206,20 @@ fn cvat() {
     assert_eq!((p.segments.len(), p.diagnostics.len()), (3, 0));
     // track 0 (II): frame 10 outside=0, frame 13 outside=1 -> [10, 13).
     let s = seg(&p, "track 0 shape frame 10");
-    assert_eq!((s.start, s.end), (Instant::Frame(10), Instant::Frame(13)));
+    assert_eq!(
+        (s.start, s.end),
+        (Timestamp::Frame(10), Timestamp::Frame(13))
+    );
     assert_eq!((&*s.video, &*s.worker, &*s.label), ("t.mp4", "0", "II"));
     // track 1 (klhg): attribute hgl=hgkf on the opening shape.
     let s = seg(&p, "track 1 shape frame 10");
     assert_eq!((&*s.label, s.modifiers.as_str()), ("klhg", "hgl=hgkf"));
     // track 2 (II): polyline frame 13 outside=0, frame 16 outside=1 -> [13, 16).
     let s = seg(&p, "track 2 shape frame 13");
-    assert_eq!((s.start, s.end), (Instant::Frame(13), Instant::Frame(16)));
+    assert_eq!(
+        (s.start, s.end),
+        (Timestamp::Frame(13), Timestamp::Frame(16))
+    );
     assert_eq!(p.fps, None);
 }
 
@@ -229,7 +235,7 @@ fn label_studio() {
     let s = seg(&p, "task 427616 annotation 1478 result 1");
     assert_eq!(
         (s.start, s.end, &*s.label),
-        (Instant::Frame(0), Instant::Frame(10), "Car")
+        (Timestamp::Frame(0), Timestamp::Frame(10), "Car")
     );
     assert_eq!(
         (&*s.video, &*s.worker),
@@ -237,7 +243,10 @@ fn label_studio() {
     );
     // result 2: [{start 5, end 15}] croquet_ball -> [4, 15).
     let s = seg(&p, "task 427616 annotation 1478 result 2");
-    assert_eq!((s.start, s.end), (Instant::Frame(4), Instant::Frame(15)));
+    assert_eq!(
+        (s.start, s.end),
+        (Timestamp::Frame(4), Timestamp::Frame(15))
+    );
 }
 
 #[test]

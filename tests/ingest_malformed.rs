@@ -5,7 +5,7 @@
 use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
 
-use hrc::ingest::{parse, Format, ParseOptions, Parsed, Rule};
+use hrc::ingest::{parse, Format, ParseOptions, Parsed, QaRule};
 
 const DIR: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/data/malformed/");
 
@@ -14,7 +14,7 @@ enum Expect {
     /// A `ParseError` whose record is this.
     Error(&'static str),
     /// A parse with these (record, rule) diagnostics, in order, and this many segments.
-    Rows(usize, &'static [(&'static str, Rule)]),
+    Rows(usize, &'static [(&'static str, QaRule)]),
 }
 
 use Expect::{Error, Rows};
@@ -34,17 +34,17 @@ const CORPUS: &[(&str, Format, Expect)] = &[
     (
         "native_negative_time.csv",
         Format::NativeCsv,
-        Rows(0, &[("line 2", Rule::NegativeTime)]),
+        Rows(0, &[("line 2", QaRule::NegativeTime)]),
     ),
     (
         "native_huge_number.csv",
         Format::NativeCsv,
-        Rows(0, &[("line 2", Rule::Unparseable)]),
+        Rows(0, &[("line 2", QaRule::Unparseable)]),
     ),
     (
         "native_wrong_type.csv",
         Format::NativeCsv,
-        Rows(0, &[("line 2", Rule::Unparseable)]),
+        Rows(0, &[("line 2", QaRule::Unparseable)]),
     ),
     (
         "boris_truncated.boris",
@@ -62,9 +62,9 @@ const CORPUS: &[(&str, Format, Expect)] = &[
         Rows(
             1,
             &[
-                (r#"observation "obs" event 1"#, Rule::Unparseable),
-                (r#"observation "obs" event 4"#, Rule::Unparseable),
-                (r#"observation "obs" event 5"#, Rule::Unparseable),
+                (r#"observation "obs" event 1"#, QaRule::Unparseable),
+                (r#"observation "obs" event 4"#, QaRule::Unparseable),
+                (r#"observation "obs" event 5"#, QaRule::Unparseable),
             ],
         ),
     ),
@@ -76,7 +76,7 @@ const CORPUS: &[(&str, Format, Expect)] = &[
     (
         "boris_aggregated_na.tsv",
         Format::BorisAggregated,
-        Rows(1, &[("line 2", Rule::MissingField)]),
+        Rows(1, &[("line 2", QaRule::MissingField)]),
     ),
     ("elan_truncated.eaf", Format::Elan, Error("byte 511")),
     (
@@ -85,12 +85,12 @@ const CORPUS: &[(&str, Format, Expect)] = &[
         Rows(
             0,
             &[
-                ("annotation a1", Rule::Unparseable),
-                ("annotation a2", Rule::UnalignedSlot),
-                ("annotation a3", Rule::Unparseable),
-                ("annotation a4", Rule::DanglingRef),
-                ("annotation a5", Rule::DanglingRef),
-                ("annotation a6", Rule::DanglingRef),
+                ("annotation a1", QaRule::Unparseable),
+                ("annotation a2", QaRule::UnalignedSlot),
+                ("annotation a3", QaRule::Unparseable),
+                ("annotation a4", QaRule::DanglingRef),
+                ("annotation a5", QaRule::DanglingRef),
+                ("annotation a6", QaRule::DanglingRef),
             ],
         ),
     ),
@@ -101,9 +101,9 @@ const CORPUS: &[(&str, Format, Expect)] = &[
         Rows(
             0,
             &[
-                ("track 7 shape", Rule::Unparseable),
-                ("track 7 shape frame -4", Rule::NegativeTime),
-                ("track 7 shape frame 5", Rule::UnclosedTrack),
+                ("track 7 shape", QaRule::Unparseable),
+                ("track 7 shape frame -4", QaRule::NegativeTime),
+                ("track 7 shape frame 5", QaRule::UnclosedTrack),
             ],
         ),
     ),
@@ -118,15 +118,24 @@ const CORPUS: &[(&str, Format, Expect)] = &[
         Rows(
             0,
             &[
-                ("task 1 annotation 10 result r1 range 1", Rule::Unparseable),
-                ("task 1 annotation 10 result r1 range 2", Rule::NegativeTime),
+                (
+                    "task 1 annotation 10 result r1 range 1",
+                    QaRule::Unparseable,
+                ),
+                (
+                    "task 1 annotation 10 result r1 range 2",
+                    QaRule::NegativeTime,
+                ),
                 (
                     "task 1 annotation 10 result r1 range 3",
-                    Rule::EndBeforeStart,
+                    QaRule::EndBeforeStart,
                 ),
-                ("task 1 annotation 10 result r1 range 4", Rule::Unparseable),
-                ("task 1 annotation 10 result r2", Rule::NotTemporal),
-                ("task 1 annotation 11 result r3", Rule::Cancelled),
+                (
+                    "task 1 annotation 10 result r1 range 4",
+                    QaRule::Unparseable,
+                ),
+                ("task 1 annotation 10 result r2", QaRule::NotTemporal),
+                ("task 1 annotation 11 result r3", QaRule::Cancelled),
             ],
         ),
     ),
@@ -137,10 +146,10 @@ const CORPUS: &[(&str, Format, Expect)] = &[
         Rows(
             0,
             &[
-                ("metadata m1", Rule::MissingField),
-                ("metadata m2", Rule::Unparseable),
-                ("metadata m3", Rule::NotTemporal),
-                ("metadata m4", Rule::Unparseable),
+                ("metadata m1", QaRule::MissingField),
+                ("metadata m2", QaRule::Unparseable),
+                ("metadata m3", QaRule::NotTemporal),
+                ("metadata m4", QaRule::Unparseable),
             ],
         ),
     ),
@@ -155,12 +164,12 @@ const CORPUS: &[(&str, Format, Expect)] = &[
         Rows(
             0,
             &[
-                ("video v1 annotation 1", Rule::NegativeTime),
-                ("video v1 annotation 2", Rule::Unparseable),
-                ("video v1 annotation 3", Rule::ZeroLength),
-                ("video v1 annotation 4", Rule::Unparseable),
-                ("video v1 annotation 5", Rule::MissingField),
-                ("video v1 annotation 6", Rule::MissingField),
+                ("video v1 annotation 1", QaRule::NegativeTime),
+                ("video v1 annotation 2", QaRule::Unparseable),
+                ("video v1 annotation 3", QaRule::ZeroLength),
+                ("video v1 annotation 4", QaRule::Unparseable),
+                ("video v1 annotation 5", QaRule::MissingField),
+                ("video v1 annotation 6", QaRule::MissingField),
             ],
         ),
     ),
@@ -204,7 +213,7 @@ fn each_file_gives_its_expected_outcome() {
                 );
             }
             (Ok(p), Rows(segments, rows)) => {
-                let got: Vec<(&str, Rule)> = p
+                let got: Vec<(&str, QaRule)> = p
                     .diagnostics
                     .iter()
                     .map(|d| (d.record.as_str(), d.rule))

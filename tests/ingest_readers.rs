@@ -2,7 +2,7 @@
 
 use std::path::Path;
 
-use hrc::ingest::{detect, parse, Format, Instant, ParseOptions, Parsed, Rule, SegmentKind};
+use hrc::ingest::{detect, parse, Format, ParseOptions, Parsed, QaRule, SegmentKind, Timestamp};
 
 fn read(name: &str, text: &str, format: Format) -> Parsed {
     parse(
@@ -28,7 +28,7 @@ fn spans(p: &Parsed) -> Vec<(String, String, i64, i64)> {
         .collect()
 }
 
-fn rules(p: &Parsed) -> Vec<Rule> {
+fn rules(p: &Parsed) -> Vec<QaRule> {
     p.diagnostics.iter().map(|d| d.rule).collect()
 }
 
@@ -110,9 +110,9 @@ fn boris_pairs_by_subject_code_and_modifier() {
     assert_eq!(
         rules(&p),
         vec![
-            Rule::UnknownBehavior,
-            Rule::UnpairedState,
-            Rule::UnpairedState
+            QaRule::UnknownBehavior,
+            QaRule::UnpairedState,
+            QaRule::UnpairedState
         ]
     );
 }
@@ -130,7 +130,7 @@ fn boris_playlist_crossing_and_past_the_end() {
         own(&[("No focal subject", "tie", 2_000_000, 4_500_000)])
     );
     assert_eq!(&*p.segments[0].video, "b.mp4");
-    assert_eq!(rules(&p), vec![Rule::CrossesMedia, Rule::UnknownMedia]);
+    assert_eq!(rules(&p), vec![QaRule::CrossesMedia, QaRule::UnknownMedia]);
 }
 
 #[test]
@@ -162,7 +162,7 @@ fn boris_tabular_current_layout_with_decimal_comma() {
         (s.start_frame, s.end_frame, s.fps),
         (Some(45), Some(90), Some(30.0))
     );
-    assert_eq!(rules(&p), vec![Rule::UnpairedState]);
+    assert_eq!(rules(&p), vec![QaRule::UnpairedState]);
     assert_eq!(p.diagnostics[0].record, "line 4");
 }
 
@@ -185,7 +185,7 @@ fn boris_aggregated_current_layout() {
         (Some(30), Some(75))
     );
     assert_eq!((p.fps, p.media_duration_s), (Some(30.0), Some(60.0)));
-    assert_eq!(rules(&p), vec![Rule::EndBeforeStart]);
+    assert_eq!(rules(&p), vec![QaRule::EndBeforeStart]);
 }
 
 #[test]
@@ -202,10 +202,10 @@ tie &amp; bind</ANNOTATION_VALUE></ALIGNABLE_ANNOTATION></ANNOTATION>
     assert_eq!(spans(&p), own(&[("W1", "tie & bind", 25, 50)]));
     assert_eq!(
         (p.segments[0].start, p.fps),
-        (Instant::Frame(25), Some(25.0))
+        (Timestamp::Frame(25), Some(25.0))
     );
     assert_eq!(&*p.segments[0].video, "site 1.mp4");
-    assert_eq!(rules(&p), vec![Rule::ZeroLength]);
+    assert_eq!(rules(&p), vec![QaRule::ZeroLength]);
 }
 
 #[test]
@@ -270,7 +270,7 @@ fn label_studio_export_list_with_rectangles_and_seconds() {
         (&*p.segments[0].video, p.segments[0].session.as_str()),
         ("site.mp4", "5")
     );
-    assert_eq!(p.segments[2].start, Instant::Micros(3_100_000));
+    assert_eq!(p.segments[2].start, Timestamp::Micros(3_100_000));
     assert_eq!(p.fps, Some(30.0));
 }
 
@@ -330,7 +330,7 @@ fn thumos_lines_and_video_option() {
     assert_eq!(spans(&p), own(&[("", "Ambiguous", 1_000_000, 2_500_000)]));
     assert_eq!(
         (rules(&p), p.diagnostics[0].record.as_str()),
-        (vec![Rule::Unparseable], "line 3")
+        (vec![QaRule::Unparseable], "line 3")
     );
     let empty = read("Diving_val.txt", "", Format::ThumosText);
     assert!(empty.segments.is_empty() && empty.diagnostics.is_empty());

@@ -21,7 +21,7 @@ pub use error::Error;
 pub use hash::{sha256_bytes, sha256_file};
 pub use manifest::{code_version, FileHash, Manifest, Spec, Upstream, ID_LEN, MANIFEST_SCHEMA};
 pub use store::{Lineage, LineageLink, Store, Version, LATEST_FILE, MANIFEST_FILE};
-pub use verify::Problem;
+pub use verify::Finding;
 pub use write::{write_file_atomically, Outcome, Written};
 
 use std::path::Path;

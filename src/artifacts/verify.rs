@@ -6,7 +6,7 @@ use super::Error;
 
 /// One thing wrong with a stored version.
 #[derive(Debug, Clone, PartialEq, Eq, serde::Serialize)]
-pub struct Problem {
+pub struct Finding {
     /// The version's kind.
     pub kind: String,
     /// The version's id.
@@ -19,7 +19,7 @@ pub struct Problem {
     pub found: String,
 }
 
-impl std::fmt::Display for Problem {
+impl std::fmt::Display for Finding {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         write!(
             f,
@@ -32,9 +32,9 @@ impl std::fmt::Display for Problem {
 impl Store {
     /// Checks one version: the id recomputed from the manifest matches, every payload file has
     /// its recorded sha256, and no file is there that the manifest does not list.
-    pub fn verify(&self, version: &Version) -> Result<Vec<Problem>, Error> {
+    pub fn verify(&self, version: &Version) -> Result<Vec<Finding>, Error> {
         let m = &version.manifest;
-        let problem = |file: &str, expected: String, found: String| Problem {
+        let problem = |file: &str, expected: String, found: String| Finding {
             kind: m.kind.clone(),
             id: m.id.clone(),
             file: file.to_string(),

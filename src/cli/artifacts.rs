@@ -3,7 +3,7 @@
 use std::fmt::Write as _;
 
 use super::output::Printer;
-use crate::artifacts::{Lineage, LineageLink, Problem, Store, Version};
+use crate::artifacts::{Finding, Lineage, LineageLink, Store, Version};
 
 /// Lists versions, newest last, with `*` on each kind's `latest`.
 pub fn list(printer: &Printer, store: &Store, kind: Option<&str>) -> anyhow::Result<()> {
@@ -127,7 +127,7 @@ pub fn verify(printer: &Printer, store: &Store, id: Option<&str>) -> anyhow::Res
         Some(id) => vec![store.find(id)?],
         None => store.list(None)?,
     };
-    let mut problems: Vec<Problem> = Vec::new();
+    let mut problems: Vec<Finding> = Vec::new();
     for v in &versions {
         problems.extend(store.verify(v)?);
     }

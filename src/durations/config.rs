@@ -9,7 +9,7 @@ use serde::{Deserialize, Serialize};
 /// What a QA rule does to a segment it catches.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
-pub enum Policy {
+pub enum QaAction {
     /// Leave the segment out of the duration table, with a row in `rejected.parquet`.
     Reject,
     /// Keep the segment, with a row in `warnings.parquet`.
@@ -19,17 +19,17 @@ pub enum Policy {
 }
 
 /// Rules decided after parsing (the readers' own rules, such as `unpaired_state`, come from
-/// `ingest::Rule`), with their default policy.
-pub const STAGE_RULES: &[(&str, Policy)] = &[
-    ("unknown_label", Policy::Reject),
-    ("unknown_worker", Policy::Reject),
-    ("overlap", Policy::Reject),
-    ("outside_video", Policy::Reject),
-    ("duplicate", Policy::Reject),
-    ("fps_mismatch", Policy::Warn),
-    ("missing_fps", Policy::Reject),
-    ("point_event", Policy::Reject),
-    ("bad_units", Policy::Reject),
+/// `ingest::QaRule`), with their default policy.
+pub const STAGE_RULES: &[(&str, QaAction)] = &[
+    ("unknown_label", QaAction::Reject),
+    ("unknown_worker", QaAction::Reject),
+    ("overlap", QaAction::Reject),
+    ("outside_video", QaAction::Reject),
+    ("duplicate", QaAction::Reject),
+    ("fps_mismatch", QaAction::Warn),
+    ("missing_fps", QaAction::Reject),
+    ("point_event", QaAction::Reject),
+    ("bad_units", QaAction::Reject),
 ];
 
 /// `[ingest]`: every key optional.
@@ -52,9 +52,9 @@ pub struct IngestConfig {
     pub labels: BTreeMap<String, String>,
     /// Tool subject / tier / track → worker id. Subjects not listed are worker ids as they are.
     pub workers: BTreeMap<String, String>,
-    /// Policy per QA rule, overriding the defaults (`reject` for every rule but `fps_mismatch`,
+    /// QaAction per QA rule, overriding the defaults (`reject` for every rule but `fps_mismatch`,
     /// which warns). Keys are rule names as they appear in `rejected.parquet`.
-    pub rules: BTreeMap<String, Policy>,
+    pub rules: BTreeMap<String, QaAction>,
     /// Fail the ingest if any segment is rejected.
     pub strict: bool,
 }
@@ -77,13 +77,13 @@ impl Default for IngestConfig {
 
 impl IngestConfig {
     /// The policy for a rule: the configured one, else the default.
-    pub fn policy(&self, rule: &str) -> Policy {
+    pub fn policy(&self, rule: &str) -> QaAction {
         if let Some(p) = self.rules.get(rule) {
             return *p;
         }
         STAGE_RULES
             .iter()
             .find(|(name, _)| *name == rule)
-            .map_or(Policy::Reject, |(_, p)| *p)
+            .map_or(QaAction::Reject, |(_, p)| *p)
     }
 }

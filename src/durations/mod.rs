@@ -21,7 +21,7 @@ mod workers;
 
 use std::path::PathBuf;
 
-pub use config::{IngestConfig, Policy};
+pub use config::{IngestConfig, QaAction};
 pub use segment::{QaRow, Segment};
 pub use sources::{collect_sources, Source, Sources};
 pub(crate) use summary::toml_key;
@@ -356,7 +356,7 @@ fn check_rules(config: &IngestConfig) -> Result<(), Error> {
     let known: Vec<&str> = config::STAGE_RULES
         .iter()
         .map(|(n, _)| *n)
-        .chain(crate::ingest::Rule::ALL.iter().map(|r| r.as_str()))
+        .chain(crate::ingest::QaRule::ALL.iter().map(|r| r.as_str()))
         .collect();
     for rule in config.rules.keys() {
         if !known.contains(&rule.as_str()) {

@@ -6,11 +6,11 @@
 
 use std::collections::BTreeMap;
 
-use super::config::{IngestConfig, Policy};
+use super::config::{IngestConfig, QaAction};
 use super::segment::{QaRow, Segment};
 use super::Error;
 use crate::domain::{Skill, Subtask};
-use crate::ingest::{FastMap, Instant, Name, Parsed, RawSegment, SegmentKind};
+use crate::ingest::{FastMap, Name, Parsed, RawSegment, SegmentKind, Timestamp};
 use crate::video::{frame_to_micros, VideoInfo, VideoManifest};
 
 /// Relative tolerance for comparing a file's fps with the manifest's.
@@ -103,17 +103,17 @@ impl Qa {
     /// Applies a rule's policy to a record; returns whether the record is still kept.
     fn flag(&mut self, ctx: &Context, rule: &str, row: QaRow) -> Result<bool, Error> {
         match ctx.config.policy(rule) {
-            Policy::Fail => Err(Error::RuleFailed {
+            QaAction::Fail => Err(Error::RuleFailed {
                 file: row.source_file,
                 record: row.source_record,
                 rule: rule.to_string(),
                 message: row.message,
             }),
-            Policy::Warn => {
+            QaAction::Warn => {
                 self.warnings.push(row);
                 Ok(true)
             }
-            Policy::Reject => {
+            QaAction::Reject => {
                 self.rejected.push(row);
                 Ok(false)
             }
@@ -280,8 +280,8 @@ impl Qa {
         // The manifest's fps wins for alignment: it was measured on the footage itself.
         let fps = info.and_then(|i| i.fps).or(declared_fps).or(ctx.config.fps);
         let (start_us, end_us, start_frame, end_frame) = match (raw.start, raw.end) {
-            (Instant::Micros(s), Instant::Micros(e)) => (s, e, raw.start_frame, raw.end_frame),
-            (Instant::Frame(s), Instant::Frame(e)) => {
+            (Timestamp::Micros(s), Timestamp::Micros(e)) => (s, e, raw.start_frame, raw.end_frame),
+            (Timestamp::Frame(s), Timestamp::Frame(e)) => {
                 let converted =
                     fps.and_then(|f| Some((frame_to_micros(s, f)?, frame_to_micros(e, f)?)));
                 let Some((su, eu)) = converted else {
@@ -561,8 +561,8 @@ mod tests {
             video: format!("v{}.mp4", i % 3).into(),
             worker: if i % 101 == 0 { "W9" } else { "W1" }.into(),
             label: if i % 77 == 0 { "dance" } else { "tie edge" }.into(),
-            start: Instant::Micros(us),
-            end: Instant::Micros(us + 5_000_000),
+            start: Timestamp::Micros(us),
+            end: Timestamp::Micros(us + 5_000_000),
             record: compact_str::format_compact!("line {}", i + 2),
             raw: format!("row {i}"),
             ..RawSegment::default()
@@ -638,7 +638,7 @@ mod tests {
                 .collect();
             let mut config = IngestConfig::default();
             if warn_duplicates {
-                config.rules.insert("duplicate".into(), Policy::Warn);
+                config.rules.insert("duplicate".into(), QaAction::Warn);
             }
             let workers = BTreeMap::new();
             let videos = VideoManifest::new();

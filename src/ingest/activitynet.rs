@@ -13,8 +13,8 @@ use std::path::Path;
 
 use serde_json::{Map, Value};
 
-use super::diagnostic::{ParseError, Rule};
-use super::event::{Instant, Parsed, RawSegment};
+use super::diagnostic::{ParseError, QaRule};
+use super::event::{Parsed, RawSegment, Timestamp};
 use super::json::{f64_of, kind_of, micros_of, parse_json, raw_of, text_of};
 use super::text::single_value;
 use super::Format;
@@ -40,7 +40,7 @@ pub(crate) fn parse(path: &Path, bytes: &[u8]) -> Result<Parsed, ParseError> {
         if list.is_empty() && !entry.is_object() && !entry.is_array() {
             out.reject(
                 format!("video {id}"),
-                Rule::Unparseable,
+                QaRule::Unparseable,
                 format!("entry is {}, expected an object", kind_of(entry)),
                 raw_of(entry),
             );
@@ -100,7 +100,7 @@ fn read_annotation(a: &Value, record: String, base: &RawSegment, out: &mut Parse
     let Some([s, e]) = seg.map(Vec::as_slice) else {
         return out.reject(
             record,
-            Rule::MissingField,
+            QaRule::MissingField,
             "`segment` is missing or not [start, end]".into(),
             raw,
         );
@@ -108,21 +108,21 @@ fn read_annotation(a: &Value, record: String, base: &RawSegment, out: &mut Parse
     let times = micros_of(Some(s)).and_then(|s| micros_of(Some(e)).map(|e| (s, e)));
     let (s, e) = match times {
         Ok(t) => t,
-        Err(msg) => return out.reject(record, Rule::Unparseable, msg, raw),
+        Err(msg) => return out.reject(record, QaRule::Unparseable, msg, raw),
     };
     let label = text_of(a.get("label"));
     if label.trim().is_empty() {
         return out.reject(
             record,
-            Rule::EmptyLabel,
+            QaRule::EmptyLabel,
             "`label` is missing or empty".into(),
             raw,
         );
     }
     out.push_checked(RawSegment {
         label: label.into(),
-        start: Instant::Micros(s),
-        end: Instant::Micros(e),
+        start: Timestamp::Micros(s),
+        end: Timestamp::Micros(e),
         record: record.into(),
         raw,
         ..base.clone()

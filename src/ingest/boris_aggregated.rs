@@ -16,8 +16,8 @@ use std::path::Path;
 
 use super::boris_tabular::playlist_warnings;
 use super::delimited::{read_table, Row, Table};
-use super::diagnostic::{clip, ParseError, Rule};
-use super::event::{Instant, Parsed, RawSegment, SegmentKind};
+use super::diagnostic::{clip, ParseError, QaRule};
+use super::event::{Parsed, RawSegment, SegmentKind, Timestamp};
 use super::text::{basename, single_value};
 use super::Format;
 
@@ -151,30 +151,30 @@ fn fill_row(
     cols: &[Option<usize>; 5],
     offset: i64,
     seg: &mut RawSegment,
-) -> Result<(), (Rule, String)> {
+) -> Result<(), (QaRule, String)> {
     let time = |i: Option<usize>, name: &str| match table.seconds(row.get(i)) {
         Ok(Some(t)) => Ok(t - offset),
-        Ok(None) => Err((Rule::MissingField, format!("`{name}` is empty or NA"))),
+        Ok(None) => Err((QaRule::MissingField, format!("`{name}` is empty or NA"))),
         Err(e) => Err((
-            Rule::Unparseable,
+            QaRule::Unparseable,
             format!("`{name}` `{}` is {e}", clip(row.get(i), 40)),
         )),
     };
-    seg.start = Instant::Micros(time(cols[0], "Start (s)")?);
-    seg.end = Instant::Micros(time(cols[1], "Stop (s)")?);
+    seg.start = Timestamp::Micros(time(cols[0], "Start (s)")?);
+    seg.end = Timestamp::Micros(time(cols[1], "Stop (s)")?);
     seg.kind = match row.get(cols[2]).to_ascii_uppercase().as_str() {
         "POINT" => SegmentKind::Point,
         "STATE" | "" => SegmentKind::Interval,
         other => {
             return Err((
-                Rule::Unparseable,
+                QaRule::Unparseable,
                 format!("behaviour type `{}` is not STATE or POINT", clip(other, 40)),
             ))
         }
     };
     if seg.kind == SegmentKind::Point && seg.end != seg.start {
         return Err((
-            Rule::Unparseable,
+            QaRule::Unparseable,
             "POINT row with Start != Stop".to_string(),
         ));
     }

@@ -24,8 +24,8 @@ use std::path::Path;
 
 use serde_json::{Map, Value};
 
-use super::diagnostic::{clip, ParseError, Rule, RAW_MAX};
-use super::event::{Instant, Parsed, RawSegment, SegmentKind};
+use super::diagnostic::{clip, ParseError, QaRule, RAW_MAX};
+use super::event::{Parsed, RawSegment, SegmentKind, Timestamp};
 use super::json::{f64_of, i64_of, kind_of, micros_of, parse_json, raw_of, text_of};
 use super::text::{basename, single_value};
 use super::Format;
@@ -59,7 +59,7 @@ pub(crate) fn parse(path: &Path, bytes: &[u8]) -> Result<Parsed, ParseError> {
             let msg = format!("observation is {}, expected an object", kind_of(obs));
             out.reject(
                 format!("observation {id:?}"),
-                Rule::Unparseable,
+                QaRule::Unparseable,
                 msg,
                 raw_of(obs),
             );
@@ -163,7 +163,7 @@ impl<'a> Observation<'a> {
         for (index, ev) in list.iter().enumerate() {
             match event(index, ev) {
                 Ok(e) => events.push(e),
-                Err(msg) => out.reject(record(id, index), Rule::Unparseable, msg, raw_of(ev)),
+                Err(msg) => out.reject(record(id, index), QaRule::Unparseable, msg, raw_of(ev)),
             }
         }
         events.sort_by_key(|e| e.time);
@@ -182,7 +182,7 @@ impl<'a> Observation<'a> {
             match states.get(&ev.code) {
                 None => out.reject(
                     record(self.id, ev.index),
-                    Rule::UnknownBehavior,
+                    QaRule::UnknownBehavior,
                     format!(
                         "behaviour code `{}` is not in the project's ethogram",
                         clip(&ev.code, 40)
@@ -211,7 +211,12 @@ impl<'a> Observation<'a> {
                 ev.modifier,
                 super::time::format_micros(ev.time)
             );
-            out.reject(record(self.id, ev.index), Rule::UnpairedState, msg, ev.raw);
+            out.reject(
+                record(self.id, ev.index),
+                QaRule::UnpairedState,
+                msg,
+                ev.raw,
+            );
         }
     }
 
@@ -241,8 +246,8 @@ impl<'a> Observation<'a> {
             video: media.map_or_else(String::new, |m| m.name.clone()).into(),
             worker: subject_name(&start.subject).into(),
             label: start.code.clone().into(),
-            start: Instant::Micros(t0 - shift),
-            end: Instant::Micros(t1 - shift),
+            start: Timestamp::Micros(t0 - shift),
+            end: Timestamp::Micros(t1 - shift),
             record: rec.into(),
             raw,
             kind,
@@ -257,20 +262,20 @@ impl<'a> Observation<'a> {
     }
 
     /// The playlist file containing `t0` and the shift to its own clock.
-    fn locate(&self, t0: i64, t1: i64) -> Result<(Option<&Media>, i64), (Rule, String)> {
+    fn locate(&self, t0: i64, t1: i64) -> Result<(Option<&Media>, i64), (QaRule, String)> {
         match self.playlist.as_slice() {
             [] => Ok((None, 0)),
             [only] => Ok((Some(only), 0)),
             files => {
                 for (i, m) in files.iter().enumerate() {
                     let (Some(begin), Some(len)) = (m.begin, m.length) else {
-                        return Err((Rule::UnknownMedia, format!("media length of `{}` is missing, so the playlist file cannot be found", m.name)));
+                        return Err((QaRule::UnknownMedia, format!("media length of `{}` is missing, so the playlist file cannot be found", m.name)));
                     };
                     let end = begin.saturating_add(len);
                     if t0 < end || (i + 1 == files.len() && t0 <= end) {
                         if t1 > end && i + 1 < files.len() {
                             return Err((
-                                Rule::CrossesMedia,
+                                QaRule::CrossesMedia,
                                 format!("starts in `{}` and ends in a later playlist file", m.name),
                             ));
                         }
@@ -278,7 +283,7 @@ impl<'a> Observation<'a> {
                     }
                 }
                 Err((
-                    Rule::UnknownMedia,
+                    QaRule::UnknownMedia,
                     "time lies past the end of the playlist".to_string(),
                 ))
             }

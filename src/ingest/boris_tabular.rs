@@ -21,8 +21,8 @@ use std::path::Path;
 
 use super::boris_aggregated::{common_columns, Common};
 use super::delimited::{read_table, Row, Table};
-use super::diagnostic::{clip, ParseError, Rule, RAW_MAX};
-use super::event::{Instant, Name, Parsed, RawSegment, SegmentKind};
+use super::diagnostic::{clip, ParseError, QaRule, RAW_MAX};
+use super::event::{Name, Parsed, RawSegment, SegmentKind, Timestamp};
 use super::text::single_value;
 use super::Format;
 
@@ -58,7 +58,7 @@ pub(crate) fn parse(path: &Path, bytes: &[u8]) -> Result<Parsed, ParseError> {
             Ok(None) => {
                 out.reject(
                     row.record(),
-                    Rule::MissingField,
+                    QaRule::MissingField,
                     "`Time` is empty or NA".into(),
                     row.raw.clone(),
                 );
@@ -67,15 +67,15 @@ pub(crate) fn parse(path: &Path, bytes: &[u8]) -> Result<Parsed, ParseError> {
             Err(e) => {
                 out.reject(
                     row.record(),
-                    Rule::Unparseable,
+                    QaRule::Unparseable,
                     format!("`Time` `{}` is {e}", clip(row.get(time), 40)),
                     row.raw.clone(),
                 );
                 continue;
             }
         };
-        seg.start = Instant::Micros(t);
-        seg.end = Instant::Micros(t);
+        seg.start = Timestamp::Micros(t);
+        seg.end = Timestamp::Micros(t);
         seg.start_frame = row.get(frame).parse().ok();
         seg.end_frame = seg.start_frame;
         let key = (
@@ -108,14 +108,14 @@ pub(crate) fn parse(path: &Path, bytes: &[u8]) -> Result<Parsed, ParseError> {
                 Some(start) => out.push_checked(pair(start, seg, row)),
                 None => out.reject(
                     row.record(),
-                    Rule::UnpairedState,
+                    QaRule::UnpairedState,
                     "STOP without a START of the same subject, behaviour and modifiers".into(),
                     row.raw.clone(),
                 ),
             },
             other => out.reject(
                 row.record(),
-                Rule::Unparseable,
+                QaRule::Unparseable,
                 format!("status `{}` is not START, STOP or POINT", clip(other, 40)),
                 row.raw.clone(),
             ),
@@ -149,7 +149,7 @@ fn unpaired(out: &mut Parsed, o: Open, why: &str) {
     );
     out.reject(
         format!("line {}", o.line),
-        Rule::UnpairedState,
+        QaRule::UnpairedState,
         msg,
         o.seg.raw,
     );
@@ -171,7 +171,7 @@ pub(crate) fn playlist_warnings(out: &mut Parsed, table: &Table, common: &Common
         let names: Vec<String> = files.into_iter().collect();
         out.warnings.push(super::diagnostic::Diagnostic {
             record: format!("observation {obs:?}"),
-            rule: Rule::PlaylistClock,
+            rule: QaRule::PlaylistClock,
             message: format!(
                 "times run across the playlist {}; subtract the earlier files' durations for in-video time",
                 names.join(", ")

@@ -1,6 +1,6 @@
 //! Reader for CVAT XML 1.1 exports: "for video" tracks, and "for images" `<tag>`s.
 //!
-//! Times are **absolute frame numbers** ([`Instant::Frame`]); CVAT stores no fps.
+//! Times are **absolute frame numbers** ([`Timestamp::Frame`]); CVAT stores no fps.
 //! Tracks: shapes are taken in frame order; a shape with `outside="0"` opens a visible run and
 //! the next shape with `outside="1"` ends it (exclusive end = that frame). A run still open
 //! after the last shape ends at `stop_frame + 1` (the task's last frame included); without a
@@ -18,8 +18,8 @@
 use std::collections::BTreeMap;
 use std::path::Path;
 
-use super::diagnostic::{clip, ParseError, Rule, RAW_MAX};
-use super::event::{Instant, Parsed, RawSegment};
+use super::diagnostic::{clip, ParseError, QaRule, RAW_MAX};
+use super::event::{Parsed, RawSegment, Timestamp};
 use super::xml::{attr, attrs, raw_tag, walk, Node};
 use super::Format;
 
@@ -79,7 +79,7 @@ pub(crate) fn parse(path: &Path, bytes: &[u8]) -> Result<Parsed, ParseError> {
     for (record, raw) in &doc.bad_tags {
         out.reject(
             record.clone(),
-            Rule::Unparseable,
+            QaRule::Unparseable,
             "tag outside an <image> with a numeric id".into(),
             raw.clone(),
         );
@@ -203,7 +203,7 @@ impl Doc {
             match &s.bad {
                 Some(msg) => out.reject(
                     format!("track {} shape", track.id),
-                    Rule::Unparseable,
+                    QaRule::Unparseable,
                     msg.clone(),
                     s.raw.clone(),
                 ),
@@ -231,7 +231,7 @@ impl Doc {
                 Some(stop) => self.close_run(seg, stop.saturating_add(1), out),
                 None => {
                     let msg = "track is still visible after its last shape and the task has no stop_frame".to_string();
-                    out.reject(seg.record, Rule::UnclosedTrack, msg, seg.raw);
+                    out.reject(seg.record, QaRule::UnclosedTrack, msg, seg.raw);
                 }
             }
         }
@@ -250,8 +250,8 @@ impl Doc {
             video: self.source.clone().into(),
             worker: worker.into(),
             label: label.into(),
-            start: Instant::Frame(s.frame),
-            end: Instant::Frame(s.frame),
+            start: Timestamp::Frame(s.frame),
+            end: Timestamp::Frame(s.frame),
             modifiers: modifiers.join("|"),
             record: compact_str::format_compact!("track {} shape frame {}", track.id, s.frame),
             raw: clip(&format!("{} {}", track.raw, s.raw), RAW_MAX),
@@ -260,11 +260,11 @@ impl Doc {
     }
 
     fn close_run(&self, mut seg: RawSegment, end: i64, out: &mut Parsed) {
-        seg.end = Instant::Frame(end);
+        seg.end = Timestamp::Frame(end);
         if seg.label.is_empty() {
             return out.reject(
                 seg.record,
-                Rule::EmptyLabel,
+                QaRule::EmptyLabel,
                 "track has no label".into(),
                 seg.raw,
             );
@@ -289,8 +289,8 @@ impl Doc {
                 out.push_checked(RawSegment {
                     video: self.source.clone().into(),
                     label: label.clone().into(),
-                    start: Instant::Frame(frames[i].0),
-                    end: Instant::Frame(frames[j].0.saturating_add(self.step)),
+                    start: Timestamp::Frame(frames[i].0),
+                    end: Timestamp::Frame(frames[j].0.saturating_add(self.step)),
                     record: compact_str::format_compact!(
                         "tag {label:?} frames {}..{}",
                         frames[i].0,

@@ -1,4 +1,4 @@
-//! Row-level diagnostics ([`Diagnostic`], [`Rule`]) and the file-level [`ParseError`].
+//! Row-level diagnostics ([`Diagnostic`], [`QaRule`]) and the file-level [`ParseError`].
 //!
 //! Owns the vocabulary of rejection reasons and the bounded text helpers that keep raw record
 //! text and error messages short (no unbounded copies of input into messages).
@@ -17,7 +17,7 @@ pub const FOUND_MAX: usize = 80;
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize)]
 #[serde(rename_all = "snake_case")]
 #[non_exhaustive]
-pub enum Rule {
+pub enum QaRule {
     /// A BORIS state event (or export START/STOP row) without its partner.
     UnpairedState,
     /// The end lies before the start.
@@ -56,55 +56,55 @@ pub enum Rule {
     NoTimelineLabels,
 }
 
-impl Rule {
+impl QaRule {
     /// Every rule a reader applies.
-    pub const ALL: [Rule; 18] = [
-        Rule::UnpairedState,
-        Rule::EndBeforeStart,
-        Rule::ZeroLength,
-        Rule::UnalignedSlot,
-        Rule::Unparseable,
-        Rule::NegativeTime,
-        Rule::ExcessPrecision,
-        Rule::MissingField,
-        Rule::EmptyLabel,
-        Rule::UnknownBehavior,
-        Rule::DanglingRef,
-        Rule::CrossesMedia,
-        Rule::UnknownMedia,
-        Rule::PlaylistClock,
-        Rule::NotTemporal,
-        Rule::Cancelled,
-        Rule::UnclosedTrack,
-        Rule::NoTimelineLabels,
+    pub const ALL: [QaRule; 18] = [
+        QaRule::UnpairedState,
+        QaRule::EndBeforeStart,
+        QaRule::ZeroLength,
+        QaRule::UnalignedSlot,
+        QaRule::Unparseable,
+        QaRule::NegativeTime,
+        QaRule::ExcessPrecision,
+        QaRule::MissingField,
+        QaRule::EmptyLabel,
+        QaRule::UnknownBehavior,
+        QaRule::DanglingRef,
+        QaRule::CrossesMedia,
+        QaRule::UnknownMedia,
+        QaRule::PlaylistClock,
+        QaRule::NotTemporal,
+        QaRule::Cancelled,
+        QaRule::UnclosedTrack,
+        QaRule::NoTimelineLabels,
     ];
 
     /// The snake_case name used in QA tables.
     pub fn as_str(self) -> &'static str {
         match self {
-            Rule::UnpairedState => "unpaired_state",
-            Rule::EndBeforeStart => "end_before_start",
-            Rule::ZeroLength => "zero_length",
-            Rule::UnalignedSlot => "unaligned_slot",
-            Rule::Unparseable => "unparseable",
-            Rule::NegativeTime => "negative_time",
-            Rule::ExcessPrecision => "excess_precision",
-            Rule::MissingField => "missing_field",
-            Rule::EmptyLabel => "empty_label",
-            Rule::UnknownBehavior => "unknown_behavior",
-            Rule::DanglingRef => "dangling_ref",
-            Rule::CrossesMedia => "crosses_media",
-            Rule::UnknownMedia => "unknown_media",
-            Rule::PlaylistClock => "playlist_clock",
-            Rule::NotTemporal => "not_temporal",
-            Rule::Cancelled => "cancelled",
-            Rule::UnclosedTrack => "unclosed_track",
-            Rule::NoTimelineLabels => "no_timeline_labels",
+            QaRule::UnpairedState => "unpaired_state",
+            QaRule::EndBeforeStart => "end_before_start",
+            QaRule::ZeroLength => "zero_length",
+            QaRule::UnalignedSlot => "unaligned_slot",
+            QaRule::Unparseable => "unparseable",
+            QaRule::NegativeTime => "negative_time",
+            QaRule::ExcessPrecision => "excess_precision",
+            QaRule::MissingField => "missing_field",
+            QaRule::EmptyLabel => "empty_label",
+            QaRule::UnknownBehavior => "unknown_behavior",
+            QaRule::DanglingRef => "dangling_ref",
+            QaRule::CrossesMedia => "crosses_media",
+            QaRule::UnknownMedia => "unknown_media",
+            QaRule::PlaylistClock => "playlist_clock",
+            QaRule::NotTemporal => "not_temporal",
+            QaRule::Cancelled => "cancelled",
+            QaRule::UnclosedTrack => "unclosed_track",
+            QaRule::NoTimelineLabels => "no_timeline_labels",
         }
     }
 }
 
-impl fmt::Display for Rule {
+impl fmt::Display for QaRule {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         f.write_str(self.as_str())
     }
@@ -116,7 +116,7 @@ pub struct Diagnostic {
     /// Where in the file, as in [`RawSegment::record`](super::RawSegment::record).
     pub record: String,
     /// Why.
-    pub rule: Rule,
+    pub rule: QaRule,
     /// Lowercase explanation naming the offending value.
     pub message: String,
     /// The raw record text (at most [`RAW_MAX`] bytes).

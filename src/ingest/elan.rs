@@ -19,8 +19,8 @@
 use std::collections::HashMap;
 use std::path::Path;
 
-use super::diagnostic::{clip, ParseError, Rule, RAW_MAX};
-use super::event::{Instant, Parsed, RawSegment};
+use super::diagnostic::{clip, ParseError, QaRule, RAW_MAX};
+use super::event::{Parsed, RawSegment, Timestamp};
 use super::text::{basename, percent_decode};
 use super::xml::{attr, attrs, raw_tag, walk, Node};
 use super::Format;
@@ -76,10 +76,10 @@ pub(crate) fn parse(path: &Path, bytes: &[u8]) -> Result<Parsed, ParseError> {
         doc.visit(node);
         Ok(())
     })?;
-    let (to_instant, fps): (fn(i64) -> Instant, Option<f64>) = match doc.units.as_str() {
-        "milliseconds" | "" => (|ms| Instant::Micros(ms * 1000), None),
-        "PAL-frames" => (Instant::Frame, Some(25.0)),
-        "NTSC-frames" => (Instant::Frame, Some(30000.0 / 1001.0)),
+    let (to_instant, fps): (fn(i64) -> Timestamp, Option<f64>) = match doc.units.as_str() {
+        "milliseconds" | "" => (|ms| Timestamp::Micros(ms * 1000), None),
+        "PAL-frames" => (Timestamp::Frame, Some(25.0)),
+        "NTSC-frames" => (Timestamp::Frame, Some(30000.0 / 1001.0)),
         other => {
             return Err(ParseError::new(
                 path,
@@ -113,7 +113,7 @@ pub(crate) fn parse(path: &Path, bytes: &[u8]) -> Result<Parsed, ParseError> {
                 .collect::<Vec<_>>()
                 .join(" ");
             if label.is_empty() {
-                return Err((Rule::EmptyLabel, "annotation value is empty".to_string()));
+                return Err((QaRule::EmptyLabel, "annotation value is empty".to_string()));
             }
             Ok(RawSegment {
                 video: video.clone().into(),
@@ -163,13 +163,13 @@ fn unit_counts<'a>(
             }
             (None, _) => out.reject(
                 record,
-                Rule::DanglingRef,
+                QaRule::DanglingRef,
                 "a units annotation refers to no annotation".into(),
                 a.raw.clone(),
             ),
             (Some(_), _) => out.reject(
                 record,
-                Rule::Unparseable,
+                QaRule::Unparseable,
                 format!("unit count `{}` is not a positive number", clip(&value, 40)),
                 a.raw.clone(),
             ),
@@ -180,7 +180,7 @@ fn unit_counts<'a>(
 
 /// A resolved slot time in file units, and whether it was interpolated.
 type Resolved = HashMap<(usize, String), (i64, bool)>;
-type SegResult = Result<(i64, i64, bool), (Rule, String)>;
+type SegResult = Result<(i64, i64, bool), (QaRule, String)>;
 
 impl Doc {
     fn visit(&mut self, node: Node<'_>) {
@@ -336,20 +336,20 @@ impl Doc {
             }
             let Some(parent) = cur.parent.as_deref() else {
                 return Err((
-                    Rule::MissingField,
+                    QaRule::MissingField,
                     "annotation has neither time slots nor ANNOTATION_REF".into(),
                 ));
             };
             let Some(&i) = by_id.get(parent) else {
                 return Err((
-                    Rule::DanglingRef,
+                    QaRule::DanglingRef,
                     format!("ANNOTATION_REF `{}` names no annotation", clip(parent, 40)),
                 ));
             };
             cur = &self.annotations[i];
         }
         Err((
-            Rule::DanglingRef,
+            QaRule::DanglingRef,
             format!("ANNOTATION_REF chain longer than {MAX_REF_DEPTH} (a cycle?)"),
         ))
     }
@@ -359,21 +359,21 @@ impl Doc {
         tier: usize,
         id: &str,
         resolved: &Resolved,
-    ) -> Result<(i64, bool), (Rule, String)> {
+    ) -> Result<(i64, bool), (QaRule, String)> {
         if let Some(&v) = resolved.get(&(tier, id.to_string())) {
             return Ok(v);
         }
         if let Some(bad) = self.bad_slots.get(id) {
             return Err((
-                Rule::Unparseable,
+                QaRule::Unparseable,
                 format!("time slot `{id}` has TIME_VALUE `{bad}`, not milliseconds"),
             ));
         }
         if self.slots.contains_key(id) {
-            return Err((Rule::UnalignedSlot, format!("time slot `{id}` has no TIME_VALUE and no aligned neighbours on both sides in its tier")));
+            return Err((QaRule::UnalignedSlot, format!("time slot `{id}` has no TIME_VALUE and no aligned neighbours on both sides in its tier")));
         }
         Err((
-            Rule::DanglingRef,
+            QaRule::DanglingRef,
             format!("time slot `{}` is not declared", clip(id, 40)),
         ))
     }

@@ -1,4 +1,4 @@
-//! The records every reader produces: [`RawSegment`], [`Instant`], [`SegmentKind`] and the
+//! The records every reader produces: [`RawSegment`], [`Timestamp`], [`SegmentKind`] and the
 //! per-file result [`Parsed`].
 //!
 //! Owns the shape of a segment before label/worker mapping and validation, and the one checked
@@ -12,7 +12,7 @@ use std::sync::Arc;
 use compact_str::CompactString;
 use serde::Serialize;
 
-use super::diagnostic::{Diagnostic, Rule};
+use super::diagnostic::{Diagnostic, QaRule};
 use super::Format;
 
 /// A name many records share (video, worker, label, file): cloning it is a reference-count
@@ -60,32 +60,33 @@ pub type RecordId = CompactString;
 /// (converted later with the manifest's or pipeline's fps).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash, Serialize)]
 #[serde(rename_all = "snake_case")]
-pub enum Instant {
+pub enum Timestamp {
     /// Microseconds on the video's own clock.
     Micros(i64),
     /// A 0-based frame index on the video's own clock.
     Frame(i64),
 }
 
-impl Default for Instant {
+impl Default for Timestamp {
     fn default() -> Self {
-        Instant::Micros(0)
+        Timestamp::Micros(0)
     }
 }
 
-impl Instant {
+impl Timestamp {
     /// The raw number, whatever the unit.
     pub fn value(self) -> i64 {
         match self {
-            Instant::Micros(v) | Instant::Frame(v) => v,
+            Timestamp::Micros(v) | Timestamp::Frame(v) => v,
         }
     }
 
     /// True when both instants use the same unit, so they can be compared.
-    pub fn same_unit(self, other: Instant) -> bool {
+    pub fn same_unit(self, other: Timestamp) -> bool {
         matches!(
             (self, other),
-            (Instant::Micros(_), Instant::Micros(_)) | (Instant::Frame(_), Instant::Frame(_))
+            (Timestamp::Micros(_), Timestamp::Micros(_))
+                | (Timestamp::Frame(_), Timestamp::Frame(_))
         )
     }
 }
@@ -112,9 +113,9 @@ pub struct RawSegment {
     /// The tool's behaviour / code / annotation value, unmapped.
     pub label: Name,
     /// Start on the video's clock.
-    pub start: Instant,
+    pub start: Timestamp,
     /// End on the video's clock (exclusive for frames).
-    pub end: Instant,
+    pub end: Timestamp,
     /// Unit count when the file gives one (native CSV column, an attribute…).
     pub units: Option<f64>,
     /// Where in the file: "line 12", "event 7", "annotation a23", "track 3 shape frame 40"...
@@ -174,7 +175,13 @@ impl Parsed {
     }
 
     /// Records a rejected record.
-    pub fn reject(&mut self, record: impl Into<String>, rule: Rule, message: String, raw: String) {
+    pub fn reject(
+        &mut self,
+        record: impl Into<String>,
+        rule: QaRule,
+        message: String,
+        raw: String,
+    ) {
         self.diagnostics.push(Diagnostic {
             record: record.into(),
             rule,
@@ -194,29 +201,29 @@ impl Parsed {
 }
 
 /// The shared validity check behind [`Parsed::push_checked`].
-fn check(seg: &RawSegment) -> Option<(Rule, String)> {
+fn check(seg: &RawSegment) -> Option<(QaRule, String)> {
     let (s, e) = (seg.start, seg.end);
     if s.value() < 0 || e.value() < 0 {
         return Some((
-            Rule::NegativeTime,
+            QaRule::NegativeTime,
             format!("negative time: start {}, end {}", show(s), show(e)),
         ));
     }
     if !s.same_unit(e) {
         return Some((
-            Rule::Unparseable,
+            QaRule::Unparseable,
             "start and end use different units".to_string(),
         ));
     }
     if e < s {
         return Some((
-            Rule::EndBeforeStart,
+            QaRule::EndBeforeStart,
             format!("end {} is before start {}", show(e), show(s)),
         ));
     }
     if e == s && seg.kind == SegmentKind::Interval {
         return Some((
-            Rule::ZeroLength,
+            QaRule::ZeroLength,
             format!("interval has zero length at {}", show(s)),
         ));
     }
@@ -224,9 +231,9 @@ fn check(seg: &RawSegment) -> Option<(Rule, String)> {
 }
 
 /// Human form of an instant for messages: seconds with 6 decimals, or "frame N".
-pub(crate) fn show(t: Instant) -> String {
+pub(crate) fn show(t: Timestamp) -> String {
     match t {
-        Instant::Micros(us) => format!("{} s", super::time::format_micros(us)),
-        Instant::Frame(f) => format!("frame {f}"),
+        Timestamp::Micros(us) => format!("{} s", super::time::format_micros(us)),
+        Timestamp::Frame(f) => format!("frame {f}"),
     }
 }

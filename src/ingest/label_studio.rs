@@ -27,8 +27,8 @@ use std::path::Path;
 
 use serde_json::Value;
 
-use super::diagnostic::{clip, ParseError, Rule};
-use super::event::{Instant, Parsed, RawSegment};
+use super::diagnostic::{clip, ParseError, QaRule};
+use super::event::{Parsed, RawSegment, Timestamp};
 use super::json::{f64_of, i64_of, kind_of, micros_of, parse_json, raw_of, text_of};
 use super::text::{basename, single_value};
 use super::Format;
@@ -81,7 +81,7 @@ fn note_rectangles_only(tasks: &[Task<'_>], out: &mut Parsed) {
     if timeline == 0 && rectangles > 0 {
         out.warnings.push(super::diagnostic::Diagnostic {
             record: "file".into(),
-            rule: Rule::NoTimelineLabels,
+            rule: QaRule::NoTimelineLabels,
             message: format!(
                 "the export holds no timeline labels: its {rectangles} result(s) are videorectangle \
                  object tracks, read as the frames each box is visible. Subtask durations come \
@@ -178,7 +178,7 @@ fn read_task(t: &Task<'_>, fps: Option<f64>, out: &mut Parsed) {
             if cancelled {
                 out.reject(
                     record,
-                    Rule::Cancelled,
+                    QaRule::Cancelled,
                     "annotation was cancelled".into(),
                     raw_of(res),
                 );
@@ -226,7 +226,7 @@ fn read_result(res: &Value, base: RawSegment, out: &mut Parsed) {
         "labels" => seconds_region(value, &base, out),
         "videorectangle" => rectangle(value, &base, out),
         other => Err((
-            Rule::NotTemporal,
+            QaRule::NotTemporal,
             format!("result type `{}` carries no time range", clip(other, 40)),
         )),
     };
@@ -235,9 +235,9 @@ fn read_result(res: &Value, base: RawSegment, out: &mut Parsed) {
     }
 }
 
-type Outcome = Result<(), (Rule, String)>;
+type Outcome = Result<(), (QaRule, String)>;
 
-fn labels_of(value: &Value, key: &str) -> Result<Vec<String>, (Rule, String)> {
+fn labels_of(value: &Value, key: &str) -> Result<Vec<String>, (QaRule, String)> {
     let labels: Vec<String> = value
         .get(key)
         .and_then(Value::as_array)
@@ -250,7 +250,7 @@ fn labels_of(value: &Value, key: &str) -> Result<Vec<String>, (Rule, String)> {
         .unwrap_or_default();
     if labels.is_empty() {
         return Err((
-            Rule::EmptyLabel,
+            QaRule::EmptyLabel,
             format!("`value.{key}` is missing or empty"),
         ));
     }
@@ -264,7 +264,7 @@ fn timeline(value: &Value, base: &RawSegment, out: &mut Parsed) -> Outcome {
         .and_then(Value::as_array)
         .filter(|r| !r.is_empty())
         .ok_or((
-            Rule::MissingField,
+            QaRule::MissingField,
             "`value.ranges` is missing or empty".to_string(),
         ))?;
     for (i, r) in ranges.iter().enumerate() {
@@ -277,7 +277,7 @@ fn timeline(value: &Value, base: &RawSegment, out: &mut Parsed) -> Outcome {
         let (Some(s), Some(e)) = (s, e) else {
             out.reject(
                 record,
-                Rule::Unparseable,
+                QaRule::Unparseable,
                 "range start/end are not integer frames".into(),
                 raw_of(r),
             );
@@ -286,7 +286,7 @@ fn timeline(value: &Value, base: &RawSegment, out: &mut Parsed) -> Outcome {
         if s < 1 {
             out.reject(
                 record,
-                Rule::NegativeTime,
+                QaRule::NegativeTime,
                 format!("range start {s} is below frame 1 (frames are 1-based)"),
                 raw_of(r),
             );
@@ -295,8 +295,8 @@ fn timeline(value: &Value, base: &RawSegment, out: &mut Parsed) -> Outcome {
         for label in &labels {
             out.push_checked(RawSegment {
                 label: label.clone().into(),
-                start: Instant::Frame(s - 1),
-                end: Instant::Frame(e),
+                start: Timestamp::Frame(s - 1),
+                end: Timestamp::Frame(e),
                 record: record.clone(),
                 ..base.clone()
             });
@@ -307,13 +307,13 @@ fn timeline(value: &Value, base: &RawSegment, out: &mut Parsed) -> Outcome {
 
 fn seconds_region(value: &Value, base: &RawSegment, out: &mut Parsed) -> Outcome {
     let labels = labels_of(value, "labels")?;
-    let s = micros_of(value.get("start")).map_err(|m| (Rule::Unparseable, m))?;
-    let e = micros_of(value.get("end")).map_err(|m| (Rule::Unparseable, m))?;
+    let s = micros_of(value.get("start")).map_err(|m| (QaRule::Unparseable, m))?;
+    let e = micros_of(value.get("end")).map_err(|m| (QaRule::Unparseable, m))?;
     for label in labels {
         out.push_checked(RawSegment {
             label: label.into(),
-            start: Instant::Micros(s),
-            end: Instant::Micros(e),
+            start: Timestamp::Micros(s),
+            end: Timestamp::Micros(e),
             ..base.clone()
         });
     }
@@ -323,13 +323,13 @@ fn seconds_region(value: &Value, base: &RawSegment, out: &mut Parsed) -> Outcome
 fn rectangle(value: &Value, base: &RawSegment, out: &mut Parsed) -> Outcome {
     let labels = labels_of(value, "labels")?;
     let seq = value.get("sequence").and_then(Value::as_array).ok_or((
-        Rule::MissingField,
+        QaRule::MissingField,
         "`value.sequence` is missing".to_string(),
     ))?;
     let mut keys: Vec<(i64, bool)> = Vec::new();
     for k in seq {
         let frame = i64_of(k.get("frame")).filter(|&f| f >= 1).ok_or((
-            Rule::Unparseable,
+            QaRule::Unparseable,
             "a keyframe has no 1-based integer `frame`".to_string(),
         ))?;
         keys.push((
@@ -354,7 +354,7 @@ fn rectangle(value: &Value, base: &RawSegment, out: &mut Parsed) -> Outcome {
     }
     if let Some(s) = open {
         let end = frames_count.ok_or((
-            Rule::MissingField,
+            QaRule::MissingField,
             "last keyframe is enabled and `framesCount` is missing".to_string(),
         ))?;
         spans.push((s, end));
@@ -363,8 +363,8 @@ fn rectangle(value: &Value, base: &RawSegment, out: &mut Parsed) -> Outcome {
         for label in &labels {
             out.push_checked(RawSegment {
                 label: label.clone().into(),
-                start: Instant::Frame(s),
-                end: Instant::Frame(e),
+                start: Timestamp::Frame(s),
+                end: Timestamp::Frame(e),
                 record: compact_str::format_compact!("{} frame {}", base.record, s + 1),
                 ..base.clone()
             });

@@ -45,8 +45,8 @@ use std::str::FromStr;
 use serde::Serialize;
 
 pub use detect::detect;
-pub use diagnostic::{Diagnostic, ParseError, Rule, FOUND_MAX, RAW_MAX};
-pub use event::{FastMap, Instant, Interner, Name, Parsed, RawSegment, RecordId, SegmentKind};
+pub use diagnostic::{Diagnostic, ParseError, QaRule, FOUND_MAX, RAW_MAX};
+pub use event::{FastMap, Interner, Name, Parsed, RawSegment, RecordId, SegmentKind, Timestamp};
 
 /// A supported annotation format. `Display`/`FromStr` use the kebab-case names of `--format`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize)]
@@ -187,7 +187,7 @@ mod tests {
             assert_eq!(f.to_string().parse::<Format>(), Ok(f));
         }
         assert!("excel".parse::<Format>().is_err());
-        assert_eq!(Rule::UnpairedState.to_string(), "unpaired_state");
+        assert_eq!(QaRule::UnpairedState.to_string(), "unpaired_state");
     }
 
     #[test]

@@ -13,8 +13,8 @@ use std::path::Path;
 
 use csv::{ByteRecord, ReaderBuilder};
 
-use super::diagnostic::{clip, clip_bytes, ParseError, Rule, FOUND_MAX, RAW_MAX};
-use super::event::{Instant, Interner, Name, Parsed, RawSegment, RecordId, SegmentKind};
+use super::diagnostic::{clip, clip_bytes, ParseError, QaRule, FOUND_MAX, RAW_MAX};
+use super::event::{Interner, Name, Parsed, RawSegment, RecordId, SegmentKind, Timestamp};
 use super::text::{record_start, strip_bom};
 use super::time::{parse_micros, TimeError};
 use super::Format;
@@ -264,7 +264,7 @@ fn csv_error_at(path: &Path, line: Option<u64>, e: &csv::Error) -> ParseError {
     ParseError::new(path, record, "CSV text", &e.to_string())
 }
 
-type RowError = (Rule, String);
+type RowError = (QaRule, String);
 
 /// The cells of one data row.
 struct Row {
@@ -287,8 +287,8 @@ impl Row {
             video: self.video,
             worker: self.worker,
             label: self.label,
-            start: Instant::Micros(self.start_us),
-            end: Instant::Micros(self.end_us),
+            start: Timestamp::Micros(self.start_us),
+            end: Timestamp::Micros(self.end_us),
             units: self.units,
             record,
             raw,
@@ -318,7 +318,7 @@ fn read_row(cols: &Columns, rec: &ByteRecord, names: &mut Names) -> Result<Row, 
     let worker = cell_text(rec, cols.worker, "worker", &mut names.worker)?;
     let label = cell_text(rec, cols.label, "label", &mut names.label)?;
     if label.is_empty() {
-        return Err((Rule::EmptyLabel, "label is empty".to_string()));
+        return Err((QaRule::EmptyLabel, "label is empty".to_string()));
     }
     Ok(Row {
         video,
@@ -335,7 +335,7 @@ fn read_row(cols: &Columns, rec: &ByteRecord, names: &mut Names) -> Result<Row, 
 fn cell<'r>(rec: &'r ByteRecord, i: usize, name: &str) -> Result<&'r [u8], RowError> {
     rec.get(i).map(<[u8]>::trim_ascii).ok_or_else(|| {
         (
-            Rule::MissingField,
+            QaRule::MissingField,
             format!("row has no `{name}` cell ({} cells)", rec.len()),
         )
     })
@@ -350,16 +350,16 @@ fn cell_text(
     let b = cell(rec, i, name)?;
     names
         .get(b)
-        .ok_or_else(|| (Rule::Unparseable, format!("`{name}` is not UTF-8")))
+        .ok_or_else(|| (QaRule::Unparseable, format!("`{name}` is not UTF-8")))
 }
 
 fn seconds(rec: &ByteRecord, i: usize, name: &str) -> Result<i64, RowError> {
     let b = cell(rec, i, name)?;
     parse_micros(b, false).map_err(|e| {
         let rule = match e {
-            TimeError::TooPrecise => Rule::ExcessPrecision,
-            TimeError::Empty => Rule::MissingField,
-            _ => Rule::Unparseable,
+            TimeError::TooPrecise => QaRule::ExcessPrecision,
+            TimeError::Empty => QaRule::MissingField,
+            _ => QaRule::Unparseable,
         };
         (
             rule,
@@ -387,7 +387,7 @@ fn optional<T>(
         .map(Some)
         .ok_or_else(|| {
             (
-                Rule::Unparseable,
+                QaRule::Unparseable,
                 format!("`{name}` value `{}` is not valid", clip_bytes(b, 40)),
             )
         })
@@ -458,7 +458,7 @@ mod tests {
         let s = &p.segments[0];
         assert_eq!(
             (s.start, s.end),
-            (Instant::Micros(1_500_000), Instant::Micros(3_250_000))
+            (Timestamp::Micros(1_500_000), Timestamp::Micros(3_250_000))
         );
         assert_eq!(
             (s.units, s.start_frame, s.end_frame),
@@ -483,18 +483,18 @@ mod tests {
                      a,W,l,1,2,-3\r\n\
                      a,W\r\n\
                      a,W,l,1,2,1\r\n");
-        let rules: Vec<Rule> = p.diagnostics.iter().map(|d| d.rule).collect();
+        let rules: Vec<QaRule> = p.diagnostics.iter().map(|d| d.rule).collect();
         assert_eq!(
             rules,
             vec![
-                Rule::ExcessPrecision,
-                Rule::EndBeforeStart,
-                Rule::ZeroLength,
-                Rule::NegativeTime,
-                Rule::EmptyLabel,
-                Rule::Unparseable,
-                Rule::Unparseable,
-                Rule::MissingField
+                QaRule::ExcessPrecision,
+                QaRule::EndBeforeStart,
+                QaRule::ZeroLength,
+                QaRule::NegativeTime,
+                QaRule::EmptyLabel,
+                QaRule::Unparseable,
+                QaRule::Unparseable,
+                QaRule::MissingField
             ]
         );
         assert_eq!(p.diagnostics[0].record, "line 2");

@@ -10,8 +10,8 @@
 
 use std::path::Path;
 
-use super::diagnostic::{clip, ParseError, Rule, RAW_MAX};
-use super::event::{Instant, Parsed, RawSegment};
+use super::diagnostic::{clip, ParseError, QaRule, RAW_MAX};
+use super::event::{Parsed, RawSegment, Timestamp};
 use super::text::utf8;
 use super::time::parse_micros;
 use super::Format;
@@ -38,14 +38,14 @@ pub(crate) fn parse(path: &Path, bytes: &[u8]) -> Result<Parsed, ParseError> {
                 out.push_checked(RawSegment {
                     video: video.into(),
                     label: label.clone().into(),
-                    start: Instant::Micros(s),
-                    end: Instant::Micros(e),
+                    start: Timestamp::Micros(s),
+                    end: Timestamp::Micros(e),
                     record: record.into(),
                     raw,
                     ..RawSegment::default()
                 });
             }
-            Err(msg) => out.reject(record, Rule::Unparseable, msg, raw),
+            Err(msg) => out.reject(record, QaRule::Unparseable, msg, raw),
         }
     }
     if readable == 0 {

@@ -1,11 +1,11 @@
 //! Exact decimal-seconds parsing to integer microseconds, and the float-to-microseconds rule
 //! for JSON formats.
 //!
-//! **Rule for text decimals** ([`parse_micros`]): `[+-]digits[.digits]` (a `,` separator only
+//! **QaRule for text decimals** ([`parse_micros`]): `[+-]digits[.digits]` (a `,` separator only
 //! when the caller allows a decimal comma), no exponent. Digits past the sixth decimal must all
 //! be `0`; a non-zero one is [`TimeError::TooPrecise`] (the value is not representable exactly,
 //! and the readers reject the record rather than round it silently).
-//! **Rule for JSON floats** ([`micros_from_f64`]): the float is written in its shortest
+//! **QaRule for JSON floats** ([`micros_from_f64`]): the float is written in its shortest
 //! round-trip form (what the writing tool most likely wrote) and that text is parsed, rounding
 //! half away from zero at the microsecond: JSON floats are binary, so digits past the
 //! microsecond are float noise or sub-microsecond precision the pipeline does not keep.

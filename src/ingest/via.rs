@@ -16,8 +16,8 @@ use std::path::Path;
 
 use serde_json::{Map, Value};
 
-use super::diagnostic::{clip, ParseError, Rule};
-use super::event::{Instant, Parsed, RawSegment, SegmentKind};
+use super::diagnostic::{clip, ParseError, QaRule};
+use super::event::{Parsed, RawSegment, SegmentKind, Timestamp};
 use super::json::{kind_of, micros_of, parse_json, raw_of, text_of};
 use super::Format;
 
@@ -90,30 +90,30 @@ fn segment(
     root: &Value,
     attributes: &[(String, Attribute)],
     m: &Value,
-) -> Result<RawSegment, (Rule, String)> {
+) -> Result<RawSegment, (QaRule, String)> {
     let z = m.get("z").and_then(Value::as_array).ok_or((
-        Rule::MissingField,
+        QaRule::MissingField,
         "`z` is missing or not a list".to_string(),
     ))?;
     let (start, end, kind) = match z.as_slice() {
         [] => {
             return Err((
-                Rule::NotTemporal,
+                QaRule::NotTemporal,
                 "file-level annotation (`z` is empty)".to_string(),
             ))
         }
         [t] => {
-            let t = micros_of(Some(t)).map_err(|e| (Rule::Unparseable, e))?;
+            let t = micros_of(Some(t)).map_err(|e| (QaRule::Unparseable, e))?;
             (t, t, SegmentKind::Point)
         }
         [s, e] => {
-            let s = micros_of(Some(s)).map_err(|e| (Rule::Unparseable, e))?;
-            let e = micros_of(Some(e)).map_err(|e| (Rule::Unparseable, e))?;
+            let s = micros_of(Some(s)).map_err(|e| (QaRule::Unparseable, e))?;
+            let e = micros_of(Some(e)).map_err(|e| (QaRule::Unparseable, e))?;
             (s, e, SegmentKind::Interval)
         }
         more => {
             return Err((
-                Rule::Unparseable,
+                QaRule::Unparseable,
                 format!("`z` has {} values, expected 1 or 2", more.len()),
             ))
         }
@@ -132,7 +132,7 @@ fn segment(
         .or_else(|| values.iter().position(|(n, _)| !is(&WORKER_NAMES, n)));
     let Some(label_at) = label_at else {
         return Err((
-            Rule::EmptyLabel,
+            QaRule::EmptyLabel,
             "no attribute value to use as the label".to_string(),
         ));
     };
@@ -146,8 +146,8 @@ fn segment(
         video: video_of(root, m).into(),
         worker: worker.into(),
         label: values[label_at].1.clone().into(),
-        start: Instant::Micros(start),
-        end: Instant::Micros(end),
+        start: Timestamp::Micros(start),
+        end: Timestamp::Micros(end),
         kind,
         modifiers: modifiers.join("|"),
         ..RawSegment::default()

@@ -16,7 +16,7 @@ use crate::artifacts::Store;
 use crate::config::Pipeline;
 use crate::config::ScheduleConfig;
 use crate::durations;
-use crate::sched::dispatch::{plan_with_rule, Rule};
+use crate::sched::dispatch::{plan_with_rule, DispatchRule};
 use crate::sched::durations::ObservedTable;
 use crate::sched::evaluate::{monte_carlo, McConfig, Realizations, Robustness};
 use crate::sched::execute::ExecOptions;
@@ -37,7 +37,7 @@ use crate::rl::infer::Decode;
 #[serde(rename_all = "snake_case")]
 pub enum Method {
     /// A priority dispatching rule.
-    Rule(Rule),
+    Rule(DispatchRule),
     /// The GA with tabu-search local search, on point estimates.
     Ga,
     /// Branch and bound over active schedules, with a proved optimum or a gap.
@@ -53,7 +53,7 @@ impl std::str::FromStr for Method {
             "ga" => Ok(Method::Ga),
             "exact" => Ok(Method::Exact),
             "policy" => Ok(Method::Policy),
-            other => other.parse::<Rule>().map(Method::Rule).map_err(|_| {
+            other => other.parse::<DispatchRule>().map(Method::Rule).map_err(|_| {
                 anyhow::anyhow!(
                     "unknown method `{s}`: expected fifo, spt, lpt, mor, mwkr, eft, ga, exact or policy"
                 )

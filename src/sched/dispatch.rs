@@ -15,7 +15,7 @@ use std::str::FromStr;
 /// A dispatching rule.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
-pub enum Rule {
+pub enum DispatchRule {
     /// First in, first out: the task ready longest.
     Fifo,
     /// Shortest processing time of the pair.
@@ -30,32 +30,32 @@ pub enum Rule {
     Eft,
 }
 
-impl Rule {
+impl DispatchRule {
     /// All rules.
-    pub const ALL: [Rule; 6] = [
-        Rule::Fifo,
-        Rule::Spt,
-        Rule::Lpt,
-        Rule::Mor,
-        Rule::Mwkr,
-        Rule::Eft,
+    pub const ALL: [DispatchRule; 6] = [
+        DispatchRule::Fifo,
+        DispatchRule::Spt,
+        DispatchRule::Lpt,
+        DispatchRule::Mor,
+        DispatchRule::Mwkr,
+        DispatchRule::Eft,
     ];
 
     /// Lowercase name.
     pub fn name(self) -> &'static str {
         match self {
-            Rule::Fifo => "fifo",
-            Rule::Spt => "spt",
-            Rule::Lpt => "lpt",
-            Rule::Mor => "mor",
-            Rule::Mwkr => "mwkr",
-            Rule::Eft => "eft",
+            DispatchRule::Fifo => "fifo",
+            DispatchRule::Spt => "spt",
+            DispatchRule::Lpt => "lpt",
+            DispatchRule::Mor => "mor",
+            DispatchRule::Mwkr => "mwkr",
+            DispatchRule::Eft => "eft",
         }
     }
 
     /// The mode the rule is meant for.
     pub fn default_mode(self) -> Mode {
-        if self == Rule::Eft {
+        if self == DispatchRule::Eft {
             Mode::Active
         } else {
             Mode::NonDelay
@@ -63,7 +63,7 @@ impl Rule {
     }
 }
 
-impl fmt::Display for Rule {
+impl fmt::Display for DispatchRule {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         f.write_str(self.name())
     }
@@ -74,11 +74,11 @@ impl fmt::Display for Rule {
 #[error("unknown dispatching rule '{0}': expected fifo, spt, lpt, mor, mwkr or eft")]
 pub struct RuleError(pub String);
 
-impl FromStr for Rule {
+impl FromStr for DispatchRule {
     type Err = RuleError;
     fn from_str(s: &str) -> Result<Self, Self::Err> {
         let t = s.trim().to_ascii_lowercase();
-        Rule::ALL
+        DispatchRule::ALL
             .into_iter()
             .find(|r| r.name() == t)
             .ok_or_else(|| RuleError(s.to_string()))
@@ -88,14 +88,14 @@ impl FromStr for Rule {
 /// A rule with its per-task priorities precomputed for one problem.
 #[derive(Clone, Debug)]
 pub struct RuleDispatcher {
-    rule: Rule,
+    rule: DispatchRule,
     descendants: Vec<f64>,
     work_left: Vec<f64>,
 }
 
 impl RuleDispatcher {
     /// Precomputes MOR and MWKR priorities.
-    pub fn new(p: &Problem, rule: Rule) -> Self {
+    pub fn new(p: &Problem, rule: DispatchRule) -> Self {
         let (descendants, work_left) = remaining(p);
         RuleDispatcher {
             rule,
@@ -109,12 +109,12 @@ impl RuleDispatcher {
         let (i, k) = (q.task as usize, q.executor as usize);
         let d = sim.problem().dur(i, k);
         match self.rule {
-            Rule::Fifo => -sim.ready_since(i),
-            Rule::Spt => -d,
-            Rule::Lpt => d,
-            Rule::Mor => self.descendants[i],
-            Rule::Mwkr => self.work_left[i],
-            Rule::Eft => -(q.start + d),
+            DispatchRule::Fifo => -sim.ready_since(i),
+            DispatchRule::Spt => -d,
+            DispatchRule::Lpt => d,
+            DispatchRule::Mor => self.descendants[i],
+            DispatchRule::Mwkr => self.work_left[i],
+            DispatchRule::Eft => -(q.start + d),
         }
     }
 }
@@ -170,7 +170,7 @@ pub fn remaining(p: &Problem) -> (Vec<f64>, Vec<f64>) {
 }
 
 /// Plans with `rule` in its default mode plus `opt`'s fatigue and safety settings.
-pub fn plan_with_rule(p: &Problem, rule: Rule, opt: SimOptions) -> Result<Plan, SimError> {
+pub fn plan_with_rule(p: &Problem, rule: DispatchRule, opt: SimOptions) -> Result<Plan, SimError> {
     let opt = SimOptions {
         mode: rule.default_mode(),
         ..opt
@@ -179,9 +179,9 @@ pub fn plan_with_rule(p: &Problem, rule: Rule, opt: SimOptions) -> Result<Plan, 
 }
 
 /// The best plan over all rules (in each rule's default mode), with its rule.
-pub fn best_rule(p: &Problem, opt: SimOptions) -> Result<(Rule, Plan), SimError> {
-    let mut best: Option<(Rule, Plan)> = None;
-    for r in Rule::ALL {
+pub fn best_rule(p: &Problem, opt: SimOptions) -> Result<(DispatchRule, Plan), SimError> {
+    let mut best: Option<(DispatchRule, Plan)> = None;
+    for r in DispatchRule::ALL {
         let plan = plan_with_rule(p, r, opt)?;
         if best
             .as_ref()
@@ -205,7 +205,7 @@ mod tests {
     fn every_rule_is_feasible_on_rebar() {
         for team in ["1W", "3W+1P+6T", "2W+1T"] {
             let (inst, p) = rebar_problem(15, team);
-            for r in Rule::ALL {
+            for r in DispatchRule::ALL {
                 let plan = plan_with_rule(&p, r, SimOptions::default()).unwrap();
                 let s = Schedule::from_plan(&p, &plan, r.name(), team, None);
                 assert!(
@@ -221,7 +221,7 @@ mod tests {
         let Some(text) = brandimarte(1) else { return };
         let inst = parse_fjs("mk01", &text).unwrap();
         let p = Problem::new(&inst).unwrap();
-        for r in Rule::ALL {
+        for r in DispatchRule::ALL {
             let plan = plan_with_rule(&p, r, SimOptions::default()).unwrap();
             let s = Schedule::from_plan(&p, &plan, r.name(), "", None);
             assert!(check(&inst, &s, CheckOptions::default()).is_empty(), "{r}");
@@ -238,7 +238,7 @@ mod tests {
                 safety: true,
                 fatigue: None,
             };
-            let plan = plan(&p, opt, &mut RuleDispatcher::new(&p, Rule::Spt)).unwrap();
+            let plan = plan(&p, opt, &mut RuleDispatcher::new(&p, DispatchRule::Spt)).unwrap();
             assert!(check(
                 &inst,
                 &Schedule::from_plan(&p, &plan, "spt", "", None),
@@ -265,20 +265,25 @@ mod tests {
     #[test]
     fn fatigue_lengthens_worker_plans() {
         let (_, p) = rebar_problem(15, "1W");
-        let base = plan_with_rule(&p, Rule::Spt, SimOptions::default())
+        let base = plan_with_rule(&p, DispatchRule::Spt, SimOptions::default())
             .unwrap()
             .makespan();
         let tired = SimOptions {
             fatigue: Some(Default::default()),
             ..Default::default()
         };
-        assert!(plan_with_rule(&p, Rule::Spt, tired).unwrap().makespan() > base);
+        assert!(
+            plan_with_rule(&p, DispatchRule::Spt, tired)
+                .unwrap()
+                .makespan()
+                > base
+        );
     }
 
     #[test]
     fn online_dispatch_sees_realized_durations() {
         let (inst, p) = rebar_problem(5, "2W+1P+1T");
-        let mut d = RuleDispatcher::new(&p, Rule::Mwkr);
+        let mut d = RuleDispatcher::new(&p, DispatchRule::Mwkr);
         let plan = crate::sched::sim::online(&p, SimOptions::default(), &mut d, &mut |i, k| {
             1.5 * p.dur(i, k)
         })
@@ -289,7 +294,7 @@ mod tests {
             ..Default::default()
         };
         assert!(check(&inst, &s, loose).is_empty());
-        let planned = plan_with_rule(&p, Rule::Mwkr, SimOptions::default()).unwrap();
+        let planned = plan_with_rule(&p, DispatchRule::Mwkr, SimOptions::default()).unwrap();
         assert!(plan.makespan() > planned.makespan());
         assert!(
             !check(&inst, &s, CheckOptions::default()).is_empty(),
@@ -299,7 +304,7 @@ mod tests {
 
     #[test]
     fn names_parse() {
-        assert_eq!("MWKR".parse::<Rule>().unwrap(), Rule::Mwkr);
-        assert!("fastest".parse::<Rule>().is_err());
+        assert_eq!("MWKR".parse::<DispatchRule>().unwrap(), DispatchRule::Mwkr);
+        assert!("fastest".parse::<DispatchRule>().is_err());
     }
 }

@@ -206,7 +206,7 @@ pub fn monte_carlo(p: &Problem, plan: &Plan, cfg: &McConfig<'_>) -> Result<Robus
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::sched::dispatch::{plan_with_rule, Rule};
+    use crate::sched::dispatch::{plan_with_rule, DispatchRule};
     use crate::sched::testutil::rebar_problem;
 
     fn cfg(source: Realizations<'_>) -> McConfig<'_> {
@@ -221,7 +221,7 @@ mod tests {
     #[test]
     fn results_do_not_depend_on_threads() {
         let (_, p) = rebar_problem(15, "3W+1P+6T");
-        let plan = plan_with_rule(&p, Rule::Mwkr, Default::default()).unwrap();
+        let plan = plan_with_rule(&p, DispatchRule::Mwkr, Default::default()).unwrap();
         let a = makespans(&p, &plan, &cfg(Realizations::Svtnn)).unwrap();
         let pool = rayon::ThreadPoolBuilder::new()
             .num_threads(1)
@@ -236,7 +236,7 @@ mod tests {
     #[test]
     fn observed_resampling_and_missing_groups() {
         let (_, p) = rebar_problem(5, "2W+1P+1T");
-        let plan = plan_with_rule(&p, Rule::Spt, Default::default()).unwrap();
+        let plan = plan_with_rule(&p, DispatchRule::Spt, Default::default()).unwrap();
         let mut table = ObservedTable::new();
         for s in Subtask::ALL {
             table.insert((s, Skill::Journeyman), vec![1.0, 2.0]);

@@ -65,13 +65,13 @@ pub fn propagate(p: &Problem, plan: &Plan) -> FuzzyTimes {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::sched::dispatch::{plan_with_rule, Rule};
+    use crate::sched::dispatch::{plan_with_rule, DispatchRule};
     use crate::sched::testutil::rebar_problem;
 
     #[test]
     fn bounds_bracket_the_plan() {
         let (_, p) = rebar_problem(5, "2W+1P+1T");
-        let plan = plan_with_rule(&p, Rule::Mwkr, Default::default()).unwrap();
+        let plan = plan_with_rule(&p, DispatchRule::Mwkr, Default::default()).unwrap();
         let f = propagate(&p, &plan);
         for i in 0..p.n_tasks() {
             assert!(

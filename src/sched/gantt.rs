@@ -200,14 +200,14 @@ fn draw_axis_and_legend(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::sched::dispatch::{plan_with_rule, Rule};
+    use crate::sched::dispatch::{plan_with_rule, DispatchRule};
     use crate::sched::fuzzy::propagate;
     use crate::sched::testutil::rebar_problem;
 
     #[test]
     fn renders_rows_and_dashed_marks() {
         let (inst, p) = rebar_problem(5, "2W+1P+1T");
-        let plan = plan_with_rule(&p, Rule::Mwkr, Default::default()).unwrap();
+        let plan = plan_with_rule(&p, DispatchRule::Mwkr, Default::default()).unwrap();
         let f = propagate(&p, &plan);
         let s = Schedule::from_plan(&p, &plan, "mwkr", "2W+1P+1T", Some(&f));
         let svg = render_svg(&inst, &s, &GanttOptions::default()).unwrap();

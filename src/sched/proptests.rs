@@ -4,7 +4,7 @@
 use super::bnb::{solve as bnb, BnbConfig};
 use super::bound::lower_bound;
 use super::check::{check, CheckOptions};
-use super::dispatch::{plan_with_rule, Rule};
+use super::dispatch::{plan_with_rule, DispatchRule};
 use super::ga::{solve as ga, GaConfig};
 use super::instance::{DurationSpec, ExecutorSpec, Instance, TaskSpec};
 use super::plan::Plan;
@@ -117,7 +117,7 @@ proptest! {
         let p = Problem::new(&inst).unwrap();
         let lb = lower_bound(&p).value;
         let mut best_heuristic = f64::INFINITY;
-        for r in Rule::ALL {
+        for r in DispatchRule::ALL {
             for mode in [Mode::NonDelay, Mode::Active] {
                 for safety in [false, true] {
                     let plan = super::sim::plan(&p, SimOptions { mode, safety, fatigue: None }, &mut super::dispatch::RuleDispatcher::new(&p, r)).unwrap();

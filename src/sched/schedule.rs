@@ -113,14 +113,14 @@ impl Schedule {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::sched::dispatch::{plan_with_rule, Rule};
+    use crate::sched::dispatch::{plan_with_rule, DispatchRule};
     use crate::sched::fuzzy::propagate;
     use crate::sched::testutil::rebar_problem;
 
     #[test]
     fn schedule_json_has_the_design_fields() {
         let (_, p) = rebar_problem(5, "2W+1P+1T");
-        let plan = plan_with_rule(&p, Rule::Spt, Default::default()).unwrap();
+        let plan = plan_with_rule(&p, DispatchRule::Spt, Default::default()).unwrap();
         let s = Schedule::from_plan(
             &p,
             &plan,

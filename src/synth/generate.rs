@@ -2,7 +2,7 @@
 //!
 //! A session is one video of one worker building one mesh (the paper's trade-examination clips):
 //! its work items (see [`mesh`](super::mesh)) run back to back with small gaps, each timed by the
-//! [`DurationModel`]; the annotator then marks each boundary on a video frame, a few frames off.
+//! [`CampaignModel`]; the annotator then marks each boundary on a video frame, a few frames off.
 //!
 //! Random streams (all from `ChaCha8Rng::seed_from_u64(config.seed)`, numbered with `set_stream`):
 //! worker speeds use stream 0; session `s` of worker `w` simulates on one stream and annotates on
@@ -15,7 +15,7 @@ use serde::{Deserialize, Serialize};
 
 use super::config::{AnnotationConfig, SynthConfig};
 use super::mesh::{decompose, WorkItem};
-use super::model::{DurationModel, SegmentDraw};
+use super::model::{CampaignModel, SegmentDraw};
 use super::truth::{self, GroupTruth};
 use super::SynthError;
 use crate::domain::Skill;
@@ -102,7 +102,7 @@ fn session_stream(worker: usize, session: u32, purpose: u64) -> u64 {
 /// Simulates one session of a worker: draws the mesh, decomposes it and times every item.
 pub(crate) fn simulate_session(
     cfg: &SynthConfig,
-    model: &DurationModel,
+    model: &CampaignModel,
     skill: Skill,
     speed: f64,
     rng: &mut impl Rng,
@@ -159,7 +159,7 @@ fn annotate(
 }
 
 /// Worker ids and speeds, in [`Skill::ALL`] order.
-fn make_workers(cfg: &SynthConfig, model: &DurationModel) -> Vec<SynthWorker> {
+fn make_workers(cfg: &SynthConfig, model: &CampaignModel) -> Vec<SynthWorker> {
     let mut rng = stream(cfg, WORKER_STREAM);
     let skills = Skill::ALL
         .iter()
@@ -177,7 +177,7 @@ fn make_workers(cfg: &SynthConfig, model: &DurationModel) -> Vec<SynthWorker> {
 /// The annotated segments of one session.
 fn session_segments(
     cfg: &SynthConfig,
-    model: &DurationModel,
+    model: &CampaignModel,
     index: usize,
     worker: &SynthWorker,
     session: u32,
@@ -217,7 +217,7 @@ fn session_segments(
 /// gives the same campaign.
 pub fn generate(cfg: &SynthConfig) -> Result<Campaign, SynthError> {
     cfg.validate()?;
-    let model = DurationModel::new(cfg)?;
+    let model = CampaignModel::new(cfg)?;
     let workers = make_workers(cfg, &model);
     let mut segments = Vec::new();
     for (index, worker) in workers.iter().enumerate() {

@@ -46,7 +46,7 @@ impl SegmentDraw {
 
 /// The samplers of a config, built once per campaign.
 #[derive(Debug, Clone)]
-pub struct DurationModel {
+pub struct CampaignModel {
     unit: [PerSkill<LogNormal<f64>>; 8],
     speed: LogNormal<f64>,
     pause: LogNormal<f64>,
@@ -87,7 +87,7 @@ fn to_ms(seconds: f64) -> i64 {
     ((seconds * 1000.0).round() as i64).max(1)
 }
 
-impl DurationModel {
+impl CampaignModel {
     /// Builds the samplers of a config, validating it first (the error names the offending key).
     pub fn new(cfg: &SynthConfig) -> Result<Self, SynthError> {
         cfg.validate()?;
@@ -99,7 +99,7 @@ impl DurationModel {
             .try_into()
             .map_err(|_| SynthError::config("unit_durations", "expected eight subtasks"))?;
         let i = &cfg.interruptions;
-        Ok(DurationModel {
+        Ok(CampaignModel {
             unit,
             speed: lognormal("speed_sigma_log", 1.0, cfg.speed_sigma_log)?,
             pause: lognormal("interruptions", i.pause_median_s, i.pause_sigma_log)?,
@@ -185,7 +185,7 @@ mod tests {
     fn segment_scales_with_units_and_speed() {
         let mut cfg = SynthConfig::default();
         cfg.interruptions.probability = 0.0;
-        let model = DurationModel::new(&cfg).unwrap();
+        let model = CampaignModel::new(&cfg).unwrap();
         let draw = |units, speed| {
             let mut rng = ChaCha8Rng::seed_from_u64(9);
             model.draw_segment(
@@ -207,7 +207,7 @@ mod tests {
     fn certain_interruption_adds_a_pause() {
         let mut cfg = SynthConfig::default();
         cfg.interruptions.probability = 1.0;
-        let model = DurationModel::new(&cfg).unwrap();
+        let model = CampaignModel::new(&cfg).unwrap();
         let d = model.draw_segment(
             Skill::Expert,
             1.0,

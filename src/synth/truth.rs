@@ -11,7 +11,7 @@ use serde::{Deserialize, Serialize};
 
 use super::config::SynthConfig;
 use super::generate::{simulate_session, stream};
-use super::model::DurationModel;
+use super::model::CampaignModel;
 use crate::domain::{Skill, Subtask};
 
 /// Generating model and true per-unit duration quantiles of one (subtask, skill) group.
@@ -105,7 +105,7 @@ pub fn quantiles(data: &mut [f64], ps: &[f64]) -> Vec<f64> {
 /// drawn afresh, which gives the population over new workers.
 fn draw_per_unit(
     cfg: &SynthConfig,
-    model: &DurationModel,
+    model: &CampaignModel,
     skill: Skill,
     speeds: &[f64],
 ) -> Vec<Vec<f64>> {
@@ -165,7 +165,7 @@ fn group_truth(
 /// The truth record of one skill level, in [`Subtask::ALL`] order.
 fn skill_truth(
     cfg: &SynthConfig,
-    model: &DurationModel,
+    model: &CampaignModel,
     skill: Skill,
     speeds: &[f64],
 ) -> Vec<GroupTruth> {
@@ -184,7 +184,7 @@ fn skill_truth(
 /// does not depend on scheduling.
 pub fn compute(
     cfg: &SynthConfig,
-    model: &DurationModel,
+    model: &CampaignModel,
     workers: &[(Skill, f64)],
 ) -> Vec<GroupTruth> {
     let speeds: Vec<Vec<f64>> = Skill::ALL
@@ -253,7 +253,7 @@ mod tests {
             truth_draws: 2000,
             ..SynthConfig::default()
         };
-        let model = DurationModel::new(&cfg).unwrap();
+        let model = CampaignModel::new(&cfg).unwrap();
         let truth = compute(&cfg, &model, &[]);
         assert_eq!(truth.len(), 24);
         for g in &truth {
