@@ -14,8 +14,8 @@ use super::output::Printer;
 use crate::artifacts::Store;
 use crate::pipeline::footage::{self, Reviewed, SuggestRequest, Suggested};
 use crate::video::activity::{ActivitySettings, Roi};
-use crate::video::probe::{self, Probe, Status};
 use crate::video::suggest::CheckSettings;
+use crate::video::{probe, Probe, Status};
 
 /// Name of the program that runs the footage commands.
 pub const FOOTAGE_PROGRAM: &str = "hrc-video";

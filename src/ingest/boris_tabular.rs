@@ -16,11 +16,11 @@
 //! observation whose rows name several media files run across the playlist and get a
 //! `playlist_clock` warning (the export lacks the per-file durations to split them).
 
-use std::collections::{BTreeMap, BTreeSet};
+use std::collections::BTreeMap;
 use std::path::Path;
 
-use super::boris_aggregated::{common_columns, Common};
-use super::delimited::{read_table, Row, Table};
+use super::boris_export::{common_columns, playlist_warnings};
+use super::delimited::{read_table, Row};
 use super::diagnostic::{clip, ParseError, QaRule, RAW_MAX};
 use super::event::{Name, Parsed, RawSegment, SegmentKind, Timestamp};
 use super::text::single_value;
@@ -153,30 +153,4 @@ fn unpaired(out: &mut Parsed, o: Open, why: &str) {
         msg,
         o.seg.raw,
     );
-}
-
-/// Adds a `playlist_clock` warning per observation whose rows name more than one media file.
-pub(crate) fn playlist_warnings(out: &mut Parsed, table: &Table, common: &Common) {
-    let mut media: BTreeMap<String, BTreeSet<String>> = BTreeMap::new();
-    for row in &table.rows {
-        let seg = common.segment(table, row);
-        if !seg.video.is_empty() {
-            media
-                .entry(seg.session)
-                .or_default()
-                .insert(seg.video.to_string());
-        }
-    }
-    for (obs, files) in media.into_iter().filter(|(_, f)| f.len() > 1) {
-        let names: Vec<String> = files.into_iter().collect();
-        out.warnings.push(super::diagnostic::Diagnostic {
-            record: format!("observation {obs:?}"),
-            rule: QaRule::PlaylistClock,
-            message: format!(
-                "times run across the playlist {}; subtract the earlier files' durations for in-video time",
-                names.join(", ")
-            ),
-            raw: String::new(),
-        });
-    }
 }

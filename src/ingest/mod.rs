@@ -21,6 +21,7 @@
 
 mod activitynet;
 mod boris_aggregated;
+mod boris_export;
 mod boris_project;
 mod boris_tabular;
 mod cvat;

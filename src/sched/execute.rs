@@ -129,6 +129,25 @@ impl PlanRunner {
     }
 }
 
+/// Re-timing lives with execution (it is one), so `plan` needs nothing of `execute`.
+impl Plan {
+    /// Re-times a plan semi-actively from its assignment and per-executor order, with the
+    /// problem's point durations: the plan the assignment and order imply.
+    pub fn retime(&self, p: &Problem) -> Plan {
+        let runner = PlanRunner::new(p, self, Default::default());
+        let durs: Vec<f64> = (0..p.n_tasks())
+            .map(|i| p.dur(i, self.exec[i] as usize))
+            .collect();
+        let mut buf = runner.buffers(p);
+        runner.run(p, &durs, &mut buf);
+        Plan {
+            exec: self.exec.clone(),
+            start: buf.start.clone(),
+            end: buf.end.clone(),
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -1,8 +1,6 @@
 //! `Plan`: a complete schedule in index space (executor, start, end per task), the common output
 //! of the simulator, the dispatching rules, the GA and the exact search.
 
-use super::problem::Problem;
-
 /// Marker for "no task" / "no executor" in index arrays.
 pub const NONE: u32 = u32::MAX;
 
@@ -38,21 +36,5 @@ impl Plan {
 
     fn key(&self, i: u32) -> (f64, f64, u32) {
         (self.start[i as usize], self.end[i as usize], i)
-    }
-
-    /// Re-times a plan semi-actively from its assignment and per-executor order, with the
-    /// problem's point durations: the plan the assignment and order imply.
-    pub fn retime(&self, p: &Problem) -> Plan {
-        let runner = super::execute::PlanRunner::new(p, self, Default::default());
-        let durs: Vec<f64> = (0..p.n_tasks())
-            .map(|i| p.dur(i, self.exec[i] as usize))
-            .collect();
-        let mut buf = runner.buffers(p);
-        runner.run(p, &durs, &mut buf);
-        Plan {
-            exec: self.exec.clone(),
-            start: buf.start.clone(),
-            end: buf.end.clone(),
-        }
     }
 }

@@ -9,13 +9,12 @@
 //! another, so changing the annotation noise leaves the true times alone; the truth Monte Carlo has
 //! one stream per skill level.
 
-use rand::{Rng, SeedableRng};
-use rand_chacha::ChaCha8Rng;
+use rand::Rng;
 use serde::{Deserialize, Serialize};
 
 use super::config::{AnnotationConfig, SynthConfig};
-use super::mesh::{decompose, WorkItem};
-use super::model::{CampaignModel, SegmentDraw};
+use super::model::CampaignModel;
+use super::session::{simulate_session, stream};
 use super::truth::{self, GroupTruth};
 use super::SynthError;
 use crate::domain::Skill;
@@ -70,67 +69,12 @@ pub struct Campaign {
     pub truth: Vec<GroupTruth>,
 }
 
-/// A simulated segment before annotation; start is relative to the video's clock.
-#[derive(Debug, Clone, Copy)]
-pub(crate) struct SimSegment {
-    pub(crate) item: WorkItem,
-    pub(crate) start_ms: i64,
-    pub(crate) draw: SegmentDraw,
-}
-
-impl SimSegment {
-    pub(crate) fn end_ms(&self) -> i64 {
-        self.start_ms + self.draw.total_ms()
-    }
-}
-
 /// Stream of the worker speed draws.
 const WORKER_STREAM: u64 = 0;
-
-/// A fresh generator for one numbered stream of the config's seed.
-pub(crate) fn stream(cfg: &SynthConfig, number: u64) -> ChaCha8Rng {
-    let mut rng = ChaCha8Rng::seed_from_u64(cfg.seed);
-    rng.set_stream(number);
-    rng
-}
 
 /// Stream of session `session` of worker `worker` (0-based); `purpose` 0 simulates, 1 annotates.
 fn session_stream(worker: usize, session: u32, purpose: u64) -> u64 {
     (1 << 40) | ((worker as u64) << 20) | (u64::from(session) << 1) | purpose
-}
-
-/// Simulates one session of a worker: draws the mesh, decomposes it and times every item.
-pub(crate) fn simulate_session(
-    cfg: &SynthConfig,
-    model: &CampaignModel,
-    skill: Skill,
-    speed: f64,
-    rng: &mut impl Rng,
-) -> Vec<SimSegment> {
-    let mesh = cfg.mesh_sizes[rng.random_range(0..cfg.mesh_sizes.len())];
-    let items = decompose(mesh, cfg, rng);
-    let [lead_lo, lead_hi] = cfg.gaps.lead_in_ms;
-    let session_start = rng.random_range(lead_lo..=lead_hi);
-    let mut now = session_start;
-    let mut out = Vec::with_capacity(items.len());
-    for item in items {
-        let draw = model.draw_segment(
-            skill,
-            speed,
-            item.subtask,
-            item.units,
-            now - session_start,
-            rng,
-        );
-        let sim = SimSegment {
-            item,
-            start_ms: now,
-            draw,
-        };
-        now = sim.end_ms() + model.draw_gap_ms(rng);
-        out.push(sim);
-    }
-    out
 }
 
 /// Frame index nearest to `ms` (non-negative times).

@@ -25,6 +25,7 @@ pub mod generate;
 pub mod mesh;
 pub mod model;
 pub mod native_csv;
+mod session;
 pub mod truth;
 pub mod workers;
 

@@ -10,8 +10,8 @@
 use serde::{Deserialize, Serialize};
 
 use super::config::SynthConfig;
-use super::generate::{simulate_session, stream};
 use super::model::CampaignModel;
+use super::session::{simulate_session, stream};
 use crate::domain::{Skill, Subtask};
 
 /// Generating model and true per-unit duration quantiles of one (subtask, skill) group.

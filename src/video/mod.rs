@@ -17,8 +17,8 @@ pub mod suggest;
 
 pub use error::Error;
 pub use manifest::{
-    basename, parse_manifest, read_manifest, write_manifest, VideoInfo, VideoManifest,
-    MANIFEST_COLUMNS,
+    basename, parse_manifest, read_manifest, write_manifest, Probe, Status, VideoInfo,
+    VideoManifest, MANIFEST_COLUMNS,
 };
 
 /// Microseconds at a 0-based frame index for a constant frame rate, rounded to the nearest.

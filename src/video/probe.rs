@@ -9,75 +9,12 @@ use std::path::{Path, PathBuf};
 
 use super::capture;
 use super::error::Error;
+use super::manifest::{Probe, Status};
 use crate::artifacts::sha256_file;
 use crate::progress::Progress;
 
 /// The file name `hrc probe` writes into the probed folder.
 pub const MANIFEST_FILE: &str = "manifest.csv";
-
-/// What one file turned out to be.
-#[derive(Debug, Clone, PartialEq, serde::Serialize)]
-#[serde(tag = "status", rename_all = "snake_case")]
-pub enum Status {
-    /// Decoded to the end as the header promised.
-    Ok,
-    /// Zero bytes.
-    Empty,
-    /// OpenCV cannot open or decode it.
-    Unreadable {
-        /// OpenCV's or hrc's reason.
-        why: String,
-    },
-    /// Fewer frames decode than the container claims.
-    Truncated {
-        /// Frames the container claims.
-        header_frames: i64,
-        /// Frames that decode.
-        decoded_frames: u64,
-    },
-}
-
-impl std::fmt::Display for Status {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        match self {
-            Status::Ok => write!(f, "ok"),
-            Status::Empty => write!(f, "empty: the file has no bytes"),
-            Status::Unreadable { why } => write!(f, "unreadable: {why}"),
-            Status::Truncated {
-                header_frames,
-                decoded_frames,
-            } => write!(
-                f,
-                "truncated: the header says {header_frames} frames, {decoded_frames} decode"
-            ),
-        }
-    }
-}
-
-/// One probed file.
-#[derive(Debug, Clone, PartialEq, serde::Serialize)]
-pub struct Probe {
-    /// Path relative to the probed folder, with `/` separators.
-    pub file: String,
-    /// What it is.
-    pub status: Status,
-    /// Frames per second from the container (None when unreadable or unstated).
-    pub fps: Option<f64>,
-    /// Frames that decode.
-    pub frame_count: Option<u64>,
-    /// `frame_count / fps`.
-    pub duration_s: Option<f64>,
-    /// Frame width in pixels.
-    pub width: Option<u32>,
-    /// Frame height in pixels.
-    pub height: Option<u32>,
-    /// Codec four-character code.
-    pub fourcc: Option<String>,
-    /// Whether every frame's timestamp is within half a frame of `index / fps`.
-    pub constant_fps: Option<bool>,
-    /// sha256 of the file's bytes.
-    pub sha256: String,
-}
 
 /// Probes one file; `on_frame` is called after each decoded frame (for progress).
 pub fn probe_file(path: &Path, name: &str, on_frame: &mut dyn FnMut(u64)) -> Result<Probe, Error> {
