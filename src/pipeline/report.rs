@@ -41,8 +41,17 @@ pub struct Reported {
     pub data: ReportData,
 }
 
-/// A policy of the report: role, artifact id, the loaded network, its artifact folder.
-type Trained<'a> = (&'a str, String, LoadedPolicy, std::path::PathBuf);
+/// A policy of the report.
+struct Trained<'a> {
+    /// What it stands for: the policy, or an ablation.
+    role: &'a str,
+    /// Its artifact id.
+    id: String,
+    /// The network.
+    loaded: LoadedPolicy,
+    /// Its artifact folder.
+    dir: std::path::PathBuf,
+}
 
 /// One plan of a case, with its realized makespans under one source.
 struct Run {
@@ -104,15 +113,15 @@ pub fn report(
             progress,
         )
         .with_context(|| format!("training the {role} policy for the report"))?;
-        trained.push((
+        trained.push(Trained {
             role,
-            out.artifact.id.clone(),
-            train::load(store, &out.artifact.id, device)?,
-            out.artifact.dir.clone(),
-        ));
+            id: out.artifact.id.clone(),
+            loaded: train::load(store, &out.artifact.id, device)?,
+            dir: out.artifact.dir.clone(),
+        });
         train_cfg = pipeline.train.clone();
     }
-    let main = &trained[0].2;
+    let main = &trained[0].loaded;
 
     let studied = teams::study(
         store,
@@ -128,9 +137,9 @@ pub fn report(
     let sources = Sources {
         durations: durations_id.clone(),
         svtnn: svtnn_id.clone(),
-        policy: trained[0].1.clone(),
-        policy_lambda0: trained[1].1.clone(),
-        policy_point: trained[2].1.clone(),
+        policy: trained[0].id.clone(),
+        policy_lambda0: trained[1].id.clone(),
+        policy_point: trained[2].id.clone(),
         teams: studied.artifact.id.clone(),
     };
     let mut upstream = vec![
@@ -147,7 +156,7 @@ pub fn report(
             id: studied.artifact.id.clone(),
         },
     ];
-    for (_, id, _, _) in &trained {
+    for Trained { id, .. } in &trained {
         upstream.push(Upstream {
             kind: train::KIND.into(),
             id: id.clone(),
@@ -276,7 +285,7 @@ pub fn report(
             exec: ExecOptions::default(),
         };
         let mut runs = Vec::new();
-        for (role, _, loaded, _) in &trained {
+        for Trained { role, loaded, .. } in &trained {
             let plan = if std::ptr::eq(loaded, main) {
                 main_plan.clone()
             } else {
@@ -363,20 +372,28 @@ pub fn report(
         histograms,
         policies: trained
             .iter()
-            .map(|(role, id, l, dir)| PolicyRow {
-                role: role.to_string(),
-                id: id.clone(),
-                lambda: l.meta.lambda,
-                features: if l.meta.features.is_fuzzy() {
-                    "fuzzy"
-                } else {
-                    "point"
-                }
-                .into(),
-                iterations: l.meta.iterations,
-                validation_ratio: train::read_validation(dir).map(|v| v.ratio_to_best_rule),
+            .map(|t| -> anyhow::Result<PolicyRow> {
+                let Trained {
+                    role,
+                    id,
+                    loaded: l,
+                    dir,
+                } = t;
+                Ok(PolicyRow {
+                    role: role.to_string(),
+                    id: id.clone(),
+                    lambda: l.meta.lambda,
+                    features: if l.meta.features.is_fuzzy() {
+                        "fuzzy"
+                    } else {
+                        "point"
+                    }
+                    .into(),
+                    iterations: l.meta.iterations,
+                    validation_ratio: train::read_validation(dir)?.map(|v| v.ratio_to_best_rule),
+                })
             })
-            .collect(),
+            .collect::<anyhow::Result<_>>()?,
         training_figures: vec![
             "figures/policy-reward.svg".into(),
             "figures/policy-loss.svg".into(),
@@ -397,7 +414,7 @@ pub fn report(
             let name = h.trim_start_matches("figures/svtnn-");
             std::fs::copy(svtnn_version.dir.join("plots").join(name), dir.join(h))?;
         }
-        let main_dir = &trained[0].3;
+        let main_dir = &trained[0].dir;
         std::fs::copy(
             main_dir.join("reward.svg"),
             figures.join("policy-reward.svg"),
@@ -426,20 +443,10 @@ pub fn report(
 /// Validation greedy makespan / best rule over training, one curve per policy.
 fn validation_chart(trained: &[Trained<'_>]) -> anyhow::Result<String> {
     let mut series = Vec::new();
-    for (role, id, _, dir) in trained {
-        let path = dir.join("validation.json");
-        let text = std::fs::read_to_string(&path)
-            .with_context(|| format!("reading {}", path.display()))?;
-        let rows: Vec<serde_json::Value> =
-            serde_json::from_str(&text).with_context(|| format!("reading {}", path.display()))?;
-        let points = rows
+    for Trained { role, id, dir, .. } in trained {
+        let points = train::read_validations(dir)?
             .iter()
-            .filter_map(|r| {
-                Some((
-                    r.get("iteration")?.as_f64()?,
-                    r.get("validation")?.get("ratio_to_best_rule")?.as_f64()?,
-                ))
-            })
+            .map(|r| (r.iteration as f64, r.validation.ratio_to_best_rule))
             .collect();
         series.push(Series {
             name: format!("{role} ({id})"),

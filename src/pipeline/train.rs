@@ -225,7 +225,7 @@ pub fn train(
     let spec = spec(cfg, executors, svtnn_id.as_deref(), parent_id.as_deref())?;
     if let Some(existing) = store.existing(&spec)? {
         store.set_latest(KIND, &existing.id)?;
-        let validation = read_validation(&existing.dir);
+        let validation = read_validation(&existing.dir)?;
         return Ok(TrainOutcome {
             artifact: existing,
             resumed_from: None,
@@ -345,7 +345,7 @@ fn write_payload(
     )?;
     // A warm start's row 0 is its parent's weights on this run's validation set.
     let start = trained.start_validation.as_ref().map(|v| (0, v));
-    let validation: Vec<_> = start
+    let validation: Vec<ValidationRow> = start
         .into_iter()
         .chain(
             trained
@@ -353,10 +353,13 @@ fn write_payload(
                 .iter()
                 .filter_map(|m| m.validation.as_ref().map(|v| (m.iteration, v))),
         )
-        .map(|(i, v)| serde_json::json!({ "iteration": i, "validation": v }))
+        .map(|(iteration, v)| ValidationRow {
+            iteration,
+            validation: v.clone(),
+        })
         .collect();
     std::fs::write(
-        out.join("validation.json"),
+        out.join(VALIDATION_FILE),
         serde_json::to_string_pretty(&validation)?,
     )?;
     let (reward, losses) = curves(&trained.metrics);
@@ -426,11 +429,32 @@ fn moving_mean(rows: &[IterationMetrics], w: usize) -> Vec<(f64, f64)> {
         .collect()
 }
 
-/// The last validation of a policy artifact folder, if it has one.
-pub fn read_validation(dir: &Path) -> Option<rl_train::Validation> {
-    let text = std::fs::read_to_string(dir.join("validation.json")).ok()?;
-    let rows: Vec<serde_json::Value> = serde_json::from_str(&text).ok()?;
-    serde_json::from_value(rows.last()?.get("validation")?.clone()).ok()
+/// `validation.json` of a policy artifact: one row per validation, in iteration order.
+pub const VALIDATION_FILE: &str = "validation.json";
+
+/// One row of `validation.json`: the greedy policy on the run's validation set after
+/// `iteration` updates (row 0 of a warm start: the parent's weights before any).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct ValidationRow {
+    /// Updates done.
+    pub iteration: usize,
+    /// The scores.
+    pub validation: rl_train::Validation,
+}
+
+/// Every row of a policy artifact's `validation.json`; a missing file or field is an error
+/// naming the file.
+pub fn read_validations(dir: &Path) -> anyhow::Result<Vec<ValidationRow>> {
+    let path = dir.join(VALIDATION_FILE);
+    let text =
+        std::fs::read_to_string(&path).with_context(|| format!("reading {}", path.display()))?;
+    serde_json::from_str(&text)
+        .with_context(|| format!("{}: not a list of validation rows", path.display()))
+}
+
+/// The last validation of a policy artifact folder (`None` when it ran none).
+pub fn read_validation(dir: &Path) -> anyhow::Result<Option<rl_train::Validation>> {
+    Ok(read_validations(dir)?.pop().map(|r| r.validation))
 }
 
 /// Reads `policy.json` of a stored policy.
