@@ -200,20 +200,6 @@ fn summarize_rows(rows: &[Row]) -> Vec<Summary> {
         .collect()
 }
 
-/// Best-known makespans of Brandimarte mk01–mk10 (`shared/fixtures/fjsp/BOUNDS.md`).
-pub const BRANDIMARTE_BKS: [(&str, f64); 10] = [
-    ("mk01", 40.0),
-    ("mk02", 26.0),
-    ("mk03", 204.0),
-    ("mk04", 60.0),
-    ("mk05", 172.0),
-    ("mk06", 57.0),
-    ("mk07", 139.0),
-    ("mk08", 523.0),
-    ("mk09", 307.0),
-    ("mk10", 195.0),
-];
-
 /// One Brandimarte instance.
 #[derive(Clone, Debug, Serialize)]
 pub struct FjspRow {
@@ -240,7 +226,7 @@ pub fn fjsp_gaps(
     device: &Device,
 ) -> anyhow::Result<Vec<FjspRow>> {
     let mut rows = Vec::new();
-    for (name, bks) in BRANDIMARTE_BKS {
+    for (name, bks) in crate::sched::fjsp::BRANDIMARTE_BKS {
         let path = dir.join(format!("{name}.fjs"));
         let text = std::fs::read_to_string(&path)
             .with_context(|| format!("reading {}", path.display()))?;

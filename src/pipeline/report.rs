@@ -509,7 +509,6 @@ fn robust_row(
     reference: &RobustRow,
     p_value: Option<f64>,
 ) -> RobustRow {
-    let half = 1.96 * r.std / (r.n as f64).sqrt();
     RobustRow {
         team: case.to_string(),
         source: source.to_string(),
@@ -517,7 +516,7 @@ fn robust_row(
         n: r.n,
         planned: r.planned,
         mean: r.mean,
-        ci: [r.mean - half, r.mean + half],
+        ci: r.mean_ci95(),
         std: r.std,
         rd: r.rd,
         mean_abs_rd: r.mean_abs_rd,

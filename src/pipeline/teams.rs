@@ -299,12 +299,11 @@ pub fn study(
                 )
                 .with_context(|| format!("planning {label} with {}", cfg.methods[k]))?;
                 let r = schedule::evaluate(&instance, &s, cfg.realizations, cfg.seed, None)?;
-                let half = 1.96 * r.std / (r.n as f64).sqrt();
                 size_rows.push(TeamRow {
                     method: cfg.methods[k].clone(),
                     planned: Some(r.planned),
                     expected: Some(r.mean),
-                    expected_ci: Some([r.mean - half, r.mean + half]),
+                    expected_ci: Some(r.mean_ci95()),
                     std: Some(r.std),
                     rd: Some(r.rd),
                     var95: Some(r.var95),

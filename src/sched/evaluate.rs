@@ -90,6 +90,14 @@ pub struct Robustness {
     pub p_on_time: f64,
 }
 
+impl Robustness {
+    /// The normal-approximation 95% confidence interval of `E[C]`: mean ± 1.96·Std/√n.
+    pub fn mean_ci95(&self) -> [f64; 2] {
+        let half = 1.96 * self.std / (self.n as f64).sqrt();
+        [self.mean - half, self.mean + half]
+    }
+}
+
 /// Per-task source of a realized duration, resolved once before sampling.
 enum Draw<'a> {
     Fixed(f64),

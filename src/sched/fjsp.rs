@@ -209,6 +209,20 @@ fn parse_operation(
     Ok(())
 }
 
+/// Best-known makespans of Brandimarte mk01–mk10 (`shared/fixtures/fjsp/BOUNDS.md`).
+pub const BRANDIMARTE_BKS: [(&str, f64); 10] = [
+    ("mk01", 40.0),
+    ("mk02", 26.0),
+    ("mk03", 204.0),
+    ("mk04", 60.0),
+    ("mk05", 172.0),
+    ("mk06", 57.0),
+    ("mk07", 139.0),
+    ("mk08", 523.0),
+    ("mk09", 307.0),
+    ("mk10", 195.0),
+];
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -45,7 +45,13 @@ pub fn brandimarte(k: usize) -> Option<String> {
     )
 }
 
-/// Best-known makespans of mk01–mk10 (BOUNDS.md).
-pub const BKS: [f64; 10] = [
-    40.0, 26.0, 204.0, 60.0, 172.0, 57.0, 139.0, 523.0, 307.0, 195.0,
-];
+/// Best-known makespans of mk01–mk10, in order (the one table is `fjsp::BRANDIMARTE_BKS`).
+pub const BKS: [f64; 10] = {
+    let mut out = [0.0; 10];
+    let mut k = 0;
+    while k < 10 {
+        out[k] = super::fjsp::BRANDIMARTE_BKS[k].1;
+        k += 1;
+    }
+    out
+};
