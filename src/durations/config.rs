@@ -18,19 +18,69 @@ pub enum QaAction {
     Fail,
 }
 
-/// Rules decided after parsing (the readers' own rules, such as `unpaired_state`, come from
-/// `ingest::QaRule`), with their default policy.
-pub const STAGE_RULES: &[(&str, QaAction)] = &[
-    ("unknown_label", QaAction::Reject),
-    ("unknown_worker", QaAction::Reject),
-    ("overlap", QaAction::Reject),
-    ("outside_video", QaAction::Reject),
-    ("duplicate", QaAction::Reject),
-    ("fps_mismatch", QaAction::Warn),
-    ("missing_fps", QaAction::Reject),
-    ("point_event", QaAction::Reject),
-    ("bad_units", QaAction::Reject),
-];
+/// The QA rules decided after parsing, with their default action (the readers' own rules,
+/// such as `unpaired_state`, are `ingest::QaRule`s). Their names are the `reason` column of
+/// `rejected.parquet` and the keys of `[ingest.rules]`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum StageRule {
+    /// A label that maps to no subtask.
+    UnknownLabel,
+    /// A worker the workers file does not list.
+    UnknownWorker,
+    /// Overlaps another segment of the same worker in the same video.
+    Overlap,
+    /// Ends after the end of its video (from the videos manifest).
+    OutsideVideo,
+    /// The same video, worker, subtask and times as another segment.
+    Duplicate,
+    /// The file's fps differs from the manifest's.
+    FpsMismatch,
+    /// Frame times with no fps to convert them.
+    MissingFps,
+    /// A point event, which has no duration.
+    PointEvent,
+    /// A unit count that is not a positive number.
+    BadUnits,
+}
+
+impl StageRule {
+    /// Every stage rule.
+    pub const ALL: [StageRule; 9] = [
+        StageRule::UnknownLabel,
+        StageRule::UnknownWorker,
+        StageRule::Overlap,
+        StageRule::OutsideVideo,
+        StageRule::Duplicate,
+        StageRule::FpsMismatch,
+        StageRule::MissingFps,
+        StageRule::PointEvent,
+        StageRule::BadUnits,
+    ];
+
+    /// The snake_case name used in QA tables and `[ingest.rules]`.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            StageRule::UnknownLabel => "unknown_label",
+            StageRule::UnknownWorker => "unknown_worker",
+            StageRule::Overlap => "overlap",
+            StageRule::OutsideVideo => "outside_video",
+            StageRule::Duplicate => "duplicate",
+            StageRule::FpsMismatch => "fps_mismatch",
+            StageRule::MissingFps => "missing_fps",
+            StageRule::PointEvent => "point_event",
+            StageRule::BadUnits => "bad_units",
+        }
+    }
+
+    /// What the rule does unless `[ingest.rules]` says otherwise: every rule rejects but
+    /// `fps_mismatch`, which warns.
+    pub fn default_action(self) -> QaAction {
+        match self {
+            StageRule::FpsMismatch => QaAction::Warn,
+            _ => QaAction::Reject,
+        }
+    }
+}
 
 /// `[ingest]`: every key optional.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -81,9 +131,28 @@ impl IngestConfig {
         if let Some(p) = self.rules.get(rule) {
             return *p;
         }
-        STAGE_RULES
+        StageRule::ALL
             .iter()
-            .find(|(name, _)| *name == rule)
-            .map_or(QaAction::Reject, |(_, p)| *p)
+            .find(|r| r.as_str() == rule)
+            .map_or(QaAction::Reject, |r| r.default_action())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn stage_rules_have_distinct_names_and_their_default_actions() {
+        let mut names: Vec<&str> = StageRule::ALL.iter().map(|r| r.as_str()).collect();
+        names.sort_unstable();
+        names.dedup();
+        assert_eq!(names.len(), StageRule::ALL.len());
+        let config = IngestConfig::default();
+        assert_eq!(config.policy("fps_mismatch"), QaAction::Warn);
+        assert_eq!(config.policy("overlap"), QaAction::Reject);
+        let mut strict = IngestConfig::default();
+        strict.rules.insert("overlap".into(), QaAction::Fail);
+        assert_eq!(strict.policy("overlap"), QaAction::Fail);
     }
 }

@@ -2,7 +2,7 @@
 //!
 //! `ingest` reads files into raw records; this module maps tool labels and subjects to
 //! [`Subtask`]s and workers (with their [`Skill`] from the workers file), aligns frame-based
-//! records with the videos manifest, applies the QA rules ([`config::STAGE_RULES`] plus the
+//! records with the videos manifest, applies the QA rules ([`config::StageRule`] plus the
 //! readers' own) and writes the artifact: `segments.parquet` (one row per accepted segment),
 //! `rejected.parquet` and `warnings.parquet` (one row per flagged record, with the rule) and
 //! `summary.json` (counts per subtask × skill, per file, per reason).
@@ -353,9 +353,9 @@ fn check_labels(config: &IngestConfig) -> Result<(), Error> {
 
 /// Every key of `[ingest.rules]` must be a rule some part of ingest applies.
 fn check_rules(config: &IngestConfig) -> Result<(), Error> {
-    let known: Vec<&str> = config::STAGE_RULES
+    let known: Vec<&str> = config::StageRule::ALL
         .iter()
-        .map(|(n, _)| *n)
+        .map(|r| r.as_str())
         .chain(crate::ingest::QaRule::ALL.iter().map(|r| r.as_str()))
         .collect();
     for rule in config.rules.keys() {

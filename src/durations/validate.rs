@@ -6,11 +6,11 @@
 
 use std::collections::BTreeMap;
 
-use super::config::{IngestConfig, QaAction};
+use super::config::{IngestConfig, QaAction, StageRule};
 use super::segment::{QaRow, Segment};
 use super::Error;
 use crate::domain::{Skill, Subtask};
-use crate::ingest::{FastMap, Name, Parsed, RawSegment, SegmentKind, Timestamp};
+use crate::ingest::{FastMap, Name, Parsed, QaRule, RawSegment, SegmentKind, Timestamp};
 use crate::video::{frame_to_micros, VideoInfo, VideoManifest};
 
 /// Relative tolerance for comparing a file's fps with the manifest's.
@@ -101,12 +101,12 @@ impl<'a> Lookups<'a> {
 
 impl Qa {
     /// Applies a rule's policy to a record; returns whether the record is still kept.
-    fn flag(&mut self, ctx: &Context, rule: &str, row: QaRow) -> Result<bool, Error> {
-        match ctx.config.policy(rule) {
+    fn flag(&mut self, ctx: &Context, row: QaRow) -> Result<bool, Error> {
+        match ctx.config.policy(&row.reason) {
             QaAction::Fail => Err(Error::RuleFailed {
                 file: row.source_file,
                 record: row.source_record,
-                rule: rule.to_string(),
+                rule: row.reason,
                 message: row.message,
             }),
             QaAction::Warn => {
@@ -131,7 +131,7 @@ impl Qa {
         for d in parsed.diagnostics {
             let row = qa(file, &d.record, d.rule.as_str(), d.message, d.raw);
             // A reader's diagnostic is never a segment; `warn` keeps nothing to warn about.
-            if self.flag(ctx, d.rule.as_str(), row)? {
+            if self.flag(ctx, row)? {
                 if let Some(w) = self.warnings.last_mut() {
                     w.message.push_str(" (no segment to keep)");
                 }
@@ -211,13 +211,16 @@ impl Qa {
         file_fps: Option<f64>,
         raw: RawSegment,
     ) -> Result<Option<Segment>, Error> {
-        let row =
-            |rule: &str, message: String| qa(file, &raw.record, rule, message, raw.raw.clone());
+        let row = |rule: StageRule, message: String| {
+            qa(file, &raw.record, rule.as_str(), message, raw.raw.clone())
+        };
         if raw.kind == SegmentKind::Point {
             let keep = self.flag(
                 ctx,
-                "point_event",
-                row("point_event", "a point event has no duration".into()),
+                row(
+                    StageRule::PointEvent,
+                    "a point event has no duration".into(),
+                ),
             )?;
             if keep {
                 if let Some(w) = self.warnings.last_mut() {
@@ -232,9 +235,8 @@ impl Qa {
             if (f - m).abs() > FPS_TOLERANCE * m
                 && !self.flag(
                     ctx,
-                    "fps_mismatch",
                     row(
-                        "fps_mismatch",
+                        StageRule::FpsMismatch,
                         format!("the file says {f} fps, the manifest says {m} fps for {video}"),
                     ),
                 )?
@@ -255,9 +257,8 @@ impl Qa {
             *self.unmapped_labels.entry(raw.label.clone()).or_default() += 1;
             self.flag(
                 ctx,
-                "unknown_label",
                 row(
-                    "unknown_label",
+                    StageRule::UnknownLabel,
                     format!(
                         "label `{}` maps to no subtask; add it to [ingest.labels]",
                         raw.label
@@ -269,9 +270,8 @@ impl Qa {
         let Some(skill) = skill else {
             self.flag(
                 ctx,
-                "unknown_worker",
                 row(
-                    "unknown_worker",
+                    StageRule::UnknownWorker,
                     format!("worker `{worker}` is not in the workers file"),
                 ),
             )?;
@@ -285,7 +285,7 @@ impl Qa {
                 let converted =
                     fps.and_then(|f| Some((frame_to_micros(s, f)?, frame_to_micros(e, f)?)));
                 let Some((su, eu)) = converted else {
-                    self.flag(ctx, "missing_fps", row("missing_fps", format!("frames {s}..{e} need an fps: none in the file, the manifest or [ingest] fps")))?;
+                    self.flag(ctx, row(StageRule::MissingFps, format!("frames {s}..{e} need an fps: none in the file, the manifest or [ingest] fps")))?;
                     return Ok(None);
                 };
                 (su, eu, Some(s), Some(e))
@@ -293,8 +293,13 @@ impl Qa {
             _ => {
                 self.flag(
                     ctx,
-                    "unparseable",
-                    row("unparseable", "start and end use different units".into()),
+                    qa(
+                        file,
+                        &raw.record,
+                        QaRule::Unparseable.as_str(),
+                        "start and end use different units".into(),
+                        raw.raw.clone(),
+                    ),
                 )?;
                 return Ok(None);
             }
@@ -303,9 +308,8 @@ impl Qa {
         if !(units.is_finite() && units > 0.0) {
             self.flag(
                 ctx,
-                "bad_units",
                 row(
-                    "bad_units",
+                    StageRule::BadUnits,
                     format!("unit count {units} is not a positive number"),
                 ),
             )?;
@@ -317,9 +321,8 @@ impl Qa {
             if end_s > dur + slack
                 && !self.flag(
                     ctx,
-                    "outside_video",
                     row(
-                        "outside_video",
+                        StageRule::OutsideVideo,
                         format!("ends at {end_s} s, after the video's end at {dur} s"),
                     ),
                 )?
@@ -354,14 +357,14 @@ impl Qa {
         let order = session_order(&self.segments, &session);
         let mut keep = vec![true; self.segments.len()];
         let dup = duplicates(&self.segments, &order);
-        self.apply(ctx, "duplicate", &dup, &mut keep, |o| {
+        self.apply(ctx, StageRule::Duplicate, &dup, &mut keep, |o| {
             format!(
                 "same video, worker, subtask and times as {} {}",
                 o.source_file, o.source_record
             )
         })?;
         let partner = overlaps(&order, &keep);
-        self.apply(ctx, "overlap", &partner, &mut keep, |o| {
+        self.apply(ctx, StageRule::Overlap, &partner, &mut keep, |o| {
             format!(
                 "overlaps {} {} of the same worker in the same video",
                 o.source_file, o.source_record
@@ -378,7 +381,7 @@ impl Qa {
     fn apply(
         &mut self,
         ctx: &Context,
-        rule: &str,
+        rule: StageRule,
         other: &[Option<u32>],
         keep: &mut [bool],
         message: impl Fn(&Segment) -> String,
@@ -389,11 +392,11 @@ impl Qa {
                 let row = qa(
                     &s.source_file,
                     &s.source_record,
-                    rule,
+                    rule.as_str(),
                     message(partner),
                     describe(s),
                 );
-                keep[i] = self.flag(ctx, rule, row)?;
+                keep[i] = self.flag(ctx, row)?;
             }
         }
         Ok(())
