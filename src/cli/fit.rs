@@ -1,7 +1,9 @@
 //! `hrc fit`: the `durations` artifact → the `svtnn` artifact.
 
 use std::fmt::Write as _;
-use std::path::Path;
+use std::path::PathBuf;
+
+use clap::Args;
 
 use super::output::Printer;
 use crate::artifacts::{Outcome, Store};
@@ -9,14 +11,29 @@ use crate::config::Pipeline;
 use crate::pipeline::fit::{self, Fitted};
 use crate::svtnn::FitSettings;
 
+/// Flags of `hrc fit`.
+#[derive(Debug, Args)]
+pub struct FitArgs {
+    /// The pipeline whose `[fit]` section to use (defaults otherwise).
+    #[arg(long, short)]
+    pub pipeline: Option<PathBuf>,
+    /// The durations artifact: an id, a unique prefix, or `latest`.
+    #[arg(long, default_value = "latest")]
+    pub durations: String,
+    /// Compare the fit with this earlier `svtnn` version (id or prefix): per (subtask,
+    /// skill) the old and new vertices, n, and whether the change is beyond the old fit's
+    /// bootstrap interval. Default: the `latest` svtnn before this fit, if another.
+    #[arg(long, value_name = "ID")]
+    pub against: Option<String>,
+}
+
 /// Fits the given durations version with the pipeline's `[fit]` settings (or the defaults).
-pub fn fit(
-    printer: &Printer,
-    store: &Store,
-    pipeline: Option<&Path>,
-    durations: &str,
-    against: Option<&str>,
-) -> anyhow::Result<()> {
+pub fn fit(printer: &Printer, store: &Store, args: &FitArgs) -> anyhow::Result<()> {
+    let (pipeline, durations, against) = (
+        args.pipeline.as_deref(),
+        args.durations.as_str(),
+        args.against.as_deref(),
+    );
     let settings = match pipeline {
         Some(p) => Pipeline::load(p)?.fit,
         None => FitSettings::default(),

@@ -64,23 +64,9 @@ pub struct Cli {
 #[derive(Debug, Subcommand)]
 pub enum Command {
     /// Run every stage of a pipeline in order, each skipped when its artifact is up to date.
-    Run {
-        /// The pipeline file.
-        #[arg(long, short, default_value = "pipelines/default.toml")]
-        pipeline: PathBuf,
-    },
+    Run(run::RunArgs),
     /// Generate a synthetic observation campaign (annotations, workers file, ground truth).
-    Synth {
-        /// Seed of the campaign (default: the generator's, 2026).
-        #[arg(long)]
-        seed: Option<u64>,
-        /// A TOML file of generator settings (see `synth::SynthConfig`); defaults otherwise.
-        #[arg(long, value_name = "FILE")]
-        config: Option<PathBuf>,
-        /// Folder to write into; files already there must match, nothing is overwritten.
-        #[arg(long, default_value = "annotations")]
-        out: PathBuf,
-    },
+    Synth(synth::SynthArgs),
     /// Decode every video file under a folder and write its `manifest.csv` (fps, frames, size,
     /// codec, constant frame rate, sha256); unreadable files get a status, not a crash.
     Probe(video::ProbeArgs),
@@ -120,23 +106,7 @@ pub enum Command {
         paths: Vec<PathBuf>,
     },
     /// Train the GAT-PPO scheduling policy of a pipeline's [train] (the `policies` artifact).
-    Train {
-        /// The pipeline whose [train], [executors] settings apply.
-        #[arg(long, short, default_value = "pipelines/default.toml")]
-        pipeline: PathBuf,
-        /// The `svtnn` artifact whose worker durations the training instances use.
-        #[arg(long, default_value = "latest")]
-        svtnn: String,
-        /// Continue a killed run from its last checkpoint.
-        #[arg(long, conflicts_with = "restart")]
-        resume: bool,
-        /// Discard a killed run's checkpoint and start over.
-        #[arg(long)]
-        restart: bool,
-        /// Stop with exit 1 after this iteration, as if killed (tests of --resume).
-        #[arg(long, hide = true, value_name = "N")]
-        stop_after: Option<usize>,
-    },
+    Train(train::TrainArgs),
     /// Compare the trained policy with the baselines on held-out cases (or on Brandimarte).
     Compare {
         /// The pipeline whose mesh and executors the cases use.
@@ -175,19 +145,7 @@ pub enum Command {
         fjsp: Option<PathBuf>,
     },
     /// Fit SVTNNs per (subtask, skill) to a duration table (the `svtnn` artifact).
-    Fit {
-        /// The pipeline whose `[fit]` section to use (defaults otherwise).
-        #[arg(long, short)]
-        pipeline: Option<PathBuf>,
-        /// The durations artifact: an id, a unique prefix, or `latest`.
-        #[arg(long, default_value = "latest")]
-        durations: String,
-        /// Compare the fit with this earlier `svtnn` version (id or prefix): per (subtask,
-        /// skill) the old and new vertices, n, and whether the change is beyond the old fit's
-        /// bootstrap interval. Default: the `latest` svtnn before this fit, if another.
-        #[arg(long, value_name = "ID")]
-        against: Option<String>,
-    },
+    Fit(fit::FitArgs),
     /// Plan a schedule with a baseline method (dispatching rule, GA or exact solver).
     Schedule {
         /// Which instance.
@@ -389,38 +347,15 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
     let store = Store::new(&cli.models);
     let device = || device::pick(cli.device.as_deref());
     match cli.command {
-        Command::Run { pipeline } => run::pipeline(&printer, &store, &pipeline, &device()?),
-        Command::Train {
-            pipeline,
-            svtnn,
-            resume,
-            restart,
-            stop_after,
-        } => {
-            let mode = match (resume, restart) {
-                (true, _) => crate::pipeline::train::Resume::Continue,
-                (_, true) => crate::pipeline::train::Resume::Restart,
-                _ => crate::pipeline::train::Resume::Refuse,
-            };
-            train::train(
-                &printer,
-                &store,
-                &pipeline,
-                &svtnn,
-                mode,
-                stop_after,
-                &device()?,
-            )
-        }
+        Command::Run(args) => run::pipeline(&printer, &store, &args.pipeline, &device()?),
+        Command::Train(args) => train::train(&printer, &store, &args, &device()?),
         Command::Teams(args) => teams::teams(&printer, &store, &args, &device()?),
         Command::Report(args) => report::report(&printer, &store, &args, &device()?),
         // OpenCV is linked into `hrc-video` only: loading its 240 shared libraries took
         // 0.2 s at every start of `hrc`.
         Command::Probe(_) | Command::Review(_) | Command::Suggest(_) => video::delegate(),
         Command::Init(args) => init::init(&printer, &args),
-        Command::Synth { seed, config, out } => {
-            synth::synth(&printer, config.as_deref(), seed, &out)
-        }
+        Command::Synth(args) => synth::synth(&printer, &args),
         Command::Ingest {
             pipeline,
             workers,
@@ -525,17 +460,7 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
                 &device()?,
             )
         }
-        Command::Fit {
-            pipeline,
-            durations,
-            against,
-        } => fit::fit(
-            &printer,
-            &store,
-            pipeline.as_deref(),
-            &durations,
-            against.as_deref(),
-        ),
+        Command::Fit(args) => fit::fit(&printer, &store, &args),
         Command::Config {
             action: ConfigAction::Show { pipeline },
         } => config::show(&printer, &pipeline),

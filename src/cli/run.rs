@@ -4,12 +4,22 @@
 //! determine (content-derived ids make this a lookup, not a timestamp guess).
 
 use std::fmt::Write as _;
-use std::path::Path;
+use std::path::{Path, PathBuf};
+
+use clap::Args;
 
 use super::output::Printer;
 use crate::artifacts::Store;
 use crate::config::Pipeline;
 use crate::pipeline::{self, StageReport, StageStatus};
+
+/// Flags of `hrc run`.
+#[derive(Debug, Args)]
+pub struct RunArgs {
+    /// The pipeline file.
+    #[arg(long, short, default_value = "pipelines/default.toml")]
+    pub pipeline: PathBuf,
+}
 
 /// Runs a pipeline file and prints one line per stage.
 pub fn pipeline(

@@ -3,17 +3,28 @@
 use std::path::{Path, PathBuf};
 
 use anyhow::Context;
+use clap::Args;
 
 use super::output::Printer;
 use crate::synth::{self, SynthConfig};
 
+/// Flags of `hrc synth`.
+#[derive(Debug, Args)]
+pub struct SynthArgs {
+    /// Seed of the campaign (default: the generator's, 2026).
+    #[arg(long)]
+    pub seed: Option<u64>,
+    /// A TOML file of generator settings (see `synth::SynthConfig`); defaults otherwise.
+    #[arg(long, value_name = "FILE")]
+    pub config: Option<PathBuf>,
+    /// Folder to write into; files already there must match, nothing is overwritten.
+    #[arg(long, default_value = "annotations")]
+    pub out: PathBuf,
+}
+
 /// Generates the campaign of `config` (seeded) into `out`, refusing to overwrite other files.
-pub fn synth(
-    printer: &Printer,
-    config_file: Option<&Path>,
-    seed: Option<u64>,
-    out: &Path,
-) -> anyhow::Result<()> {
+pub fn synth(printer: &Printer, args: &SynthArgs) -> anyhow::Result<()> {
+    let (config_file, seed, out) = (args.config.as_deref(), args.seed, args.out.as_path());
     let mut config = match config_file {
         Some(p) => {
             let text =

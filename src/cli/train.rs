@@ -1,25 +1,49 @@
 //! `hrc train`: the GAT-PPO policy of a pipeline's `[train]` on a fitted `svtnn` version.
 
-use std::path::Path;
+use std::path::PathBuf;
 
 use burn::prelude::Device;
+use clap::Args;
 
 use super::output::Printer;
 use crate::artifacts::Store;
 use crate::config::Pipeline;
 use crate::pipeline::train::{self as stage, Resume};
 
+/// Flags of `hrc train`.
+#[derive(Debug, Args)]
+pub struct TrainArgs {
+    /// The pipeline whose [train], [executors] settings apply.
+    #[arg(long, short, default_value = "pipelines/default.toml")]
+    pub pipeline: PathBuf,
+    /// The `svtnn` artifact whose worker durations the training instances use.
+    #[arg(long, default_value = "latest")]
+    pub svtnn: String,
+    /// Continue a killed run from its last checkpoint.
+    #[arg(long, conflicts_with = "restart")]
+    pub resume: bool,
+    /// Discard a killed run's checkpoint and start over.
+    #[arg(long)]
+    pub restart: bool,
+    /// Stop with exit 1 after this iteration, as if killed (tests of --resume).
+    #[arg(long, hide = true, value_name = "N")]
+    pub stop_after: Option<usize>,
+}
+
 /// Trains (or finds) the policy and prints its artifact.
 pub fn train(
     printer: &Printer,
     store: &Store,
-    pipeline: &Path,
-    svtnn: &str,
-    resume: Resume,
-    stop_after: Option<usize>,
+    args: &TrainArgs,
     device: &Device,
 ) -> anyhow::Result<()> {
-    let p = Pipeline::load(pipeline)?;
+    let resume = match (args.resume, args.restart) {
+        (true, _) => Resume::Continue,
+        (_, true) => Resume::Restart,
+        _ => Resume::Refuse,
+    };
+    let (svtnn, stop_after) = (args.svtnn.as_str(), args.stop_after);
+    let p = Pipeline::load(&args.pipeline)?;
     let out = stage::train(
         store,
         &p.train,
