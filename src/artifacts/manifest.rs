@@ -115,6 +115,14 @@ pub struct Manifest {
 }
 
 impl Manifest {
+    /// The id of the upstream artifact of `kind`, if it names one.
+    pub fn upstream_id(&self, kind: &str) -> Option<&str> {
+        self.upstream
+            .iter()
+            .find(|u| u.kind == kind)
+            .map(|u| u.id.as_str())
+    }
+
     /// The spec this manifest records, from which its id is recomputed.
     pub fn spec(&self) -> Spec {
         Spec {

@@ -72,9 +72,9 @@ pub fn train(
             v.policy_makespan, v.best_rule_makespan, v.ratio_to_best_rule
         ));
     }
-    if let Some((parent, start)) = &out.warm_start {
-        human.push_str(&format!("\n  warm start from policies/{parent}"));
-        if let Some(v) = start {
+    if let Some(w) = &out.warm_start {
+        human.push_str(&format!("\n  warm start from policies/{}", w.parent));
+        if let Some(v) = &w.start_validation {
             human.push_str(&format!(
                 " (its weights scored {:.3} x best rule on this run's validation set before training)",
                 v.ratio_to_best_rule
@@ -90,9 +90,7 @@ pub fn train(
         "dir": out.artifact.dir,
         "resumed_from": out.resumed_from,
         "validation": out.validation,
-        "warm_start": out.warm_start.as_ref().map(|(parent, start)| {
-            serde_json::json!({ "parent": parent, "start_validation": start })
-        }),
+        "warm_start": out.warm_start,
     });
     printer.result("train", &json, &human)
 }

@@ -25,7 +25,7 @@ pub use config::{IngestConfig, QaAction};
 pub use segment::{QaRow, Segment};
 pub use sources::{collect_sources, Source, Sources};
 pub(crate) use summary::toml_key;
-pub use summary::{FileSummary, GroupCount, Summary, Unmapped};
+pub use summary::{FileSummary, GroupCount, Summary, Unmapped, UnmappedKind};
 pub use table::{
     read_parquet, read_samples, read_spans, segments_frame, write_columns, Sample, Span, Values,
     SEGMENT_COLUMNS,

@@ -33,11 +33,21 @@ pub struct FileSummary {
     pub warnings: usize,
 }
 
+/// What an unmapped name is.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum UnmappedKind {
+    /// A tool label that maps to no subtask.
+    Label,
+    /// A subject, tier or track that is no worker of the workers file.
+    Worker,
+}
+
 /// A label or worker of the annotations that maps to nothing, listed once with what fixes it.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Unmapped {
-    /// `label` or `worker`.
-    pub what: String,
+    /// A label or a worker.
+    pub what: UnmappedKind,
     /// The name as the annotation files write it.
     pub name: String,
     /// Records that carry it (each is rejected, as `unknown_label` or `unknown_worker`, or
@@ -188,20 +198,23 @@ impl Summary {
     pub fn render_unmapped(&self) -> String {
         use std::fmt::Write as _;
         let mut out = String::new();
-        for what in ["label", "worker"] {
-            let rows: Vec<&Unmapped> = self.unmapped.iter().filter(|u| u.what == what).collect();
+        for (kind, what) in [
+            (UnmappedKind::Label, "label"),
+            (UnmappedKind::Worker, "worker"),
+        ] {
+            let rows: Vec<&Unmapped> = self.unmapped.iter().filter(|u| u.what == kind).collect();
             if rows.is_empty() {
                 continue;
             }
             let plural =
                 |n: usize, word: &str| format!("{n} {word}{}", if n == 1 { "" } else { "s" });
-            let head = match what {
-                "label" => format!(
+            let head = match kind {
+                UnmappedKind::Label => format!(
                     "{} no subtask ({}); their records are rejected:",
                     if rows.len() == 1 { "maps to" } else { "map to" },
                     Subtask::ALL.map(Subtask::id).join(", ")
                 ),
-                _ => format!(
+                UnmappedKind::Worker => format!(
                     "{} in the workers file; their records are rejected:",
                     if rows.len() == 1 { "is not" } else { "are not" }
                 ),
@@ -239,7 +252,7 @@ fn unmapped(qa: &Qa, workers_file: &std::path::Path) -> Vec<Unmapped> {
         .unmapped_labels
         .iter()
         .map(|(label, &records)| Unmapped {
-            what: "label".into(),
+            what: UnmappedKind::Label,
             name: label.to_string(),
             records,
             fix: format!(
@@ -252,7 +265,7 @@ fn unmapped(qa: &Qa, workers_file: &std::path::Path) -> Vec<Unmapped> {
         .unmapped_workers
         .iter()
         .map(|((written, mapped), &records)| Unmapped {
-            what: "worker".into(),
+            what: UnmappedKind::Worker,
             name: written.to_string(),
             records,
             fix: if written == mapped {

@@ -137,10 +137,8 @@ fn compared(
     let old = read_fits(&version.dir.join("svtnn.json"))?;
     let against_durations = version
         .manifest
-        .upstream
-        .iter()
-        .find(|u| u.kind == durations::KIND)
-        .map(|u| u.id.clone());
+        .upstream_id(durations::KIND)
+        .map(str::to_string);
     Ok(Some(Changes {
         against: id,
         against_durations,

@@ -101,18 +101,16 @@ pub fn run(
             v.ratio_to_best_rule
         )
     });
-    let warm = trained
-        .warm_start
-        .as_ref()
-        .map_or(String::new(), |(parent, start)| {
-            let at_start = start.as_ref().map_or(String::new(), |v| {
-                format!(
-                    ", which scored {:.3} x best rule here",
-                    v.ratio_to_best_rule
-                )
-            });
-            format!("; warm start from policies/{parent}{at_start}")
+    let warm = trained.warm_start.as_ref().map_or(String::new(), |w| {
+        let parent = &w.parent;
+        let at_start = w.start_validation.as_ref().map_or(String::new(), |v| {
+            format!(
+                ", which scored {:.3} x best rule here",
+                v.ratio_to_best_rule
+            )
         });
+        format!("; warm start from policies/{parent}{at_start}")
+    });
     reports.push(report(
         "train",
         &trained.artifact,

@@ -82,10 +82,8 @@ pub fn report(
     let svtnn_id = svtnn_version.manifest.id.clone();
     let durations_id = svtnn_version
         .manifest
-        .upstream
-        .iter()
-        .find(|u| u.kind == durations::KIND)
-        .map(|u| u.id.clone())
+        .upstream_id(durations::KIND)
+        .map(str::to_string)
         .context("the svtnn artifact names no durations artifact upstream")?;
     let durations_version = store.resolve(durations::KIND, &durations_id, "hrc ingest")?;
 

@@ -92,8 +92,9 @@ pub fn init(opts: &InitOptions) -> anyhow::Result<Initialized> {
             ..IngestConfig::default()
         };
         let sources = durations::collect_sources(&config)?;
-        let mut labels: BTreeMap<String, usize> = BTreeMap::new();
-        let mut subjects: BTreeMap<String, usize> = BTreeMap::new();
+        // Keyed by the readers' shared names: a clone per record, no new string.
+        let mut labels: BTreeMap<crate::ingest::Name, usize> = BTreeMap::new();
+        let mut subjects: BTreeMap<crate::ingest::Name, usize> = BTreeMap::new();
         let mut copied = Vec::new();
         let parse_opts = crate::ingest::ParseOptions {
             fps: opts.fps,
@@ -104,8 +105,8 @@ pub fn init(opts: &InitOptions) -> anyhow::Result<Initialized> {
                 .with_context(|| format!("reading {}", source.path.display()))?;
             let parsed = crate::ingest::parse(&source.path, &bytes, source.format, &parse_opts)?;
             for seg in &parsed.segments {
-                *labels.entry(seg.label.to_string()).or_default() += 1;
-                *subjects.entry(seg.worker.to_string()).or_default() += 1;
+                *labels.entry(seg.label.clone()).or_default() += 1;
+                *subjects.entry(seg.worker.clone()).or_default() += 1;
             }
             copied.push(copy_into(&opts.dir, &source.path, &bytes, &copied)?);
         }
@@ -154,14 +155,14 @@ pub fn init(opts: &InitOptions) -> anyhow::Result<Initialized> {
 
 /// Names by count, most records first, then by name.
 fn ranked(
-    counts: BTreeMap<String, usize>,
+    counts: BTreeMap<crate::ingest::Name, usize>,
     subtask: impl Fn(&str) -> Option<Subtask>,
 ) -> Vec<Found> {
     let mut found: Vec<Found> = counts
         .into_iter()
         .map(|(name, records)| Found {
             subtask: subtask(&name),
-            name,
+            name: name.to_string(),
             records,
         })
         .collect();

@@ -132,18 +132,11 @@ fn warm_start_parent(
         c
     };
     let wanted = settings(config);
-    let trained_on = |v: &crate::artifacts::Version| {
-        v.manifest
-            .upstream
-            .iter()
-            .find(|u| u.kind == super::fit::KIND)
-            .map(|u| u.id.clone())
-    };
     let mut candidates: Vec<crate::artifacts::Version> = store
         .list(Some(KIND))?
         .into_iter()
         .filter(|v| v.manifest.format == FORMAT && settings(&v.manifest.config) == wanted)
-        .filter(|v| trained_on(v).as_deref() != svtnn)
+        .filter(|v| v.manifest.upstream_id(super::fit::KIND) != svtnn)
         .collect();
     // Newest last; ties (same second) broken by id so the choice does not depend on listing order.
     candidates.sort_by(|a, b| {
@@ -188,9 +181,18 @@ pub struct TrainOutcome {
     pub resumed_from: Option<usize>,
     /// The last validation, if any.
     pub validation: Option<rl_train::Validation>,
-    /// The policy a warm start began from, and the validation of its weights on this run's
-    /// validation set before any update.
-    pub warm_start: Option<(String, Option<rl_train::Validation>)>,
+    /// Where a warm start began.
+    pub warm_start: Option<WarmStart>,
+}
+
+/// The start of a warm-started training run.
+#[derive(Clone, Debug, Serialize)]
+pub struct WarmStart {
+    /// The policy whose weights it began from.
+    pub parent: String,
+    /// Those weights on this run's validation set before any update (`None` when the policy
+    /// was already stored and nothing ran).
+    pub start_validation: Option<rl_train::Validation>,
 }
 
 /// Trains (or finds) the policy of `cfg` on the `svtnn` version `svtnn`.
@@ -230,7 +232,10 @@ pub fn train(
             artifact: existing,
             resumed_from: None,
             validation,
-            warm_start: parent_id.map(|p| (p, None)),
+            warm_start: parent_id.map(|parent| WarmStart {
+                parent,
+                start_validation: None,
+            }),
         });
     }
     let init = parent.as_ref().map(|p| p.dir.join("policy.bpk"));
@@ -303,7 +308,10 @@ pub fn train(
         artifact,
         resumed_from: Some(trained.resumed_from),
         validation,
-        warm_start: parent_id.map(|p| (p, trained.start_validation.clone())),
+        warm_start: parent_id.map(|parent| WarmStart {
+            parent,
+            start_validation: trained.start_validation.clone(),
+        }),
     })
 }
 
