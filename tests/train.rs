@@ -101,7 +101,7 @@ fn train_writes_a_complete_policy_artifact_and_is_then_up_to_date() {
 
 /// A stored policy's parameters by value.
 fn weights(artifact: &std::path::Path) -> Vec<f32> {
-    let meta: hrc::pipeline::train::PolicyMeta =
+    let meta: hrc::rl::infer::PolicyMeta =
         serde_json::from_str(&std::fs::read_to_string(artifact.join("policy.json")).unwrap())
             .unwrap();
     let device = burn::prelude::Device::flex();

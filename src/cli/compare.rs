@@ -83,7 +83,7 @@ pub fn compare(
 
 fn fjsp(
     printer: &Printer,
-    loaded: &train::LoadedPolicy,
+    loaded: &crate::rl::infer::TrainedPolicy,
     dir: &Path,
     cfg: &CompareConfig,
     device: &Device,

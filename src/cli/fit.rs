@@ -78,7 +78,7 @@ pub fn render(f: &Fitted) -> String {
             s.t,
             s.i,
             s.f,
-            g.pooled_from.as_ref().map_or("-".to_string(), |p| p.join("+"))
+            g.pooled_from.as_ref().map_or("-".to_string(), |p| crate::svtnn::skill_list(p))
         );
     }
     if let Some(c) = &f.changes {

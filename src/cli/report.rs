@@ -36,12 +36,12 @@ pub fn report(
         Outcome::Created => format!(
             "wrote reports/{} ({})\n",
             a.id,
-            a.dir.join("report.md").display()
+            a.dir.join(crate::pipeline::report::MARKDOWN_FILE).display()
         ),
         Outcome::Existing => format!(
             "reports/{} is up to date ({})\n",
             a.id,
-            a.dir.join("report.md").display()
+            a.dir.join(crate::pipeline::report::MARKDOWN_FILE).display()
         ),
     };
     for t in &reported.data.teams {

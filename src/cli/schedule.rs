@@ -8,12 +8,14 @@ use anyhow::Context;
 use super::output::Printer;
 use crate::artifacts::Store;
 use crate::config::Pipeline;
-use crate::pipeline::schedule::{self as stage, Budget, Method, Source};
+use crate::pipeline::schedule::{self as stage, Budget, Source};
 use crate::pipeline::train;
 use crate::rl::infer::Decode;
+use crate::rl::infer::PolicyPlanner;
 use crate::sched::gantt::{render_svg, GanttOptions};
 use crate::sched::instance::Instance;
 use crate::sched::schedule::Schedule;
+use crate::sched::solve::{self, Method};
 use burn::prelude::Device;
 
 /// Where the instance comes from.
@@ -88,8 +90,8 @@ pub fn schedule(
         Some(k) => Decode::Sample { k, seed: args.seed },
         None => Decode::Greedy,
     };
-    let run = policy.as_ref().map(|(loaded, device)| stage::PolicyRun {
-        loaded,
+    let run = policy.as_ref().map(|(loaded, device)| PolicyPlanner {
+        trained: loaded,
         decode,
         device,
     });
@@ -210,9 +212,8 @@ pub fn evaluate(
         }
         let device = device()?;
         let loaded = train::load(store, &args.policy, &device)?;
-        let r = stage::evaluate_online(
-            &instance,
-            &loaded,
+        let r = loaded.online_robustness(
+            &solve::problem(&instance)?,
             schedule.as_ref().map(|s| s.makespan),
             args.realizations,
             args.seed,
@@ -227,7 +228,7 @@ pub fn evaluate(
             Source::Empirical => Some(stage::observed(store, &args.durations)?),
             Source::Svtnn => None,
         };
-        let r = stage::evaluate(
+        let r = solve::robustness(
             &instance,
             schedule,
             args.realizations,

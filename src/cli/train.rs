@@ -83,7 +83,10 @@ pub fn train(
     }
     human.push_str(&format!(
         "\n  tensorboard --logdir {}",
-        out.artifact.dir.join("tensorboard").display()
+        out.artifact
+            .dir
+            .join(crate::pipeline::train::TENSORBOARD_DIR)
+            .display()
     ));
     let json = serde_json::json!({
         "artifact": format!("{}/{}", out.artifact.kind, out.artifact.id),

@@ -42,6 +42,27 @@ pub const KIND: &str = "durations";
 /// Payload format version of the `durations` artifact.
 pub const FORMAT: u32 = 1;
 
+// The payload of a `durations` version: these files, written by `write_payload` and read back
+// only through the functions below (which take the version folder).
+/// The duration table, one row per accepted segment.
+pub const SEGMENTS_FILE: &str = "segments.parquet";
+/// Records a QA rule rejected, with file, record, rule and message.
+pub const REJECTED_FILE: &str = "rejected.parquet";
+/// Records kept with a QA warning.
+pub const WARNINGS_FILE: &str = "warnings.parquet";
+/// Counts per group, unmapped names, file notes ([`Summary`]).
+pub const SUMMARY_FILE: &str = "summary.json";
+
+/// The samples (subtask, skill, duration per unit, elapsed time) of a stored version.
+pub fn samples_in(dir: &std::path::Path) -> Result<Vec<Sample>, Error> {
+    read_samples(&dir.join(SEGMENTS_FILE))
+}
+
+/// The annotated spans (video, start, end, label) of a stored version.
+pub fn spans_in(dir: &std::path::Path) -> Result<Vec<Span>, Error> {
+    read_spans(&dir.join(SEGMENTS_FILE))
+}
+
 /// What can go wrong building a duration table.
 #[derive(Debug, thiserror::Error)]
 #[non_exhaustive]
@@ -305,7 +326,7 @@ fn write_payload(dir: &std::path::Path, table: &DurationTable) -> Result<serde_j
     let t0 = std::time::Instant::now();
     let mut frame = segments_frame(&table.segments)?;
     let frame_s = t0.elapsed().as_secs_f64();
-    table::write_parquet(&mut frame, &dir.join("segments.parquet"))?;
+    table::write_parquet(&mut frame, &dir.join(SEGMENTS_FILE))?;
     tracing::debug!(
         frame_s,
         parquet_s = t0.elapsed().as_secs_f64() - frame_s,
@@ -313,22 +334,22 @@ fn write_payload(dir: &std::path::Path, table: &DurationTable) -> Result<serde_j
     );
     table::write_parquet(
         &mut table::qa_frame(&table.rejected)?,
-        &dir.join("rejected.parquet"),
+        &dir.join(REJECTED_FILE),
     )?;
     table::write_parquet(
         &mut table::qa_frame(&table.warnings)?,
-        &dir.join("warnings.parquet"),
+        &dir.join(WARNINGS_FILE),
     )?;
     let json =
         serde_json::to_string_pretty(&table.summary).map_err(|e| Error::Table(e.to_string()))?;
-    let path = dir.join("summary.json");
+    let path = dir.join(SUMMARY_FILE);
     std::fs::write(&path, json).map_err(|source| Error::Write { path, source })?;
     Ok(table.summary.totals())
 }
 
 /// Reads `summary.json` back from a stored `durations` version.
 pub fn read_summary(dir: &std::path::Path) -> Result<Summary, Error> {
-    let path = dir.join("summary.json");
+    let path = dir.join(SUMMARY_FILE);
     let text = std::fs::read_to_string(&path).map_err(|source| Error::Read {
         path: path.clone(),
         source,

@@ -14,10 +14,10 @@ use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use serde::Serialize;
 
-use super::train::LoadedPolicy;
 use crate::config::Pipeline;
 use crate::domain::Skill;
 use crate::rl::infer::Decode;
+use crate::rl::infer::TrainedPolicy;
 use crate::rl::instances::{realize, Sampler};
 use crate::sched::dispatch::best_rule;
 use crate::sched::durations::DurationTable;
@@ -85,7 +85,7 @@ pub struct Summary {
 pub fn rebar(
     pipeline: &Pipeline,
     table: &DurationTable,
-    loaded: &LoadedPolicy,
+    loaded: &TrainedPolicy,
     cfg: &CompareConfig,
     device: &Device,
 ) -> anyhow::Result<(Vec<Row>, Vec<Summary>)> {
@@ -220,7 +220,7 @@ pub struct FjspRow {
 /// Greedy and best-of-`samples` gaps of the policy on `mk01.fjs` … `mk10.fjs` in `dir`.
 pub fn fjsp_gaps(
     dir: &Path,
-    loaded: &LoadedPolicy,
+    loaded: &TrainedPolicy,
     samples: usize,
     seed: u64,
     device: &Device,

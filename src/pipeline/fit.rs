@@ -10,6 +10,7 @@ use std::path::Path;
 use serde::Serialize;
 
 use crate::artifacts::{Spec, Store, Upstream, Written};
+use crate::domain::Subtask;
 use crate::durations::{self, Sample, Values};
 use crate::progress::Progress;
 use crate::report::{svtnn_histograms, Panel};
@@ -20,6 +21,14 @@ use crate::svtnn::{fit_groups, FitSettings, GroupFit, GroupInput};
 pub const KIND: &str = "svtnn";
 /// Payload format version of the `svtnn` artifact.
 pub const FORMAT: u32 = 1;
+
+// The payload of an `svtnn` version, written by `write_payload`, read by [`read_fits`].
+/// Every group's fit ([`GroupFit`]), in Table 1 and skill order.
+pub const FITS_FILE: &str = "svtnn.json";
+/// The same fits flattened, one row per group.
+pub const TABLE_FILE: &str = "svtnn.parquet";
+/// One SVG per subtask: each skill's histogram with its fitted trapezoid.
+pub const PLOTS_DIR: &str = "plots";
 
 /// The outcome of the fit stage.
 #[derive(Debug, Serialize)]
@@ -82,7 +91,7 @@ pub fn fit(
     };
     if let Some(existing) = store.existing(&spec)? {
         store.set_latest(KIND, &existing.id)?;
-        let groups = read_fits(&existing.dir.join("svtnn.json"))?;
+        let groups = read_fits(&existing.dir)?;
         let changes = compared(store, earlier, against.is_some(), &existing.id, &groups)?;
         return Ok(Fitted {
             artifact: existing,
@@ -91,7 +100,7 @@ pub fn fit(
             changes,
         });
     }
-    let samples = durations::read_samples(&source.dir.join("segments.parquet"))?;
+    let samples = durations::samples_in(&source.dir)?;
     if samples.is_empty() {
         anyhow::bail!(
             "durations/{} holds no accepted segment, so there is nothing to fit: its summary.json \
@@ -134,7 +143,7 @@ fn compared(
         return Ok(None);
     };
     let version = store.load(KIND, &id)?;
-    let old = read_fits(&version.dir.join("svtnn.json"))?;
+    let old = read_fits(&version.dir)?;
     let against_durations = version
         .manifest
         .upstream_id(durations::KIND)
@@ -154,8 +163,8 @@ fn group(samples: &[Sample]) -> Vec<GroupInput> {
         let g = groups
             .entry((s.subtask, s.skill))
             .or_insert_with(|| GroupInput {
-                subtask: s.subtask.id().to_string(),
-                skill: s.skill.id().to_string(),
+                subtask: s.subtask,
+                skill: s.skill,
                 per_unit: Vec::new(),
                 elapsed_s: Vec::new(),
             });
@@ -165,8 +174,9 @@ fn group(samples: &[Sample]) -> Vec<GroupInput> {
     groups.into_values().collect()
 }
 
-/// Reads `svtnn.json` of a stored version.
-pub fn read_fits(path: &Path) -> anyhow::Result<Vec<GroupFit>> {
+/// The fits of a stored `svtnn` version.
+pub fn read_fits(dir: &Path) -> anyhow::Result<Vec<GroupFit>> {
+    let path = &dir.join(FITS_FILE);
     let text = std::fs::read_to_string(path)
         .map_err(|e| anyhow::anyhow!("reading {}: {e}", path.display()))?;
     serde_json::from_str(&text)
@@ -178,10 +188,10 @@ fn write_payload(
     groups: &[GroupInput],
     fits: &[GroupFit],
 ) -> anyhow::Result<serde_json::Value> {
-    std::fs::write(dir.join("svtnn.json"), serde_json::to_string_pretty(fits)?)?;
-    durations::write_columns(&dir.join("svtnn.parquet"), fit_columns(fits))?;
-    std::fs::create_dir(dir.join("plots"))?;
-    let mut subtasks: Vec<&str> = fits.iter().map(|f| f.subtask.as_str()).collect();
+    std::fs::write(dir.join(FITS_FILE), serde_json::to_string_pretty(fits)?)?;
+    durations::write_columns(&dir.join(TABLE_FILE), fit_columns(fits))?;
+    std::fs::create_dir(dir.join(PLOTS_DIR))?;
+    let mut subtasks: Vec<Subtask> = fits.iter().map(|f| f.subtask).collect();
     subtasks.dedup();
     for subtask in subtasks {
         let panels: Vec<Panel> = fits
@@ -203,8 +213,8 @@ fn write_payload(
                 svtnn: f.svtnn,
             })
             .collect();
-        let svg = svtnn_histograms(subtask, &panels)?;
-        std::fs::write(dir.join("plots").join(format!("{subtask}.svg")), svg)?;
+        let svg = svtnn_histograms(subtask.id(), &panels)?;
+        std::fs::write(dir.join(PLOTS_DIR).join(format!("{subtask}.svg")), svg)?;
     }
     let pooled = fits.iter().filter(|f| f.pooled_from.is_some()).count();
     Ok(serde_json::json!({ "groups": fits.len(), "pooled": pooled }))
@@ -217,11 +227,11 @@ fn fit_columns(fits: &[GroupFit]) -> Vec<(&'static str, Values)> {
     vec![
         (
             "subtask",
-            Values::Str(fits.iter().map(|g| g.subtask.clone()).collect()),
+            Values::Str(fits.iter().map(|g| g.subtask.id().to_string()).collect()),
         ),
         (
             "skill",
-            Values::Str(fits.iter().map(|g| g.skill.clone()).collect()),
+            Values::Str(fits.iter().map(|g| g.skill.id().to_string()).collect()),
         ),
         ("n", Values::U64(fits.iter().map(|g| g.n as u64).collect())),
         (
@@ -235,7 +245,7 @@ fn fit_columns(fits: &[GroupFit]) -> Vec<(&'static str, Values)> {
                     .map(|g| {
                         g.pooled_from
                             .as_ref()
-                            .map(|p| p.join("+"))
+                            .map(|p| crate::svtnn::skill_list(p))
                             .unwrap_or_default()
                     })
                     .collect(),

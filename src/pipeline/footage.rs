@@ -41,7 +41,7 @@ pub struct Reviewed {
 
 fn spans_of(store: &Store, reference: &str) -> anyhow::Result<(String, Vec<Span>)> {
     let version = store.resolve(durations::KIND, reference, "hrc ingest")?;
-    let spans = durations::read_spans(&version.dir.join("segments.parquet"))?;
+    let spans = durations::spans_in(&version.dir)?;
     Ok((version.manifest.id, spans))
 }
 

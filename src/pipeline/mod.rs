@@ -120,8 +120,8 @@ pub fn run(
         ),
     ));
     let loaded = train::load(store, &trained.artifact.id, device)?;
-    let run = schedule::PolicyRun {
-        loaded: &loaded,
+    let run = crate::rl::infer::PolicyPlanner {
+        trained: &loaded,
         decode: pipeline.schedule.decode(),
         device,
     };
@@ -138,7 +138,7 @@ pub fn run(
             planned.makespan,
             planned.best_rule.0,
             planned.best_rule.1,
-            planned.artifact.dir.join("gantt.svg").display()
+            planned.artifact.dir.join(schedule::GANTT_FILE).display()
         ),
     ));
     Ok(reports)

@@ -7,9 +7,9 @@ use anyhow::{bail, Context};
 use burn::prelude::Device;
 use statrs::distribution::{ContinuousCDF, StudentsT};
 
-use super::schedule::{self, Budget, Method, PolicyRun};
+use super::schedule::{self, Budget};
 use super::teams::{self, StudyInputs};
-use super::train::{self, LoadedPolicy, Resume, Start};
+use super::train::{self, Resume, Start};
 use crate::artifacts::{Spec, Store, Upstream, Written};
 use crate::config::Pipeline;
 use crate::durations;
@@ -20,6 +20,7 @@ use crate::report::{
 };
 use crate::rl::features::FeatureView;
 use crate::rl::infer::Decode;
+use crate::rl::infer::{PolicyPlanner, TrainedPolicy};
 use crate::sched::dispatch::best_rule;
 use crate::sched::evaluate::{makespans, summarize, McConfig, Realizations, Robustness};
 use crate::sched::execute::ExecOptions;
@@ -27,11 +28,20 @@ use crate::sched::instance::Instance;
 use crate::sched::problem::Problem;
 use crate::sched::schedule::Schedule;
 use crate::sched::sim::SimOptions;
+use crate::sched::solve::{self, Method};
 
 /// The artifact kind.
 pub const KIND: &str = "reports";
 /// Payload format version.
 pub const FORMAT: u32 = 1;
+
+// The payload of a `reports` version, written by [`report`].
+/// The report as data ([`ReportData`]); every number of the Markdown comes from it.
+pub const DATA_FILE: &str = "report.json";
+/// The report as Markdown.
+pub const MARKDOWN_FILE: &str = "report.md";
+/// The figures the Markdown links.
+pub const FIGURES_DIR: &str = "figures";
 
 /// The report and where it is stored.
 pub struct Reported {
@@ -48,7 +58,7 @@ struct Trained<'a> {
     /// Its artifact id.
     id: String,
     /// The network.
-    loaded: LoadedPolicy,
+    loaded: TrainedPolicy,
     /// Its artifact folder.
     dir: std::path::PathBuf,
 }
@@ -170,7 +180,7 @@ pub fn report(
     };
     if let Some(existing) = store.existing(&spec)? {
         store.set_latest(KIND, &existing.id)?;
-        let path = existing.dir.join("report.json");
+        let path = existing.dir.join(DATA_FILE);
         let text = std::fs::read_to_string(&path)
             .with_context(|| format!("reading {}", path.display()))?;
         return Ok(Reported {
@@ -191,12 +201,12 @@ pub fn report(
             segments: g.segments,
         })
         .collect();
-    let fits = super::fit::read_fits(&svtnn_version.dir.join("svtnn.json"))?;
+    let fits = super::fit::read_fits(&svtnn_version.dir)?;
     let svtnn_rows = fits
         .iter()
         .map(|g| SvtnnRow {
-            subtask: g.subtask.clone(),
-            skill: g.skill.clone(),
+            subtask: g.subtask.id().to_string(),
+            skill: g.skill.id().to_string(),
             a: g.svtnn.a,
             tif: [g.svtnn.t, g.svtnn.i, g.svtnn.f],
             n: g.n,
@@ -213,9 +223,9 @@ pub fn report(
         bar.set_message(case.clone());
         let (instance, team) = schedule::pipeline_instance(store, pipeline, &svtnn_id, Some(case))?;
         let p = Problem::new(&instance)?;
-        let policy_plan = |loaded: &LoadedPolicy| -> anyhow::Result<Schedule> {
-            let run = PolicyRun {
-                loaded,
+        let policy_plan = |loaded: &TrainedPolicy| -> anyhow::Result<Schedule> {
+            let run = PolicyPlanner {
+                trained: loaded,
                 decode: Decode::Sample {
                     k: cfg.samples,
                     seed: cfg.seed,
@@ -230,6 +240,7 @@ pub fn report(
                 cfg.seed,
                 Some(&run),
             )
+            .map_err(anyhow::Error::from)
         };
         let main_plan = policy_plan(main)?;
         let ga_plan = schedule::plan(
@@ -293,9 +304,8 @@ pub fn report(
         }
         ablations.extend(rows(case, "svtnn", &runs));
         let fixed = run_plan(&instance, &main_plan, "fixed plan (policy)", &mc)?;
-        let online_r = schedule::evaluate_online(
-            &instance,
-            main,
+        let online_r = main.online_robustness(
+            &solve::problem(&instance)?,
             Some(main_plan.makespan),
             cfg.realizations,
             cfg.seed,
@@ -352,7 +362,7 @@ pub fn report(
         .filter(|f| {
             svtnn_version
                 .dir
-                .join("plots")
+                .join(super::fit::PLOTS_DIR)
                 .join(f.trim_start_matches("figures/svtnn-"))
                 .is_file()
         })
@@ -406,18 +416,24 @@ pub fn report(
     let validation_svg = validation_chart(&trained)?;
     let markdown = render_markdown(&data);
     let written = store.write(&spec, |dir| -> anyhow::Result<serde_json::Value> {
-        let figures = dir.join("figures");
+        let figures = dir.join(FIGURES_DIR);
         std::fs::create_dir_all(&figures)?;
         for h in &data.histograms {
             let name = h.trim_start_matches("figures/svtnn-");
-            std::fs::copy(svtnn_version.dir.join("plots").join(name), dir.join(h))?;
+            std::fs::copy(
+                svtnn_version.dir.join(super::fit::PLOTS_DIR).join(name),
+                dir.join(h),
+            )?;
         }
         let main_dir = &trained[0].dir;
         std::fs::copy(
-            main_dir.join("reward.svg"),
+            main_dir.join(train::REWARD_PLOT),
             figures.join("policy-reward.svg"),
         )?;
-        std::fs::copy(main_dir.join("loss.svg"), figures.join("policy-loss.svg"))?;
+        std::fs::copy(
+            main_dir.join(train::LOSS_PLOT),
+            figures.join("policy-loss.svg"),
+        )?;
         std::fs::write(figures.join("validation.svg"), &validation_svg)?;
         for b in &studied.study.best {
             std::fs::copy(
@@ -425,11 +441,8 @@ pub fn report(
                 figures.join(format!("teams-{}", b.gantt)),
             )?;
         }
-        std::fs::write(
-            dir.join("report.json"),
-            serde_json::to_string_pretty(&data)?,
-        )?;
-        std::fs::write(dir.join("report.md"), &markdown)?;
+        std::fs::write(dir.join(DATA_FILE), serde_json::to_string_pretty(&data)?)?;
+        std::fs::write(dir.join(MARKDOWN_FILE), &markdown)?;
         Ok(serde_json::json!({ "sources": data.sources, "teams": data.teams }))
     })?;
     Ok(Reported {
@@ -465,7 +478,7 @@ fn run_plan(
     mc: &McConfig<'_>,
 ) -> anyhow::Result<Run> {
     let p = Problem::new(instance)?;
-    let plan = schedule::to_plan(&p, s)?;
+    let plan = solve::to_plan(&p, s)?;
     Ok(Run {
         method: method.to_string(),
         planned: s.makespan,

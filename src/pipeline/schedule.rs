@@ -1,6 +1,7 @@
-//! The schedule and evaluate stages: an instance (a rebar pipeline with a fitted `svtnn`
-//! artifact, an instance JSON file or an FJSPLIB `.fjs` file) → a schedule by a baseline
-//! method, and a schedule → its robustness under sampled durations.
+//! The schedule stage: reads an instance (a rebar pipeline with a fitted `svtnn` artifact, an
+//! instance JSON file or an FJSPLIB `.fjs` file), plans it through
+//! [`sched::solve`](crate::sched::solve) and stores the `schedules` artifact; and the observed
+//! durations of a `durations` artifact that evaluations resample.
 //!
 //! Searches stop on the wall-clock limit given here; `sched` itself reads no clock.
 
@@ -8,70 +9,21 @@ use std::collections::HashMap;
 use std::path::Path;
 use std::time::{Duration, Instant as Clock};
 
-use anyhow::{bail, Context};
-use rand::SeedableRng;
-use serde::Serialize;
+use anyhow::Context;
 
 use crate::artifacts::Store;
 use crate::config::Pipeline;
 use crate::config::ScheduleConfig;
 use crate::durations;
-use crate::sched::dispatch::{plan_with_rule, DispatchRule};
+use crate::rl::infer::{Decode, PolicyPlanner};
 use crate::sched::durations::ObservedTable;
-use crate::sched::evaluate::{monte_carlo, McConfig, Realizations, Robustness};
-use crate::sched::execute::ExecOptions;
+use crate::sched::fjsp;
 use crate::sched::instance::Instance;
-use crate::sched::plan::Plan;
 use crate::sched::problem::Problem;
 use crate::sched::schedule::Schedule;
 use crate::sched::sim::SimOptions;
+use crate::sched::solve::{solve, Limits, Method, Planner, SolveError};
 use crate::sched::task_model::TaskModel;
-use crate::sched::{bnb, fjsp, fuzzy, ga};
-use burn::prelude::Device;
-
-use super::train::LoadedPolicy;
-use crate::rl::infer::Decode;
-
-/// A scheduling method: a dispatching rule, the metaheuristic, or the exact solver.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
-#[serde(rename_all = "snake_case")]
-pub enum Method {
-    /// A priority dispatching rule.
-    Rule(DispatchRule),
-    /// The GA with tabu-search local search, on point estimates.
-    Ga,
-    /// Branch and bound over active schedules, with a proved optimum or a gap.
-    Exact,
-    /// A trained GAT-PPO policy (greedy, or best of K samples).
-    Policy,
-}
-
-impl std::str::FromStr for Method {
-    type Err = anyhow::Error;
-    fn from_str(s: &str) -> Result<Self, Self::Err> {
-        match s.trim().to_ascii_lowercase().as_str() {
-            "ga" => Ok(Method::Ga),
-            "exact" => Ok(Method::Exact),
-            "policy" => Ok(Method::Policy),
-            other => other.parse::<DispatchRule>().map(Method::Rule).map_err(|_| {
-                anyhow::anyhow!(
-                    "unknown method `{s}`: expected fifo, spt, lpt, mor, mwkr, eft, ga, exact or policy"
-                )
-            }),
-        }
-    }
-}
-
-impl Method {
-    fn name(self) -> String {
-        match self {
-            Method::Rule(r) => r.name().to_string(),
-            Method::Ga => "ga".into(),
-            Method::Exact => "exact".into(),
-            Method::Policy => "policy".into(),
-        }
-    }
-}
 
 /// The instance of a pipeline: its mesh and team, workers timed by the fitted SVTNNs of
 /// `svtnn` (`latest` or an id), robots by the configured rates.
@@ -126,81 +78,34 @@ pub enum Budget {
     Count(u64),
 }
 
-/// A trained policy and how to decode it, for [`Method::Policy`].
-pub struct PolicyRun<'a> {
-    /// The loaded policy artifact.
-    pub loaded: &'a LoadedPolicy,
-    /// Greedy or best of K.
-    pub decode: Decode,
-    /// The inference device.
-    pub device: &'a Device,
-}
-
-/// Plans an instance with a method within a budget (`policy` is required by [`Method::Policy`]).
+/// Plans an instance by a method within a budget: the clock-reading adapter over
+/// [`sched::solve::solve`](crate::sched::solve::solve) (`planner` is required by
+/// [`Method::Policy`]).
 pub fn plan(
     instance: &Instance,
     team: &str,
     method: Method,
     budget: Budget,
     seed: u64,
-    policy: Option<&PolicyRun<'_>>,
-) -> anyhow::Result<Schedule> {
-    let p = Problem::new(instance)?;
+    planner: Option<&PolicyPlanner<'_>>,
+) -> Result<Schedule, SolveError> {
     let started = Clock::now();
     let stop = move || matches!(budget, Budget::Time(limit) if started.elapsed() >= limit);
-    let count = match budget {
-        Budget::Count(n) => Some(n),
-        Budget::Time(_) => None,
+    let limits = Limits {
+        max_count: match budget {
+            Budget::Count(n) => Some(n),
+            Budget::Time(_) => None,
+        },
+        stop: Some(&stop),
+        seed,
     };
-    let (plan, lower_bound, optimal) = match method {
-        Method::Rule(rule) => (plan_with_rule(&p, rule, SimOptions::default())?, None, None),
-        Method::Ga => {
-            let mut cfg = ga::GaConfig {
-                seed,
-                stop: Some(&stop),
-                ..Default::default()
-            };
-            if let Some(n) = count {
-                cfg.max_evals = n;
-            } else {
-                cfg.max_evals = u64::MAX;
-            }
-            (ga::solve(&p, &cfg).plan, None, None)
-        }
-        Method::Exact => {
-            let mut cfg = bnb::BnbConfig {
-                stop: Some(&stop),
-                ..Default::default()
-            };
-            if let Some(n) = count {
-                cfg.max_nodes = n;
-            }
-            let r = bnb::solve(&p, &cfg)?;
-            (r.plan, Some(r.lower_bound), Some(r.optimal))
-        }
-        Method::Policy => {
-            let Some(run) = policy else {
-                bail!(
-                    "method `policy` needs a trained policy (`hrc train`, then --policy ID|latest)"
-                );
-            };
-            run.loaded.check(&p)?;
-            let plan = run.loaded.plan(&p, run.decode, run.device)?;
-            (plan, None, None)
-        }
-    };
-    let times = fuzzy_times(&p, &plan);
-    let mut schedule = Schedule::from_plan(&p, &plan, &method.name(), team, times.as_ref());
-    schedule.lower_bound = lower_bound;
-    schedule.optimal = optimal;
-    Ok(schedule)
-}
-
-/// Fuzzy completion times when some assigned pair has an SVTNN (workers in rebar instances;
-/// crisp robot pairs propagate as crisp numbers). All-crisp instances such as `.fjs` files get none.
-fn fuzzy_times(p: &Problem, plan: &Plan) -> Option<fuzzy::FuzzyTimes> {
-    let any_fuzzy = (0..p.n_tasks()).any(|i| p.fuzzy(i, plan.exec[i] as usize).is_some());
-    any_fuzzy.then(|| fuzzy::propagate(p, plan))
+    solve(
+        instance,
+        team,
+        method,
+        &limits,
+        planner.map(|p| p as &dyn Planner),
+    )
 }
 
 impl ScheduleConfig {
@@ -217,6 +122,14 @@ impl ScheduleConfig {
 pub const KIND: &str = "schedules";
 /// Payload format version of the `schedules` artifact.
 pub const FORMAT: u32 = 1;
+
+// The payload of a `schedules` version, written by [`run_stage`].
+/// The [`Schedule`] (DESIGN.md's schedule JSON).
+pub const SCHEDULE_FILE: &str = "schedule.json";
+/// The [`Instance`] it plans (DESIGN.md's instance JSON).
+pub const INSTANCE_FILE: &str = "instance.json";
+/// Its Gantt chart.
+pub const GANTT_FILE: &str = "gantt.svg";
 
 /// What the schedule stage of a run produced.
 pub struct Planned {
@@ -235,7 +148,7 @@ pub fn run_stage(
     store: &Store,
     pipeline: &Pipeline,
     svtnn_id: &str,
-    policy: Option<&PolicyRun<'_>>,
+    policy: Option<&PolicyPlanner<'_>>,
 ) -> anyhow::Result<Planned> {
     let cfg = &pipeline.schedule;
     let method: Method = cfg.method.parse()?;
@@ -255,7 +168,7 @@ pub fn run_stage(
     if let Some(run) = policy {
         upstream.push(crate::artifacts::Upstream {
             kind: super::train::KIND.into(),
-            id: run.loaded.id.clone(),
+            id: run.trained.id.clone(),
         });
     }
     let spec = crate::artifacts::Spec {
@@ -268,9 +181,7 @@ pub fn run_stage(
     };
     if let Some(existing) = store.existing(&spec)? {
         store.set_latest(KIND, &existing.id)?;
-        let s = Schedule::from_json(&std::fs::read_to_string(
-            existing.dir.join("schedule.json"),
-        )?)?;
+        let s = Schedule::from_json(&std::fs::read_to_string(existing.dir.join(SCHEDULE_FILE))?)?;
         return Ok(Planned {
             artifact: existing,
             makespan: s.makespan,
@@ -291,9 +202,9 @@ pub fn run_stage(
         &crate::sched::gantt::GanttOptions::default(),
     )?;
     let written = store.write(&spec, |dir| -> anyhow::Result<serde_json::Value> {
-        std::fs::write(dir.join("schedule.json"), schedule.to_json())?;
-        std::fs::write(dir.join("instance.json"), instance.to_json())?;
-        std::fs::write(dir.join("gantt.svg"), &svg)?;
+        std::fs::write(dir.join(SCHEDULE_FILE), schedule.to_json())?;
+        std::fs::write(dir.join(INSTANCE_FILE), instance.to_json())?;
+        std::fs::write(dir.join(GANTT_FILE), &svg)?;
         Ok(serde_json::json!({ "method": schedule.method, "team": schedule.team, "makespan": schedule.makespan, "best_rule": best_rule }))
     })?;
     Ok(Planned {
@@ -312,124 +223,15 @@ pub enum Source {
     Empirical,
 }
 
-/// Executes a schedule's fixed assignment and order under `n` realizations.
-pub fn evaluate(
-    instance: &Instance,
-    schedule: &Schedule,
-    n: usize,
-    seed: u64,
-    observed: Option<&ObservedTable>,
-) -> anyhow::Result<Robustness> {
-    let p = Problem::new(instance)?;
-    let plan = to_plan(&p, schedule)?;
-    let source = match observed {
-        Some(o) => Realizations::Observed(o),
-        None => Realizations::Svtnn,
-    };
-    let cfg = McConfig {
-        realizations: n,
-        seed,
-        source,
-        exec: ExecOptions::default(),
-    };
-    Ok(monte_carlo(&p, &plan, &cfg)?)
-}
-
-/// Online dispatching by the greedy policy under `n` SVTNN realizations (seeded per
-/// realization). `planned` defaults to the policy's greedy plan on point durations.
-pub fn evaluate_online(
-    instance: &Instance,
-    loaded: &LoadedPolicy,
-    planned: Option<f64>,
-    n: usize,
-    seed: u64,
-    device: &Device,
-) -> anyhow::Result<Robustness> {
-    if n == 0 {
-        bail!("--realizations must be at least 1");
-    }
-    let p = Problem::new(instance)?;
-    loaded.check(&p)?;
-    let planned = match planned {
-        Some(x) => x,
-        None => loaded.plan(&p, Decode::Greedy, device)?.makespan(),
-    };
-    // Realizations run in batches: one forward pass per decision for the whole batch.
-    let mut makespans = Vec::with_capacity(n);
-    for chunk in (0..n).collect::<Vec<_>>().chunks(256) {
-        let draws: Vec<Vec<f64>> = chunk
-            .iter()
-            .map(|&r| {
-                let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
-                rng.set_stream(r as u64);
-                crate::rl::instances::realize(&p, &mut rng)
-            })
-            .collect();
-        makespans.extend(loaded.online(&p, &draws, device)?);
-    }
-    Ok(crate::sched::evaluate::summarize(planned, makespans))
-}
-
 /// Observed per-unit durations per (subtask, skill) of a durations artifact.
 pub fn observed(store: &Store, durations_ref: &str) -> anyhow::Result<ObservedTable> {
     let version = store.resolve(durations::KIND, durations_ref, "hrc ingest")?;
     let mut table: ObservedTable = HashMap::new();
-    for s in durations::read_samples(&version.dir.join("segments.parquet"))? {
+    for s in durations::samples_in(&version.dir)? {
         table
             .entry((s.subtask, s.skill))
             .or_default()
             .push(s.duration_per_unit_s);
     }
     Ok(table)
-}
-
-/// A schedule's assignment and times as a plan of the problem's indices.
-pub fn to_plan(p: &Problem, s: &Schedule) -> anyhow::Result<Plan> {
-    let task_index: HashMap<&str, usize> = p
-        .task_ids
-        .iter()
-        .enumerate()
-        .map(|(i, t)| (t.as_str(), i))
-        .collect();
-    let exec_index: HashMap<&str, usize> = p
-        .exec_ids
-        .iter()
-        .enumerate()
-        .map(|(i, e)| (e.as_str(), i))
-        .collect();
-    let n = p.n_tasks();
-    let mut plan = Plan {
-        exec: vec![u32::MAX; n],
-        start: vec![0.0; n],
-        end: vec![0.0; n],
-    };
-    for a in &s.assignments {
-        let (Some(&i), Some(&k)) = (
-            task_index.get(a.task.as_str()),
-            exec_index.get(a.executor.as_str()),
-        ) else {
-            bail!(
-                "the schedule assigns task `{}` to executor `{}`, which the instance does not have",
-                a.task,
-                a.executor
-            );
-        };
-        if p.capable(i).iter().all(|&c| c as usize != k) {
-            bail!(
-                "the schedule assigns task `{}` to `{}`, which cannot do it in this instance",
-                a.task,
-                a.executor
-            );
-        }
-        plan.exec[i] = k as u32;
-        plan.start[i] = a.start;
-        plan.end[i] = a.end;
-    }
-    if let Some(i) = plan.exec.iter().position(|&k| k == u32::MAX) {
-        bail!(
-            "the schedule has no assignment for task `{}`",
-            p.task_ids[i]
-        );
-    }
-    Ok(plan)
 }

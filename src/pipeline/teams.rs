@@ -18,8 +18,7 @@ use anyhow::{bail, Context};
 use burn::prelude::Device;
 use serde::{Deserialize, Serialize};
 
-use super::schedule::{self, Budget, Method, PolicyRun};
-use super::train::LoadedPolicy;
+use super::schedule::{self, Budget};
 use crate::artifacts::{Spec, Store, Upstream, Written};
 use crate::config::Pipeline;
 use crate::config::TeamsConfig;
@@ -27,17 +26,25 @@ use crate::domain::ExecutorKind;
 use crate::durations::{write_columns, Values};
 use crate::progress::Progress;
 use crate::rl::infer::Decode;
+use crate::rl::infer::{PolicyPlanner, TrainedPolicy};
 use crate::sched::bound::lower_bound;
 use crate::sched::gantt::{render_svg, GanttOptions};
 use crate::sched::instance::Instance;
 use crate::sched::problem::Problem;
 use crate::sched::schedule::Schedule;
+use crate::sched::solve::{self, Method};
 use crate::sched::team::Team;
 
 /// The artifact kind.
 pub const KIND: &str = "teams";
 /// Payload format version.
 pub const FORMAT: u32 = 1;
+
+// The payload of a `teams` version, written by [`study`], read by [`read_study`].
+/// The [`Study`]: every team's rows and the ranking per size.
+pub const STUDY_FILE: &str = "teams.json";
+/// The rows flattened.
+pub const TABLE_FILE: &str = "teams.parquet";
 
 impl TeamsConfig {
     /// Rejects settings that cannot run, naming the key.
@@ -62,7 +69,7 @@ impl TeamsConfig {
         self.methods
             .iter()
             .map(|m| m.parse::<Method>())
-            .collect::<anyhow::Result<Vec<_>>>()
+            .collect::<Result<Vec<_>, _>>()
             .context("in [teams] methods")
     }
 }
@@ -176,7 +183,7 @@ pub struct StudyInputs<'a> {
     /// The svtnn version timing the workers.
     pub svtnn: &'a str,
     /// The policy, when a method is `policy`.
-    pub policy: Option<&'a LoadedPolicy>,
+    pub policy: Option<&'a TrainedPolicy>,
     /// Its device.
     pub device: &'a Device,
 }
@@ -219,7 +226,7 @@ pub fn study(
     };
     if let Some(existing) = store.existing(&spec)? {
         store.set_latest(KIND, &existing.id)?;
-        let study = read_study(&existing.dir.join("teams.json"))?;
+        let study = read_study(&existing.dir)?;
         return Ok(Studied {
             artifact: existing,
             study,
@@ -227,8 +234,8 @@ pub fn study(
     }
     let total: usize = cfg.sizes.iter().map(|&s| compositions(s).len()).sum();
     let bar = progress.bar(total as u64, "teams", "teams");
-    let run = policy.map(|loaded| PolicyRun {
-        loaded,
+    let run = policy.map(|trained| PolicyPlanner {
+        trained,
         decode: match cfg.samples {
             0 => Decode::Greedy,
             k => Decode::Sample { k, seed: cfg.seed },
@@ -298,7 +305,7 @@ pub fn study(
                     run.as_ref(),
                 )
                 .with_context(|| format!("planning {label} with {}", cfg.methods[k]))?;
-                let r = schedule::evaluate(&instance, &s, cfg.realizations, cfg.seed, None)?;
+                let r = solve::robustness(&instance, &s, cfg.realizations, cfg.seed, None)?;
                 size_rows.push(TeamRow {
                     method: cfg.methods[k].clone(),
                     planned: Some(r.planned),
@@ -351,8 +358,8 @@ pub fn study(
         pruned_teams,
     };
     let written = store.write(&spec, |dir| -> anyhow::Result<serde_json::Value> {
-        std::fs::write(dir.join("teams.json"), serde_json::to_string_pretty(&study)?)?;
-        write_parquet(&dir.join("teams.parquet"), &study.rows)?;
+        std::fs::write(dir.join(STUDY_FILE), serde_json::to_string_pretty(&study)?)?;
+        write_parquet(&dir.join(TABLE_FILE), &study.rows)?;
         for (file, svg) in &gantts {
             std::fs::write(dir.join(file), svg)?;
         }
@@ -490,7 +497,8 @@ fn write_parquet(path: &Path, rows: &[TeamRow]) -> anyhow::Result<()> {
 }
 
 /// Reads a stored study.
-pub fn read_study(path: &Path) -> anyhow::Result<Study> {
+pub fn read_study(dir: &Path) -> anyhow::Result<Study> {
+    let path = &dir.join(STUDY_FILE);
     let text =
         std::fs::read_to_string(path).with_context(|| format!("reading {}", path.display()))?;
     serde_json::from_str(&text)

@@ -19,74 +19,44 @@ use serde::{Deserialize, Serialize};
 use crate::artifacts::{Spec, Store, Upstream, Written};
 use crate::config::Pipeline;
 use crate::domain::ExecutorKind;
-use crate::domain::{Skill, Subtask};
 use crate::progress::Progress;
 use crate::report::{line_chart, Series};
 use crate::rl::config::{Family, TrainConfig};
-use crate::rl::features::FeatureView;
+use crate::rl::infer::{PolicyMeta, TrainedPolicy};
 use crate::rl::instances::Sampler;
-use crate::rl::model::{Policy, PolicyConfig};
 use crate::rl::train::{self as rl_train, IterationMetrics, Trained};
 use crate::sched::durations::DurationTable;
 use crate::sched::executor::ExecutorConfig;
-use crate::sched::problem::Problem;
 
 /// The artifact kind this stage writes.
 pub const KIND: &str = "policies";
 /// Payload format version of the `policies` artifact (bump with the network or its features).
 pub const FORMAT: u32 = 1;
 
-/// `policy.json`: what inference needs to rebuild and check the network.
-#[derive(Clone, Debug, Serialize, Deserialize)]
-pub struct PolicyMeta {
-    /// Network sizes (burn config).
-    pub net: PolicyConfig,
-    /// Executor kinds seen in training.
-    pub executor_kinds: Vec<ExecutorKind>,
-    /// Worker subtasks the SVTNN artifact covered.
-    pub subtasks: Vec<Subtask>,
-    /// Uncertainty weight of the reward.
-    pub lambda: f64,
-    /// Decision mode it was trained in (and plans in).
-    pub mode: crate::sched::sim::Mode,
-    /// Duration features it reads (fuzzy unless trained as the point-feature ablation).
-    #[serde(default, skip_serializing_if = "FeatureView::is_fuzzy")]
-    pub features: FeatureView,
-    /// The `svtnn` version trained on (none for job shops).
-    pub svtnn: Option<String>,
-    /// The policy whose weights a warm start began from.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub parent: Option<String>,
-    /// Iterations trained.
-    pub iterations: usize,
-}
-
-/// A policy loaded from the store.
-pub struct LoadedPolicy {
-    /// The network, on the inference device.
-    pub policy: Policy,
-    /// Its metadata.
-    pub meta: PolicyMeta,
-    /// Its artifact id.
-    pub id: String,
-}
+// The payload of a `policies` version, written by `write_payload`; read by [`load`] and
+// [`read_validations`].
+/// The weights (burnpack).
+pub const WEIGHTS_FILE: &str = "policy.bpk";
+/// [`PolicyMeta`]: network sizes, executor kinds, subtasks, λ, mode, features, lineage.
+pub const META_FILE: &str = "policy.json";
+/// The resolved `[train]` section.
+pub const CONFIG_FILE: &str = "train.json";
+/// One row per iteration ([`IterationMetrics`]).
+pub const METRICS_FILE: &str = "metrics.csv";
+/// TensorBoard event files.
+pub const TENSORBOARD_DIR: &str = "tensorboard";
+/// The reward curve with its moving mean.
+pub const REWARD_PLOT: &str = "reward.svg";
+/// The policy and value losses.
+pub const LOSS_PLOT: &str = "loss.svg";
 
 /// The SVTNN table of an `svtnn` version, as the instance builder reads it.
 pub fn duration_table(store: &Store, svtnn: &str) -> anyhow::Result<(DurationTable, String)> {
     let version = store.resolve(super::fit::KIND, svtnn, "hrc fit")?;
-    let fits = super::fit::read_fits(&version.dir.join("svtnn.json"))?;
-    let mut table = DurationTable::new();
-    for g in &fits {
-        let (Some(s), Some(k)) = (Subtask::parse(&g.subtask), Skill::parse(&g.skill)) else {
-            bail!(
-                "{}: group {}/{} is not a known subtask and skill",
-                version.dir.display(),
-                g.subtask,
-                g.skill
-            );
-        };
-        table.insert((s, k), g.svtnn);
-    }
+    let table = super::fit::read_fits(&version.dir)?
+        .into_iter()
+        .map(|g| ((g.subtask, g.skill), g.svtnn))
+        .collect();
     Ok((table, version.manifest.id))
 }
 
@@ -238,7 +208,7 @@ pub fn train(
             }),
         });
     }
-    let init = parent.as_ref().map(|p| p.dir.join("policy.bpk"));
+    let init = parent.as_ref().map(|p| p.dir.join(WEIGHTS_FILE));
     let dir = run_dir(store, &spec);
     let checkpoint = rl_train::checkpoint_iteration(&dir);
     match (checkpoint, resume) {
@@ -340,15 +310,15 @@ fn write_payload(
     meta: &PolicyMeta,
     cfg: &TrainConfig,
 ) -> anyhow::Result<serde_json::Value> {
-    rl_train::save_policy(&trained.policy, &out.join("policy.bpk"))?;
-    std::fs::write(out.join("policy.json"), serde_json::to_string_pretty(meta)?)?;
-    std::fs::write(out.join("train.json"), serde_json::to_string_pretty(cfg)?)?;
+    rl_train::save_policy(&trained.policy, &out.join(WEIGHTS_FILE))?;
+    std::fs::write(out.join(META_FILE), serde_json::to_string_pretty(meta)?)?;
+    std::fs::write(out.join(CONFIG_FILE), serde_json::to_string_pretty(cfg)?)?;
     std::fs::write(
-        out.join("metrics.csv"),
+        out.join(METRICS_FILE),
         rl_train::metrics_csv(&trained.metrics),
     )?;
     rl_train::write_events(
-        &out.join("tensorboard").join("events.out.tfevents.hrc"),
+        &out.join(TENSORBOARD_DIR).join("events.out.tfevents.hrc"),
         &trained.metrics,
     )?;
     // A warm start's row 0 is its parent's weights on this run's validation set.
@@ -371,8 +341,8 @@ fn write_payload(
         serde_json::to_string_pretty(&validation)?,
     )?;
     let (reward, losses) = curves(&trained.metrics);
-    std::fs::write(out.join("reward.svg"), reward)?;
-    std::fs::write(out.join("loss.svg"), losses)?;
+    std::fs::write(out.join(REWARD_PLOT), reward)?;
+    std::fs::write(out.join(LOSS_PLOT), losses)?;
     let last = trained.metrics.last();
     let mut summary = serde_json::json!({
         "iterations": trained.metrics.len(),
@@ -467,7 +437,7 @@ pub fn read_validation(dir: &Path) -> anyhow::Result<Option<rl_train::Validation
 
 /// Reads `policy.json` of a stored policy.
 fn read_meta(dir: &Path) -> anyhow::Result<PolicyMeta> {
-    let meta_path = dir.join("policy.json");
+    let meta_path = dir.join(META_FILE);
     let text = std::fs::read_to_string(&meta_path)
         .with_context(|| format!("reading {}", meta_path.display()))?;
     serde_json::from_str(&text)
@@ -475,61 +445,15 @@ fn read_meta(dir: &Path) -> anyhow::Result<PolicyMeta> {
 }
 
 /// Loads a policy artifact (`latest` or an id) onto `device`.
-pub fn load(store: &Store, reference: &str, device: &Device) -> anyhow::Result<LoadedPolicy> {
+pub fn load(store: &Store, reference: &str, device: &Device) -> anyhow::Result<TrainedPolicy> {
     let version = store.resolve(KIND, reference, "hrc train")?;
     let meta = read_meta(&version.dir)?;
-    let policy = rl_train::load_policy(&meta.net, &version.dir.join("policy.bpk"), device)?;
-    Ok(LoadedPolicy {
+    let policy = rl_train::load_policy(&meta.net, &version.dir.join(WEIGHTS_FILE), device)?;
+    Ok(TrainedPolicy {
         policy,
         meta,
         id: version.manifest.id,
     })
-}
-
-impl LoadedPolicy {
-    /// Plans `p` in the mode and with the features the policy was trained with.
-    pub fn plan(
-        &self,
-        p: &Problem,
-        decode: crate::rl::infer::Decode,
-        device: &Device,
-    ) -> Result<crate::sched::plan::Plan, crate::rl::RlError> {
-        crate::rl::infer::plan(
-            &self.policy,
-            p,
-            decode,
-            self.meta.mode,
-            self.meta.features,
-            device,
-        )
-    }
-
-    /// Dispatches `p` online under each realization; returns the realized makespans.
-    pub fn online(
-        &self,
-        p: &Problem,
-        realizations: &[Vec<f64>],
-        device: &Device,
-    ) -> Result<Vec<f64>, crate::rl::RlError> {
-        crate::rl::infer::online(&self.policy, p, realizations, self.meta.features, device)
-    }
-
-    /// Refuses a problem with executor kinds the policy was not trained for.
-    pub fn check(&self, p: &Problem) -> anyhow::Result<()> {
-        for (k, kind) in p.exec_kind.iter().enumerate() {
-            if !self.meta.executor_kinds.contains(kind) {
-                bail!(
-                    "policies/{} was trained for executor kinds {:?}, but executor {} is a {:?}; \
-                     train a policy whose [train.instances] include it",
-                    self.id,
-                    self.meta.executor_kinds,
-                    p.exec_ids[k],
-                    kind
-                );
-            }
-        }
-        Ok(())
-    }
 }
 
 /// The train stage of `hrc run`: trains on the pipeline's fitted SVTNNs, resuming a killed run.

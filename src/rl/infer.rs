@@ -7,13 +7,18 @@ use rand_chacha::ChaCha8Rng;
 
 use super::batch::Structure;
 use super::features::{FeatureView, ProblemFeatures};
-use super::instances::points;
-use super::model::Policy;
+use serde::{Deserialize, Serialize};
+
+use super::instances::{points, realize};
+use super::model::{Policy, PolicyConfig};
 use super::rollout::{self, Choice, Episodes};
 use super::RlError;
+use crate::domain::{ExecutorKind, Subtask};
+use crate::sched::evaluate::{summarize, Robustness};
 use crate::sched::plan::Plan;
 use crate::sched::problem::Problem;
 use crate::sched::sim::Mode;
+use crate::sched::solve::Planner;
 
 /// How to turn the policy's distribution into a plan.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -106,4 +111,134 @@ pub fn online(
         device,
     )?;
     Ok(done.into_iter().map(|d| d.makespan).collect())
+}
+
+/// `policy.json` of a `policies` artifact: what inference needs to rebuild and check the network.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub struct PolicyMeta {
+    /// Network sizes (burn config).
+    pub net: PolicyConfig,
+    /// Executor kinds seen in training.
+    pub executor_kinds: Vec<ExecutorKind>,
+    /// Worker subtasks the SVTNN artifact covered.
+    pub subtasks: Vec<Subtask>,
+    /// Uncertainty weight of the reward.
+    pub lambda: f64,
+    /// Decision mode it was trained in (and plans in).
+    pub mode: Mode,
+    /// Duration features it reads (fuzzy unless trained as the point-feature ablation).
+    #[serde(default, skip_serializing_if = "FeatureView::is_fuzzy")]
+    pub features: FeatureView,
+    /// The `svtnn` version trained on (none for job shops).
+    pub svtnn: Option<String>,
+    /// The policy whose weights a warm start began from.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub parent: Option<String>,
+    /// Iterations trained.
+    pub iterations: usize,
+}
+
+/// A trained policy with what it was trained on, as loaded from a `policies` artifact.
+pub struct TrainedPolicy {
+    /// The network, on the inference device.
+    pub policy: Policy,
+    /// Its metadata.
+    pub meta: PolicyMeta,
+    /// Its artifact id.
+    pub id: String,
+}
+
+impl TrainedPolicy {
+    /// Plans `p` in the mode and with the features the policy was trained with.
+    pub fn plan(&self, p: &Problem, decode: Decode, device: &Device) -> Result<Plan, RlError> {
+        plan(
+            &self.policy,
+            p,
+            decode,
+            self.meta.mode,
+            self.meta.features,
+            device,
+        )
+    }
+
+    /// Dispatches `p` online under each realization; returns the realized makespans.
+    pub fn online(
+        &self,
+        p: &Problem,
+        realizations: &[Vec<f64>],
+        device: &Device,
+    ) -> Result<Vec<f64>, RlError> {
+        online(&self.policy, p, realizations, self.meta.features, device)
+    }
+
+    /// Refuses a problem with executor kinds the policy was not trained for.
+    pub fn check(&self, p: &Problem) -> Result<(), RlError> {
+        for (k, kind) in p.exec_kind.iter().enumerate() {
+            if !self.meta.executor_kinds.contains(kind) {
+                return Err(RlError::Invalid(format!(
+                    "policies/{} was trained for executor kinds {:?}, but executor {} is a {:?}; \
+                     train a policy whose [train.instances] include it",
+                    self.id, self.meta.executor_kinds, p.exec_ids[k], kind
+                )));
+            }
+        }
+        Ok(())
+    }
+
+    /// Online dispatching by the greedy policy under `n` SVTNN realizations (realization r:
+    /// ChaCha8 seeded with `seed`, stream r). `planned` defaults to the greedy plan's makespan
+    /// on point durations.
+    pub fn online_robustness(
+        &self,
+        p: &Problem,
+        planned: Option<f64>,
+        n: usize,
+        seed: u64,
+        device: &Device,
+    ) -> Result<Robustness, RlError> {
+        if n == 0 {
+            return Err(RlError::Invalid("--realizations must be at least 1".into()));
+        }
+        self.check(p)?;
+        let planned = match planned {
+            Some(x) => x,
+            None => self.plan(p, Decode::Greedy, device)?.makespan(),
+        };
+        // Realizations run in batches: one forward pass per decision for the whole batch.
+        let mut makespans = Vec::with_capacity(n);
+        for chunk in (0..n).collect::<Vec<_>>().chunks(256) {
+            let draws: Vec<Vec<f64>> = chunk
+                .iter()
+                .map(|&r| {
+                    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+                    rng.set_stream(r as u64);
+                    realize(p, &mut rng)
+                })
+                .collect();
+            makespans.extend(self.online(p, &draws, device)?);
+        }
+        Ok(summarize(planned, makespans))
+    }
+}
+
+/// A trained policy with its decoding and device: the [`Planner`] that
+/// `sched::solve::solve` calls for `Method::Policy`.
+pub struct PolicyPlanner<'a> {
+    /// The policy.
+    pub trained: &'a TrainedPolicy,
+    /// Greedy or best of K.
+    pub decode: Decode,
+    /// The inference device.
+    pub device: &'a Device,
+}
+
+impl Planner for PolicyPlanner<'_> {
+    fn check(&self, p: &Problem) -> Result<(), String> {
+        self.trained.check(p).map_err(|e| e.to_string())
+    }
+    fn plan(&self, p: &Problem) -> Result<Plan, String> {
+        self.trained
+            .plan(p, self.decode, self.device)
+            .map_err(|e| e.to_string())
+    }
 }

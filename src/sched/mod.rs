@@ -30,6 +30,7 @@ pub mod plan;
 pub mod problem;
 pub mod schedule;
 pub mod sim;
+pub mod solve;
 pub mod tabu;
 pub mod task_model;
 pub mod team;

@@ -9,6 +9,7 @@
 use serde::Serialize;
 
 use super::fit::GroupFit;
+use crate::domain::{Skill, Subtask};
 
 /// How one group differs between an old and a new fit.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
@@ -66,10 +67,10 @@ impl Side {
 /// One (subtask, skill) group of the comparison.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct GroupChange {
-    /// Canonical subtask id.
-    pub subtask: String,
-    /// Skill level.
-    pub skill: String,
+    /// The subtask.
+    pub subtask: Subtask,
+    /// The skill level.
+    pub skill: Skill,
     /// The verdict.
     pub change: Change,
     /// The old fit's group, if it had one.
@@ -83,8 +84,8 @@ pub struct GroupChange {
 /// Compares every group of `old` and `new`: the new fit's groups in its order (a fit lists
 /// them in Table 1 and skill order), then those only the old one has, in its order.
 pub fn compare(old: &[GroupFit], new: &[GroupFit]) -> Vec<GroupChange> {
-    let key = |g: &GroupFit| (g.subtask.clone(), g.skill.clone());
-    let mut keys: Vec<(String, String)> = Vec::new();
+    let key = |g: &GroupFit| (g.subtask, g.skill);
+    let mut keys: Vec<(Subtask, Skill)> = Vec::new();
     for k in new.iter().chain(old).map(key) {
         if !keys.contains(&k) {
             keys.push(k);
@@ -195,8 +196,8 @@ mod tests {
 
     fn group(subtask: &str, a: [f64; 4], ci: f64, n: usize) -> GroupFit {
         GroupFit {
-            subtask: subtask.into(),
-            skill: "expert".into(),
+            subtask: Subtask::parse(subtask).unwrap(),
+            skill: Skill::Expert,
             n,
             n_own: n,
             levels: [0.05, 0.25, 0.75, 0.95],
@@ -229,7 +230,7 @@ mod tests {
         ];
         let got: Vec<(String, Change, Vec<usize>)> = compare(&old, &new)
             .into_iter()
-            .map(|c| (c.subtask, c.change, c.beyond))
+            .map(|c| (c.subtask.id().to_string(), c.change, c.beyond))
             .collect();
         assert_eq!(
             got,

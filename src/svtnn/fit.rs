@@ -66,13 +66,15 @@ use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 use std::collections::{BTreeMap, BTreeSet};
 
+use crate::domain::{Skill, Subtask};
+
 /// The observations of one (subtask, skill) group, as the duration table provides them.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct GroupInput {
-    /// Canonical subtask id.
-    pub subtask: String,
-    /// Skill level.
-    pub skill: String,
+    /// The subtask.
+    pub subtask: Subtask,
+    /// The skill level.
+    pub skill: Skill,
     /// Duration per unit of each observation, in seconds.
     pub per_unit: Vec<f64>,
     /// Seconds elapsed in the worker's session when each observation started (pairs with `per_unit`).
@@ -82,17 +84,17 @@ pub struct GroupInput {
 impl GroupInput {
     /// The group's key.
     pub fn key(&self) -> GroupKey {
-        GroupKey::new(self.subtask.clone(), self.skill.clone())
+        GroupKey::new(self.subtask, self.skill)
     }
 }
 
 /// A fitted group: the number and everything needed to judge it.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct GroupFit {
-    /// Canonical subtask id.
-    pub subtask: String,
-    /// Skill level.
-    pub skill: String,
+    /// The subtask.
+    pub subtask: Subtask,
+    /// The skill level.
+    pub skill: Skill,
     /// Observations the fit used (the pool's size when pooled).
     pub n: usize,
     /// The group's own observations.
@@ -107,9 +109,9 @@ pub struct GroupFit {
     pub confidence: f64,
     /// Bootstrap resamples drawn.
     pub resamples: usize,
-    /// The skills whose observations of this subtask were pooled, sorted; `None` when the
-    /// group had `min_count` observations of its own.
-    pub pooled_from: Option<Vec<String>>,
+    /// The skills whose observations of this subtask were pooled, sorted by name; `None` when
+    /// the group had `min_count` observations of its own.
+    pub pooled_from: Option<Vec<Skill>>,
     /// Fatigue trend of duration per unit on elapsed time; `None` when undefined (see `trend`).
     pub trend: Option<Trend>,
     /// Kolmogorov–Smirnov distance between the data and the sampling rule of `svtnn`.
@@ -152,7 +154,7 @@ pub fn fit_groups(
     let mut seen = BTreeSet::new();
     for g in groups {
         check_group(&g.key(), &g.per_unit, &g.elapsed_s)?;
-        if !seen.insert((g.subtask.as_str(), g.skill.as_str())) {
+        if !seen.insert((g.subtask, g.skill)) {
             return Err(FitError::DuplicateGroup { group: g.key() });
         }
     }
@@ -167,7 +169,12 @@ pub fn fit_groups(
 /// Stable across runs, platforms and Rust versions (unlike `std`'s hasher).
 pub fn group_seed(master: u64, key: &GroupKey) -> u64 {
     let mut h: u64 = 0xcbf2_9ce4_8422_2325;
-    let bytes = key.subtask.bytes().chain([0xff]).chain(key.skill.bytes());
+    let bytes = key
+        .subtask
+        .id()
+        .bytes()
+        .chain([0xff])
+        .chain(key.skill.id().bytes());
     for b in bytes {
         h = (h ^ u64::from(b)).wrapping_mul(0x0000_0100_0000_01b3);
     }
@@ -190,9 +197,9 @@ struct Plan {
 }
 
 fn plan_sources(groups: &[GroupInput], settings: &FitSettings) -> Result<Vec<Plan>, FitError> {
-    let mut by_subtask: BTreeMap<&str, Vec<usize>> = BTreeMap::new();
+    let mut by_subtask: BTreeMap<Subtask, Vec<usize>> = BTreeMap::new();
     for (i, g) in groups.iter().enumerate() {
-        by_subtask.entry(g.subtask.as_str()).or_default().push(i);
+        by_subtask.entry(g.subtask).or_default().push(i);
     }
     groups
         .iter()
@@ -205,10 +212,7 @@ fn plan_sources(groups: &[GroupInput], settings: &FitSettings) -> Result<Vec<Pla
                     pooled: false,
                 });
             }
-            let pool = by_subtask
-                .get(g.subtask.as_str())
-                .cloned()
-                .unwrap_or_default();
+            let pool = by_subtask.get(&g.subtask).cloned().unwrap_or_default();
             let pooled_n: usize = pool.iter().map(|&j| groups[j].per_unit.len()).sum();
             if pooled_n < settings.min_count {
                 return Err(too_few(&g.key(), g.per_unit.len(), pooled_n, settings));
@@ -240,12 +244,8 @@ fn fit_planned(
         };
         let (obs, elapsed) = (pick(|g| &g.per_unit), pick(|g| &g.elapsed_s));
         let mut fit = estimate(&key, &obs, &elapsed, settings, &mut rng)?;
-        let mut skills: Vec<String> = plan
-            .sources
-            .iter()
-            .map(|&j| groups[j].skill.clone())
-            .collect();
-        skills.sort();
+        let mut skills: Vec<Skill> = plan.sources.iter().map(|&j| groups[j].skill).collect();
+        skills.sort_by_key(|s| s.id());
         fit.pooled_from = Some(skills);
         fit
     } else {
@@ -258,7 +258,7 @@ fn fit_planned(
 
 fn too_few(key: &GroupKey, n: usize, pooled: usize, settings: &FitSettings) -> FitError {
     FitError::TooFewObservations {
-        group: key.clone(),
+        group: *key,
         n,
         pooled,
         min_count: settings.min_count,
@@ -267,11 +267,11 @@ fn too_few(key: &GroupKey, n: usize, pooled: usize, settings: &FitSettings) -> F
 
 fn check_group(key: &GroupKey, obs: &[f64], elapsed_s: &[f64]) -> Result<(), FitError> {
     if obs.is_empty() {
-        return Err(FitError::EmptyGroup { group: key.clone() });
+        return Err(FitError::EmptyGroup { group: *key });
     }
     if obs.len() != elapsed_s.len() {
         return Err(FitError::LengthMismatch {
-            group: key.clone(),
+            group: *key,
             durations: obs.len(),
             elapsed: elapsed_s.len(),
         });
@@ -279,14 +279,14 @@ fn check_group(key: &GroupKey, obs: &[f64], elapsed_s: &[f64]) -> Result<(), Fit
     let bad = |v: &[f64]| v.iter().position(|x| !(x.is_finite() && *x >= 0.0));
     if let Some(index) = bad(obs) {
         return Err(FitError::BadDuration {
-            group: key.clone(),
+            group: *key,
             index,
             value: obs[index],
         });
     }
     if let Some(index) = bad(elapsed_s) {
         return Err(FitError::BadElapsed {
-            group: key.clone(),
+            group: *key,
             index,
             value: elapsed_s[index],
         });
@@ -316,12 +316,12 @@ fn estimate(
     let i = indeterminacy(&a, &vertex_ci);
     let f = (1.0 - support).clamp(0.0, 1.0);
     let svtnn = Svtnn::new(a, t.clamp(0.0, 1.0), i, f).map_err(|source| FitError::Model {
-        group: key.clone(),
+        group: *key,
         source,
     })?;
     Ok(GroupFit {
-        subtask: key.subtask.clone(),
-        skill: key.skill.clone(),
+        subtask: key.subtask,
+        skill: key.skill,
         n: obs.len(),
         n_own: obs.len(),
         levels: p,
@@ -367,6 +367,11 @@ fn in_sample_coverage(sorted: &[f64], a: &[f64; 4]) -> (f64, f64) {
     let share =
         |lo: f64, hi: f64| sorted.iter().filter(|&&x| x >= lo && x <= hi).count() as f64 / n;
     (share(a[1], a[2]), share(a[0], a[3]))
+}
+
+/// Skills as `fit` tables print a pool: `apprentice+expert`.
+pub fn skill_list(skills: &[Skill]) -> String {
+    skills.iter().map(|s| s.id()).collect::<Vec<_>>().join("+")
 }
 
 #[cfg(test)]

@@ -37,7 +37,7 @@ pub mod sample;
 pub mod settings;
 pub mod trend;
 
-pub use fit::{fit_group, fit_groups, group_seed, GroupFit, GroupInput};
+pub use fit::{fit_group, fit_groups, group_seed, skill_list, GroupFit, GroupInput};
 pub use measures::ValuesAmbiguities;
 pub use number::{Svtnn, SvtnnError};
 pub use ops::AlphaCuts;

@@ -4,26 +4,24 @@
 //! the estimator.
 
 use super::number::SvtnnError;
+use crate::domain::{Skill, Subtask};
 use serde::{Deserialize, Serialize};
 use std::fmt;
 use thiserror::Error;
 
-/// What one fit is about: a canonical subtask id and a skill level.
-#[derive(Debug, Clone, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
+/// What one fit is about: a subtask and a skill level.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
 pub struct GroupKey {
-    /// Canonical subtask id, e.g. `tie_corner`.
-    pub subtask: String,
-    /// Skill level, e.g. `journeyman`.
-    pub skill: String,
+    /// The subtask, e.g. `tie_corner`.
+    pub subtask: Subtask,
+    /// The skill level, e.g. `journeyman`.
+    pub skill: Skill,
 }
 
 impl GroupKey {
     /// A key from its two parts.
-    pub fn new(subtask: impl Into<String>, skill: impl Into<String>) -> GroupKey {
-        GroupKey {
-            subtask: subtask.into(),
-            skill: skill.into(),
-        }
+    pub fn new(subtask: Subtask, skill: Skill) -> GroupKey {
+        GroupKey { subtask, skill }
     }
 }
 
@@ -243,7 +241,7 @@ mod tests {
     #[test]
     fn messages_name_group_and_value() {
         let e = FitError::BadDuration {
-            group: GroupKey::new("tie_corner", "expert"),
+            group: GroupKey::new(Subtask::TieCorner, Skill::Expert),
             index: 3,
             value: -1.0,
         };

@@ -3,7 +3,7 @@
 //! The ids match `DESIGN.md` (Domain model): canonical subtask ids with T-codes from Table 1 of the
 //! paper, and the skill levels `apprentice`, `journeyman`, `expert`.
 
-pub use crate::domain::{Skill, Subtask};
+use crate::domain::Subtask;
 
 /// The labels written into synthetic annotations, each with the canonical subtask id it stands for,
 /// so the ingest label map can map them back.
@@ -14,6 +14,7 @@ pub fn default_labels() -> Vec<(&'static str, &'static str)> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::domain::Skill;
 
     #[test]
     fn labels_map_back_to_every_subtask_once() {

@@ -37,7 +37,7 @@ pub use config::SynthConfig;
 pub use elan::write_elan;
 pub use error::SynthError;
 pub use generate::{generate, Campaign, SynthSegment, SynthWorker};
-pub use keys::{default_labels, Skill, Subtask};
+pub use keys::default_labels;
 pub use native_csv::write_native_csv;
 pub use truth::GroupTruth;
 pub use workers::write_workers_csv;

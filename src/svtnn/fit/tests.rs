@@ -1,6 +1,7 @@
 //! Tests of the fitting core: recovery, pooling, degenerate and bad inputs, determinism.
 
 use super::*;
+use crate::domain::{Skill, Subtask};
 use rand_chacha::ChaCha8Rng;
 
 fn truth() -> Svtnn {
@@ -20,15 +21,22 @@ fn elapsed(n: usize) -> Vec<f64> {
 fn group(subtask: &str, skill: &str, per_unit: Vec<f64>) -> GroupInput {
     let elapsed_s = elapsed(per_unit.len());
     GroupInput {
-        subtask: subtask.into(),
-        skill: skill.into(),
+        subtask: Subtask::parse(subtask).unwrap(),
+        skill: Skill::parse(skill).unwrap(),
         per_unit,
         elapsed_s,
     }
 }
 
 fn key() -> GroupKey {
-    GroupKey::new("tie_corner", "expert")
+    k("tie_corner", "expert")
+}
+
+fn k(subtask: &str, skill: &str) -> GroupKey {
+    GroupKey::new(
+        Subtask::parse(subtask).unwrap(),
+        Skill::parse(skill).unwrap(),
+    )
 }
 
 fn fit_one(obs: &[f64], settings: &FitSettings, seed: u64) -> Result<GroupFit, FitError> {
@@ -187,12 +195,11 @@ fn small_groups_pool_over_their_subtask() {
     assert_eq!(fits.len(), 4);
     let apprentice = &fits[1];
     assert_eq!(
-        (apprentice.skill.as_str(), apprentice.n, apprentice.n_own),
-        ("apprentice", 85, 5)
+        (apprentice.skill, apprentice.n, apprentice.n_own),
+        (Skill::Apprentice, 85, 5)
     );
-    let skills = ["apprentice", "expert", "journeyman"]
-        .map(String::from)
-        .to_vec();
+    // Sorted by name, as svtnn.json has always listed them.
+    let skills = vec![Skill::Apprentice, Skill::Expert, Skill::Journeyman];
     assert_eq!(apprentice.pooled_from, Some(skills));
     for i in [0, 2, 3] {
         assert_eq!(fits[i].pooled_from, None);
@@ -210,7 +217,7 @@ fn a_pool_below_the_minimum_is_an_error() {
     ];
     let err = fit_groups(&groups, &FitSettings::default()).unwrap_err();
     let expected = FitError::TooFewObservations {
-        group: GroupKey::new("tie_edge", "apprentice"),
+        group: k("tie_edge", "apprentice"),
         n: 5,
         pooled: 11,
         min_count: 20,
@@ -230,14 +237,12 @@ fn a_pool_below_the_minimum_is_an_error() {
 
 #[test]
 fn fit_groups_is_deterministic_and_order_free() {
-    let groups: Vec<GroupInput> = (0..6)
-        .map(|k| {
-            group(
-                "tie_middle",
-                &format!("s{k}"),
-                draws(&truth(), 100 + 10 * k, k as u64),
-            )
-        })
+    let keys = ["tie_middle", "tie_edge"]
+        .into_iter()
+        .flat_map(|s| Skill::ALL.map(|k| (s, k.id())));
+    let groups: Vec<GroupInput> = keys
+        .enumerate()
+        .map(|(k, (subtask, skill))| group(subtask, skill, draws(&truth(), 100 + 10 * k, k as u64)))
         .collect();
     let settings = FitSettings {
         seed: 42,
@@ -313,14 +318,14 @@ fn each_bad_input_has_its_error() {
         FitError::LevelsNotIncreasing { index: 2, .. }
     ));
     let dup = vec![
-        group("a", "b", vec![1.0; 30]),
-        group("a", "b", vec![2.0; 30]),
+        group("tie_edge", "expert", vec![1.0; 30]),
+        group("tie_edge", "expert", vec![2.0; 30]),
     ];
     assert!(matches!(
         fit_groups(&dup, &s),
         Err(FitError::DuplicateGroup { .. })
     ));
-    let empty = vec![group("a", "b", vec![])];
+    let empty = vec![group("tie_edge", "expert", vec![])];
     assert!(matches!(
         fit_groups(&empty, &s),
         Err(FitError::EmptyGroup { .. })
@@ -366,13 +371,18 @@ fn same_json(p: &serde_json::Value, q: &serde_json::Value) -> bool {
     }
 }
 
+/// `group_seed(0, tie_corner/expert)`: FNV-1a of `tie_corner\xffexpert`, through SplitMix64.
+const PINNED: u64 = 0x5d45_699d_bb6a_b4e7;
+
 #[test]
 fn group_seed_is_stable() {
     // Pinned so that a change of hash is a visible, deliberate change of every fit.
     assert_eq!(group_seed(0, &key()), group_seed(0, &key()));
     assert_ne!(group_seed(0, &key()), group_seed(1, &key()));
-    assert_ne!(
-        group_seed(0, &GroupKey::new("ab", "c")),
-        group_seed(0, &GroupKey::new("a", "bc"))
-    );
+    assert_eq!(group_seed(0, &key()), PINNED);
+    let all: BTreeSet<u64> = Subtask::ALL
+        .into_iter()
+        .flat_map(|s| Skill::ALL.map(|k| group_seed(0, &GroupKey::new(s, k))))
+        .collect();
+    assert_eq!(all.len(), Subtask::ALL.len() * Skill::ALL.len());
 }

@@ -8,8 +8,8 @@ use quick_xml::events::Event;
 use quick_xml::Reader;
 
 use super::*;
+use crate::domain::Subtask;
 use crate::synth::config::WorkerCounts;
-use crate::synth::keys::Subtask;
 use crate::synth::write_campaign;
 
 /// A quick config: three workers, three sessions each, a small Monte Carlo.

@@ -1,0 +1,302 @@
+//! One entry point that plans an instance by any method: a dispatching rule, the GA with tabu
+//! search, the exact branch and bound, or a learned policy.
+//!
+//! The learned policy lives above `sched` (in `rl`, which knows burn); it reaches this function
+//! through the small [`Planner`] trait, so `sched` never depends on how a plan was learned.
+//! Stopping is the caller's: a count limit, or a stop callback the caller may tie to a clock
+//! (`sched` reads none).
+
+use std::collections::HashMap;
+
+use serde::Serialize;
+
+use super::dispatch::{plan_with_rule, DispatchRule};
+use super::durations::ObservedTable;
+use super::evaluate::{monte_carlo, EvalError, McConfig, Realizations, Robustness};
+use super::execute::ExecOptions;
+use super::fuzzy;
+use super::instance::Instance;
+use super::plan::Plan;
+use super::problem::{Problem, ProblemError};
+use super::schedule::Schedule;
+use super::sim::{SimError, SimOptions};
+use super::{bnb, ga};
+
+/// A scheduling method: a dispatching rule, the metaheuristic, the exact solver or a policy.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Method {
+    /// A priority dispatching rule.
+    Rule(DispatchRule),
+    /// The GA with tabu-search local search, on point estimates.
+    Ga,
+    /// Branch and bound over active schedules, with a proved optimum or a gap.
+    Exact,
+    /// A trained policy (greedy, or best of K samples), given as a [`Planner`].
+    Policy,
+}
+
+impl std::str::FromStr for Method {
+    type Err = SolveError;
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        match s.trim().to_ascii_lowercase().as_str() {
+            "ga" => Ok(Method::Ga),
+            "exact" => Ok(Method::Exact),
+            "policy" => Ok(Method::Policy),
+            other => other
+                .parse::<DispatchRule>()
+                .map(Method::Rule)
+                .map_err(|_| SolveError::UnknownMethod(s.to_string())),
+        }
+    }
+}
+
+impl Method {
+    /// The method's name as schedules record it (`spt`, `ga`, `exact`, `policy`, …).
+    pub fn name(self) -> &'static str {
+        match self {
+            Method::Rule(r) => r.name(),
+            Method::Ga => "ga",
+            Method::Exact => "exact",
+            Method::Policy => "policy",
+        }
+    }
+}
+
+/// A learned planner: what [`Method::Policy`] calls. Implemented in `rl` by a trained policy
+/// with its decoding (greedy or best of K) and device.
+pub trait Planner {
+    /// Refuses a problem the planner cannot plan (say, an executor kind it never saw), with a
+    /// message that says what to do.
+    fn check(&self, p: &Problem) -> Result<(), String>;
+    /// Plans the problem on its point durations.
+    fn plan(&self, p: &Problem) -> Result<Plan, String>;
+}
+
+/// When a search stops: after `max_count` evaluations (GA) or nodes (exact), or when `stop`
+/// returns true, whichever comes first. Rules and policies ignore both.
+#[derive(Clone, Copy, Default)]
+pub struct Limits<'a> {
+    /// Evaluations or nodes; `None`: no count limit.
+    pub max_count: Option<u64>,
+    /// A callback polled during the search (e.g. a wall-clock deadline the caller reads).
+    pub stop: Option<&'a (dyn Fn() -> bool + Sync)>,
+    /// Seed of the GA.
+    pub seed: u64,
+}
+
+/// Why an instance could not be planned.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum SolveError {
+    /// The instance does not index into a problem.
+    #[error(transparent)]
+    Problem(#[from] ProblemError),
+    /// The simulator refused a plan of a rule or the exact search.
+    #[error(transparent)]
+    Sim(#[from] SimError),
+    /// A method name that is none of the known ones.
+    #[error("unknown method `{0}`: expected fifo, spt, lpt, mor, mwkr, eft, ga, exact or policy")]
+    UnknownMethod(String),
+    /// [`Method::Policy`] without a planner.
+    #[error("method `policy` needs a trained policy (`hrc train`, then --policy ID|latest)")]
+    NoPlanner,
+    /// The learned planner refused the problem or failed.
+    #[error("{0}")]
+    Planner(String),
+    /// A schedule that does not fit the instance it is evaluated on.
+    #[error("{0}")]
+    Mismatch(String),
+    /// Monte Carlo evaluation failed.
+    #[error(transparent)]
+    Eval(#[from] EvalError),
+}
+
+/// The instance checked and indexed, for callers that plan or evaluate it more than once.
+pub fn problem(instance: &Instance) -> Result<Problem, SolveError> {
+    Ok(Problem::new(instance)?)
+}
+
+/// Plans `instance` by `method` within `limits` and returns its schedule, with fuzzy completion
+/// times where some assigned pair has an SVTNN, and the bound and optimality of the exact search.
+pub fn solve(
+    instance: &Instance,
+    team: &str,
+    method: Method,
+    limits: &Limits<'_>,
+    planner: Option<&dyn Planner>,
+) -> Result<Schedule, SolveError> {
+    let p = Problem::new(instance)?;
+    let (plan, lower_bound, optimal) = match method {
+        Method::Rule(rule) => (plan_with_rule(&p, rule, SimOptions::default())?, None, None),
+        Method::Ga => {
+            let cfg = ga::GaConfig {
+                seed: limits.seed,
+                stop: limits.stop,
+                max_evals: limits.max_count.unwrap_or(u64::MAX),
+                ..Default::default()
+            };
+            (ga::solve(&p, &cfg).plan, None, None)
+        }
+        Method::Exact => {
+            let mut cfg = bnb::BnbConfig {
+                stop: limits.stop,
+                ..Default::default()
+            };
+            if let Some(n) = limits.max_count {
+                cfg.max_nodes = n;
+            }
+            let r = bnb::solve(&p, &cfg)?;
+            (r.plan, Some(r.lower_bound), Some(r.optimal))
+        }
+        Method::Policy => {
+            let planner = planner.ok_or(SolveError::NoPlanner)?;
+            planner.check(&p).map_err(SolveError::Planner)?;
+            (planner.plan(&p).map_err(SolveError::Planner)?, None, None)
+        }
+    };
+    let times = fuzzy_times(&p, &plan);
+    let mut schedule = Schedule::from_plan(&p, &plan, method.name(), team, times.as_ref());
+    schedule.lower_bound = lower_bound;
+    schedule.optimal = optimal;
+    Ok(schedule)
+}
+
+/// Fuzzy completion times when some assigned pair has an SVTNN (workers in rebar instances;
+/// crisp robot pairs propagate as crisp numbers). All-crisp instances such as `.fjs` files get none.
+fn fuzzy_times(p: &Problem, plan: &Plan) -> Option<fuzzy::FuzzyTimes> {
+    let any_fuzzy = (0..p.n_tasks()).any(|i| p.fuzzy(i, plan.exec[i] as usize).is_some());
+    any_fuzzy.then(|| fuzzy::propagate(p, plan))
+}
+
+/// Executes a schedule's fixed assignment and order under `n` realizations, drawn from the
+/// pairs' SVTNNs or, with `observed`, resampled from observed per-unit durations.
+pub fn robustness(
+    instance: &Instance,
+    schedule: &Schedule,
+    n: usize,
+    seed: u64,
+    observed: Option<&ObservedTable>,
+) -> Result<Robustness, SolveError> {
+    let p = Problem::new(instance)?;
+    let plan = to_plan(&p, schedule)?;
+    let source = match observed {
+        Some(o) => Realizations::Observed(o),
+        None => Realizations::Svtnn,
+    };
+    let cfg = McConfig {
+        realizations: n,
+        seed,
+        source,
+        exec: ExecOptions::default(),
+    };
+    Ok(monte_carlo(&p, &plan, &cfg)?)
+}
+
+/// A schedule's assignment and times as a plan of the problem's indices.
+pub fn to_plan(p: &Problem, s: &Schedule) -> Result<Plan, SolveError> {
+    let task_index: HashMap<&str, usize> = p
+        .task_ids
+        .iter()
+        .enumerate()
+        .map(|(i, t)| (t.as_str(), i))
+        .collect();
+    let exec_index: HashMap<&str, usize> = p
+        .exec_ids
+        .iter()
+        .enumerate()
+        .map(|(i, e)| (e.as_str(), i))
+        .collect();
+    let n = p.n_tasks();
+    let mut plan = Plan {
+        exec: vec![u32::MAX; n],
+        start: vec![0.0; n],
+        end: vec![0.0; n],
+    };
+    for a in &s.assignments {
+        let (Some(&i), Some(&k)) = (
+            task_index.get(a.task.as_str()),
+            exec_index.get(a.executor.as_str()),
+        ) else {
+            return Err(SolveError::Mismatch(format!(
+                "the schedule assigns task `{}` to executor `{}`, which the instance does not have",
+                a.task, a.executor
+            )));
+        };
+        if p.capable(i).iter().all(|&c| c as usize != k) {
+            return Err(SolveError::Mismatch(format!(
+                "the schedule assigns task `{}` to `{}`, which cannot do it in this instance",
+                a.task, a.executor
+            )));
+        }
+        plan.exec[i] = k as u32;
+        plan.start[i] = a.start;
+        plan.end[i] = a.end;
+    }
+    if let Some(i) = plan.exec.iter().position(|&k| k == u32::MAX) {
+        return Err(SolveError::Mismatch(format!(
+            "the schedule has no assignment for task `{}`",
+            p.task_ids[i]
+        )));
+    }
+    Ok(plan)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::sched::testutil;
+
+    struct Refuses;
+    impl Planner for Refuses {
+        fn check(&self, _: &Problem) -> Result<(), String> {
+            Err("not for this team".into())
+        }
+        fn plan(&self, _: &Problem) -> Result<Plan, String> {
+            unreachable!("check refused")
+        }
+    }
+
+    #[test]
+    fn every_method_name_parses_back_to_itself() {
+        for m in [
+            Method::Rule(DispatchRule::Spt),
+            Method::Ga,
+            Method::Exact,
+            Method::Policy,
+        ] {
+            assert_eq!(m.name().parse::<Method>().unwrap(), m);
+        }
+        let e = "sptt".parse::<Method>().unwrap_err().to_string();
+        assert!(
+            e.contains("unknown method `sptt`") && e.contains("exact"),
+            "{e}"
+        );
+    }
+
+    #[test]
+    fn policy_without_or_refused_by_a_planner_is_an_error() {
+        let inst = testutil::rebar(3, "1W+1P+1T");
+        let limits = Limits::default();
+        let e = solve(&inst, "t", Method::Policy, &limits, None).unwrap_err();
+        assert!(matches!(e, SolveError::NoPlanner), "{e}");
+        let e = solve(&inst, "t", Method::Policy, &limits, Some(&Refuses)).unwrap_err();
+        assert_eq!(e.to_string(), "not for this team");
+    }
+
+    #[test]
+    fn a_solved_schedule_turns_back_into_its_plan() {
+        let inst = testutil::rebar(3, "1W+1P+1T");
+        let limits = Limits {
+            max_count: Some(200),
+            ..Default::default()
+        };
+        for m in [Method::Rule(DispatchRule::Mwkr), Method::Ga, Method::Exact] {
+            let s = solve(&inst, "t", m, &limits, None).unwrap();
+            let p = Problem::new(&inst).unwrap();
+            let plan = to_plan(&p, &s).unwrap();
+            assert!((plan.makespan() - s.makespan).abs() < 1e-9, "{m:?}");
+            assert_eq!(s.method, m.name());
+        }
+    }
+}
