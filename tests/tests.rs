@@ -1,5 +1,7 @@
 //! Integration tests: each runs the real `hrc` binary in a fresh temporary folder.
 
+// The import layers of src/ and the absence of cycles (reads the source, runs nothing).
+mod layers;
 // Helpers to run the binary and make files.
 mod util;
 
