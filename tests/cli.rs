@@ -77,3 +77,61 @@ fn run_builds_every_stage_then_is_up_to_date() {
         .json_data();
     assert_eq!(data.as_array().map(Vec::len), Some(4), "{data}");
 }
+
+/// The fields README.md lists for a verb's `--json` data.
+fn readme_fields(verb: &str) -> Vec<String> {
+    let readme =
+        std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/README.md")).unwrap();
+    let row = readme
+        .lines()
+        .find(|l| l.starts_with(&format!("| `{verb}` |")))
+        .unwrap_or_else(|| panic!("README.md has no --json row for `{verb}`"));
+    let fields = row.rsplit('|').nth(1).unwrap();
+    // Top-level fields only: drop what a parenthesis says about one of them.
+    let mut depth = 0;
+    let mut top = String::new();
+    for c in fields.chars() {
+        match c {
+            '(' => depth += 1,
+            ')' => depth -= 1,
+            _ if depth == 0 => top.push(c),
+            _ => {}
+        }
+    }
+    top.split('`')
+        .skip(1)
+        .step_by(2)
+        .map(String::from)
+        .collect()
+}
+
+fn keys(v: &serde_json::Value) -> Vec<String> {
+    let mut k: Vec<String> = v.as_object().expect("an object").keys().cloned().collect();
+    k.sort();
+    k
+}
+
+fn sorted(mut v: Vec<String>) -> Vec<String> {
+    v.sort();
+    v
+}
+
+#[test]
+fn the_json_fields_are_the_ones_the_readme_lists() {
+    let dir = Dir::new();
+    dir.write(
+        "synth.toml",
+        "sessions_per_worker = 1\ntruth_draws = 500\n[workers]\napprentice = 0\njourneyman = 1\nexpert = 0\n",
+    );
+    let synth = dir
+        .run(&["--json", "synth", "--config", "synth.toml", "--out", "a"])
+        .json_data();
+    assert_eq!(keys(&synth), sorted(readme_fields("synth")));
+    dir.write("p.toml", "");
+    let config = dir
+        .run(&["--json", "config", "show", "--pipeline", "p.toml"])
+        .json_data();
+    assert_eq!(keys(&config), sorted(readme_fields("config show")));
+    let verify = dir.run(&["--json", "artifacts", "verify"]).json_data();
+    assert_eq!(keys(&verify), sorted(readme_fields("artifacts verify")));
+}

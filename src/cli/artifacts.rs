@@ -1,6 +1,9 @@
 //! `hrc artifacts list|show|verify`: looking into the store.
 
 use std::fmt::Write as _;
+use std::path::Path;
+
+use serde::Serialize;
 
 use super::output::Printer;
 use crate::artifacts::{Finding, Lineage, LineageLink, Store, Version};
@@ -44,13 +47,15 @@ pub fn list(printer: &Printer, store: &Store, kind: Option<&str>) -> anyhow::Res
             }
         );
     }
-    let data: Vec<_> = versions
+    let data: Vec<ListRow> = versions
         .iter()
-        .map(|v| {
-            serde_json::json!({
-                "kind": v.manifest.kind, "id": v.manifest.id, "created_at": v.manifest.created_at,
-                "latest": v.is_latest, "upstream": v.manifest.upstream, "dir": v.dir,
-            })
+        .map(|v| ListRow {
+            kind: &v.manifest.kind,
+            id: &v.manifest.id,
+            created_at: &v.manifest.created_at,
+            latest: v.is_latest,
+            upstream: &v.manifest.upstream,
+            dir: &v.dir,
         })
         .collect();
     printer.result("artifacts list", &data, &human)
@@ -92,7 +97,12 @@ pub fn show(printer: &Printer, store: &Store, id: &str) -> anyhow::Result<()> {
     }
     let _ = writeln!(human, "  lineage:");
     render_lineage(&mut human, &lineage, 2);
-    let data = serde_json::json!({ "manifest": m, "dir": version.dir, "latest": version.is_latest, "lineage": lineage });
+    let data = Shown {
+        manifest: m,
+        dir: &version.dir,
+        latest: version.is_latest,
+        lineage: &lineage,
+    };
     printer.result("artifacts show", &data, &human)
 }
 
@@ -142,7 +152,10 @@ pub fn verify(printer: &Printer, store: &Store, id: Option<&str>) -> anyhow::Res
         versions.len(),
         problems.len()
     );
-    let data = serde_json::json!({ "checked": versions.len(), "problems": problems });
+    let data = Verified {
+        checked: versions.len(),
+        problems: &problems,
+    };
     printer.result("artifacts verify", &data, &human)?;
     if ok {
         Ok(())
@@ -154,4 +167,31 @@ pub fn verify(printer: &Printer, store: &Store, id: Option<&str>) -> anyhow::Res
             store.root().display()
         )
     }
+}
+
+/// `--json` data of `artifacts list`: one per version.
+#[derive(Serialize)]
+struct ListRow<'a> {
+    kind: &'a str,
+    id: &'a str,
+    created_at: &'a str,
+    latest: bool,
+    upstream: &'a [crate::artifacts::Upstream],
+    dir: &'a Path,
+}
+
+/// `--json` data of `artifacts show`.
+#[derive(Serialize)]
+struct Shown<'a> {
+    manifest: &'a crate::artifacts::Manifest,
+    dir: &'a Path,
+    latest: bool,
+    lineage: &'a Lineage,
+}
+
+/// `--json` data of `artifacts verify`.
+#[derive(Serialize)]
+struct Verified<'a> {
+    checked: usize,
+    problems: &'a [Finding],
 }

@@ -13,18 +13,59 @@ use crate::pipeline::compare::{self as stage, CompareConfig};
 use crate::pipeline::train;
 
 /// The flags of `hrc compare`.
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, clap::Args)]
 pub struct CompareArgs {
-    /// The pipeline (mesh, executors).
+    /// The pipeline whose mesh and executors the cases use.
+    #[arg(long, short, default_value = "pipelines/default.toml")]
     pub pipeline: PathBuf,
-    /// The policy artifact.
+    /// The `policies` artifact.
+    #[arg(long, default_value = "latest")]
     pub policy: String,
-    /// The svtnn artifact timing the workers.
+    /// The `svtnn` artifact timing the workers.
+    #[arg(long, default_value = "latest")]
     pub svtnn: String,
-    /// Brandimarte folder instead of rebar cases.
+    /// Teams, comma-separated (default: 5, 8 and 10 executors).
+    #[arg(
+        long,
+        value_delimiter = ',',
+        default_value = "2W+1P+2T,3W+1P+4T,3W+1P+6T"
+    )]
+    pub teams: Vec<String>,
+    /// Cases (worker skill draws) per team.
+    #[arg(long, default_value_t = 4)]
+    pub cases: usize,
+    /// Realizations each plan is executed under.
+    #[arg(long, default_value_t = 2000)]
+    pub realizations: usize,
+    /// Sampled policy plans (best of K).
+    #[arg(long, default_value_t = 16)]
+    pub samples: usize,
+    /// GA evaluation budget.
+    #[arg(long, default_value_t = 200_000)]
+    pub ga_budget: u64,
+    /// Seed.
+    #[arg(long, default_value_t = 0)]
+    pub seed: u64,
+    /// Instead: the policy's gaps on mk01.fjs … mk10.fjs in this folder.
+    #[arg(long, value_name = "DIR")]
     pub fjsp: Option<PathBuf>,
-    /// The comparison settings.
-    pub config: CompareConfig,
+}
+
+impl CompareArgs {
+    /// The comparison settings these flags give.
+    fn config(&self) -> anyhow::Result<CompareConfig> {
+        if self.cases == 0 || self.realizations == 0 || self.samples == 0 {
+            anyhow::bail!("--cases, --realizations and --samples must be at least 1");
+        }
+        Ok(CompareConfig {
+            teams: self.teams.clone(),
+            cases: self.cases,
+            realizations: self.realizations,
+            samples: self.samples,
+            ga_budget: self.ga_budget,
+            seed: self.seed,
+        })
+    }
 }
 
 /// Runs the comparison and prints its table.
@@ -34,29 +75,26 @@ pub fn compare(
     args: &CompareArgs,
     device: &Device,
 ) -> anyhow::Result<()> {
+    let config = args.config()?;
     let loaded = train::load(store, &args.policy, device)?;
     if let Some(dir) = &args.fjsp {
-        return fjsp(printer, &loaded, dir, &args.config, device);
+        return fjsp(printer, &loaded, dir, &config, device);
     }
     let pipeline = Pipeline::load(&args.pipeline)?;
     let (table, _) = train::duration_table(store, &args.svtnn)?;
     let spinner = printer.progress().spinner(
         "compare",
-        &format!(
-            "{} teams x {} cases",
-            args.config.teams.len(),
-            args.config.cases
-        ),
+        &format!("{} teams x {} cases", config.teams.len(), config.cases),
     );
-    let (rows, summary) = stage::rebar(&pipeline, &table, &loaded, &args.config, device)?;
+    let (rows, summary) = stage::rebar(&pipeline, &table, &loaded, &config, device)?;
     spinner.finish_and_clear();
     let mut human = format!(
         "policies/{} vs baselines on {}x{} meshes, {} realizations per plan (means over {} cases)\n",
         loaded.id,
         pipeline.task.main_bars,
         pipeline.task.distribution_bars,
-        args.config.realizations,
-        args.config.cases
+        config.realizations,
+        config.cases
     );
     let _ = writeln!(
         human,
@@ -76,7 +114,12 @@ pub fn compare(
     }
     printer.result(
         "compare",
-        &serde_json::json!({ "policy": loaded.id, "config": args.config, "summary": summary, "rows": rows }),
+        &Compared {
+            policy: &loaded.id,
+            config: &config,
+            summary: &summary,
+            rows: &rows,
+        },
         &human,
     )
 }
@@ -120,7 +163,30 @@ fn fjsp(
     );
     printer.result(
         "compare",
-        &serde_json::json!({ "policy": loaded.id, "fjsp": rows, "mean_greedy_gap": g / n, "mean_sampled_gap": s / n }),
+        &Gaps {
+            policy: &loaded.id,
+            fjsp: &rows,
+            mean_greedy_gap: g / n,
+            mean_sampled_gap: s / n,
+        },
         &human,
     )
+}
+
+/// `--json` data of `compare` on rebar cases.
+#[derive(serde::Serialize)]
+struct Compared<'a> {
+    policy: &'a str,
+    config: &'a CompareConfig,
+    summary: &'a [stage::Summary],
+    rows: &'a [stage::Row],
+}
+
+/// `--json` data of `compare --fjsp DIR`.
+#[derive(serde::Serialize)]
+struct Gaps<'a> {
+    policy: &'a str,
+    fjsp: &'a [stage::FjspRow],
+    mean_greedy_gap: f64,
+    mean_sampled_gap: f64,
 }

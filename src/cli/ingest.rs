@@ -8,24 +8,29 @@ use crate::config::Pipeline;
 use crate::durations::{self, IngestConfig};
 
 /// The flags of `hrc ingest`, layered over the pipeline's `[ingest]` section.
-#[derive(Debug, Clone, Default)]
-pub struct IngestFlags {
-    /// The pipeline file, if any.
+#[derive(Debug, Clone, Default, clap::Args)]
+pub struct IngestArgs {
+    /// The pipeline whose `[ingest]` section to use (defaults otherwise).
+    #[arg(long, short)]
     pub pipeline: Option<PathBuf>,
-    /// Annotation files or folders; replace the pipeline's paths when given.
-    pub paths: Vec<PathBuf>,
-    /// The workers file.
+    /// The workers file (`worker,skill`).
+    #[arg(long, value_name = "FILE")]
     pub workers: Option<PathBuf>,
-    /// Force a format.
+    /// Read every file as this format instead of detecting it.
+    #[arg(long)]
     pub format: Option<String>,
-    /// Frame rate for frame-based files without one.
+    /// Frame rate for frame-based files that declare none.
+    #[arg(long)]
     pub fps: Option<f64>,
-    /// Fail on any rejection.
+    /// Fail if any record is rejected.
+    #[arg(long)]
     pub strict: bool,
+    /// Annotation files or folders (replace the pipeline's paths).
+    pub paths: Vec<PathBuf>,
 }
 
 /// The stage config: the pipeline's section (or the defaults), with the flags applied.
-pub fn resolve(flags: &IngestFlags) -> anyhow::Result<IngestConfig> {
+pub fn resolve(flags: &IngestArgs) -> anyhow::Result<IngestConfig> {
     let mut config = match &flags.pipeline {
         Some(p) => Pipeline::load(p)?.ingest,
         None => IngestConfig::default(),
@@ -47,7 +52,7 @@ pub fn resolve(flags: &IngestFlags) -> anyhow::Result<IngestConfig> {
 }
 
 /// Runs the ingest stage and prints what it made.
-pub fn ingest(printer: &Printer, store: &Store, flags: &IngestFlags) -> anyhow::Result<()> {
+pub fn ingest(printer: &Printer, store: &Store, flags: &IngestArgs) -> anyhow::Result<()> {
     let config = resolve(flags)?;
     let done = durations::run(store, &config, printer.progress())?;
     let human = render(&done);

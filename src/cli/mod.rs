@@ -86,126 +86,17 @@ pub enum Command {
     /// their labels and subjects.
     Init(init::InitArgs),
     /// Read annotation files into a validated duration table (the `durations` artifact).
-    Ingest {
-        /// The pipeline whose `[ingest]` section to use (defaults otherwise).
-        #[arg(long, short)]
-        pipeline: Option<PathBuf>,
-        /// The workers file (`worker,skill`).
-        #[arg(long, value_name = "FILE")]
-        workers: Option<PathBuf>,
-        /// Read every file as this format instead of detecting it.
-        #[arg(long)]
-        format: Option<String>,
-        /// Frame rate for frame-based files that declare none.
-        #[arg(long)]
-        fps: Option<f64>,
-        /// Fail if any record is rejected.
-        #[arg(long)]
-        strict: bool,
-        /// Annotation files or folders (replace the pipeline's paths).
-        paths: Vec<PathBuf>,
-    },
+    Ingest(ingest::IngestArgs),
     /// Train the GAT-PPO scheduling policy of a pipeline's [train] (the `policies` artifact).
     Train(train::TrainArgs),
     /// Compare the trained policy with the baselines on held-out cases (or on Brandimarte).
-    Compare {
-        /// The pipeline whose mesh and executors the cases use.
-        #[arg(long, short, default_value = "pipelines/default.toml")]
-        pipeline: PathBuf,
-        /// The `policies` artifact.
-        #[arg(long, default_value = "latest")]
-        policy: String,
-        /// The `svtnn` artifact timing the workers.
-        #[arg(long, default_value = "latest")]
-        svtnn: String,
-        /// Teams, comma-separated (default: 5, 8 and 10 executors).
-        #[arg(
-            long,
-            value_delimiter = ',',
-            default_value = "2W+1P+2T,3W+1P+4T,3W+1P+6T"
-        )]
-        teams: Vec<String>,
-        /// Cases (worker skill draws) per team.
-        #[arg(long, default_value_t = 4)]
-        cases: usize,
-        /// Realizations each plan is executed under.
-        #[arg(long, default_value_t = 2000)]
-        realizations: usize,
-        /// Sampled policy plans (best of K).
-        #[arg(long, default_value_t = 16)]
-        samples: usize,
-        /// GA evaluation budget.
-        #[arg(long, default_value_t = 200_000)]
-        ga_budget: u64,
-        /// Seed.
-        #[arg(long, default_value_t = 0)]
-        seed: u64,
-        /// Instead: the policy's gaps on mk01.fjs … mk10.fjs in this folder.
-        #[arg(long, value_name = "DIR")]
-        fjsp: Option<PathBuf>,
-    },
+    Compare(compare::CompareArgs),
     /// Fit SVTNNs per (subtask, skill) to a duration table (the `svtnn` artifact).
     Fit(fit::FitArgs),
     /// Plan a schedule with a baseline method (dispatching rule, GA or exact solver).
-    Schedule {
-        /// Which instance.
-        #[command(flatten)]
-        instance: InstanceFlags,
-        /// fifo, spt, lpt, mor, mwkr, eft, ga, exact or policy.
-        #[arg(long, default_value = "ga")]
-        method: String,
-        /// The `policies` artifact used by `--method policy`.
-        #[arg(long, default_value = "latest")]
-        policy: String,
-        /// With `--method policy`: the best of K sampled plans instead of the greedy one.
-        #[arg(long, value_name = "K")]
-        sample: Option<usize>,
-        /// Wall-clock limit of the ga and exact searches, seconds.
-        #[arg(long, default_value_t = 10.0)]
-        time_limit: f64,
-        /// Seed of the ga.
-        #[arg(long, default_value_t = 0)]
-        seed: u64,
-        /// Write the schedule JSON here.
-        #[arg(long, value_name = "FILE")]
-        out: Option<PathBuf>,
-        /// Write a Gantt chart SVG here.
-        #[arg(long, value_name = "FILE")]
-        gantt: Option<PathBuf>,
-        /// Write the instance JSON here (for independent checkers).
-        #[arg(long, value_name = "FILE")]
-        export_instance: Option<PathBuf>,
-    },
+    Schedule(schedule::ScheduleArgs),
     /// Execute a schedule under sampled durations: E[C], Std[C], VaR95, RD, P[C <= Cplan].
-    Evaluate {
-        /// Which instance.
-        #[command(flatten)]
-        instance: InstanceFlags,
-        /// The schedule JSON (from `hrc schedule --out`); with --online, its makespan is the
-        /// planned one the realized makespans are compared to.
-        #[arg(long, value_name = "FILE", required_unless_present = "online")]
-        schedule: Option<PathBuf>,
-        /// Dispatch online with the trained policy instead of executing a fixed schedule: at
-        /// each completion the policy picks the next pairs seeing only realized work.
-        #[arg(long)]
-        online: bool,
-        /// The `policies` artifact used by --online.
-        #[arg(long, default_value = "latest")]
-        policy: String,
-        /// Number of realizations.
-        #[arg(long, default_value_t = 10_000)]
-        realizations: usize,
-        /// Where realized durations come from: svtnn (the fitted numbers) or empirical
-        /// (resampled observed durations).
-        #[arg(long, default_value = "svtnn")]
-        source: String,
-        /// The durations artifact resampled by `--source empirical`.
-        #[arg(long, default_value = "latest")]
-        durations: String,
-        /// Seed.
-        #[arg(long, default_value_t = 0)]
-        seed: u64,
-    },
+    Evaluate(schedule::EvaluateArgs),
     /// Look at pipeline configs.
     Config {
         /// What to do with the config.
@@ -225,34 +116,6 @@ pub enum Command {
         #[command(subcommand)]
         action: DebugAction,
     },
-}
-
-/// Which instance a scheduling verb works on.
-#[derive(Debug, clap::Args)]
-pub struct InstanceFlags {
-    /// A rebar pipeline (mesh, team, robot rates); default pipelines/default.toml.
-    #[arg(long, short)]
-    pub pipeline: Option<PathBuf>,
-    /// An instance JSON or FJSPLIB .fjs file instead of a pipeline.
-    #[arg(long, value_name = "FILE", conflicts_with = "pipeline")]
-    pub instance: Option<PathBuf>,
-    /// The team, e.g. 3W+1P+6T (overrides the pipeline's).
-    #[arg(long)]
-    pub team: Option<String>,
-    /// The svtnn artifact timing the workers: an id or `latest`.
-    #[arg(long, default_value = "latest")]
-    pub svtnn: String,
-}
-
-impl InstanceFlags {
-    fn into_args(self) -> schedule::InstanceArgs {
-        schedule::InstanceArgs {
-            pipeline: self.pipeline,
-            instance: self.instance,
-            team: self.team,
-            svtnn: self.svtnn,
-        }
-    }
 }
 
 /// `hrc config …`
@@ -356,110 +219,10 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
         Command::Probe(_) | Command::Review(_) | Command::Suggest(_) => video::delegate(),
         Command::Init(args) => init::init(&printer, &args),
         Command::Synth(args) => synth::synth(&printer, &args),
-        Command::Ingest {
-            pipeline,
-            workers,
-            format,
-            fps,
-            strict,
-            paths,
-        } => ingest::ingest(
-            &printer,
-            &store,
-            &ingest::IngestFlags {
-                pipeline,
-                paths,
-                workers,
-                format,
-                fps,
-                strict,
-            },
-        ),
-        Command::Schedule {
-            instance,
-            method,
-            policy,
-            sample,
-            time_limit,
-            seed,
-            out,
-            gantt,
-            export_instance,
-        } => schedule::schedule(
-            &printer,
-            &store,
-            &schedule::ScheduleArgs {
-                instance: instance.into_args(),
-                method,
-                policy,
-                sample,
-                time_limit,
-                seed,
-                out,
-                gantt,
-                export_instance,
-            },
-            &device,
-        ),
-        Command::Evaluate {
-            instance,
-            schedule: file,
-            online,
-            policy,
-            realizations,
-            source,
-            durations,
-            seed,
-        } => schedule::evaluate(
-            &printer,
-            &store,
-            &schedule::EvaluateArgs {
-                instance: instance.into_args(),
-                schedule: file,
-                online,
-                policy,
-                realizations,
-                source,
-                durations,
-                seed,
-            },
-            &device,
-        ),
-        Command::Compare {
-            pipeline,
-            policy,
-            svtnn,
-            teams,
-            cases,
-            realizations,
-            samples,
-            ga_budget,
-            seed,
-            fjsp,
-        } => {
-            if cases == 0 || realizations == 0 || samples == 0 {
-                anyhow::bail!("--cases, --realizations and --samples must be at least 1");
-            }
-            compare::compare(
-                &printer,
-                &store,
-                &compare::CompareArgs {
-                    pipeline,
-                    policy,
-                    svtnn,
-                    fjsp,
-                    config: crate::pipeline::compare::CompareConfig {
-                        teams,
-                        cases,
-                        realizations,
-                        samples,
-                        ga_budget,
-                        seed,
-                    },
-                },
-                &device()?,
-            )
-        }
+        Command::Ingest(args) => ingest::ingest(&printer, &store, &args),
+        Command::Schedule(args) => schedule::schedule(&printer, &store, &args, &device),
+        Command::Evaluate(args) => schedule::evaluate(&printer, &store, &args, &device),
+        Command::Compare(args) => compare::compare(&printer, &store, &args, &device()?),
         Command::Fit(args) => fit::fit(&printer, &store, &args),
         Command::Config {
             action: ConfigAction::Show { pipeline },

@@ -59,7 +59,19 @@ pub fn report(
     }
     printer.result(
         "report",
-        &serde_json::json!({ "id": a.id, "dir": a.dir, "data": reported.data }),
+        &Reported {
+            id: &a.id,
+            dir: &a.dir,
+            data: &reported.data,
+        },
         &human,
     )
+}
+
+/// `--json` data of `report`.
+#[derive(serde::Serialize)]
+struct Reported<'a> {
+    id: &'a str,
+    dir: &'a std::path::Path,
+    data: &'a crate::report::ReportData,
 }

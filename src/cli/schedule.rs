@@ -4,6 +4,7 @@ use std::path::{Path, PathBuf};
 use std::time::Duration;
 
 use anyhow::Context;
+use clap::Args;
 
 use super::output::Printer;
 use crate::artifacts::Store;
@@ -18,39 +19,52 @@ use crate::sched::schedule::Schedule;
 use crate::sched::solve::{self, Method};
 use burn::prelude::Device;
 
-/// Where the instance comes from.
-#[derive(Debug, Clone)]
+/// Which instance a scheduling verb works on.
+#[derive(Debug, Clone, Args)]
 pub struct InstanceArgs {
-    /// A rebar pipeline (mesh, team, rates), timed by a fitted `svtnn` artifact.
+    /// A rebar pipeline (mesh, team, robot rates); default pipelines/default.toml.
+    #[arg(long, short)]
     pub pipeline: Option<PathBuf>,
-    /// An instance JSON or `.fjs` file instead.
+    /// An instance JSON or FJSPLIB .fjs file instead of a pipeline.
+    #[arg(long, value_name = "FILE", conflicts_with = "pipeline")]
     pub instance: Option<PathBuf>,
-    /// The team, overriding the pipeline's.
+    /// The team, e.g. 3W+1P+6T (overrides the pipeline's).
+    #[arg(long)]
     pub team: Option<String>,
-    /// The `svtnn` artifact for worker durations.
+    /// The svtnn artifact timing the workers: an id or `latest`.
+    #[arg(long, default_value = "latest")]
     pub svtnn: String,
 }
 
 /// The flags of `hrc schedule`.
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, Args)]
 pub struct ScheduleArgs {
-    /// The instance.
+    /// Which instance.
+    #[command(flatten)]
     pub instance: InstanceArgs,
-    /// The method.
+    /// fifo, spt, lpt, mor, mwkr, eft, ga, exact or policy.
+    #[arg(long, default_value = "ga")]
     pub method: String,
-    /// The policy artifact for `--method policy`.
+    /// The `policies` artifact used by `--method policy`.
+    #[arg(long, default_value = "latest")]
     pub policy: String,
-    /// Best of K sampled policy plans instead of the greedy one.
+    /// With `--method policy`: the best of K sampled plans instead of the greedy one.
+    #[arg(long, value_name = "K")]
     pub sample: Option<usize>,
-    /// Wall-clock limit of the GA and exact searches, seconds.
+    /// Wall-clock limit of the ga and exact searches, seconds.
+    #[arg(long, default_value_t = 10.0)]
     pub time_limit: f64,
-    /// Seed of the GA.
+    /// Seed of the ga.
+    #[arg(long, default_value_t = 0)]
     pub seed: u64,
-    /// The schedule JSON to write.
+    /// Write the schedule JSON here.
+    #[arg(long, value_name = "FILE")]
     pub out: Option<PathBuf>,
-    /// A Gantt chart SVG to write.
+    /// Write a Gantt chart SVG here.
+    #[arg(long, value_name = "FILE")]
     pub gantt: Option<PathBuf>,
-    /// Also write the instance JSON.
+    /// Write the instance JSON here (for independent checkers).
+    #[arg(long, value_name = "FILE")]
     pub export_instance: Option<PathBuf>,
 }
 
@@ -153,23 +167,34 @@ pub fn schedule(
 }
 
 /// The flags of `hrc evaluate`.
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, Args)]
 pub struct EvaluateArgs {
-    /// The instance the schedule was made for.
+    /// Which instance.
+    #[command(flatten)]
     pub instance: InstanceArgs,
-    /// The schedule JSON (required unless `online`).
+    /// The schedule JSON (from `hrc schedule --out`); with --online, its makespan is the
+    /// planned one the realized makespans are compared to.
+    #[arg(long, value_name = "FILE", required_unless_present = "online")]
     pub schedule: Option<PathBuf>,
-    /// Dispatch online with the policy.
+    /// Dispatch online with the trained policy instead of executing a fixed schedule: at
+    /// each completion the policy picks the next pairs seeing only realized work.
+    #[arg(long)]
     pub online: bool,
-    /// The policy artifact for `online`.
+    /// The `policies` artifact used by --online.
+    #[arg(long, default_value = "latest")]
     pub policy: String,
     /// Number of realizations.
+    #[arg(long, default_value_t = 10_000)]
     pub realizations: usize,
-    /// `svtnn` or `empirical`.
+    /// Where realized durations come from: svtnn (the fitted numbers) or empirical
+    /// (resampled observed durations).
+    #[arg(long, default_value = "svtnn")]
     pub source: String,
-    /// The durations artifact to resample for `empirical`.
+    /// The durations artifact resampled by `--source empirical`.
+    #[arg(long, default_value = "latest")]
     pub durations: String,
     /// Seed.
+    #[arg(long, default_value_t = 0)]
     pub seed: u64,
 }
 

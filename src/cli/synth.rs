@@ -47,10 +47,13 @@ pub fn synth(printer: &Printer, args: &SynthArgs) -> anyhow::Result<()> {
     let outcome = publish(&staging, out);
     let _ = std::fs::remove_dir_all(&staging);
     let status = outcome?;
-    let data = serde_json::json!({
-        "out": out, "seed": config.seed, "status": status,
-        "workers": campaign.workers.len(), "segments": campaign.segments.len(),
-    });
+    let data = Synthesized {
+        out,
+        seed: config.seed,
+        status,
+        workers: campaign.workers.len(),
+        segments: campaign.segments.len(),
+    };
     let human = format!(
         "{status}: {} segments by {} workers (seed {}) in {}",
         campaign.segments.len(),
@@ -117,4 +120,15 @@ fn list(base: &Path, dir: &Path, out: &mut Vec<PathBuf>) -> anyhow::Result<()> {
     }
     out.sort();
     Ok(())
+}
+
+/// `--json` data of `synth`.
+#[derive(serde::Serialize)]
+struct Synthesized<'a> {
+    out: &'a Path,
+    seed: u64,
+    /// `written`, or `unchanged` when the folder already held this campaign.
+    status: &'static str,
+    workers: usize,
+    segments: usize,
 }

@@ -102,7 +102,12 @@ pub fn teams(
     let wall = started.elapsed().as_secs_f64();
     printer.result(
         "teams",
-        &serde_json::json!({ "id": studied.artifact.id, "dir": studied.artifact.dir, "wall_s": wall, "study": studied.study }),
+        &StudyJson {
+            id: &studied.artifact.id,
+            dir: &studied.artifact.dir,
+            wall_s: wall,
+            study: &studied.study,
+        },
         &render(&studied, wall),
     )
 }
@@ -177,4 +182,13 @@ fn render(s: &Studied, wall: f64) -> String {
         );
     }
     out
+}
+
+/// `--json` data of `teams`.
+#[derive(serde::Serialize)]
+struct StudyJson<'a> {
+    id: &'a str,
+    dir: &'a std::path::Path,
+    wall_s: f64,
+    study: &'a crate::pipeline::teams::Study,
 }

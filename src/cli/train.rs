@@ -88,12 +88,24 @@ pub fn train(
             .join(crate::pipeline::train::TENSORBOARD_DIR)
             .display()
     ));
-    let json = serde_json::json!({
-        "artifact": format!("{}/{}", out.artifact.kind, out.artifact.id),
-        "dir": out.artifact.dir,
-        "resumed_from": out.resumed_from,
-        "validation": out.validation,
-        "warm_start": out.warm_start,
-    });
+    let json = Trained {
+        artifact: format!("{}/{}", out.artifact.kind, out.artifact.id),
+        dir: &out.artifact.dir,
+        resumed_from: out.resumed_from,
+        validation: out.validation.as_ref(),
+        warm_start: out.warm_start.as_ref(),
+    };
     printer.result("train", &json, &human)
+}
+
+/// `--json` data of `train`.
+#[derive(serde::Serialize)]
+struct Trained<'a> {
+    /// `policies/<id>`.
+    artifact: String,
+    dir: &'a std::path::Path,
+    /// The iteration a resumed run continued from.
+    resumed_from: Option<usize>,
+    validation: Option<&'a crate::rl::train::Validation>,
+    warm_start: Option<&'a crate::pipeline::train::WarmStart>,
 }

@@ -11,7 +11,7 @@ use super::schedule::{self, Budget};
 use super::teams::{self, StudyInputs};
 use super::train::{self, Resume, Start};
 use crate::artifacts::{Spec, Store, Upstream, Written};
-use crate::config::Pipeline;
+use crate::config::{Pipeline, ReportConfig};
 use crate::durations;
 use crate::progress::Progress;
 use crate::report::{
@@ -22,6 +22,7 @@ use crate::rl::features::FeatureView;
 use crate::rl::infer::Decode;
 use crate::rl::infer::{PolicyPlanner, TrainedPolicy};
 use crate::sched::dispatch::best_rule;
+use crate::sched::durations::ObservedTable;
 use crate::sched::evaluate::{makespans, summarize, McConfig, Realizations, Robustness};
 use crate::sched::execute::ExecOptions;
 use crate::sched::instance::Instance;
@@ -70,7 +71,9 @@ struct Run {
     c: Vec<f64>,
 }
 
-/// Builds (or finds) the report of `pipeline` on the `svtnn` version.
+/// Builds (or finds) the report of `pipeline` on the `svtnn` version: check the settings,
+/// train (or find) the three policies, run the team study, and, unless a report of exactly
+/// these inputs is stored, compare on every case and write it.
 pub fn report(
     store: &Store,
     pipeline: &Pipeline,
@@ -79,15 +82,7 @@ pub fn report(
     progress: Progress,
 ) -> anyhow::Result<Reported> {
     let cfg = &pipeline.report;
-    if cfg.realizations < 2 {
-        bail!(
-            "[report] realizations must be at least 2, found {}",
-            cfg.realizations
-        );
-    }
-    if cfg.cases.is_empty() {
-        bail!("[report] cases is empty: give the teams to compare on, e.g. [\"3W+1P+6T\"]");
-    }
+    check(cfg)?;
     let svtnn_version = store.resolve(super::fit::KIND, svtnn, "hrc fit")?;
     let svtnn_id = svtnn_version.manifest.id.clone();
     let durations_id = svtnn_version
@@ -97,46 +92,13 @@ pub fn report(
         .context("the svtnn artifact names no durations artifact upstream")?;
     let durations_version = store.resolve(durations::KIND, &durations_id, "hrc ingest")?;
 
-    // The three policies: the pipeline's, and the two ablations of it.
-    let start = Start {
-        resume: Resume::Continue,
-        stop_after: None,
-    };
-    let mut train_cfg = pipeline.train.clone();
-    let mut trained = Vec::new();
-    for (role, lambda, features) in [
-        ("policy", train_cfg.lambda, train_cfg.features),
-        ("λ = 0", 0.0, train_cfg.features),
-        ("point features", train_cfg.lambda, FeatureView::Point),
-    ] {
-        train_cfg.lambda = lambda;
-        train_cfg.features = features;
-        let out = train::train(
-            store,
-            &train_cfg,
-            &pipeline.executors,
-            &svtnn_id,
-            start,
-            device,
-            progress,
-        )
-        .with_context(|| format!("training the {role} policy for the report"))?;
-        trained.push(Trained {
-            role,
-            id: out.artifact.id.clone(),
-            loaded: train::load(store, &out.artifact.id, device)?,
-            dir: out.artifact.dir.clone(),
-        });
-        train_cfg = pipeline.train.clone();
-    }
-    let main = &trained[0].loaded;
-
+    let trained = train_policies(store, pipeline, &svtnn_id, device, progress)?;
     let studied = teams::study(
         store,
         &StudyInputs {
             pipeline,
             svtnn: &svtnn_id,
-            policy: Some(main),
+            policy: Some(&trained[0].loaded),
             device,
         },
         &pipeline.teams,
@@ -150,34 +112,7 @@ pub fn report(
         policy_point: trained[2].id.clone(),
         teams: studied.artifact.id.clone(),
     };
-    let mut upstream = vec![
-        Upstream {
-            kind: durations::KIND.into(),
-            id: durations_id.clone(),
-        },
-        Upstream {
-            kind: super::fit::KIND.into(),
-            id: svtnn_id.clone(),
-        },
-        Upstream {
-            kind: teams::KIND.into(),
-            id: studied.artifact.id.clone(),
-        },
-    ];
-    for Trained { id, .. } in &trained {
-        upstream.push(Upstream {
-            kind: train::KIND.into(),
-            id: id.clone(),
-        });
-    }
-    let spec = Spec {
-        kind: KIND.into(),
-        format: FORMAT,
-        config: serde_json::json!({ "report": cfg, "task": pipeline.task, "skills": pipeline.team.skills, "executors": pipeline.executors }),
-        seed: Some(cfg.seed),
-        inputs: vec![],
-        upstream,
-    };
+    let spec = spec(pipeline, &sources, &trained);
     if let Some(existing) = store.existing(&spec)? {
         store.set_latest(KIND, &existing.id)?;
         let path = existing.dir.join(DATA_FILE);
@@ -201,8 +136,7 @@ pub fn report(
             segments: g.segments,
         })
         .collect();
-    let fits = super::fit::read_fits(&svtnn_version.dir)?;
-    let svtnn_rows = fits
+    let svtnn_rows = super::fit::read_fits(&svtnn_version.dir)?
         .iter()
         .map(|g| SvtnnRow {
             subtask: g.subtask.id().to_string(),
@@ -218,115 +152,264 @@ pub fn report(
     // 5: robustness on each case, 6: ablations, 7: online.
     let observed = schedule::observed(store, &durations_id)?;
     let bar = progress.bar(cfg.cases.len() as u64, "report", "cases");
-    let (mut robustness, mut ablations, mut online) = (Vec::new(), Vec::new(), Vec::new());
+    let mut compared = CaseRows::default();
     for case in &cfg.cases {
         bar.set_message(case.clone());
-        let (instance, team) = schedule::pipeline_instance(store, pipeline, &svtnn_id, Some(case))?;
-        let p = Problem::new(&instance)?;
-        let policy_plan = |loaded: &TrainedPolicy| -> anyhow::Result<Schedule> {
-            let run = PolicyPlanner {
-                trained: loaded,
-                decode: Decode::Sample {
-                    k: cfg.samples,
-                    seed: cfg.seed,
-                },
-                device,
-            };
-            schedule::plan(
-                &instance,
-                &team,
-                Method::Policy,
-                Budget::Count(0),
-                cfg.seed,
-                Some(&run),
-            )
-            .map_err(anyhow::Error::from)
-        };
-        let main_plan = policy_plan(main)?;
-        let ga_plan = schedule::plan(
-            &instance,
-            &team,
-            Method::Ga,
-            Budget::Count(cfg.ga_budget),
-            cfg.seed,
-            None,
+        let rows = compare_case(
+            store, pipeline, &svtnn_id, case, &trained, &observed, device,
         )?;
-        let (rule, _) = best_rule(&p, SimOptions::default())?;
-        let rule_plan = schedule::plan(
-            &instance,
-            &team,
-            Method::Rule(rule),
-            Budget::Count(0),
-            cfg.seed,
-            None,
-        )?;
-        for (source, realizations) in [
-            ("svtnn", Realizations::Svtnn),
-            ("observed", Realizations::Observed(&observed)),
-        ] {
-            let mc = McConfig {
-                realizations: cfg.realizations,
-                seed: cfg.seed,
-                source: realizations,
-                exec: ExecOptions::default(),
-            };
-            let runs = [
-                run_plan(
-                    &instance,
-                    &main_plan,
-                    &format!("policy (best of {})", cfg.samples),
-                    &mc,
-                )?,
-                run_plan(&instance, &ga_plan, "ga (point estimates)", &mc)?,
-                run_plan(
-                    &instance,
-                    &rule_plan,
-                    &format!("best rule {} (point estimates)", rule.name()),
-                    &mc,
-                )?,
-            ];
-            robustness.extend(rows(case, source, &runs));
-        }
-        let mc = McConfig {
-            realizations: cfg.realizations,
-            seed: cfg.seed,
-            source: Realizations::Svtnn,
-            exec: ExecOptions::default(),
-        };
-        let mut runs = Vec::new();
-        for Trained { role, loaded, .. } in &trained {
-            let plan = if std::ptr::eq(loaded, main) {
-                main_plan.clone()
-            } else {
-                policy_plan(loaded)?
-            };
-            runs.push(run_plan(&instance, &plan, role, &mc)?);
-        }
-        ablations.extend(rows(case, "svtnn", &runs));
-        let fixed = run_plan(&instance, &main_plan, "fixed plan (policy)", &mc)?;
-        let online_r = main.online_robustness(
-            &solve::problem(&instance)?,
-            Some(main_plan.makespan),
-            cfg.realizations,
-            cfg.seed,
-            device,
-        )?;
-        let mut o = rows(case, "svtnn", &[fixed]);
-        o.push(robust_row(
-            case,
-            "svtnn",
-            "online dispatch (policy)",
-            &online_r,
-            &o[0],
-            None,
-        ));
-        online.extend(o);
+        compared.robustness.extend(rows.robustness);
+        compared.ablations.extend(rows.ablations);
+        compared.online.extend(rows.online);
         bar.inc(1);
     }
     bar.finish_and_clear();
 
-    // 4: teams beside the paper's.
-    let team_findings = studied
+    let histograms: Vec<String> = crate::domain::Subtask::ALL
+        .iter()
+        .map(|s| format!("figures/svtnn-{}.svg", s.id()))
+        .filter(|f| {
+            svtnn_version
+                .dir
+                .join(super::fit::PLOTS_DIR)
+                .join(f.trim_start_matches("figures/svtnn-"))
+                .is_file()
+        })
+        .collect();
+    let data = ReportData {
+        mesh: format!(
+            "{}x{}",
+            pipeline.task.main_bars, pipeline.task.distribution_bars
+        ),
+        sources,
+        segments: summary.segments,
+        rejected: summary.rejected,
+        counts,
+        svtnn: svtnn_rows,
+        histograms,
+        policies: policy_rows(&trained)?,
+        training_figures: vec![
+            "figures/policy-reward.svg".into(),
+            "figures/policy-loss.svg".into(),
+            "figures/validation.svg".into(),
+        ],
+        teams: team_findings(&studied),
+        robustness: compared.robustness,
+        ablations: compared.ablations,
+        online: compared.online,
+        samples: cfg.samples,
+    };
+    let written = write(store, &spec, &data, &svtnn_version.dir, &trained, &studied)?;
+    Ok(Reported {
+        artifact: written,
+        data,
+    })
+}
+
+/// Refuses settings the report cannot use.
+fn check(cfg: &ReportConfig) -> anyhow::Result<()> {
+    if cfg.realizations < 2 {
+        bail!(
+            "[report] realizations must be at least 2, found {}",
+            cfg.realizations
+        );
+    }
+    if cfg.cases.is_empty() {
+        bail!("[report] cases is empty: give the teams to compare on, e.g. [\"3W+1P+6T\"]");
+    }
+    Ok(())
+}
+
+/// Trains (or finds) the three policies: the pipeline's, and its λ = 0 and point-feature
+/// ablations, in that order.
+fn train_policies<'r>(
+    store: &Store,
+    pipeline: &Pipeline,
+    svtnn_id: &str,
+    device: &Device,
+    progress: Progress,
+) -> anyhow::Result<Vec<Trained<'r>>> {
+    let start = Start {
+        resume: Resume::Continue,
+        stop_after: None,
+    };
+    let base = &pipeline.train;
+    let mut trained = Vec::new();
+    for (role, lambda, features) in [
+        ("policy", base.lambda, base.features),
+        ("λ = 0", 0.0, base.features),
+        ("point features", base.lambda, FeatureView::Point),
+    ] {
+        let mut train_cfg = base.clone();
+        train_cfg.lambda = lambda;
+        train_cfg.features = features;
+        let out = train::train(
+            store,
+            &train_cfg,
+            &pipeline.executors,
+            svtnn_id,
+            start,
+            device,
+            progress,
+        )
+        .with_context(|| format!("training the {role} policy for the report"))?;
+        trained.push(Trained {
+            role,
+            id: out.artifact.id.clone(),
+            loaded: train::load(store, &out.artifact.id, device)?,
+            dir: out.artifact.dir.clone(),
+        });
+    }
+    Ok(trained)
+}
+
+/// What determines a report: its settings and every artifact it reads.
+fn spec(pipeline: &Pipeline, sources: &Sources, trained: &[Trained<'_>]) -> Spec {
+    let upstream = |kind: &str, id: &str| Upstream {
+        kind: kind.into(),
+        id: id.to_string(),
+    };
+    let mut ups = vec![
+        upstream(durations::KIND, &sources.durations),
+        upstream(super::fit::KIND, &sources.svtnn),
+        upstream(teams::KIND, &sources.teams),
+    ];
+    ups.extend(trained.iter().map(|t| upstream(train::KIND, &t.id)));
+    Spec {
+        kind: KIND.into(),
+        format: FORMAT,
+        config: serde_json::json!({ "report": pipeline.report, "task": pipeline.task, "skills": pipeline.team.skills, "executors": pipeline.executors }),
+        seed: Some(pipeline.report.seed),
+        inputs: vec![],
+        upstream: ups,
+    }
+}
+
+/// The rows one case adds to sections 5–7.
+#[derive(Default)]
+struct CaseRows {
+    robustness: Vec<RobustRow>,
+    ablations: Vec<RobustRow>,
+    online: Vec<RobustRow>,
+}
+
+/// One case (a team on the pipeline's mesh): the policy's best-of-K plan against the GA and
+/// the best rule under SVTNN and observed realizations, the ablations' plans, and online
+/// dispatch against the fixed plan.
+fn compare_case(
+    store: &Store,
+    pipeline: &Pipeline,
+    svtnn_id: &str,
+    case: &str,
+    trained: &[Trained<'_>],
+    observed: &ObservedTable,
+    device: &Device,
+) -> anyhow::Result<CaseRows> {
+    let cfg = &pipeline.report;
+    let main = &trained[0].loaded;
+    let (instance, team) = schedule::pipeline_instance(store, pipeline, svtnn_id, Some(case))?;
+    let p = Problem::new(&instance)?;
+    let policy_plan = |loaded: &TrainedPolicy| -> anyhow::Result<Schedule> {
+        let run = PolicyPlanner {
+            trained: loaded,
+            decode: Decode::Sample {
+                k: cfg.samples,
+                seed: cfg.seed,
+            },
+            device,
+        };
+        let s = schedule::plan(
+            &instance,
+            &team,
+            Method::Policy,
+            Budget::Count(0),
+            cfg.seed,
+            Some(&run),
+        )?;
+        Ok(s)
+    };
+    let main_plan = policy_plan(main)?;
+    let ga_plan = schedule::plan(
+        &instance,
+        &team,
+        Method::Ga,
+        Budget::Count(cfg.ga_budget),
+        cfg.seed,
+        None,
+    )?;
+    let (rule, _) = best_rule(&p, SimOptions::default())?;
+    let rule_plan = schedule::plan(
+        &instance,
+        &team,
+        Method::Rule(rule),
+        Budget::Count(0),
+        cfg.seed,
+        None,
+    )?;
+    let mc = |source| McConfig {
+        realizations: cfg.realizations,
+        seed: cfg.seed,
+        source,
+        exec: ExecOptions::default(),
+    };
+    let mut out = CaseRows::default();
+    for (source, realizations) in [
+        ("svtnn", Realizations::Svtnn),
+        ("observed", Realizations::Observed(observed)),
+    ] {
+        let mc = mc(realizations);
+        let runs = [
+            run_plan(
+                &instance,
+                &main_plan,
+                &format!("policy (best of {})", cfg.samples),
+                &mc,
+            )?,
+            run_plan(&instance, &ga_plan, "ga (point estimates)", &mc)?,
+            run_plan(
+                &instance,
+                &rule_plan,
+                &format!("best rule {} (point estimates)", rule.name()),
+                &mc,
+            )?,
+        ];
+        out.robustness.extend(rows(case, source, &runs));
+    }
+    let mc = mc(Realizations::Svtnn);
+    let mut runs = Vec::new();
+    for Trained { role, loaded, .. } in trained {
+        let plan = if std::ptr::eq(loaded, main) {
+            main_plan.clone()
+        } else {
+            policy_plan(loaded)?
+        };
+        runs.push(run_plan(&instance, &plan, role, &mc)?);
+    }
+    out.ablations.extend(rows(case, "svtnn", &runs));
+    let fixed = run_plan(&instance, &main_plan, "fixed plan (policy)", &mc)?;
+    let online_r = main.online_robustness(
+        &p,
+        Some(main_plan.makespan),
+        cfg.realizations,
+        cfg.seed,
+        device,
+    )?;
+    let mut o = rows(case, "svtnn", &[fixed]);
+    o.push(robust_row(
+        case,
+        "svtnn",
+        "online dispatch (policy)",
+        &online_r,
+        &o[0],
+        None,
+    ));
+    out.online = o;
+    Ok(out)
+}
+
+/// Section 4: the best team of each size beside the paper's.
+fn team_findings(studied: &teams::Studied) -> Vec<TeamFinding> {
+    studied
         .study
         .best
         .iter()
@@ -354,101 +437,76 @@ pub fn report(
                 gantt: format!("figures/teams-{}", best.gantt),
             }
         })
-        .collect();
+        .collect()
+}
 
-    let histograms: Vec<String> = crate::domain::Subtask::ALL
+/// Section 3: each policy with its λ, features, iterations and last validation score.
+fn policy_rows(trained: &[Trained<'_>]) -> anyhow::Result<Vec<PolicyRow>> {
+    trained
         .iter()
-        .map(|s| format!("figures/svtnn-{}.svg", s.id()))
-        .filter(|f| {
-            svtnn_version
-                .dir
-                .join(super::fit::PLOTS_DIR)
-                .join(f.trim_start_matches("figures/svtnn-"))
-                .is_file()
-        })
-        .collect();
-    let data = ReportData {
-        mesh: format!(
-            "{}x{}",
-            pipeline.task.main_bars, pipeline.task.distribution_bars
-        ),
-        sources,
-        segments: summary.segments,
-        rejected: summary.rejected,
-        counts,
-        svtnn: svtnn_rows,
-        histograms,
-        policies: trained
-            .iter()
-            .map(|t| -> anyhow::Result<PolicyRow> {
-                let Trained {
-                    role,
-                    id,
-                    loaded: l,
-                    dir,
-                } = t;
-                Ok(PolicyRow {
-                    role: role.to_string(),
-                    id: id.clone(),
-                    lambda: l.meta.lambda,
-                    features: if l.meta.features.is_fuzzy() {
-                        "fuzzy"
-                    } else {
-                        "point"
-                    }
-                    .into(),
-                    iterations: l.meta.iterations,
-                    validation_ratio: train::read_validation(dir)?.map(|v| v.ratio_to_best_rule),
-                })
+        .map(|t| {
+            let meta = &t.loaded.meta;
+            Ok(PolicyRow {
+                role: t.role.to_string(),
+                id: t.id.clone(),
+                lambda: meta.lambda,
+                features: if meta.features.is_fuzzy() {
+                    "fuzzy"
+                } else {
+                    "point"
+                }
+                .into(),
+                iterations: meta.iterations,
+                validation_ratio: train::read_validation(&t.dir)?.map(|v| v.ratio_to_best_rule),
             })
-            .collect::<anyhow::Result<_>>()?,
-        training_figures: vec![
-            "figures/policy-reward.svg".into(),
-            "figures/policy-loss.svg".into(),
-            "figures/validation.svg".into(),
-        ],
-        teams: team_findings,
-        robustness,
-        ablations,
-        online,
-        samples: cfg.samples,
-    };
-    let validation_svg = validation_chart(&trained)?;
-    let markdown = render_markdown(&data);
-    let written = store.write(&spec, |dir| -> anyhow::Result<serde_json::Value> {
-        let figures = dir.join(FIGURES_DIR);
-        std::fs::create_dir_all(&figures)?;
-        for h in &data.histograms {
-            let name = h.trim_start_matches("figures/svtnn-");
+        })
+        .collect()
+}
+
+/// Stores the report: `report.json`, `report.md` and the figures it links, copied from the
+/// artifacts they belong to.
+fn write(
+    store: &Store,
+    spec: &Spec,
+    data: &ReportData,
+    svtnn_dir: &std::path::Path,
+    trained: &[Trained<'_>],
+    studied: &teams::Studied,
+) -> anyhow::Result<Written> {
+    let validation_svg = validation_chart(trained)?;
+    let markdown = render_markdown(data);
+    store
+        .write(spec, |dir| -> anyhow::Result<serde_json::Value> {
+            let figures = dir.join(FIGURES_DIR);
+            std::fs::create_dir_all(&figures)?;
+            for h in &data.histograms {
+                let name = h.trim_start_matches("figures/svtnn-");
+                std::fs::copy(
+                    svtnn_dir.join(super::fit::PLOTS_DIR).join(name),
+                    dir.join(h),
+                )?;
+            }
+            let main_dir = &trained[0].dir;
             std::fs::copy(
-                svtnn_version.dir.join(super::fit::PLOTS_DIR).join(name),
-                dir.join(h),
+                main_dir.join(train::REWARD_PLOT),
+                figures.join("policy-reward.svg"),
             )?;
-        }
-        let main_dir = &trained[0].dir;
-        std::fs::copy(
-            main_dir.join(train::REWARD_PLOT),
-            figures.join("policy-reward.svg"),
-        )?;
-        std::fs::copy(
-            main_dir.join(train::LOSS_PLOT),
-            figures.join("policy-loss.svg"),
-        )?;
-        std::fs::write(figures.join("validation.svg"), &validation_svg)?;
-        for b in &studied.study.best {
             std::fs::copy(
-                studied.artifact.dir.join(&b.gantt),
-                figures.join(format!("teams-{}", b.gantt)),
+                main_dir.join(train::LOSS_PLOT),
+                figures.join("policy-loss.svg"),
             )?;
-        }
-        std::fs::write(dir.join(DATA_FILE), serde_json::to_string_pretty(&data)?)?;
-        std::fs::write(dir.join(MARKDOWN_FILE), &markdown)?;
-        Ok(serde_json::json!({ "sources": data.sources, "teams": data.teams }))
-    })?;
-    Ok(Reported {
-        artifact: written,
-        data,
-    })
+            std::fs::write(figures.join("validation.svg"), &validation_svg)?;
+            for b in &studied.study.best {
+                std::fs::copy(
+                    studied.artifact.dir.join(&b.gantt),
+                    figures.join(format!("teams-{}", b.gantt)),
+                )?;
+            }
+            std::fs::write(dir.join(DATA_FILE), serde_json::to_string_pretty(data)?)?;
+            std::fs::write(dir.join(MARKDOWN_FILE), &markdown)?;
+            Ok(serde_json::json!({ "sources": data.sources, "teams": data.teams }))
+        })
+        .map_err(Into::into)
 }
 
 /// Validation greedy makespan / best rule over training, one curve per policy.

@@ -188,7 +188,8 @@ pub struct StudyInputs<'a> {
     pub device: &'a Device,
 }
 
-/// Runs (or finds) the study of `cfg` and stores it.
+/// Runs (or finds) the study of `cfg` and stores it: every team of each size, planned by each
+/// method and run under Monte Carlo, ranked by the first method.
 pub fn study(
     store: &Store,
     inputs: &StudyInputs<'_>,
@@ -205,25 +206,7 @@ pub fn study(
         (true, Some(p)) => Some(p),
         (false, _) => None,
     };
-    let mut upstream = vec![Upstream {
-        kind: super::fit::KIND.into(),
-        id: svtnn_id.clone(),
-    }];
-    if let Some(p) = policy {
-        upstream.push(Upstream {
-            kind: super::train::KIND.into(),
-            id: p.id.clone(),
-        });
-    }
-    let p = inputs.pipeline;
-    let spec = Spec {
-        kind: KIND.into(),
-        format: FORMAT,
-        config: serde_json::json!({ "teams": cfg, "task": p.task, "skills": p.team.skills, "executors": p.executors }),
-        seed: Some(cfg.seed),
-        inputs: vec![],
-        upstream,
-    };
+    let spec = spec(inputs.pipeline, cfg, &svtnn_id, policy);
     if let Some(existing) = store.existing(&spec)? {
         store.set_latest(KIND, &existing.id)?;
         let study = read_study(&existing.dir)?;
@@ -234,7 +217,7 @@ pub fn study(
     }
     let total: usize = cfg.sizes.iter().map(|&s| compositions(s).len()).sum();
     let bar = progress.bar(total as u64, "teams", "teams");
-    let run = policy.map(|trained| PolicyPlanner {
+    let planner = policy.map(|trained| PolicyPlanner {
         trained,
         decode: match cfg.samples {
             0 => Decode::Greedy,
@@ -242,25 +225,117 @@ pub fn study(
         },
         device: inputs.device,
     });
-    let mut rows = Vec::new();
-    let mut best = Vec::new();
+    let run = SizeRun {
+        store,
+        pipeline: inputs.pipeline,
+        svtnn_id: &svtnn_id,
+        cfg,
+        methods: &methods,
+        planner: planner.as_ref(),
+        bar: &bar,
+    };
+    let mut study = Study {
+        ranked_by: cfg.methods[0].clone(),
+        rows: Vec::new(),
+        best: Vec::new(),
+        planned_teams: 0,
+        pruned_teams: 0,
+    };
     let mut gantts: Vec<(String, String)> = Vec::new();
-    let (mut planned_teams, mut pruned_teams) = (0, 0);
     for &size in &cfg.sizes {
+        let done = run.size(size)?;
+        study.rows.extend(done.rows);
+        study.best.extend(done.best);
+        gantts.extend(done.gantt);
+        study.planned_teams += done.planned;
+        study.pruned_teams += done.pruned;
+    }
+    bar.finish_and_clear();
+    let written = store.write(&spec, |dir| -> anyhow::Result<serde_json::Value> {
+        std::fs::write(dir.join(STUDY_FILE), serde_json::to_string_pretty(&study)?)?;
+        write_parquet(&dir.join(TABLE_FILE), &study.rows)?;
+        for (file, svg) in &gantts {
+            std::fs::write(dir.join(file), svg)?;
+        }
+        Ok(serde_json::json!({ "best": study.best, "planned_teams": study.planned_teams, "pruned_teams": study.pruned_teams }))
+    })?;
+    Ok(Studied {
+        artifact: written,
+        study,
+    })
+}
+
+/// What determines a study: its settings, the mesh, skills and executors, the `svtnn` version
+/// and the policy when a method uses one.
+fn spec(p: &Pipeline, cfg: &TeamsConfig, svtnn_id: &str, policy: Option<&TrainedPolicy>) -> Spec {
+    let mut upstream = vec![Upstream {
+        kind: super::fit::KIND.into(),
+        id: svtnn_id.to_string(),
+    }];
+    if let Some(policy) = policy {
+        upstream.push(Upstream {
+            kind: super::train::KIND.into(),
+            id: policy.id.clone(),
+        });
+    }
+    Spec {
+        kind: KIND.into(),
+        format: FORMAT,
+        config: serde_json::json!({ "teams": cfg, "task": p.task, "skills": p.team.skills, "executors": p.executors }),
+        seed: Some(cfg.seed),
+        inputs: vec![],
+        upstream,
+    }
+}
+
+/// What the study of one size needs.
+struct SizeRun<'a> {
+    store: &'a Store,
+    pipeline: &'a Pipeline,
+    svtnn_id: &'a str,
+    cfg: &'a TeamsConfig,
+    methods: &'a [Method],
+    planner: Option<&'a PolicyPlanner<'a>>,
+    bar: &'a indicatif::ProgressBar,
+}
+
+/// The study of one size: its rows, its best team with that team's Gantt chart, and how many
+/// teams were planned and pruned.
+struct SizeDone {
+    rows: Vec<TeamRow>,
+    best: Option<Best>,
+    gantt: Option<(String, String)>,
+    planned: usize,
+    pruned: usize,
+}
+
+impl SizeRun<'_> {
+    /// Every team of `size`, in order of their point-duration lower bound, so that the Jensen
+    /// bound can prune the rest once a good team is known.
+    fn size(&self, size: u32) -> anyhow::Result<SizeDone> {
+        let cfg = self.cfg;
         let mut teams: Vec<(Team, Instance, f64, f64)> = Vec::new();
         for team in compositions(size) {
             let spec = team.to_string();
-            let (instance, _) = schedule::pipeline_instance(store, p, &svtnn_id, Some(&spec))?;
+            let (instance, _) =
+                schedule::pipeline_instance(self.store, self.pipeline, self.svtnn_id, Some(&spec))?;
             let problem = Problem::new(&instance)?;
             let point = lower_bound(&problem).value;
             let shortest = lower_bound(&problem.at_mean_draws()).value;
             teams.push((team, instance, point, shortest));
         }
         teams.sort_by(|a, b| a.2.total_cmp(&b.2));
-        let mut size_rows: Vec<TeamRow> = Vec::new();
+        let mut done = SizeDone {
+            rows: Vec::new(),
+            best: None,
+            gantt: None,
+            planned: 0,
+            pruned: 0,
+        };
         let mut best_here: Option<Leader> = None;
         for (team, instance, _, shortest) in teams {
-            bar.set_message(format!("{size} executors: {}", short_name(&team)));
+            self.bar
+                .set_message(format!("{size} executors: {}", short_name(&team)));
             let base = TeamRow {
                 size,
                 team: short_name(&team),
@@ -282,31 +357,31 @@ pub fn study(
             };
             let best_mean = best_here.as_ref().map(|b| b.key.0);
             if cfg.prune && best_mean.is_some_and(|m| shortest >= m) {
-                pruned_teams += 1;
+                done.pruned += 1;
                 for m in &cfg.methods {
-                    size_rows.push(TeamRow {
+                    done.rows.push(TeamRow {
                         method: m.clone(),
                         pruned: true,
                         ..base.clone()
                     });
                 }
-                bar.inc(1);
+                self.bar.inc(1);
                 continue;
             }
-            planned_teams += 1;
+            done.planned += 1;
             let label = team.to_string();
-            for (k, method) in methods.iter().enumerate() {
+            for (k, method) in self.methods.iter().enumerate() {
                 let s = schedule::plan(
                     &instance,
                     &label,
                     *method,
                     Budget::Count(cfg.ga_budget),
                     cfg.seed,
-                    run.as_ref(),
+                    self.planner,
                 )
                 .with_context(|| format!("planning {label} with {}", cfg.methods[k]))?;
                 let r = solve::robustness(&instance, &s, cfg.realizations, cfg.seed, None)?;
-                size_rows.push(TeamRow {
+                done.rows.push(TeamRow {
                     method: cfg.methods[k].clone(),
                     planned: Some(r.planned),
                     expected: Some(r.mean),
@@ -327,48 +402,29 @@ pub fn study(
                     });
                 }
             }
-            bar.inc(1);
+            self.bar.inc(1);
         }
-        rank(&mut size_rows, &cfg.methods[0]);
+        rank(&mut done.rows, &cfg.methods[0]);
         if let Some(leader) = best_here {
             let file = format!("gantt-{size}.svg");
-            gantts.push((
+            done.gantt = Some((
                 file.clone(),
                 render_svg(&leader.instance, &leader.schedule, &GanttOptions::default())?,
             ));
-            let name = size_rows
+            let name = done
+                .rows
                 .iter()
                 .find(|r| r.rank == Some(1))
                 .map_or(String::new(), |r| r.team.clone());
-            best.push(Best {
+            done.best = Some(Best {
                 size,
                 team: name,
                 expected: leader.key.0,
                 gantt: file,
             });
         }
-        rows.extend(size_rows);
+        Ok(done)
     }
-    bar.finish_and_clear();
-    let study = Study {
-        ranked_by: cfg.methods[0].clone(),
-        rows,
-        best,
-        planned_teams,
-        pruned_teams,
-    };
-    let written = store.write(&spec, |dir| -> anyhow::Result<serde_json::Value> {
-        std::fs::write(dir.join(STUDY_FILE), serde_json::to_string_pretty(&study)?)?;
-        write_parquet(&dir.join(TABLE_FILE), &study.rows)?;
-        for (file, svg) in &gantts {
-            std::fs::write(dir.join(file), svg)?;
-        }
-        Ok(serde_json::json!({ "best": study.best, "planned_teams": planned_teams, "pruned_teams": pruned_teams }))
-    })?;
-    Ok(Studied {
-        artifact: written,
-        study,
-    })
 }
 
 /// The best team of a size so far under the ranking method.

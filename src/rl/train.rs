@@ -224,40 +224,94 @@ impl RunFiles {
     }
 }
 
-const CSV_HEADER: &str = "iteration,reward,makespan,uncertainty,policy_loss,value_loss,entropy,approx_kl,clip_fraction,tasks,executors,seconds,validation_ratio,validation_policy_makespan,validation_best_rule_makespan";
+/// One row of `metrics.csv`: the metrics flattened, the validation columns empty on iterations
+/// without one.
+#[derive(Serialize)]
+struct CsvRow {
+    iteration: usize,
+    reward: f64,
+    makespan: f64,
+    uncertainty: f64,
+    policy_loss: f64,
+    value_loss: f64,
+    entropy: f64,
+    approx_kl: f64,
+    clip_fraction: f64,
+    tasks: usize,
+    executors: usize,
+    /// Milliseconds are all a person reads.
+    seconds: String,
+    validation_ratio: Option<f64>,
+    validation_policy_makespan: Option<f64>,
+    validation_best_rule_makespan: Option<f64>,
+}
 
-fn csv_row(m: &IterationMetrics) -> String {
-    let v = m.validation.as_ref();
-    let opt = |x: Option<f64>| x.map(|x| x.to_string()).unwrap_or_default();
-    format!(
-        "{},{},{},{},{},{},{},{},{},{},{},{:.3},{},{},{}",
-        m.iteration,
-        m.reward,
-        m.makespan,
-        m.uncertainty,
-        m.policy_loss,
-        m.value_loss,
-        m.entropy,
-        m.approx_kl,
-        m.clip_fraction,
-        m.tasks,
-        m.executors,
-        m.seconds,
-        opt(v.map(|v| v.ratio_to_best_rule)),
-        opt(v.map(|v| v.policy_makespan)),
-        opt(v.map(|v| v.best_rule_makespan)),
-    )
+impl CsvRow {
+    fn of(m: &IterationMetrics) -> CsvRow {
+        let v = m.validation.as_ref();
+        CsvRow {
+            iteration: m.iteration,
+            reward: m.reward,
+            makespan: m.makespan,
+            uncertainty: m.uncertainty,
+            policy_loss: m.policy_loss,
+            value_loss: m.value_loss,
+            entropy: m.entropy,
+            approx_kl: m.approx_kl,
+            clip_fraction: m.clip_fraction,
+            tasks: m.tasks,
+            executors: m.executors,
+            seconds: format!("{:.3}", m.seconds),
+            validation_ratio: v.map(|v| v.ratio_to_best_rule),
+            validation_policy_makespan: v.map(|v| v.policy_makespan),
+            validation_best_rule_makespan: v.map(|v| v.best_rule_makespan),
+        }
+    }
+}
+
+/// The columns of `metrics.csv`: [`CsvRow`]'s fields (a test keeps them equal), written even
+/// when there are no rows yet.
+const CSV_COLUMNS: [&str; 15] = [
+    "iteration",
+    "reward",
+    "makespan",
+    "uncertainty",
+    "policy_loss",
+    "value_loss",
+    "entropy",
+    "approx_kl",
+    "clip_fraction",
+    "tasks",
+    "executors",
+    "seconds",
+    "validation_ratio",
+    "validation_policy_makespan",
+    "validation_best_rule_makespan",
+];
+
+/// Writes `rows` as CSV, after the header line when `header`.
+fn write_csv(out: impl Write, rows: &[IterationMetrics], header: bool) -> csv::Result<()> {
+    let mut w = csv::WriterBuilder::new()
+        .has_headers(false)
+        .from_writer(out);
+    if header {
+        w.write_record(CSV_COLUMNS)?;
+    }
+    for m in rows {
+        w.serialize(CsvRow::of(m))?;
+    }
+    w.flush()?;
+    Ok(())
 }
 
 /// The metrics as CSV text (what the policy artifact stores).
 pub fn metrics_csv(rows: &[IterationMetrics]) -> String {
-    let mut s = String::from(CSV_HEADER);
-    s.push('\n');
-    for m in rows {
-        s.push_str(&csv_row(m));
-        s.push('\n');
+    let mut out = Vec::new();
+    match write_csv(&mut out, rows, true) {
+        Ok(()) => String::from_utf8(out).unwrap_or_default(),
+        // Writing numbers and empty fields to memory cannot fail; say so if it ever does.
+        Err(e) => format!("metrics could not be written as CSV: {e}\n"),
     }
-    s
 }
 
 fn scalars(m: &IterationMetrics) -> Vec<(&'static str, f64)> {
@@ -304,7 +358,10 @@ fn append_logs(files: &RunFiles, m: &IterationMetrics) -> Result<(), RlError> {
         .append(true)
         .open(&path)
         .map_err(RlError::io(&path))?;
-    writeln!(f, "{}", csv_row(m)).map_err(RlError::io(&path))?;
+    write_csv(&mut f, std::slice::from_ref(m), false).map_err(|e| RlError::Io {
+        path: path.display().to_string(),
+        source: e.into(),
+    })?;
     let path = files.events();
     let f = fs::OpenOptions::new()
         .append(true)
@@ -565,4 +622,52 @@ pub fn train(
         resumed_from,
         start_validation: state.start_validation,
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn row(iteration: usize, validation: Option<Validation>) -> IterationMetrics {
+        IterationMetrics {
+            iteration,
+            reward: -1.25,
+            makespan: 900.5,
+            uncertainty: 12.0,
+            policy_loss: 0.01,
+            value_loss: 0.2,
+            entropy: 1.5,
+            approx_kl: 0.003,
+            clip_fraction: 0.1,
+            tasks: 30,
+            executors: 4,
+            seconds: 0.12345,
+            wall_time: 1.0,
+            validation,
+        }
+    }
+
+    #[test]
+    fn metrics_csv_has_the_columns_of_its_rows_and_empty_validation_fields() {
+        let v = Validation {
+            ratio_to_best_rule: 0.98,
+            policy_makespan: 880.0,
+            best_rule_makespan: 897.5,
+        };
+        let text = metrics_csv(&[row(1, None), row(2, Some(v))]);
+        let mut lines = text.lines();
+        assert_eq!(lines.next().unwrap(), CSV_COLUMNS.join(","));
+        assert_eq!(
+            lines.next().unwrap(),
+            "1,-1.25,900.5,12.0,0.01,0.2,1.5,0.003,0.1,30,4,0.123,,,"
+        );
+        assert!(lines.next().unwrap().ends_with(",0.98,880.0,897.5"));
+        // The header serde would write is the one written for an empty file.
+        let mut w = csv::Writer::from_writer(Vec::new());
+        w.serialize(CsvRow::of(&row(1, None))).unwrap();
+        let bytes = w.into_inner().unwrap();
+        let derived = String::from_utf8(bytes).unwrap();
+        assert_eq!(derived.lines().next().unwrap(), CSV_COLUMNS.join(","));
+        assert_eq!(metrics_csv(&[]).trim_end(), CSV_COLUMNS.join(","));
+    }
 }
