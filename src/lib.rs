@@ -12,11 +12,16 @@
 //! * [`ingest`] reads annotation files of many tools into raw records with diagnostics.
 //! * [`durations`] maps and validates them into the duration table (Parquet) and its QA tables.
 //! * [`svtnn`] is the neutrosophic-number library and the empirical-quantile fit.
-//! * [`sched`] is the scheduling core: task model, simulator, baselines, evaluation, Gantt charts.
+//! * [`sched`] is the scheduling core: task model, simulator, baselines, evaluation, Gantt charts;
+//!   [`sched::solve`] plans an instance by any method, the learned one behind a trait.
 //! * [`rl`] is the learned scheduler: GAT encoder, actor-critic and PPO training in burn.
 //! * [`synth`] generates the synthetic observation campaign shipped as sample data.
 //! * [`video`] reads the videos manifest and converts frames to time.
 //! * [`report`] draws plots; [`pipeline`] wires stages to the store and runs them in order.
+//!
+//! Imports go down only: `cli` → `pipeline` → `config` → `rl` → `sched`, `report`, `durations`
+//! → `svtnn`, `ingest`, `video`, `synth` → `domain`, `artifacts`, `progress` (checked by
+//! `tests/layers.rs`; ARCHITECTURE.md draws it).
 //! * [`artifacts`] is the content-addressed store every stage writes to (`models/<kind>/<id>/`).
 //! * [`config`] reads `pipelines/*.toml` into one checked [`config::Pipeline`].
 //! * [`progress`] hands out the progress bars the stages tick.
