@@ -221,6 +221,17 @@ mod tests {
         assert_eq!(Subtask::parse("tie corner"), None);
         for k in Skill::ALL {
             assert_eq!(Skill::parse(k.id()), Some(k));
+            // svtnn.json and every table key a skill by this name.
+            assert_eq!(
+                serde_json::to_string(&k).unwrap(),
+                format!("\"{}\"", k.id())
+            );
+        }
+        for s in Subtask::ALL {
+            assert_eq!(
+                serde_json::to_string(&s).unwrap(),
+                format!("\"{}\"", s.id())
+            );
         }
         assert_eq!(Skill::parse("Expert"), Some(Skill::Expert));
         assert_eq!(
