@@ -1,54 +1,166 @@
-//! Observations → the tensors of [`Graph`]: within a batch every observation belongs to the same
-//! problem, so the structure tensors are built once with batch size 1 and broadcast; the actor
-//! sees only the feasible pairs, as a packed edge list (a few per decision, out of n·m).
+//! Observations → the tensors of [`Graph`].
+//!
+//! A batch may mix problems of different sizes and graphs: every state is padded to the largest
+//! subtask and executor counts of the batch, padded nodes have no edges (their attention rows
+//! and columns carry the mask bias) and no weight in the pooled state embedding, and the actor
+//! sees only the feasible pairs, as a packed edge list. When every observation belongs to one
+//! problem (planning, online dispatch, one-instance rollouts), nothing is padded and the
+//! structure tensors are uploaded once with batch size 1 ([`Structure`]) and broadcast.
+//!
+//! Adjacency is an additive bias (0 on an edge, [`MASKED`] off it) and a 0/1 keep factor, so
+//! a relation costs one add and one multiply instead of a boolean mask chain.
 
 use burn::prelude::*;
 use burn::tensor::TensorData;
 
 use super::features::{Obs, ProblemFeatures, FD, FE, FP, FT};
-use super::model::Graph;
+use super::model::{Graph, MASKED};
+use super::RlError;
 
-/// The problem's structure tensors (adjacencies), batch size 1.
+/// A relation's adjacency as tensors: `bias` 0 / [`MASKED`] and `keep` 1 / 0, both
+/// [B|1, 1, dst, src] (the head axis broadcasts).
+#[derive(Clone, Debug)]
+pub struct Adjacency {
+    /// Added to the attention scores.
+    pub bias: Tensor<4>,
+    /// Multiplies the attention weights (rows with no neighbour become zero).
+    pub keep: Tensor<4>,
+}
+
+impl Adjacency {
+    fn new(edges: &[bool], b: usize, dst: usize, src: usize, device: &Device) -> Adjacency {
+        let bias: Vec<f32> = edges
+            .iter()
+            .map(|&e| if e { 0.0 } else { MASKED })
+            .collect();
+        let keep: Vec<f32> = edges.iter().map(|&e| f32::from(u8::from(e))).collect();
+        Adjacency {
+            bias: Tensor::from_data(TensorData::new(bias, [b, 1, dst, src]), device),
+            keep: Tensor::from_data(TensorData::new(keep, [b, 1, dst, src]), device),
+        }
+    }
+}
+
+/// One problem's structure tensors (its three relations), batch size 1.
 #[derive(Clone, Debug)]
 pub struct Structure {
-    prec: Tensor<4, Bool>,
-    cap: Tensor<4, Bool>,
-    cap_t: Tensor<4, Bool>,
+    prec: Adjacency,
+    cap: Adjacency,
+    cap_t: Adjacency,
 }
 
 impl Structure {
     /// Uploads a problem's static graph to `device`.
     pub fn new(f: &ProblemFeatures, device: &Device) -> Structure {
         let (n, m) = (f.n, f.m);
-        let mut cap_t = vec![false; n * m];
-        for i in 0..n {
-            for k in 0..m {
-                cap_t[k * n + i] = f.cap[i * m + k];
-            }
-        }
         Structure {
-            prec: Tensor::from_data(TensorData::new(f.prec.clone(), [1, 1, n, n]), device),
-            cap: Tensor::from_data(TensorData::new(f.cap.clone(), [1, 1, n, m]), device),
-            cap_t: Tensor::from_data(TensorData::new(cap_t, [1, 1, m, n]), device),
+            prec: Adjacency::new(&f.prec, 1, n, n, device),
+            cap: Adjacency::new(&f.cap, 1, n, m, device),
+            cap_t: Adjacency::new(&transpose(&f.cap, n, m), 1, m, n, device),
         }
     }
 }
 
-/// Stacks observations of one problem into a batch graph.
+/// `x` (rows × cols, row-major) transposed.
+fn transpose(x: &[bool], rows: usize, cols: usize) -> Vec<bool> {
+    let mut t = vec![false; rows * cols];
+    for i in 0..rows {
+        for k in 0..cols {
+            t[k * rows + i] = x[i * cols + k];
+        }
+    }
+    t
+}
+
+/// Stacks observations of one problem into a batch graph (no padding; structure broadcast).
 pub fn graph(f: &ProblemFeatures, s: &Structure, obs: &[&Obs], device: &Device) -> Graph {
-    let (n, m, b) = (f.n, f.m, obs.len());
-    let mut task = Vec::with_capacity(b * n * FT);
-    let mut exec = Vec::with_capacity(b * m * FE);
-    let mut mask = Vec::with_capacity(b * n * m);
+    let items: Vec<(&ProblemFeatures, &Obs)> = obs.iter().map(|&o| (f, o)).collect();
+    let (n, m) = (f.n, f.m);
+    let mut g = stack(&items, n, m, device);
+    g.prec = s.prec.clone();
+    g.cap = s.cap.clone();
+    g.cap_t = s.cap_t.clone();
+    g
+}
+
+/// Stacks observations of different problems into one batch graph, padded to the largest
+/// subtask and executor counts. State j's pair (i, k) sits at `j·N·M + i·M + k` of the
+/// actor's output, with N and M the batch's padded counts ([`Graph::dims`]).
+///
+/// An empty batch, or a state with no feasible pair, is an error.
+pub fn graph_mixed(items: &[(&ProblemFeatures, &Obs)], device: &Device) -> Result<Graph, RlError> {
+    if items.is_empty() {
+        return Err(RlError::Invalid(
+            "an empty batch has no state to score".into(),
+        ));
+    }
+    for (j, (f, o)) in items.iter().enumerate() {
+        if o.mask.len() != f.n * f.m || o.task.len() != f.n * FT || o.exec.len() != f.m * FE {
+            return Err(RlError::Invalid(format!(
+                "state {j} of the batch does not fit its problem ({} subtasks, {} executors)",
+                f.n, f.m
+            )));
+        }
+        if !o.mask.iter().any(|&ok| ok) {
+            return Err(RlError::Invalid(format!(
+                "state {j} of the batch offers no feasible pair: nothing to decide"
+            )));
+        }
+    }
+    let n = items.iter().map(|(f, _)| f.n).max().unwrap_or(0);
+    let m = items.iter().map(|(f, _)| f.m).max().unwrap_or(0);
+    let b = items.len();
+    let mut g = stack(items, n, m, device);
+    let (mut prec, mut cap) = (vec![false; b * n * n], vec![false; b * n * m]);
+    let (mut task_w, mut exec_w) = (vec![0.0f32; b * n], vec![0.0f32; b * m]);
+    for (j, (f, _)) in items.iter().enumerate() {
+        for i in 0..f.n {
+            for l in 0..f.n {
+                prec[(j * n + i) * n + l] = f.prec[i * f.n + l];
+            }
+            for k in 0..f.m {
+                cap[(j * n + i) * m + k] = f.cap[i * f.m + k];
+            }
+            task_w[j * n + i] = 1.0 / f.n as f32;
+        }
+        for k in 0..f.m {
+            exec_w[j * m + k] = 1.0 / f.m as f32;
+        }
+    }
+    let mut cap_t = vec![false; b * m * n];
+    for j in 0..b {
+        let t = transpose(&cap[j * n * m..(j + 1) * n * m], n, m);
+        cap_t[j * m * n..(j + 1) * m * n].copy_from_slice(&t);
+    }
+    g.prec = Adjacency::new(&prec, b, n, n, device);
+    g.cap = Adjacency::new(&cap, b, n, m, device);
+    g.cap_t = Adjacency::new(&cap_t, b, m, n, device);
+    if items.iter().any(|(f, _)| f.n != n || f.m != m) {
+        g.pool = Some((
+            Tensor::from_data(TensorData::new(task_w, [b, n, 1]), device),
+            Tensor::from_data(TensorData::new(exec_w, [b, m, 1]), device),
+        ));
+    }
+    Ok(g)
+}
+
+/// The node, pair and mask tensors of `items`, padded to `n` subtasks and `m` executors; the
+/// adjacencies are left for the caller (empty placeholders here).
+fn stack(items: &[(&ProblemFeatures, &Obs)], n: usize, m: usize, device: &Device) -> Graph {
+    let b = items.len();
+    let mut task = vec![0.0f32; b * n * FT];
+    let mut exec = vec![0.0f32; b * m * FE];
+    let mut mask = vec![false; b * n * m];
     let (mut index, mut of_task, mut of_exec, mut of_state) = (vec![], vec![], vec![], vec![]);
     let mut pair = Vec::new();
-    for (j, o) in obs.iter().enumerate() {
-        task.extend_from_slice(&o.task);
-        exec.extend_from_slice(&o.exec);
-        mask.extend_from_slice(&o.mask);
+    for (j, (f, o)) in items.iter().enumerate() {
+        task[j * n * FT..j * n * FT + f.n * FT].copy_from_slice(&o.task);
+        exec[j * m * FE..j * m * FE + f.m * FE].copy_from_slice(&o.exec);
         for (a, _) in o.mask.iter().enumerate().filter(|(_, &ok)| ok) {
-            let (i, k) = (a / m, a % m);
-            index.push((j * n * m + a) as i64);
+            let (i, k) = (a / f.m, a % f.m);
+            let flat = j * n * m + i * m + k;
+            mask[flat] = true;
+            index.push(flat as i64);
             of_task.push((j * n + i) as i64);
             of_exec.push((j * m + k) as i64);
             of_state.push(j as i64);
@@ -58,6 +170,10 @@ pub fn graph(f: &ProblemFeatures, s: &Structure, obs: &[&Obs], device: &Device) 
     }
     let p = index.len();
     let int = |v: Vec<i64>| Tensor::<1, Int>::from_data(TensorData::new(v, [p]), device);
+    let none = || Adjacency {
+        bias: Tensor::zeros([1, 1, 1, 1], device),
+        keep: Tensor::zeros([1, 1, 1, 1], device),
+    };
     Graph {
         task: Tensor::from_data(TensorData::new(task, [b, n, FT]), device),
         exec: Tensor::from_data(TensorData::new(exec, [b, m, FE]), device),
@@ -66,9 +182,89 @@ pub fn graph(f: &ProblemFeatures, s: &Structure, obs: &[&Obs], device: &Device) 
         pair_task: int(of_task),
         pair_exec: int(of_exec),
         pair_state: int(of_state),
-        prec: s.prec.clone(),
-        cap: s.cap.clone(),
-        cap_t: s.cap_t.clone(),
+        prec: none(),
+        cap: none(),
+        cap_t: none(),
+        pool: None,
         mask: Tensor::from_data(TensorData::new(mask, [b, n * m]), device),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::rl::env::Episode;
+    use crate::rl::instances::points;
+    use crate::rl::model::PolicyConfig;
+    use crate::sched::problem::Problem;
+    use crate::sched::sim::Mode;
+    use crate::sched::testutil;
+
+    /// A problem's features and its first observation.
+    fn first_state(p: &Problem) -> (ProblemFeatures, Obs) {
+        let f = ProblemFeatures::new(p);
+        let mut o = f.obs();
+        Episode::new(p, &f, &points(p), 0.0, Mode::Active)
+            .unwrap()
+            .observe(&mut o);
+        (f, o)
+    }
+
+    fn floats<const D: usize>(t: Tensor<D>) -> Vec<f32> {
+        t.into_data().try_to_vec::<f32>().unwrap()
+    }
+
+    #[test]
+    fn a_mixed_batch_scores_each_state_as_it_would_alone() {
+        let device = Device::flex();
+        device.seed(3);
+        let policy = PolicyConfig::new().init(&device);
+        let problems = [
+            testutil::rebar_problem(3, "1W+0P+0T").1,
+            testutil::rebar_problem(20, "4W+2P+6T").1,
+            testutil::rebar_problem(3, "1W+1P+1T").1,
+        ];
+        let states: Vec<(ProblemFeatures, Obs)> = problems.iter().map(first_state).collect();
+        let items: Vec<(&ProblemFeatures, &Obs)> = states.iter().map(|(f, o)| (f, o)).collect();
+        let mixed = graph_mixed(&items, &device).unwrap();
+        let [_, n, m] = mixed.dims();
+        let out = policy.forward(&mixed);
+        let (lp, values) = (floats(out.log_probs), floats(out.values));
+        for (j, (f, o)) in states.iter().enumerate() {
+            let alone = policy.forward(&graph(f, &Structure::new(f, &device), &[o], &device));
+            let (alone_lp, alone_v) = (floats(alone.log_probs), floats(alone.values));
+            assert!((values[j] - alone_v[0]).abs() < 1e-5, "state {j}: value");
+            for (a, &ok) in o.mask.iter().enumerate() {
+                let (i, k) = (a / f.m, a % f.m);
+                let got = lp[j * n * m + i * m + k];
+                if ok {
+                    assert!(
+                        (got - alone_lp[a]).abs() < 1e-5,
+                        "state {j} pair {a}: {got} vs {}",
+                        alone_lp[a]
+                    );
+                } else {
+                    assert!(
+                        got < -1e8,
+                        "state {j} pair {a} is infeasible but scored {got}"
+                    );
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn an_empty_batch_or_a_state_without_a_pair_is_an_error() {
+        let device = Device::flex();
+        let e = graph_mixed(&[], &device).unwrap_err().to_string();
+        assert!(e.contains("empty batch"), "{e}");
+        let p = testutil::rebar_problem(3, "1W+1P+1T").1;
+        let (f, mut o) = first_state(&p);
+        o.mask.iter_mut().for_each(|x| *x = false);
+        let e = graph_mixed(&[(&f, &o)], &device).unwrap_err().to_string();
+        assert!(
+            e.contains("state 0") && e.contains("no feasible pair"),
+            "{e}"
+        );
     }
 }

@@ -23,6 +23,7 @@ use burn::prelude::*;
 use burn::tensor::activation::{elu, leaky_relu, log_softmax, softmax, tanh};
 use burn::tensor::IndexingUpdateOp;
 
+use super::batch::Adjacency;
 use super::features::{FD, FE, FP, FT};
 
 /// Logit given to infeasible pairs (finite, so 0 · log p stays 0 in the entropy).
@@ -80,10 +81,10 @@ impl RelationConfig {
 }
 
 impl Relation {
-    /// `dst` [B, N, D] attends over `src` [B, K, D] where `adj` [B, N, K] is true; nodes with no
-    /// neighbour receive zero. Each head carries D / heads channels; their concatenation is fused
-    /// by a linear map. Returns [B, N, D].
-    pub fn forward(&self, dst: Tensor<3>, src: Tensor<3>, adj: Tensor<4, Bool>) -> Tensor<3> {
+    /// `dst` [B, N, D] attends over `src` [B, K, D] along the edges of `adj` ([B|1, 1, N, K]);
+    /// nodes with no neighbour receive zero. Each head carries D / heads channels; their
+    /// concatenation is fused by a linear map. Returns [B, N, D].
+    pub fn forward(&self, dst: Tensor<3>, src: Tensor<3>, adj: &Adjacency) -> Tensor<3> {
         let [b, n, d] = dst.dims();
         let k = src.dims()[1];
         let h = self.heads;
@@ -103,10 +104,8 @@ impl Relation {
             .forward(src)
             .swap_dims(1, 2)
             .unsqueeze_dim::<4>(2); // [B,H,1,K]
-        let keep = adj.clone().float();
-        let blocked = adj.bool_not().expand([b, h, n, k]);
-        let scores = leaky_relu(s_dst + s_src, 0.2).mask_fill(blocked, MASKED);
-        let alpha = softmax(scores, 3) * keep; // isolated rows → all zero
+        let scores = leaky_relu(s_dst + s_src, 0.2) + adj.bias.clone();
+        let alpha = softmax(scores, 3) * adj.keep.clone(); // isolated rows → all zero
         let out = alpha.matmul(values).swap_dims(1, 2).reshape([b, n, d]);
         self.fuse.forward(out)
     }
@@ -136,20 +135,16 @@ impl GatLayer {
 
     fn forward(&self, t: Tensor<3>, e: Tensor<3>, g: &Graph) -> (Tensor<3>, Tensor<3>) {
         let t2 = self.task_self.forward(t.clone())
-            + self
-                .precedence
-                .forward(t.clone(), t.clone(), g.prec.clone())
-            + self
-                .task_from_exec
-                .forward(t.clone(), e.clone(), g.cap.clone());
-        let e2 =
-            self.exec_self.forward(e.clone()) + self.exec_from_task.forward(e, t, g.cap_t.clone());
+            + self.precedence.forward(t.clone(), t.clone(), &g.prec)
+            + self.task_from_exec.forward(t.clone(), e.clone(), &g.cap);
+        let e2 = self.exec_self.forward(e.clone()) + self.exec_from_task.forward(e, t, &g.cap_t);
         (elu(t2, 1.0), elu(e2, 1.0))
     }
 }
 
-/// A batch of graphs as tensors. Structure tensors may have batch size 1 and broadcast: within
-/// one training iteration every environment shares its problem.
+/// A batch of graphs as tensors (built by [`batch`](super::batch)). States of one problem share
+/// structure tensors of batch size 1 that broadcast; a batch that mixes problems is padded to
+/// its largest counts N and M, with `pool` weighting only each state's real nodes.
 #[derive(Clone, Debug)]
 pub struct Graph {
     /// [B, N, FT] subtask features.
@@ -167,11 +162,14 @@ pub struct Graph {
     /// [P] its state's row in [B].
     pub pair_state: Tensor<1, Int>,
     /// [B|1, 1, N, N] precedence adjacency (head axis 1 broadcasts).
-    pub prec: Tensor<4, Bool>,
+    pub prec: Adjacency,
     /// [B|1, 1, N, M] feasibility.
-    pub cap: Tensor<4, Bool>,
+    pub cap: Adjacency,
     /// [B|1, 1, M, N] feasibility, transposed.
-    pub cap_t: Tensor<4, Bool>,
+    pub cap_t: Adjacency,
+    /// Pooling weights [B, N, 1] and [B, M, 1] (1 / the state's own count on its real nodes, 0
+    /// on padding); `None`: no padding, plain means.
+    pub pool: Option<(Tensor<3>, Tensor<3>)>,
     /// [B, N·M] action mask.
     pub mask: Tensor<2, Bool>,
 }
@@ -225,6 +223,15 @@ pub struct Output {
     pub values: Tensor<1>,
 }
 
+impl Graph {
+    /// States, padded subtask count N and padded executor count M: state j's pair (i, k) is
+    /// entry `i·M + k` of row j of the actor's output.
+    pub fn dims(&self) -> [usize; 3] {
+        let [b, n, _] = self.task.dims();
+        [b, n, self.exec.dims()[1]]
+    }
+}
+
 impl Policy {
     /// Scores every pair and values every state of the batch.
     pub fn forward(&self, g: &Graph) -> Output {
@@ -250,7 +257,16 @@ impl Policy {
         for layer in &self.layers {
             (t, e) = layer.forward(t, e, g);
         }
-        let global = Tensor::cat(vec![t.clone().mean_dim(1), e.clone().mean_dim(1)], 2);
+        let global = match &g.pool {
+            None => Tensor::cat(vec![t.clone().mean_dim(1), e.clone().mean_dim(1)], 2),
+            Some((tw, ew)) => Tensor::cat(
+                vec![
+                    (t.clone() * tw.clone()).sum_dim(1),
+                    (e.clone() * ew.clone()).sum_dim(1),
+                ],
+                2,
+            ),
+        };
         (t, e, global)
     }
 
