@@ -111,10 +111,11 @@ fn ppo_update(c: &mut Criterion) {
         adv.extend(a);
         ret.extend(r);
     }
+    let transitions: Vec<&Transition> = traj.iter().flatten().collect();
     let batch = Batch {
-        features: &f,
-        structure: &st,
-        transitions: traj.iter().flatten().collect(),
+        problems: vec![(&f, &st)],
+        of_problem: vec![0; transitions.len()],
+        transitions,
         advantages: adv,
         returns: ret,
     };

@@ -14,30 +14,19 @@ use burn::prelude::*;
 use burn::tensor::TensorData;
 
 use super::features::{Obs, ProblemFeatures, FD, FE, FP, FT};
-use super::model::{Graph, MASKED};
+use super::model::{Adjacency, Graph, MASKED};
 use super::RlError;
 
-/// A relation's adjacency as tensors: `bias` 0 / [`MASKED`] and `keep` 1 / 0, both
-/// [B|1, 1, dst, src] (the head axis broadcasts).
-#[derive(Clone, Debug)]
-pub struct Adjacency {
-    /// Added to the attention scores.
-    pub bias: Tensor<4>,
-    /// Multiplies the attention weights (rows with no neighbour become zero).
-    pub keep: Tensor<4>,
-}
-
-impl Adjacency {
-    fn new(edges: &[bool], b: usize, dst: usize, src: usize, device: &Device) -> Adjacency {
-        let bias: Vec<f32> = edges
-            .iter()
-            .map(|&e| if e { 0.0 } else { MASKED })
-            .collect();
-        let keep: Vec<f32> = edges.iter().map(|&e| f32::from(u8::from(e))).collect();
-        Adjacency {
-            bias: Tensor::from_data(TensorData::new(bias, [b, 1, dst, src]), device),
-            keep: Tensor::from_data(TensorData::new(keep, [b, 1, dst, src]), device),
-        }
+/// A relation's edges (dst × src per state, row-major) as an [`Adjacency`] of `b` states.
+fn adjacency(edges: &[bool], b: usize, dst: usize, src: usize, device: &Device) -> Adjacency {
+    let bias: Vec<f32> = edges
+        .iter()
+        .map(|&e| if e { 0.0 } else { MASKED })
+        .collect();
+    let keep: Vec<f32> = edges.iter().map(|&e| f32::from(u8::from(e))).collect();
+    Adjacency {
+        bias: Tensor::from_data(TensorData::new(bias, [b, 1, dst, src]), device),
+        keep: Tensor::from_data(TensorData::new(keep, [b, 1, dst, src]), device),
     }
 }
 
@@ -54,9 +43,9 @@ impl Structure {
     pub fn new(f: &ProblemFeatures, device: &Device) -> Structure {
         let (n, m) = (f.n, f.m);
         Structure {
-            prec: Adjacency::new(&f.prec, 1, n, n, device),
-            cap: Adjacency::new(&f.cap, 1, n, m, device),
-            cap_t: Adjacency::new(&transpose(&f.cap, n, m), 1, m, n, device),
+            prec: adjacency(&f.prec, 1, n, n, device),
+            cap: adjacency(&f.cap, 1, n, m, device),
+            cap_t: adjacency(&transpose(&f.cap, n, m), 1, m, n, device),
         }
     }
 }
@@ -132,9 +121,9 @@ pub fn graph_mixed(items: &[(&ProblemFeatures, &Obs)], device: &Device) -> Resul
         let t = transpose(&cap[j * n * m..(j + 1) * n * m], n, m);
         cap_t[j * m * n..(j + 1) * m * n].copy_from_slice(&t);
     }
-    g.prec = Adjacency::new(&prec, b, n, n, device);
-    g.cap = Adjacency::new(&cap, b, n, m, device);
-    g.cap_t = Adjacency::new(&cap_t, b, m, n, device);
+    g.prec = adjacency(&prec, b, n, n, device);
+    g.cap = adjacency(&cap, b, n, m, device);
+    g.cap_t = adjacency(&cap_t, b, m, n, device);
     if items.iter().any(|(f, _)| f.n != n || f.m != m) {
         g.pool = Some((
             Tensor::from_data(TensorData::new(task_w, [b, n, 1]), device),

@@ -135,14 +135,27 @@ impl Default for NetConfig {
     }
 }
 
+fn is_one(x: &usize) -> bool {
+    *x == 1
+}
+
 /// `[train]` of a pipeline.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct TrainConfig {
     /// PPO iterations (default 1000).
     pub iterations: usize,
-    /// Environments rolled out per iteration (default 8).
+    /// Environments rolled out per iteration and problem: realizations of each (default 8).
     pub envs: usize,
+    /// Distinct problems drawn per iteration, each rolled out `envs` times, so one PPO update
+    /// sees several instances (default 1; DAN's regime is 20 problems of 1 environment each).
+    /// Left out of the serialized config when 1, so existing artifact ids stay as they were.
+    #[serde(skip_serializing_if = "is_one")]
+    pub problems: usize,
+    /// Draw new problems every this many iterations, keeping them in between (default 1;
+    /// DAN resamples every 20). Left out of the serialized config when 1.
+    #[serde(skip_serializing_if = "is_one")]
+    pub resample_every: usize,
     /// Weight λ of the uncertainty term in the reward (default 0.5).
     pub lambda: f64,
     /// Decisions while training and planning: active (earliest start on any capable executor,
@@ -178,6 +191,8 @@ impl Default for TrainConfig {
         TrainConfig {
             iterations: 1000,
             envs: 8,
+            problems: 1,
+            resample_every: 1,
             lambda: 0.5,
             mode: Mode::Active,
             seed: 0,
@@ -225,6 +240,8 @@ impl TrainConfig {
         let positive = [
             ("iterations", self.iterations),
             ("envs", self.envs),
+            ("problems", self.problems),
+            ("resample_every", self.resample_every),
             ("validate_every", self.validate_every),
             ("checkpoint_every", self.checkpoint_every),
             ("ppo.epochs", self.ppo.epochs),
@@ -279,6 +296,12 @@ mod tests {
     #[test]
     fn defaults_pass_and_bad_values_are_named() {
         assert_eq!(TrainConfig::default().check(), None);
+        // One problem per iteration serializes as before this option existed (same ids).
+        let json = serde_json::to_value(TrainConfig::default()).unwrap();
+        assert!(json.get("problems").is_none() && json.get("resample_every").is_none());
+        let mut c = TrainConfig::default();
+        c.problems = 0;
+        assert!(c.check().unwrap().contains("problems"));
         let mut c = TrainConfig::default();
         c.instances.workers = Range(3, 1);
         assert!(c.check().unwrap().contains("workers"));

@@ -23,7 +23,6 @@ use burn::prelude::*;
 use burn::tensor::activation::{elu, leaky_relu, log_softmax, softmax, tanh};
 use burn::tensor::IndexingUpdateOp;
 
-use super::batch::Adjacency;
 use super::features::{FD, FE, FP, FT};
 
 /// Logit given to infeasible pairs (finite, so 0 · log p stays 0 in the entropy).
@@ -140,6 +139,16 @@ impl GatLayer {
         let e2 = self.exec_self.forward(e.clone()) + self.exec_from_task.forward(e, t, &g.cap_t);
         (elu(t2, 1.0), elu(e2, 1.0))
     }
+}
+
+/// A relation's adjacency as tensors (built by [`batch`](super::batch)): `bias` 0 / [`MASKED`]
+/// and `keep` 1 / 0, both [B|1, 1, dst, src] (the head axis broadcasts).
+#[derive(Clone, Debug)]
+pub struct Adjacency {
+    /// Added to the attention scores.
+    pub bias: Tensor<4>,
+    /// Multiplies the attention weights (rows with no neighbour become zero).
+    pub keep: Tensor<4>,
 }
 
 /// A batch of graphs as tensors (built by [`batch`](super::batch)). States of one problem share

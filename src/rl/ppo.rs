@@ -8,7 +8,7 @@ use burn::tensor::TensorData;
 use rand::seq::SliceRandom;
 use rand::Rng;
 
-use super::batch::{graph, Structure};
+use super::batch::{graph, graph_mixed, Structure};
 use super::config::PpoConfig;
 use super::features::{Obs, ProblemFeatures};
 use super::model::Policy;
@@ -47,12 +47,13 @@ pub struct UpdateStats {
 
 /// Everything one update needs from the rollouts of an iteration.
 pub struct Batch<'a> {
-    /// The problem's features.
-    pub features: &'a ProblemFeatures,
-    /// Its structure tensors, on the training (autodiff) device.
-    pub structure: &'a Structure,
+    /// The iteration's problems: features and structure tensors on the training (autodiff)
+    /// device.
+    pub problems: Vec<(&'a ProblemFeatures, &'a Structure)>,
     /// All transitions of the iteration.
     pub transitions: Vec<&'a Transition>,
+    /// Each transition's problem, an index into `problems` (all 0 for one problem).
+    pub of_problem: Vec<usize>,
     /// Their advantages (normalized inside each minibatch).
     pub advantages: Vec<f32>,
     /// Their return targets.
@@ -106,15 +107,38 @@ fn step(
     device: &Device,
 ) -> Result<(Policy, UpdateStats), RlError> {
     let b = chunk.len();
-    let obs: Vec<&Obs> = chunk.iter().map(|&j| &batch.transitions[j].obs).collect();
-    let g = graph(batch.features, batch.structure, &obs, device);
+    let first = batch.of_problem[chunk[0]];
+    let g = if chunk.iter().all(|&j| batch.of_problem[j] == first) {
+        let (f, s) = batch.problems[first];
+        let obs: Vec<&Obs> = chunk.iter().map(|&j| &batch.transitions[j].obs).collect();
+        graph(f, s, &obs, device)
+    } else {
+        let items: Vec<(&ProblemFeatures, &Obs)> = chunk
+            .iter()
+            .map(|&j| {
+                (
+                    batch.problems[batch.of_problem[j]].0,
+                    &batch.transitions[j].obs,
+                )
+            })
+            .collect();
+        graph_mixed(&items, device)?
+    };
+    let [_, _, m] = g.dims();
     let mut adv: Vec<f32> = chunk.iter().map(|&j| batch.advantages[j]).collect();
     let mean = adv.iter().sum::<f32>() / b as f32;
     let std = (adv.iter().map(|a| (a - mean).powi(2)).sum::<f32>() / b as f32).sqrt();
     adv.iter_mut().for_each(|a| *a = (*a - mean) / (std + 1e-8));
+    // Each action in the padded layout of this minibatch.
     let actions: Vec<i64> = chunk
         .iter()
-        .map(|&j| batch.transitions[j].action as i64)
+        .map(|&j| {
+            let (a, own_m) = (
+                batch.transitions[j].action,
+                batch.problems[batch.of_problem[j]].0.m,
+            );
+            ((a / own_m) * m + a % own_m) as i64
+        })
         .collect();
     let old: Vec<f32> = chunk
         .iter()

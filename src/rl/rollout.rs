@@ -1,6 +1,8 @@
-//! Runs the policy over a batch of episodes of one problem in lockstep: one forward pass per
-//! decision for the whole batch, not one per episode. Every episode of a non-delay simulator
-//! takes exactly one decision per subtask, so the batch never goes ragged.
+//! Runs the policy over a batch of episodes in lockstep: one forward pass per decision for the
+//! whole batch, not one per episode. The episodes may share one problem (planning, online
+//! dispatch, one-instance rollouts) or each have their own; every episode takes one decision
+//! per subtask, so a batch of one problem never goes ragged, and in a mixed one the episodes of
+//! smaller problems leave it as they finish.
 //!
 //! Used for PPO rollouts (sampling, transitions recorded), greedy and best-of-K planning, and
 //! online execution against realized durations.
@@ -8,7 +10,7 @@
 use burn::prelude::*;
 use rand::Rng;
 
-use super::batch::{graph, Structure};
+use super::batch::{graph, graph_mixed, Structure};
 use super::env::Episode;
 use super::features::{Obs, ProblemFeatures};
 use super::model::Policy;
@@ -94,6 +96,20 @@ pub struct Episodes<'a> {
     pub mode: Mode,
 }
 
+/// One environment of a batch that may mix problems: its problem, features, structure
+/// tensors and the base durations it runs with.
+#[derive(Clone, Copy)]
+pub struct Env<'a> {
+    /// The problem.
+    pub p: &'a Problem,
+    /// Its features.
+    pub f: &'a ProblemFeatures,
+    /// Its structure tensors (used when a decision's batch holds this problem only).
+    pub s: &'a Structure,
+    /// Base durations (task × executor, task-major).
+    pub durations: &'a [f64],
+}
+
 /// Runs every episode of `set` to the end. With `record`, every decision is appended to the
 /// episode's trajectory.
 #[allow(clippy::too_many_arguments)]
@@ -103,50 +119,89 @@ pub fn run<R: Rng>(
     f: &ProblemFeatures,
     s: &Structure,
     set: &Episodes<'_>,
+    choice: Choice<'_, R>,
+    record: Option<&mut Vec<Vec<Transition>>>,
+    device: &Device,
+) -> Result<Vec<Finished>, RlError> {
+    let envs: Vec<Env<'_>> = set
+        .durations
+        .iter()
+        .map(|d| Env {
+            p,
+            f,
+            s,
+            durations: d,
+        })
+        .collect();
+    run_envs(policy, &envs, set.lambda, set.mode, choice, record, device)
+}
+
+/// Runs the episodes of `envs` (each its own problem, or shared) in lockstep to the end: one
+/// forward pass per decision for every episode still running. Episodes of smaller problems
+/// finish first and leave the batch. With `record`, every decision is appended to its
+/// episode's trajectory.
+pub fn run_envs<R: Rng>(
+    policy: &Policy,
+    envs: &[Env<'_>],
+    lambda: f64,
+    mode: Mode,
     mut choice: Choice<'_, R>,
     mut record: Option<&mut Vec<Vec<Transition>>>,
     device: &Device,
 ) -> Result<Vec<Finished>, RlError> {
-    let b = set.durations.len();
-    let mut episodes = set
-        .durations
+    let b = envs.len();
+    let mut episodes = envs
         .iter()
-        .map(|d| Episode::new(p, f, d, set.lambda, set.mode))
+        .map(|e| Episode::new(e.p, e.f, e.durations, lambda, mode))
         .collect::<Result<Vec<_>, _>>()?;
-    let mut obs: Vec<Obs> = (0..b).map(|_| f.obs()).collect();
+    let mut obs: Vec<Obs> = envs.iter().map(|e| e.f.obs()).collect();
     let mut returns = vec![0.0f64; b];
     if let Some(r) = record.as_deref_mut() {
         r.clear();
         r.resize_with(b, Vec::new);
     }
-    let pairs = f.n * f.m;
-    for _ in 0..f.n {
-        if episodes.iter().all(Episode::is_done) {
+    let steps = envs.iter().map(|e| e.f.n).max().unwrap_or(0);
+    let mut local = Vec::new();
+    for _ in 0..steps {
+        let active: Vec<usize> = (0..b).filter(|&j| !episodes[j].is_done()).collect();
+        if active.is_empty() {
             break;
         }
-        for (e, o) in episodes.iter().zip(obs.iter_mut()) {
-            e.observe(o);
+        for &j in &active {
+            episodes[j].observe(&mut obs[j]);
         }
-        let refs: Vec<&Obs> = obs.iter().collect();
-        let g = graph(f, s, &refs, device);
+        let first = envs[active[0]].f;
+        let g = if active.iter().all(|&j| std::ptr::eq(envs[j].f, first)) {
+            let refs: Vec<&Obs> = active.iter().map(|&j| &obs[j]).collect();
+            graph(first, envs[active[0]].s, &refs, device)
+        } else {
+            let items: Vec<(&ProblemFeatures, &Obs)> =
+                active.iter().map(|&j| (envs[j].f, &obs[j])).collect();
+            graph_mixed(&items, device)?
+        };
+        let [_, n, m] = g.dims();
         // The critic is only needed for the transitions PPO learns from.
         let (log_probs, values) = if record.is_some() {
             let out = policy.forward(&g);
             (read(out.log_probs)?, read(out.values)?)
         } else {
-            (read(policy.log_probs(&g))?, vec![0.0; b])
+            (read(policy.log_probs(&g))?, vec![0.0; active.len()])
         };
-        for (j, e) in episodes.iter_mut().enumerate() {
-            let row = &log_probs[j * pairs..(j + 1) * pairs];
-            let a = pick(row, &obs[j].mask, &mut choice);
-            let reward = e.step(a)?;
+        for (r, &j) in active.iter().enumerate() {
+            let f = envs[j].f;
+            let row = &log_probs[r * n * m..(r + 1) * n * m];
+            // The state's own pairs, task-major over its own executors.
+            local.clear();
+            local.extend((0..f.n * f.m).map(|a| row[(a / f.m) * m + a % f.m]));
+            let a = pick(&local, &obs[j].mask, &mut choice);
+            let reward = episodes[j].step(a)?;
             returns[j] += reward;
-            if let Some(r) = record.as_deref_mut() {
-                r[j].push(Transition {
+            if let Some(rec) = record.as_deref_mut() {
+                rec[j].push(Transition {
                     obs: obs[j].clone(),
                     action: a,
-                    log_prob: row[a],
-                    value: values[j],
+                    log_prob: local[a],
+                    value: values[r],
                     reward: reward as f32,
                 });
             }
@@ -155,10 +210,11 @@ pub fn run<R: Rng>(
     episodes
         .iter()
         .zip(returns)
-        .map(|(e, ret)| {
+        .zip(envs)
+        .map(|((e, ret), env)| {
             let plan = e.plan().ok_or(SimError::Stalled {
                 time: e.sim().now(),
-                left: p.n_tasks() - e.sim().n_scheduled(),
+                left: env.p.n_tasks() - e.sim().n_scheduled(),
             })?;
             Ok::<_, RlError>(Finished {
                 makespan: e.makespan(),

@@ -29,7 +29,7 @@ use super::features::{FeatureView, ProblemFeatures};
 use super::instances::{points, realize, Sampler};
 use super::model::{Policy, PolicyConfig};
 use super::ppo::{gae, update, Batch};
-use super::rollout::{self, Choice, Episodes, Transition};
+use super::rollout::{self, Choice, Env, Episodes, Transition};
 use super::tensorboard::EventWriter;
 use super::RlError;
 use crate::sched::dispatch::best_rule;
@@ -68,7 +68,7 @@ pub struct IterationMetrics {
     pub approx_kl: f64,
     /// Clip fraction.
     pub clip_fraction: f64,
-    /// Subtasks and executors of the iteration's instance.
+    /// Subtasks of the iteration's problem (the mean over them when it drew several).
     pub tasks: usize,
     /// Executors.
     pub executors: usize,
@@ -517,24 +517,54 @@ pub fn train(
     for t in state.iterations_done..cfg.iterations {
         let started = Instant::now();
         let mut rng = iteration_rng(cfg.seed, t);
-        let inst = sampler.instance(&mut rng, &format!("train-{t}"))?;
-        let p = Problem::new(&inst).map_err(super::instances::InstanceDrawError::from)?;
-        let f = ProblemFeatures::of(&p, cfg.features);
-        let durations: Vec<Vec<f64>> = (0..cfg.envs).map(|_| realize(&p, &mut rng)).collect();
-        let actor = policy.valid();
-        let s_plain = Structure::new(&f, device);
-        let mut traj: Vec<Vec<Transition>> = Vec::new();
-        let set = Episodes {
-            durations: &durations,
-            lambda: cfg.lambda,
-            mode: cfg.mode,
+        // The iteration's problems come from the generator of the iteration that drew them
+        // (every `resample_every`); with one problem and no reuse that is this one's, as before.
+        let drawn_at = t - t % cfg.resample_every;
+        let mut draw_rng = if drawn_at == t {
+            None
+        } else {
+            Some(iteration_rng(cfg.seed, drawn_at))
         };
-        let done = rollout::run(
+        // Problems first, then realizations: so the problems of iteration `drawn_at` are the
+        // first draws of its generator, and a later iteration that keeps them redraws the same.
+        let mut problems = Vec::with_capacity(cfg.problems);
+        for q in 0..cfg.problems {
+            let r = draw_rng.as_mut().unwrap_or(&mut rng);
+            let name = match q {
+                0 => format!("train-{drawn_at}"),
+                q => format!("train-{drawn_at}-{q}"),
+            };
+            let inst = sampler.instance(r, &name)?;
+            problems.push(Problem::new(&inst).map_err(super::instances::InstanceDrawError::from)?);
+        }
+        // Realizations are fresh every iteration, also of kept problems.
+        let durations: Vec<Vec<Vec<f64>>> = problems
+            .iter()
+            .map(|p| (0..cfg.envs).map(|_| realize(p, &mut rng)).collect())
+            .collect();
+        let features: Vec<ProblemFeatures> = problems
+            .iter()
+            .map(|p| ProblemFeatures::of(p, cfg.features))
+            .collect();
+        let actor = policy.valid();
+        let plain: Vec<Structure> = features.iter().map(|f| Structure::new(f, device)).collect();
+        let mut envs = Vec::with_capacity(cfg.problems * cfg.envs);
+        for (q, p) in problems.iter().enumerate() {
+            for d in &durations[q] {
+                envs.push(Env {
+                    p,
+                    f: &features[q],
+                    s: &plain[q],
+                    durations: d,
+                });
+            }
+        }
+        let mut traj: Vec<Vec<Transition>> = Vec::new();
+        let done = rollout::run_envs(
             &actor,
-            &p,
-            &f,
-            &s_plain,
-            &set,
+            &envs,
+            cfg.lambda,
+            cfg.mode,
             Choice::Sample(&mut rng),
             Some(&mut traj),
             device,
@@ -542,16 +572,21 @@ pub fn train(
         let rollout_s = started.elapsed().as_secs_f64();
         let mut advantages = Vec::new();
         let mut returns = Vec::new();
-        for tr in &traj {
+        let mut of_problem = Vec::new();
+        for (e, tr) in traj.iter().enumerate() {
             let (a, r) = gae(tr, cfg.ppo.gamma, cfg.ppo.gae_lambda);
             advantages.extend(a);
             returns.extend(r);
+            of_problem.extend(std::iter::repeat_n(e / cfg.envs, tr.len()));
         }
-        let s_train = Structure::new(&f, &train_device);
+        let trained_on: Vec<Structure> = features
+            .iter()
+            .map(|f| Structure::new(f, &train_device))
+            .collect();
         let batch = Batch {
-            features: &f,
-            structure: &s_train,
+            problems: features.iter().zip(&trained_on).collect(),
             transitions: traj.iter().flatten().collect(),
+            of_problem,
             advantages,
             returns,
         };
@@ -596,8 +631,8 @@ pub fn train(
             entropy: stats.entropy,
             approx_kl: stats.approx_kl,
             clip_fraction: stats.clip_fraction,
-            tasks: p.n_tasks(),
-            executors: p.n_execs(),
+            tasks: problems.iter().map(Problem::n_tasks).sum::<usize>() / problems.len(),
+            executors: problems.iter().map(Problem::n_execs).sum::<usize>() / problems.len(),
             seconds: started.elapsed().as_secs_f64(),
             wall_time: now_unix(),
             validation,
@@ -627,6 +662,61 @@ pub fn train(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::rl::config::{Family, Range};
+    use crate::sched::durations::calibration_table;
+    use crate::sched::executor::ExecutorConfig;
+
+    /// A short job-shop run: `problems` instances of 3–6 jobs on 2–4 machines per iteration.
+    fn job_shop_run(problems: usize, resample_every: usize, dir: &Path) -> (Trained, Vec<f32>) {
+        let mut cfg = TrainConfig {
+            iterations: 3,
+            envs: 2,
+            problems,
+            resample_every,
+            validate_every: 3,
+            checkpoint_every: 3,
+            validation: 2,
+            ..TrainConfig::default()
+        };
+        cfg.instances.family = Family::Fjsp;
+        cfg.instances.jobs = Range(3, 6);
+        cfg.instances.machines = Range(2, 4);
+        cfg.ppo.minibatch = 16;
+        let (table, executors) = (calibration_table(), ExecutorConfig::default());
+        let sampler = Sampler {
+            ranges: &cfg.instances,
+            table: &table,
+            executors: &executors,
+        };
+        let device = Device::flex();
+        let out = train(
+            &cfg,
+            &sampler,
+            dir,
+            RunOptions::default(),
+            &device,
+            &mut |_| {},
+        )
+        .unwrap();
+        let w = weights(&out.policy);
+        (out, w)
+    }
+
+    #[test]
+    fn several_problems_per_iteration_train_deterministically() {
+        let (a, b) = (tempfile::tempdir().unwrap(), tempfile::tempdir().unwrap());
+        let (first, wa) = job_shop_run(3, 2, a.path());
+        let (_, wb) = job_shop_run(3, 2, b.path());
+        assert_eq!(wa, wb, "the same seed gave other weights");
+        assert_eq!(first.metrics.len(), 3);
+        assert!(first
+            .metrics
+            .iter()
+            .all(|m| m.reward.is_finite() && m.tasks >= 6));
+        let c = tempfile::tempdir().unwrap();
+        let (_, wc) = job_shop_run(1, 1, c.path());
+        assert_ne!(wa, wc, "three problems per iteration trained like one");
+    }
 
     fn row(iteration: usize, validation: Option<Validation>) -> IterationMetrics {
         IterationMetrics {
