@@ -299,8 +299,10 @@ mod tests {
         // One problem per iteration serializes as before this option existed (same ids).
         let json = serde_json::to_value(TrainConfig::default()).unwrap();
         assert!(json.get("problems").is_none() && json.get("resample_every").is_none());
-        let mut c = TrainConfig::default();
-        c.problems = 0;
+        let c = TrainConfig {
+            problems: 0,
+            ..TrainConfig::default()
+        };
         assert!(c.check().unwrap().contains("problems"));
         let mut c = TrainConfig::default();
         c.instances.workers = Range(3, 1);
