@@ -18,10 +18,12 @@ export CLIPPY_ARGS = -D__CLIPPY_HACKERY__warnings__CLIPPY_HACKERY__
 deps:
 	@scripts/install-deps.sh
 
-## Format check, lints, then every test (unit, integration, doc).
+## Format check, lints, then every test (unit, integration, doc); the wgpu backend is
+## type-checked (and linted) too, so the GPU path cannot rot unseen.
 test: deps
 	$(CARGO) fmt --check
 	$(CARGO) build --all-targets
+	$(CARGO) check --features wgpu --lib --bins
 	@if $(CARGO) nextest --version >/dev/null 2>&1; then \
 		$(CARGO) nextest run --no-fail-fast && $(CARGO) test --doc; \
 	else \
