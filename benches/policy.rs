@@ -36,6 +36,23 @@ fn inference(c: &mut Criterion) {
                 .into_data()
         })
     });
+    // The first decision of a plan (its feasible pairs offered), as the PyTorch twin runs it:
+    // with the graph built from the observation each time, and on a prebuilt graph.
+    let mut first = f.obs();
+    hrc::rl::env::Episode::new(&p, &f, &hrc::rl::instances::points(&p), 0.5, Mode::Active)
+        .expect("episode")
+        .observe(&mut first);
+    c.bench_function("policy_forward_15x15_batch1_first_decision", |b| {
+        b.iter(|| {
+            black_box(policy.forward(&graph(&f, &s, &[&first], &device)))
+                .values
+                .into_data()
+        })
+    });
+    let prebuilt = graph(&f, &s, &[&first], &device);
+    c.bench_function("policy_forward_15x15_batch1_prebuilt", |b| {
+        b.iter(|| black_box(policy.forward(&prebuilt)).values.into_data())
+    });
     c.bench_function("policy_greedy_plan_15x15", |b| {
         b.iter(|| {
             black_box(

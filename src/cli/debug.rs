@@ -57,3 +57,14 @@ pub fn write_artifact(
     let human = format!("{:?} {}/{}", written.outcome, written.kind, written.id);
     printer.result("debug write-artifact", &written, &human)
 }
+
+/// Writes the twin's batch (see `rl::twin`) to `out`.
+pub fn export_batch(printer: &Printer, out: &Path) -> anyhow::Result<()> {
+    let device = burn::prelude::Device::flex();
+    let p = crate::rl::twin::benchmark_problem()?;
+    let doc = crate::rl::twin::export(&p, &crate::rl::config::TrainConfig::default(), &device)?;
+    crate::artifacts::write_file_atomically(out, serde_json::to_string(&doc)?.as_bytes())
+        .map_err(|e| anyhow::anyhow!("writing {}: {e}", out.display()))?;
+    let human = format!("wrote {}", out.display());
+    printer.result("debug export-batch", &serde_json::json!({ "out": out }), &human)
+}

@@ -149,9 +149,16 @@ pub enum ArtifactsAction {
     },
 }
 
-/// `hrc debug …` (for tests).
+/// `hrc debug …` (for tests and the PyTorch twin).
 #[derive(Debug, Subcommand)]
 pub enum DebugAction {
+    /// Write the benchmark batch (weights, inputs, outputs, a PPO update's transitions) as
+    /// JSON for `benches/twin/twin.py`.
+    ExportBatch {
+        /// The JSON file to write.
+        #[arg(long)]
+        out: PathBuf,
+    },
     /// Write an artifact with a synthetic payload, optionally slowly.
     WriteArtifact {
         /// The kind.
@@ -232,6 +239,9 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
             ArtifactsAction::Show { id } => artifacts::show(&printer, &store, &id),
             ArtifactsAction::Verify { id } => artifacts::verify(&printer, &store, id.as_deref()),
         },
+        Command::Debug {
+            action: DebugAction::ExportBatch { out },
+        } => debug::export_batch(&printer, &out),
         Command::Debug {
             action:
                 DebugAction::WriteArtifact {

@@ -23,6 +23,7 @@ pub mod ppo;
 pub mod rollout;
 pub mod tensorboard;
 pub mod train;
+pub mod twin;
 
 use crate::sched::sim::SimError;
 
