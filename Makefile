@@ -12,7 +12,7 @@ HRC = $(TARGET_DIR)/debug/hrc
 export RUSTC_WORKSPACE_WRAPPER = clippy-driver
 export CLIPPY_ARGS = -D__CLIPPY_HACKERY__warnings__CLIPPY_HACKERY__
 
-.PHONY: deps test train report bench fmt
+.PHONY: deps test train report bench bench-twin fmt
 
 ## Install the system packages the build needs (idempotent).
 deps:
@@ -45,6 +45,11 @@ report: deps
 ## optimizations off); figures go in BENCHMARKS.md.
 bench: deps
 	env -u RUSTC_WORKSPACE_WRAPPER -u CLIPPY_ARGS $(CARGO) bench
+
+## hrc's policy benches beside the PyTorch twin (benches/twin) on the same exported batch,
+## back to back, 2 threads each; prints the ratios. Needs `pip install -r benches/twin/requirements.txt`.
+bench-twin: deps
+	scripts/bench-twin.sh
 
 fmt:
 	$(CARGO) fmt

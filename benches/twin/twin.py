@@ -66,6 +66,19 @@ class Relation(torch.nn.Module):
         alpha = torch.softmax(scores, dim=3) * adj["keep"]
         return self.fuse((alpha @ values).transpose(1, 2).reshape(b, n, d))
 
+    def sparse(self, dst, src, nb):
+        """Attention over each node's listed neighbours (model.rs `forward_sparse`)."""
+        b, n, d = dst.shape
+        s = src.shape[1]
+        h, k = self.heads, nb["k"]
+        flat = src.reshape(b * s, d)
+        values = self.value(flat)[nb["index"]].reshape(b, n, k, h, d // h)
+        s_src = self.score_src(flat)[nb["index"]].reshape(b, n, k, h)
+        s_dst = self.score_dst(dst).reshape(b, n, 1, h)
+        scores = F.leaky_relu(s_dst + s_src, 0.2) + nb["bias"]
+        alpha = torch.softmax(scores, dim=2) * nb["keep"]
+        return self.fuse((alpha.unsqueeze(4) * values).sum(2).reshape(b, n, d))
+
 
 class Layer(torch.nn.Module):
     """One attention round over the three relations (model.rs `GatLayer`)."""
@@ -79,7 +92,11 @@ class Layer(torch.nn.Module):
         self.exec_from_task = Relation(params, name + ".exec_from_task", heads)
 
     def forward(self, t, e, g):
-        t2 = self.task_self(t) + self.precedence(t, t, g["prec"]) + self.task_from_exec(t, e, g["cap"])
+        t2 = (
+            self.task_self(t)
+            + self.precedence.sparse(t, t, g["prec"])
+            + self.task_from_exec(t, e, g["cap"])
+        )
         e2 = self.exec_self(e) + self.exec_from_task(e, t, g["cap_t"])
         return F.elu(t2), F.elu(e2)
 
@@ -125,6 +142,13 @@ class Twin(torch.nn.Module):
 
 def graph(j):
     adj = lambda a: {"bias": tensor(a["bias"]), "keep": tensor(a["keep"])}
+    p = j["prec"]
+    prec = {
+        "index": tensor(p["index"], torch.long),
+        "bias": tensor(p["bias"]),
+        "keep": tensor(p["keep"]),
+        "k": p["k"],
+    }
     return {
         "task": tensor(j["task"]),
         "exec": tensor(j["exec"]),
@@ -133,7 +157,7 @@ def graph(j):
         "pair_task": tensor(j["pair_task"], torch.long),
         "pair_exec": tensor(j["pair_exec"], torch.long),
         "pair_state": tensor(j["pair_state"], torch.long),
-        "prec": adj(j["prec"]),
+        "prec": prec,
         "cap": adj(j["cap"]),
         "cap_t": adj(j["cap_t"]),
         "mask": tensor(j["mask"]).bool(),
@@ -149,8 +173,14 @@ def minibatch(g, states, n, m):
     local_task = g["pair_task"][keep] % n
     local_exec = g["pair_exec"][keep] % m
     local_pair = g["pair_index"][keep] % (n * m)
+    # Precedence slots of the chosen states, their source rows moved to the states' new places.
+    k = g["prec"]["k"]
+    slots = g["prec"]["index"].reshape(-1, n * k)[states]
+    prec = dict(g["prec"])
+    prec["index"] = (remap[slots // n] * n + slots % n).reshape(-1)
     out = dict(g)
     out.update(
+        prec=prec,
         task=g["task"][states],
         exec=g["exec"][states],
         mask=g["mask"][states],

@@ -66,5 +66,9 @@ pub fn export_batch(printer: &Printer, out: &Path) -> anyhow::Result<()> {
     crate::artifacts::write_file_atomically(out, serde_json::to_string(&doc)?.as_bytes())
         .map_err(|e| anyhow::anyhow!("writing {}: {e}", out.display()))?;
     let human = format!("wrote {}", out.display());
-    printer.result("debug export-batch", &serde_json::json!({ "out": out }), &human)
+    printer.result(
+        "debug export-batch",
+        &serde_json::json!({ "out": out }),
+        &human,
+    )
 }

@@ -7,14 +7,16 @@
 //! problem (planning, online dispatch, one-instance rollouts), nothing is padded and the
 //! structure tensors are uploaded once with batch size 1 ([`Structure`]) and broadcast.
 //!
-//! Adjacency is an additive bias (0 on an edge, [`MASKED`] off it) and a 0/1 keep factor, so
-//! a relation costs one add and one multiply instead of a boolean mask chain.
+//! Precedence is a list of K neighbour slots per subtask (K: the batch's largest degree;
+//! padding slots masked), so its attention costs N·K, not N²; the feasibility relations are
+//! dense adjacencies as an additive bias (0 on an edge, [`MASKED`] off it) and a 0/1 keep
+//! factor.
 
 use burn::prelude::*;
 use burn::tensor::TensorData;
 
 use super::features::{Obs, ProblemFeatures, FD, FE, FP, FT};
-use super::model::{Adjacency, Graph, MASKED};
+use super::model::{Adjacency, Graph, Neighbours, MASKED};
 use super::RlError;
 
 /// A relation's edges (dst × src per state, row-major) as an [`Adjacency`] of `b` states.
@@ -30,10 +32,12 @@ fn adjacency(edges: &[bool], b: usize, dst: usize, src: usize, device: &Device) 
     }
 }
 
-/// One problem's structure tensors (its three relations), batch size 1.
+/// One problem's structure tensors (its three relations), batch size 1, and its precedence
+/// neighbour lists, which a batch offsets per state.
 #[derive(Clone, Debug)]
 pub struct Structure {
-    prec: Adjacency,
+    prec: Neighbours,
+    prec_local: Vec<i64>,
     cap: Adjacency,
     cap_t: Adjacency,
 }
@@ -42,12 +46,48 @@ impl Structure {
     /// Uploads a problem's static graph to `device`.
     pub fn new(f: &ProblemFeatures, device: &Device) -> Structure {
         let (n, m) = (f.n, f.m);
+        let lists = neighbour_lists(&f.prec, n);
+        let k = degree(&lists);
+        let (local, bias, keep) = slots(&lists, k, 0);
         Structure {
-            prec: adjacency(&f.prec, 1, n, n, device),
+            prec: Neighbours {
+                index: Tensor::from_data(TensorData::new(local.clone(), [n * k]), device),
+                bias: Tensor::from_data(TensorData::new(bias, [1, n, k, 1]), device),
+                keep: Tensor::from_data(TensorData::new(keep, [1, n, k, 1]), device),
+                k,
+            },
+            prec_local: local,
             cap: adjacency(&f.cap, 1, n, m, device),
             cap_t: adjacency(&transpose(&f.cap, n, m), 1, m, n, device),
         }
     }
+}
+
+/// Each node's neighbours in a symmetric n × n adjacency, ascending.
+fn neighbour_lists(adj: &[bool], n: usize) -> Vec<Vec<usize>> {
+    (0..n)
+        .map(|i| (0..n).filter(|&l| adj[i * n + l]).collect())
+        .collect()
+}
+
+/// Slots per node: the largest degree, at least 1.
+fn degree(lists: &[Vec<usize>]) -> usize {
+    lists.iter().map(Vec::len).max().unwrap_or(0).max(1)
+}
+
+/// `k` slots per node: source rows (offset by `base`; a padding slot points at the node
+/// itself), biases and keep factors.
+fn slots(lists: &[Vec<usize>], k: usize, base: usize) -> (Vec<i64>, Vec<f32>, Vec<f32>) {
+    let (mut index, mut bias, mut keep) = (vec![], vec![], vec![]);
+    for (i, list) in lists.iter().enumerate() {
+        for slot in 0..k {
+            let (row, real) = list.get(slot).map_or((i, false), |&l| (l, true));
+            index.push((base + row) as i64);
+            bias.push(if real { 0.0 } else { MASKED });
+            keep.push(f32::from(u8::from(real)));
+        }
+    }
+    (index, bias, keep)
 }
 
 /// `x` (rows × cols, row-major) transposed.
@@ -66,7 +106,14 @@ pub fn graph(f: &ProblemFeatures, s: &Structure, obs: &[&Obs], device: &Device) 
     let items: Vec<(&ProblemFeatures, &Obs)> = obs.iter().map(|&o| (f, o)).collect();
     let (n, m) = (f.n, f.m);
     let mut g = stack(&items, n, m, device);
-    g.prec = s.prec.clone();
+    let k = s.prec.k;
+    let index: Vec<i64> = (0..obs.len())
+        .flat_map(|j| s.prec_local.iter().map(move |&r| (j * n) as i64 + r))
+        .collect();
+    g.prec = Neighbours {
+        index: Tensor::from_data(TensorData::new(index, [obs.len() * n * k]), device),
+        ..s.prec.clone()
+    };
     g.cap = s.cap.clone();
     g.cap_t = s.cap_t.clone();
     g
@@ -100,13 +147,32 @@ pub fn graph_mixed(items: &[(&ProblemFeatures, &Obs)], device: &Device) -> Resul
     let m = items.iter().map(|(f, _)| f.m).max().unwrap_or(0);
     let b = items.len();
     let mut g = stack(items, n, m, device);
-    let (mut prec, mut cap) = (vec![false; b * n * n], vec![false; b * n * m]);
+    let lists: Vec<Vec<Vec<usize>>> = items
+        .iter()
+        .map(|(f, _)| {
+            let mut l = neighbour_lists(&f.prec, f.n);
+            l.resize(n, Vec::new()); // padded nodes: no neighbours
+            l
+        })
+        .collect();
+    let k = lists.iter().map(|l| degree(l)).max().unwrap_or(1);
+    let (mut index, mut bias, mut keep) = (vec![], vec![], vec![]);
+    for (j, l) in lists.iter().enumerate() {
+        let (i, b_, k_) = slots(l, k, j * n);
+        index.extend(i);
+        bias.extend(b_);
+        keep.extend(k_);
+    }
+    g.prec = Neighbours {
+        index: Tensor::from_data(TensorData::new(index, [b * n * k]), device),
+        bias: Tensor::from_data(TensorData::new(bias, [b, n, k, 1]), device),
+        keep: Tensor::from_data(TensorData::new(keep, [b, n, k, 1]), device),
+        k,
+    };
+    let mut cap = vec![false; b * n * m];
     let (mut task_w, mut exec_w) = (vec![0.0f32; b * n], vec![0.0f32; b * m]);
     for (j, (f, _)) in items.iter().enumerate() {
         for i in 0..f.n {
-            for l in 0..f.n {
-                prec[(j * n + i) * n + l] = f.prec[i * f.n + l];
-            }
             for k in 0..f.m {
                 cap[(j * n + i) * m + k] = f.cap[i * f.m + k];
             }
@@ -121,7 +187,6 @@ pub fn graph_mixed(items: &[(&ProblemFeatures, &Obs)], device: &Device) -> Resul
         let t = transpose(&cap[j * n * m..(j + 1) * n * m], n, m);
         cap_t[j * m * n..(j + 1) * m * n].copy_from_slice(&t);
     }
-    g.prec = adjacency(&prec, b, n, n, device);
     g.cap = adjacency(&cap, b, n, m, device);
     g.cap_t = adjacency(&cap_t, b, m, n, device);
     if items.iter().any(|(f, _)| f.n != n || f.m != m) {
@@ -171,7 +236,12 @@ fn stack(items: &[(&ProblemFeatures, &Obs)], n: usize, m: usize, device: &Device
         pair_task: int(of_task),
         pair_exec: int(of_exec),
         pair_state: int(of_state),
-        prec: none(),
+        prec: Neighbours {
+            index: Tensor::from_data(TensorData::new(vec![0i64; 1], [1]), device),
+            bias: Tensor::zeros([1, 1, 1, 1], device),
+            keep: Tensor::zeros([1, 1, 1, 1], device),
+            k: 1,
+        },
         cap: none(),
         cap_t: none(),
         pool: None,

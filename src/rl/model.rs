@@ -7,10 +7,11 @@
 //! fused by a linear map and added to a self term, then ELU. Mean pooling of subtask and
 //! executor embeddings gives the global state embedding.
 //!
-//! Attention is dense over the (small) node sets with a boolean adjacency: one matmul per
-//! relation for the whole batch, instead of a loop over graphs. Scores are GATv1-style,
-//! LeakyReLU(s_dst(x_i) + s_src(x_j)), where a linear map of the node embedding per head plays
-//! the role of a·W.
+//! Precedence attention runs over neighbour lists (a subtask has a few predecessors and
+//! successors: K slots, the batch's largest degree, instead of all N subtasks); the two
+//! feasibility relations run dense over the (small) executor side with an additive mask bias.
+//! Scores are GATv1-style, LeakyReLU(s_dst(x_i) + s_src(x_j)), where a linear map of the node
+//! embedding per head plays the role of a·W.
 //!
 //! Actor: only feasible pairs are scored, from a packed edge list (in non-delay mode a decision
 //! offers a handful of the n·m pairs). The first layer of the pair MLP over [h_task, h_exec, g,
@@ -110,6 +111,37 @@ impl Relation {
     }
 }
 
+impl Relation {
+    /// `dst` [B, N, D] attends over its K listed neighbours in `src` [B, S, D] (a sparse
+    /// relation such as precedence, where K is the largest degree and far below S): the
+    /// neighbours' values and scores are gathered by `nb.index`, padding slots carry the mask
+    /// bias. The same function as [`Relation::forward`] on the dense adjacency, without the
+    /// N × S score matrix. Returns [B, N, D].
+    pub fn forward_sparse(&self, dst: Tensor<3>, src: Tensor<3>, nb: &Neighbours) -> Tensor<3> {
+        let [b, n, d] = dst.dims();
+        let s = src.dims()[1];
+        let (h, k) = (self.heads, nb.k);
+        let flat = src.reshape([b * s, d]);
+        let values = self
+            .value
+            .forward(flat.clone())
+            .select(0, nb.index.clone())
+            .reshape([b, n, k, h, d / h]);
+        let s_src = self
+            .score_src
+            .forward(flat)
+            .select(0, nb.index.clone())
+            .reshape([b, n, k, h]);
+        let s_dst = self.score_dst.forward(dst).reshape([b, n, 1, h]);
+        let scores = leaky_relu(s_dst + s_src, 0.2) + nb.bias.clone();
+        let alpha = softmax(scores, 2) * nb.keep.clone(); // [B, N, K, H]; isolated rows → 0
+        let out = (alpha.unsqueeze_dim::<5>(4) * values)
+            .sum_dim(2)
+            .reshape([b, n, d]);
+        self.fuse.forward(out)
+    }
+}
+
 /// One attention round over the three relations.
 #[derive(Module, Debug)]
 pub struct GatLayer {
@@ -134,7 +166,9 @@ impl GatLayer {
 
     fn forward(&self, t: Tensor<3>, e: Tensor<3>, g: &Graph) -> (Tensor<3>, Tensor<3>) {
         let t2 = self.task_self.forward(t.clone())
-            + self.precedence.forward(t.clone(), t.clone(), &g.prec)
+            + self
+                .precedence
+                .forward_sparse(t.clone(), t.clone(), &g.prec)
             + self.task_from_exec.forward(t.clone(), e.clone(), &g.cap);
         let e2 = self.exec_self.forward(e.clone()) + self.exec_from_task.forward(e, t, &g.cap_t);
         (elu(t2, 1.0), elu(e2, 1.0))
@@ -149,6 +183,21 @@ pub struct Adjacency {
     pub bias: Tensor<4>,
     /// Multiplies the attention weights (rows with no neighbour become zero).
     pub keep: Tensor<4>,
+}
+
+/// A sparse relation's neighbour lists (built by [`batch`](super::batch)): each destination
+/// node's `k` slots, `index` [B·N·K] rows of the flattened source nodes [B·S], `bias` and
+/// `keep` [B|1, N, K, 1] (0 / [`MASKED`] and 1 / 0; padding slots masked).
+#[derive(Clone, Debug)]
+pub struct Neighbours {
+    /// Source row of every slot.
+    pub index: Tensor<1, Int>,
+    /// Added to the slot's scores.
+    pub bias: Tensor<4>,
+    /// Multiplies the slot's attention weight.
+    pub keep: Tensor<4>,
+    /// Slots per node: the largest degree in the batch (at least 1).
+    pub k: usize,
 }
 
 /// A batch of graphs as tensors (built by [`batch`](super::batch)). States of one problem share
@@ -170,8 +219,8 @@ pub struct Graph {
     pub pair_exec: Tensor<1, Int>,
     /// [P] its state's row in [B].
     pub pair_state: Tensor<1, Int>,
-    /// [B|1, 1, N, N] precedence adjacency (head axis 1 broadcasts).
-    pub prec: Adjacency,
+    /// Precedence as neighbour lists (a subtask has a few predecessors and successors).
+    pub prec: Neighbours,
     /// [B|1, 1, N, M] feasibility.
     pub cap: Adjacency,
     /// [B|1, 1, M, N] feasibility, transposed.

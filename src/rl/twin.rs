@@ -25,9 +25,9 @@ use crate::sched::durations::calibration_table;
 use crate::sched::executor::ExecutorConfig;
 use crate::sched::instance::Instance;
 use crate::sched::problem::Problem;
+use crate::sched::sim::Mode;
 use crate::sched::task_model::{MeshConfig, TaskModel};
 use crate::sched::team::TeamConfig;
-use crate::sched::sim::Mode;
 
 /// The benchmark case: the 15×15 mesh with the default team (3W+1P+6T: 27 subtasks, 10
 /// executors), workers timed by the published calibration table.
@@ -66,7 +66,11 @@ fn int(t: Tensor<1, Int>) -> Result<Value, RlError> {
 /// Every float parameter of `policy` by its module path (`layers.0.precedence.value.weight`).
 fn params(policy: &Policy) -> Result<Value, RlError> {
     /// Module path as entered so far, and the parameters found: matrices and vectors.
-    struct Named(Vec<String>, Vec<(String, Tensor<2>)>, Vec<(String, Tensor<1>)>);
+    struct Named(
+        Vec<String>,
+        Vec<(String, Tensor<2>)>,
+        Vec<(String, Tensor<1>)>,
+    );
     impl ModuleVisitor for Named {
         fn enter_module(&mut self, name: &str, _container: &str) {
             self.0.push(name.to_string());
@@ -80,7 +84,9 @@ fn params(policy: &Policy) -> Result<Value, RlError> {
             let dims = tensor.dims();
             match D {
                 2 => self.1.push((name, tensor.reshape([dims[0], dims[1]]))),
-                _ => self.2.push((name, tensor.reshape([dims.iter().product::<usize>()]))),
+                _ => self
+                    .2
+                    .push((name, tensor.reshape([dims.iter().product::<usize>()]))),
             }
         }
     }
@@ -94,7 +100,9 @@ fn params(policy: &Policy) -> Result<Value, RlError> {
         out.insert(name, float(t)?);
     }
     if out.is_empty() {
-        return Err(RlError::Invalid("the policy has no parameters to export".into()));
+        return Err(RlError::Invalid(
+            "the policy has no parameters to export".into(),
+        ));
     }
     Ok(Value::Object(out))
 }
@@ -113,7 +121,12 @@ fn graph_json(g: &Graph) -> Result<Value, RlError> {
         "pair_task": int(g.pair_task.clone())?,
         "pair_exec": int(g.pair_exec.clone())?,
         "pair_state": int(g.pair_state.clone())?,
-        "prec": adjacency(&g.prec)?,
+        "prec": {
+            "index": int(g.prec.index.clone())?,
+            "bias": float(g.prec.bias.clone())?,
+            "keep": float(g.prec.keep.clone())?,
+            "k": g.prec.k,
+        },
         "cap": adjacency(&g.cap)?,
         "cap_t": adjacency(&g.cap_t)?,
         "mask": float(g.mask.clone().float())?,
@@ -190,7 +203,11 @@ mod tests {
         let (_, p) = testutil::rebar_problem(3, "1W+1P+1T");
         let doc = export(&p, &TrainConfig::default(), &Device::flex()).unwrap();
         let params = doc["params"].as_object().unwrap();
-        assert!(params.contains_key("layers.0.precedence.value.weight"), "{:?}", params.keys());
+        assert!(
+            params.contains_key("layers.0.precedence.value.weight"),
+            "{:?}",
+            params.keys()
+        );
         assert!(params.contains_key("critic_out.bias"));
         let n_params: usize = params
             .values()
