@@ -94,7 +94,11 @@ class Layer(torch.nn.Module):
     def forward(self, t, e, g):
         t2 = (
             self.task_self(t)
-            + self.precedence.sparse(t, t, g["prec"])
+            + (
+                self.precedence(t, t, g["prec"]["dense"])
+                if "dense" in g["prec"]
+                else self.precedence.sparse(t, t, g["prec"])
+            )
             + self.task_from_exec(t, e, g["cap"])
         )
         e2 = self.exec_self(e) + self.exec_from_task(e, t, g["cap_t"])
@@ -142,13 +146,17 @@ class Twin(torch.nn.Module):
 
 def graph(j):
     adj = lambda a: {"bias": tensor(a["bias"]), "keep": tensor(a["keep"])}
-    p = j["prec"]
-    prec = {
-        "index": tensor(p["index"], torch.long),
-        "bias": tensor(p["bias"]),
-        "keep": tensor(p["keep"]),
-        "k": p["k"],
-    }
+    if "dense" in j["prec"]:
+        prec = {"dense": adj(j["prec"]["dense"])}
+    else:
+        p = j["prec"]["sparse"]
+        prec = {
+            "sparse": True,
+            "index": tensor(p["index"], torch.long),
+            "bias": tensor(p["bias"]),
+            "keep": tensor(p["keep"]),
+            "k": p["k"],
+        }
     return {
         "task": tensor(j["task"]),
         "exec": tensor(j["exec"]),
@@ -173,11 +181,13 @@ def minibatch(g, states, n, m):
     local_task = g["pair_task"][keep] % n
     local_exec = g["pair_exec"][keep] % m
     local_pair = g["pair_index"][keep] % (n * m)
-    # Precedence slots of the chosen states, their source rows moved to the states' new places.
-    k = g["prec"]["k"]
-    slots = g["prec"]["index"].reshape(-1, n * k)[states]
+    # Precedence slots of the chosen states, their source rows moved to the states' new places
+    # (a dense adjacency of one problem broadcasts as it is).
     prec = dict(g["prec"])
-    prec["index"] = (remap[slots // n] * n + slots % n).reshape(-1)
+    if "sparse" in prec:
+        k = prec["k"]
+        slots = prec["index"].reshape(-1, n * k)[states]
+        prec["index"] = (remap[slots // n] * n + slots % n).reshape(-1)
     out = dict(g)
     out.update(
         prec=prec,

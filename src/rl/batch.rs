@@ -16,7 +16,7 @@ use burn::prelude::*;
 use burn::tensor::TensorData;
 
 use super::features::{Obs, ProblemFeatures, FD, FE, FP, FT};
-use super::model::{Adjacency, Graph, Neighbours, MASKED};
+use super::model::{Adjacency, Graph, Neighbours, Precedence, MASKED};
 use super::RlError;
 
 /// A relation's edges (dst × src per state, row-major) as an [`Adjacency`] of `b` states.
@@ -36,7 +36,7 @@ fn adjacency(edges: &[bool], b: usize, dst: usize, src: usize, device: &Device) 
 /// neighbour lists, which a batch offsets per state.
 #[derive(Clone, Debug)]
 pub struct Structure {
-    prec: Neighbours,
+    prec: Precedence,
     prec_local: Vec<i64>,
     cap: Adjacency,
     cap_t: Adjacency,
@@ -48,19 +48,34 @@ impl Structure {
         let (n, m) = (f.n, f.m);
         let lists = neighbour_lists(&f.prec, n);
         let k = degree(&lists);
-        let (local, bias, keep) = slots(&lists, k, 0);
-        Structure {
-            prec: Neighbours {
+        let (prec, prec_local) = if sparse(k, n) {
+            let (local, bias, keep) = slots(&lists, k, 0);
+            let nb = Neighbours {
                 index: Tensor::from_data(TensorData::new(local.clone(), [n * k]), device),
                 bias: Tensor::from_data(TensorData::new(bias, [1, n, k, 1]), device),
                 keep: Tensor::from_data(TensorData::new(keep, [1, n, k, 1]), device),
                 k,
-            },
-            prec_local: local,
+            };
+            (Precedence::Sparse(Box::new(nb)), local)
+        } else {
+            (
+                Precedence::Dense(Box::new(adjacency(&f.prec, 1, n, n, device))),
+                vec![],
+            )
+        };
+        Structure {
+            prec,
+            prec_local,
             cap: adjacency(&f.cap, 1, n, m, device),
             cap_t: adjacency(&transpose(&f.cap, n, m), 1, m, n, device),
         }
     }
+}
+
+/// Whether precedence runs over neighbour lists: when the largest degree is at most a third of
+/// the subtasks (see [`Precedence`]).
+fn sparse(k: usize, n: usize) -> bool {
+    3 * k <= n
 }
 
 /// Each node's neighbours in a symmetric n × n adjacency, ascending.
@@ -106,13 +121,17 @@ pub fn graph(f: &ProblemFeatures, s: &Structure, obs: &[&Obs], device: &Device) 
     let items: Vec<(&ProblemFeatures, &Obs)> = obs.iter().map(|&o| (f, o)).collect();
     let (n, m) = (f.n, f.m);
     let mut g = stack(&items, n, m, device);
-    let k = s.prec.k;
-    let index: Vec<i64> = (0..obs.len())
-        .flat_map(|j| s.prec_local.iter().map(move |&r| (j * n) as i64 + r))
-        .collect();
-    g.prec = Neighbours {
-        index: Tensor::from_data(TensorData::new(index, [obs.len() * n * k]), device),
-        ..s.prec.clone()
+    g.prec = match &s.prec {
+        Precedence::Dense(adj) => Precedence::Dense(adj.clone()),
+        Precedence::Sparse(nb) => {
+            let index: Vec<i64> = (0..obs.len())
+                .flat_map(|j| s.prec_local.iter().map(move |&r| (j * n) as i64 + r))
+                .collect();
+            Precedence::Sparse(Box::new(Neighbours {
+                index: Tensor::from_data(TensorData::new(index, [obs.len() * n * nb.k]), device),
+                ..(**nb).clone()
+            }))
+        }
     };
     g.cap = s.cap.clone();
     g.cap_t = s.cap_t.clone();
@@ -156,18 +175,30 @@ pub fn graph_mixed(items: &[(&ProblemFeatures, &Obs)], device: &Device) -> Resul
         })
         .collect();
     let k = lists.iter().map(|l| degree(l)).max().unwrap_or(1);
-    let (mut index, mut bias, mut keep) = (vec![], vec![], vec![]);
-    for (j, l) in lists.iter().enumerate() {
-        let (i, b_, k_) = slots(l, k, j * n);
-        index.extend(i);
-        bias.extend(b_);
-        keep.extend(k_);
-    }
-    g.prec = Neighbours {
-        index: Tensor::from_data(TensorData::new(index, [b * n * k]), device),
-        bias: Tensor::from_data(TensorData::new(bias, [b, n, k, 1]), device),
-        keep: Tensor::from_data(TensorData::new(keep, [b, n, k, 1]), device),
-        k,
+    g.prec = if sparse(k, n) {
+        let (mut index, mut bias, mut keep) = (vec![], vec![], vec![]);
+        for (j, l) in lists.iter().enumerate() {
+            let (i, b_, k_) = slots(l, k, j * n);
+            index.extend(i);
+            bias.extend(b_);
+            keep.extend(k_);
+        }
+        Precedence::Sparse(Box::new(Neighbours {
+            index: Tensor::from_data(TensorData::new(index, [b * n * k]), device),
+            bias: Tensor::from_data(TensorData::new(bias, [b, n, k, 1]), device),
+            keep: Tensor::from_data(TensorData::new(keep, [b, n, k, 1]), device),
+            k,
+        }))
+    } else {
+        let mut prec = vec![false; b * n * n];
+        for (j, (f, _)) in items.iter().enumerate() {
+            for i in 0..f.n {
+                for l in 0..f.n {
+                    prec[(j * n + i) * n + l] = f.prec[i * f.n + l];
+                }
+            }
+        }
+        Precedence::Dense(Box::new(adjacency(&prec, b, n, n, device)))
     };
     let mut cap = vec![false; b * n * m];
     let (mut task_w, mut exec_w) = (vec![0.0f32; b * n], vec![0.0f32; b * m]);
@@ -236,12 +267,7 @@ fn stack(items: &[(&ProblemFeatures, &Obs)], n: usize, m: usize, device: &Device
         pair_task: int(of_task),
         pair_exec: int(of_exec),
         pair_state: int(of_state),
-        prec: Neighbours {
-            index: Tensor::from_data(TensorData::new(vec![0i64; 1], [1]), device),
-            bias: Tensor::zeros([1, 1, 1, 1], device),
-            keep: Tensor::zeros([1, 1, 1, 1], device),
-            k: 1,
-        },
+        prec: Precedence::Dense(Box::new(none())),
         cap: none(),
         cap_t: none(),
         pool: None,
@@ -273,19 +299,21 @@ mod tests {
         t.into_data().try_to_vec::<f32>().unwrap()
     }
 
-    #[test]
-    fn a_mixed_batch_scores_each_state_as_it_would_alone() {
+    fn brandimarte(k: usize) -> Problem {
+        let text = testutil::brandimarte(k).unwrap();
+        Problem::new(&crate::sched::fjsp::parse_fjs("mk", &text).unwrap()).unwrap()
+    }
+
+    /// Every state of a batch of `problems` scores (log-probabilities and value) as it does in
+    /// a batch of its own, whichever form precedence takes in each.
+    fn check_mixed(problems: &[Problem], want_sparse: bool) {
         let device = Device::flex();
         device.seed(3);
         let policy = PolicyConfig::new().init(&device);
-        let problems = [
-            testutil::rebar_problem(3, "1W+0P+0T").1,
-            testutil::rebar_problem(20, "4W+2P+6T").1,
-            testutil::rebar_problem(3, "1W+1P+1T").1,
-        ];
         let states: Vec<(ProblemFeatures, Obs)> = problems.iter().map(first_state).collect();
         let items: Vec<(&ProblemFeatures, &Obs)> = states.iter().map(|(f, o)| (f, o)).collect();
         let mixed = graph_mixed(&items, &device).unwrap();
+        assert_eq!(matches!(mixed.prec, Precedence::Sparse(_)), want_sparse);
         let [_, n, m] = mixed.dims();
         let out = policy.forward(&mixed);
         let (lp, values) = (floats(out.log_probs), floats(out.values));
@@ -310,6 +338,23 @@ mod tests {
                 }
             }
         }
+    }
+
+    #[test]
+    fn a_mixed_batch_scores_each_state_as_it_would_alone() {
+        // Meshes of 3x3 with one executor beside 20x20 with 12, and a job shop whose chains make
+        // its own precedence sparse: the batch runs dense.
+        check_mixed(
+            &[
+                testutil::rebar_problem(3, "1W+0P+0T").1,
+                testutil::rebar_problem(20, "4W+2P+6T").1,
+                testutil::rebar_problem(3, "1W+1P+1T").1,
+                brandimarte(1),
+            ],
+            false,
+        );
+        // Job shops of 55 and 58 operations on 6 machines: neighbour lists, padded.
+        check_mixed(&[brandimarte(1), brandimarte(2)], true);
     }
 
     #[test]

@@ -7,9 +7,10 @@
 //! fused by a linear map and added to a self term, then ELU. Mean pooling of subtask and
 //! executor embeddings gives the global state embedding.
 //!
-//! Precedence attention runs over neighbour lists (a subtask has a few predecessors and
-//! successors: K slots, the batch's largest degree, instead of all N subtasks); the two
-//! feasibility relations run dense over the (small) executor side with an additive mask bias.
+//! Precedence attention runs over neighbour lists when subtasks have few predecessors and
+//! successors (K slots, the batch's largest degree, instead of all N subtasks), else dense;
+//! the two feasibility relations run dense over the (small) executor side with an additive
+//! mask bias.
 //! Scores are GATv1-style, LeakyReLU(s_dst(x_i) + s_src(x_j)), where a linear map of the node
 //! embedding per head plays the role of a·W.
 //!
@@ -165,10 +166,12 @@ impl GatLayer {
     }
 
     fn forward(&self, t: Tensor<3>, e: Tensor<3>, g: &Graph) -> (Tensor<3>, Tensor<3>) {
+        let prec = match &g.prec {
+            Precedence::Dense(adj) => self.precedence.forward(t.clone(), t.clone(), adj),
+            Precedence::Sparse(nb) => self.precedence.forward_sparse(t.clone(), t.clone(), nb),
+        };
         let t2 = self.task_self.forward(t.clone())
-            + self
-                .precedence
-                .forward_sparse(t.clone(), t.clone(), &g.prec)
+            + prec
             + self.task_from_exec.forward(t.clone(), e.clone(), &g.cap);
         let e2 = self.exec_self.forward(e.clone()) + self.exec_from_task.forward(e, t, &g.cap_t);
         (elu(t2, 1.0), elu(e2, 1.0))
@@ -200,6 +203,18 @@ pub struct Neighbours {
     pub k: usize,
 }
 
+/// The precedence relation in the cheaper of two forms for the batch (the same function):
+/// neighbour lists when the largest degree K is at most a third of the subtasks N (job shops:
+/// K = 2), else a dense N × N adjacency (fewer, larger ops when N is small, as in the 27
+/// subtasks of a 15×15 mesh with K = 16).
+#[derive(Clone, Debug)]
+pub enum Precedence {
+    /// [B|1, 1, N, N] adjacency.
+    Dense(Box<Adjacency>),
+    /// K neighbour slots per subtask.
+    Sparse(Box<Neighbours>),
+}
+
 /// A batch of graphs as tensors (built by [`batch`](super::batch)). States of one problem share
 /// structure tensors of batch size 1 that broadcast; a batch that mixes problems is padded to
 /// its largest counts N and M, with `pool` weighting only each state's real nodes.
@@ -219,8 +234,8 @@ pub struct Graph {
     pub pair_exec: Tensor<1, Int>,
     /// [P] its state's row in [B].
     pub pair_state: Tensor<1, Int>,
-    /// Precedence as neighbour lists (a subtask has a few predecessors and successors).
-    pub prec: Neighbours,
+    /// Precedence: neighbour lists where subtasks have few neighbours, else dense.
+    pub prec: Precedence,
     /// [B|1, 1, N, M] feasibility.
     pub cap: Adjacency,
     /// [B|1, 1, M, N] feasibility, transposed.

@@ -17,7 +17,7 @@ use super::config::TrainConfig;
 use super::env::Episode;
 use super::features::{Obs, ProblemFeatures};
 use super::instances::{points, realize};
-use super::model::{Adjacency, Graph, Policy};
+use super::model::{Adjacency, Graph, Policy, Precedence};
 use super::ppo::gae;
 use super::rollout::{self, read, Choice, Episodes, Transition};
 use super::RlError;
@@ -121,11 +121,14 @@ fn graph_json(g: &Graph) -> Result<Value, RlError> {
         "pair_task": int(g.pair_task.clone())?,
         "pair_exec": int(g.pair_exec.clone())?,
         "pair_state": int(g.pair_state.clone())?,
-        "prec": {
-            "index": int(g.prec.index.clone())?,
-            "bias": float(g.prec.bias.clone())?,
-            "keep": float(g.prec.keep.clone())?,
-            "k": g.prec.k,
+        "prec": match &g.prec {
+            Precedence::Dense(a) => json!({ "dense": adjacency(a)? }),
+            Precedence::Sparse(nb) => json!({ "sparse": {
+                "index": int(nb.index.clone())?,
+                "bias": float(nb.bias.clone())?,
+                "keep": float(nb.keep.clone())?,
+                "k": nb.k,
+            }}),
         },
         "cap": adjacency(&g.cap)?,
         "cap_t": adjacency(&g.cap_t)?,
