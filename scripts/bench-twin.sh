@@ -11,10 +11,13 @@ python3 -c "import torch" 2>/dev/null || {
     echo "error: PyTorch is missing; run: pip install -r benches/twin/requirements.txt" >&2
     exit 1
 }
-cargo build --quiet --bins
-"$target/debug/hrc" --quiet debug export-batch --out "$batch"
+# One profile for the exporter and the benches (plain rustc: clippy-driver turns MIR
+# optimizations off), and the dev-dependencies' features, so nothing builds twice.
 export RAYON_NUM_THREADS=2
-env -u RUSTC_WORKSPACE_WRAPPER -u CLIPPY_ARGS cargo bench --quiet --bench policy -- --noplot \
+plain() { env -u RUSTC_WORKSPACE_WRAPPER -u CLIPPY_ARGS "$@"; }
+plain cargo build --quiet --profile bench --bins --benches
+"$target/release/hrc" --quiet debug export-batch --out "$batch"
+plain cargo bench --quiet --bench policy -- --noplot \
     'policy_forward_15x15_batch1_(first_decision|prebuilt)|ppo_update' >/dev/null
 twin="$(python3 benches/twin/twin.py "$batch" --threads 2 --json)"
 python3 - "$target" "$twin" <<'PY'
