@@ -3,11 +3,14 @@
 //!
 //! * [`features`] turns a problem and a simulator state into the graph the policy reads;
 //! * [`env`] is one episode: actions, the reward −ΔCmax − λ·ΔU, observations;
-//! * [`model`] is the burn network, [`batch`] stacks observations into its tensors;
-//! * [`rollout`] runs the policy over a batch of episodes in lockstep;
+//! * [`model`] is the burn network, [`batch`] stacks observations (of one problem or of
+//!   several, padded) into its tensors;
+//! * [`rollout`] runs the policy over a batch of episodes in lockstep, each on its own problem;
 //! * [`ppo`] is the update, [`train`] the loop with validation, checkpoints and logs;
 //! * [`instances`] draws training instances and duration realizations;
-//! * [`infer`] plans and dispatches with a trained policy; [`tensorboard`] writes event files.
+//! * [`infer`] plans and dispatches with a trained policy (and is the `sched::solve::Planner`
+//!   of one); [`tensorboard`] writes event files;
+//! * [`twin`] exports a batch, the weights and hrc's outputs for the PyTorch twin.
 //!
 //! `sched` never sees burn: this module adapts the simulator. The device is chosen by the
 //! caller (`cli`) and passed down.
