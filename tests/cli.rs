@@ -135,3 +135,45 @@ fn the_json_fields_are_the_ones_the_readme_lists() {
     let verify = dir.run(&["--json", "artifacts", "verify"]).json_data();
     assert_eq!(keys(&verify), sorted(readme_fields("artifacts verify")));
 }
+
+#[test]
+fn export_batch_writes_what_the_twin_reads() {
+    let dir = Dir::new();
+    dir.run(&["debug", "export-batch", "--out", "batch.json"])
+        .ok();
+    let doc: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("batch.json")).unwrap()).unwrap();
+    let (n, m) = (
+        doc["subtasks"].as_u64().unwrap(),
+        doc["executors"].as_u64().unwrap(),
+    );
+    assert_eq!(
+        (n, m),
+        (27, 10),
+        "the benchmark case is the 15x15 mesh with 3W+1P+6T"
+    );
+    let lp = doc["forward"]["log_probs"]["shape"].as_array().unwrap();
+    assert_eq!(lp, &[serde_json::json!(1), serde_json::json!(n * m)]);
+    assert!(doc["params"].as_object().unwrap().len() > 40);
+    let actions = doc["update"]["actions"].as_array().unwrap().len();
+    assert_eq!(
+        actions as u64,
+        8 * n,
+        "8 episodes of one decision per subtask"
+    );
+    for key in [
+        "task",
+        "exec",
+        "pair",
+        "pair_index",
+        "prec",
+        "cap",
+        "cap_t",
+        "mask",
+    ] {
+        assert!(
+            doc["update"]["graph"].get(key).is_some(),
+            "graph lacks {key}"
+        );
+    }
+}
