@@ -238,7 +238,7 @@ pub fn evaluate(
         let device = device()?;
         let loaded = train::load(store, &args.policy, &device)?;
         let r = loaded.online_robustness(
-            &solve::problem(&instance)?,
+            &crate::sched::problem::Problem::new(&instance)?,
             schedule.as_ref().map(|s| s.makespan),
             args.realizations,
             args.seed,

@@ -111,10 +111,7 @@ pub fn plan(
 impl ScheduleConfig {
     /// How a policy is decoded under these settings.
     pub fn decode(&self) -> Decode {
-        match self.samples {
-            0 => Decode::Greedy,
-            k => Decode::Sample { k, seed: self.seed },
-        }
+        Decode::best_of(self.samples, self.seed)
     }
 }
 

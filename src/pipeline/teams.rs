@@ -200,9 +200,7 @@ pub fn study(
     let (_, svtnn_id) = super::train::duration_table(store, inputs.svtnn)?;
     let uses_policy = methods.contains(&Method::Policy);
     let policy = match (uses_policy, inputs.policy) {
-        (true, None) => {
-            bail!("method `policy` needs a trained policy (`hrc train`, then --policy ID|latest)")
-        }
+        (true, None) => return Err(solve::SolveError::NoPlanner.into()),
         (true, Some(p)) => Some(p),
         (false, _) => None,
     };
@@ -219,10 +217,7 @@ pub fn study(
     let bar = progress.bar(total as u64, "teams", "teams");
     let planner = policy.map(|trained| PolicyPlanner {
         trained,
-        decode: match cfg.samples {
-            0 => Decode::Greedy,
-            k => Decode::Sample { k, seed: cfg.seed },
-        },
+        decode: Decode::best_of(cfg.samples, cfg.seed),
         device: inputs.device,
     });
     let run = SizeRun {

@@ -32,14 +32,25 @@ fn adjacency(edges: &[bool], b: usize, dst: usize, src: usize, device: &Device) 
     }
 }
 
-/// One problem's structure tensors (its three relations), batch size 1, and its precedence
-/// neighbour lists, which a batch offsets per state.
+/// One problem's structure tensors (its three relations), batch size 1.
 #[derive(Clone, Debug)]
 pub struct Structure {
-    prec: Precedence,
-    prec_local: Vec<i64>,
+    prec: StructurePrec,
     cap: Adjacency,
     cap_t: Adjacency,
+}
+
+/// A problem's precedence: its dense adjacency, or its neighbour slots with the source rows
+/// kept on the host, since a batch offsets them per state.
+#[derive(Clone, Debug)]
+enum StructurePrec {
+    Dense(Adjacency),
+    Sparse {
+        local: Vec<i64>,
+        bias: Tensor<4>,
+        keep: Tensor<4>,
+        k: usize,
+    },
 }
 
 impl Structure {
@@ -48,24 +59,19 @@ impl Structure {
         let (n, m) = (f.n, f.m);
         let lists = neighbour_lists(&f.prec, n);
         let k = degree(&lists);
-        let (prec, prec_local) = if sparse(k, n) {
+        let prec = if sparse(k, n) {
             let (local, bias, keep) = slots(&lists, k, 0);
-            let nb = Neighbours {
-                index: Tensor::from_data(TensorData::new(local.clone(), [n * k]), device),
+            StructurePrec::Sparse {
+                local,
                 bias: Tensor::from_data(TensorData::new(bias, [1, n, k, 1]), device),
                 keep: Tensor::from_data(TensorData::new(keep, [1, n, k, 1]), device),
                 k,
-            };
-            (Precedence::Sparse(Box::new(nb)), local)
+            }
         } else {
-            (
-                Precedence::Dense(Box::new(adjacency(&f.prec, 1, n, n, device))),
-                vec![],
-            )
+            StructurePrec::Dense(adjacency(&f.prec, 1, n, n, device))
         };
         Structure {
             prec,
-            prec_local,
             cap: adjacency(&f.cap, 1, n, m, device),
             cap_t: adjacency(&transpose(&f.cap, n, m), 1, m, n, device),
         }
@@ -119,23 +125,33 @@ fn transpose(x: &[bool], rows: usize, cols: usize) -> Vec<bool> {
 /// Stacks observations of one problem into a batch graph (no padding; structure broadcast).
 pub fn graph(f: &ProblemFeatures, s: &Structure, obs: &[&Obs], device: &Device) -> Graph {
     let items: Vec<(&ProblemFeatures, &Obs)> = obs.iter().map(|&o| (f, o)).collect();
-    let (n, m) = (f.n, f.m);
-    let mut g = stack(&items, n, m, device);
-    g.prec = match &s.prec {
-        Precedence::Dense(adj) => Precedence::Dense(adj.clone()),
-        Precedence::Sparse(nb) => {
+    let n = f.n;
+    let prec = match &s.prec {
+        StructurePrec::Dense(adj) => Precedence::Dense(Box::new(adj.clone())),
+        StructurePrec::Sparse {
+            local,
+            bias,
+            keep,
+            k,
+        } => {
             let index: Vec<i64> = (0..obs.len())
-                .flat_map(|j| s.prec_local.iter().map(move |&r| (j * n) as i64 + r))
+                .flat_map(|j| local.iter().map(move |&r| (j * n) as i64 + r))
                 .collect();
             Precedence::Sparse(Box::new(Neighbours {
-                index: Tensor::from_data(TensorData::new(index, [obs.len() * n * nb.k]), device),
-                ..(**nb).clone()
+                index: Tensor::from_data(TensorData::new(index, [obs.len() * n * k]), device),
+                bias: bias.clone(),
+                keep: keep.clone(),
+                k: *k,
             }))
         }
     };
-    g.cap = s.cap.clone();
-    g.cap_t = s.cap_t.clone();
-    g
+    let relations = Relations {
+        prec,
+        cap: s.cap.clone(),
+        cap_t: s.cap_t.clone(),
+        pool: None,
+    };
+    stack(&items, n, f.m, relations, device)
 }
 
 /// Stacks observations of different problems into one batch graph, padded to the largest
@@ -165,7 +181,6 @@ pub fn graph_mixed(items: &[(&ProblemFeatures, &Obs)], device: &Device) -> Resul
     let n = items.iter().map(|(f, _)| f.n).max().unwrap_or(0);
     let m = items.iter().map(|(f, _)| f.m).max().unwrap_or(0);
     let b = items.len();
-    let mut g = stack(items, n, m, device);
     let lists: Vec<Vec<Vec<usize>>> = items
         .iter()
         .map(|(f, _)| {
@@ -175,7 +190,7 @@ pub fn graph_mixed(items: &[(&ProblemFeatures, &Obs)], device: &Device) -> Resul
         })
         .collect();
     let k = lists.iter().map(|l| degree(l)).max().unwrap_or(1);
-    g.prec = if sparse(k, n) {
+    let prec = if sparse(k, n) {
         let (mut index, mut bias, mut keep) = (vec![], vec![], vec![]);
         for (j, l) in lists.iter().enumerate() {
             let (i, b_, k_) = slots(l, k, j * n);
@@ -218,20 +233,38 @@ pub fn graph_mixed(items: &[(&ProblemFeatures, &Obs)], device: &Device) -> Resul
         let t = transpose(&cap[j * n * m..(j + 1) * n * m], n, m);
         cap_t[j * m * n..(j + 1) * m * n].copy_from_slice(&t);
     }
-    g.cap = adjacency(&cap, b, n, m, device);
-    g.cap_t = adjacency(&cap_t, b, m, n, device);
-    if items.iter().any(|(f, _)| f.n != n || f.m != m) {
-        g.pool = Some((
+    let pool = items.iter().any(|(f, _)| f.n != n || f.m != m).then(|| {
+        (
             Tensor::from_data(TensorData::new(task_w, [b, n, 1]), device),
             Tensor::from_data(TensorData::new(exec_w, [b, m, 1]), device),
-        ));
-    }
-    Ok(g)
+        )
+    });
+    let relations = Relations {
+        prec,
+        cap: adjacency(&cap, b, n, m, device),
+        cap_t: adjacency(&cap_t, b, m, n, device),
+        pool,
+    };
+    Ok(stack(items, n, m, relations, device))
 }
 
-/// The node, pair and mask tensors of `items`, padded to `n` subtasks and `m` executors; the
-/// adjacencies are left for the caller (empty placeholders here).
-fn stack(items: &[(&ProblemFeatures, &Obs)], n: usize, m: usize, device: &Device) -> Graph {
+/// The structure part of a batch graph, built by [`graph`] or [`graph_mixed`].
+struct Relations {
+    prec: Precedence,
+    cap: Adjacency,
+    cap_t: Adjacency,
+    pool: Option<(Tensor<3>, Tensor<3>)>,
+}
+
+/// The batch graph of `items` with their `relations`: node, pair and mask tensors padded to `n`
+/// subtasks and `m` executors.
+fn stack(
+    items: &[(&ProblemFeatures, &Obs)],
+    n: usize,
+    m: usize,
+    relations: Relations,
+    device: &Device,
+) -> Graph {
     let b = items.len();
     let mut task = vec![0.0f32; b * n * FT];
     let mut exec = vec![0.0f32; b * m * FE];
@@ -255,10 +288,6 @@ fn stack(items: &[(&ProblemFeatures, &Obs)], n: usize, m: usize, device: &Device
     }
     let p = index.len();
     let int = |v: Vec<i64>| Tensor::<1, Int>::from_data(TensorData::new(v, [p]), device);
-    let none = || Adjacency {
-        bias: Tensor::zeros([1, 1, 1, 1], device),
-        keep: Tensor::zeros([1, 1, 1, 1], device),
-    };
     Graph {
         task: Tensor::from_data(TensorData::new(task, [b, n, FT]), device),
         exec: Tensor::from_data(TensorData::new(exec, [b, m, FE]), device),
@@ -267,10 +296,10 @@ fn stack(items: &[(&ProblemFeatures, &Obs)], n: usize, m: usize, device: &Device
         pair_task: int(of_task),
         pair_exec: int(of_exec),
         pair_state: int(of_state),
-        prec: Precedence::Dense(Box::new(none())),
-        cap: none(),
-        cap_t: none(),
-        pool: None,
+        prec: relations.prec,
+        cap: relations.cap,
+        cap_t: relations.cap_t,
+        pool: relations.pool,
         mask: Tensor::from_data(TensorData::new(mask, [b, n * m]), device),
     }
 }

@@ -34,6 +34,16 @@ pub enum Decode {
     },
 }
 
+impl Decode {
+    /// Greedy for `samples` = 0, else the best of that many plans drawn with `seed`.
+    pub fn best_of(samples: usize, seed: u64) -> Decode {
+        match samples {
+            0 => Decode::Greedy,
+            k => Decode::Sample { k, seed },
+        }
+    }
+}
+
 /// Plans `p` on its point durations, deciding in `mode` (the policy's training mode).
 pub fn plan(
     policy: &Policy,

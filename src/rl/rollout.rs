@@ -190,17 +190,23 @@ pub fn run_envs<R: Rng>(
         for (r, &j) in active.iter().enumerate() {
             let f = envs[j].f;
             let row = &log_probs[r * n * m..(r + 1) * n * m];
-            // The state's own pairs, task-major over its own executors.
-            local.clear();
-            local.extend((0..f.n * f.m).map(|a| row[(a / f.m) * m + a % f.m]));
-            let a = pick(&local, &obs[j].mask, &mut choice);
+            // The state's own pairs, task-major over its own executors (a padded row is
+            // re-laid; an unpadded one already is).
+            let own: &[f32] = if f.m == m {
+                &row[..f.n * f.m]
+            } else {
+                local.clear();
+                local.extend((0..f.n * f.m).map(|a| row[(a / f.m) * m + a % f.m]));
+                &local
+            };
+            let a = pick(own, &obs[j].mask, &mut choice);
             let reward = episodes[j].step(a)?;
             returns[j] += reward;
             if let Some(rec) = record.as_deref_mut() {
                 rec[j].push(Transition {
                     obs: obs[j].clone(),
                     action: a,
-                    log_prob: local[a],
+                    log_prob: own[a],
                     value: values[r],
                     reward: reward as f32,
                 });

@@ -112,11 +112,6 @@ pub enum SolveError {
     Eval(#[from] EvalError),
 }
 
-/// The instance checked and indexed, for callers that plan or evaluate it more than once.
-pub fn problem(instance: &Instance) -> Result<Problem, SolveError> {
-    Ok(Problem::new(instance)?)
-}
-
 /// Plans `instance` by `method` within `limits` and returns its schedule, with fuzzy completion
 /// times where some assigned pair has an SVTNN, and the bound and optimality of the exact search.
 pub fn solve(
