@@ -7,6 +7,7 @@ mod common;
 use burn::prelude::*;
 use common::rebar15;
 use criterion::{criterion_group, criterion_main, Criterion, Throughput};
+use hrc::rl::env::Setup;
 use hrc::rl::batch::{graph, Structure};
 use hrc::rl::config::TrainConfig;
 use hrc::rl::features::FeatureView;
@@ -39,7 +40,7 @@ fn inference(c: &mut Criterion) {
     // The first decision of a plan (its feasible pairs offered), as the PyTorch twin runs it:
     // with the graph built from the observation each time, and on a prebuilt graph.
     let mut first = f.obs();
-    hrc::rl::env::Episode::new(&p, &f, &hrc::rl::instances::points(&p), 0.5, Mode::Active)
+    hrc::rl::env::Episode::new(&p, &f, &hrc::rl::instances::points(&p), &Setup::new(0.5, Mode::Active))
         .expect("episode")
         .observe(&mut first);
     c.bench_function("policy_forward_15x15_batch1_first_decision", |b| {
@@ -81,8 +82,7 @@ fn inference(c: &mut Criterion) {
                 &s,
                 &Episodes {
                     durations: &d,
-                    lambda: 0.5,
-                    mode: Mode::Active,
+                    setup: Setup::new(0.5, Mode::Active),
                 },
                 Choice::Sample(&mut rng),
                 None,
@@ -114,8 +114,7 @@ fn ppo_update(c: &mut Criterion) {
         &s,
         &Episodes {
             durations: &d,
-            lambda: 0.5,
-            mode: Mode::Active,
+            setup: Setup::new(0.5, Mode::Active),
         },
         Choice::Sample(&mut rng),
         Some(&mut traj),

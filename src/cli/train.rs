@@ -72,6 +72,12 @@ pub fn train(
             v.policy_makespan, v.best_rule_makespan, v.ratio_to_best_rule
         ));
     }
+    if let Some(b) = &out.selected {
+        human.push_str(&format!(
+            "\n  shipped the best validated iterate: iteration {} (ratio {:.3})",
+            b.iteration, b.validation.ratio_to_best_rule
+        ));
+    }
     if let Some(w) = &out.warm_start {
         human.push_str(&format!("\n  warm start from policies/{}", w.parent));
         if let Some(v) = &w.start_validation {
@@ -94,6 +100,7 @@ pub fn train(
         resumed_from: out.resumed_from,
         validation: out.validation.as_ref(),
         warm_start: out.warm_start.as_ref(),
+        selected: out.selected.as_ref(),
     };
     printer.result("train", &json, &human)
 }
@@ -108,4 +115,7 @@ struct Trained<'a> {
     resumed_from: Option<usize>,
     validation: Option<&'a crate::rl::train::Validation>,
     warm_start: Option<&'a crate::pipeline::train::WarmStart>,
+    /// With `keep = "best"`: the iterate shipped and its validation.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    selected: Option<&'a crate::rl::train::Selected>,
 }

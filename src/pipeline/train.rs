@@ -153,6 +153,8 @@ pub struct TrainOutcome {
     pub validation: Option<rl_train::Validation>,
     /// Where a warm start began.
     pub warm_start: Option<WarmStart>,
+    /// The iterate shipped by a `keep = "best"` run.
+    pub selected: Option<rl_train::Selected>,
 }
 
 /// The start of a warm-started training run.
@@ -198,10 +200,12 @@ pub fn train(
     if let Some(existing) = store.existing(&spec)? {
         store.set_latest(KIND, &existing.id)?;
         let validation = read_validation(&existing.dir)?;
+        let selected = read_meta(&existing.dir)?.selected;
         return Ok(TrainOutcome {
             artifact: existing,
             resumed_from: None,
             validation,
+            selected,
             warm_start: parent_id.map(|parent| WarmStart {
                 parent,
                 start_validation: None,
@@ -266,6 +270,7 @@ pub fn train(
         svtnn: svtnn_id,
         parent: parent_id.clone(),
         iterations: cfg.iterations,
+        selected: trained.selected.clone(),
     };
     let validation = trained
         .metrics
@@ -278,6 +283,7 @@ pub fn train(
         artifact,
         resumed_from: Some(trained.resumed_from),
         validation,
+        selected: trained.selected.clone(),
         warm_start: parent_id.map(|parent| WarmStart {
             parent,
             start_validation: trained.start_validation.clone(),
@@ -349,6 +355,9 @@ fn write_payload(
         "final_reward": last.map(|m| m.reward),
         "validation": validation.last(),
     });
+    if let Some(selected) = &trained.selected {
+        summary["selected"] = serde_json::json!(selected);
+    }
     if let Some(parent) = &meta.parent {
         summary["warm_start"] = serde_json::json!({
             "parent": parent,

@@ -307,7 +307,7 @@ fn stack(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::rl::env::Episode;
+    use crate::rl::env::{Episode, Setup};
     use crate::rl::instances::points;
     use crate::rl::model::PolicyConfig;
     use crate::sched::problem::Problem;
@@ -318,7 +318,7 @@ mod tests {
     fn first_state(p: &Problem) -> (ProblemFeatures, Obs) {
         let f = ProblemFeatures::new(p);
         let mut o = f.obs();
-        Episode::new(p, &f, &points(p), 0.0, Mode::Active)
+        Episode::new(p, &f, &points(p), &Setup::new(0.0, Mode::Active))
             .unwrap()
             .observe(&mut o);
         (f, o)

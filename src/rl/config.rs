@@ -4,6 +4,7 @@
 use super::features::FeatureView;
 use serde::{Deserialize, Serialize};
 
+use super::env::{Reward, Setup};
 use super::model::PolicyConfig;
 use crate::sched::sim::Mode;
 
@@ -135,6 +136,25 @@ impl Default for NetConfig {
     }
 }
 
+/// Which weights a run ships.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Keep {
+    /// The last iterate.
+    #[default]
+    Last,
+    /// The iterate with the best validation score (lowest ratio to the best rule; the first
+    /// of equals), validated every `validate_every` iterations.
+    Best,
+}
+
+impl Keep {
+    /// Whether this is the default (so configs that keep it serialize as before).
+    pub fn is_last(&self) -> bool {
+        *self == Keep::Last
+    }
+}
+
 fn is_one(x: &usize) -> bool {
     *x == 1
 }
@@ -161,6 +181,14 @@ pub struct TrainConfig {
     /// Decisions while training and planning: active (earliest start on any capable executor,
     /// default) or non_delay (an idle executor, now). Online dispatching is always non-delay.
     pub mode: Mode,
+    /// The makespan term of the reward: makespan (−ΔCmax, the paper's, default) or
+    /// lower_bound (−ΔLB, dense). Left out of the serialized config when makespan.
+    #[serde(skip_serializing_if = "Reward::is_makespan")]
+    pub reward: Reward,
+    /// Weights shipped: last (default) or best (on validation). Left out of the serialized
+    /// config when last.
+    #[serde(skip_serializing_if = "Keep::is_last")]
+    pub keep: Keep,
     /// Seed of weights, instances, realizations and action sampling (default 0).
     pub seed: u64,
     /// Validate every this many iterations (default 25).
@@ -195,6 +223,8 @@ impl Default for TrainConfig {
             resample_every: 1,
             lambda: 0.5,
             mode: Mode::Active,
+            reward: Reward::Makespan,
+            keep: Keep::Last,
             seed: 0,
             validate_every: 25,
             checkpoint_every: 25,
@@ -209,6 +239,15 @@ impl Default for TrainConfig {
 }
 
 impl TrainConfig {
+    /// How training episodes decide and are scored.
+    pub fn setup(&self) -> Setup {
+        Setup {
+            lambda: self.lambda,
+            mode: self.mode,
+            reward: self.reward,
+        }
+    }
+
     /// The first problem with the settings, as a sentence, or `None`.
     pub fn check(&self) -> Option<String> {
         let r = &self.instances;
@@ -253,6 +292,13 @@ impl TrainConfig {
         ];
         if let Some((name, _)) = positive.iter().find(|(_, v)| *v == 0) {
             return Some(format!("[train] {name}: expected at least 1, found 0"));
+        }
+        if self.keep == Keep::Best && self.validation == 0 {
+            return Some(
+                "[train] keep = \"best\" picks the weights on the validation set, but validation = 0; \
+                 set validation to at least 1 (100 or more for a stable choice)"
+                    .into(),
+            );
         }
         if self.net.d_model % self.net.heads != 0 {
             return Some(format!(

@@ -1,6 +1,13 @@
 //! One episode of the scheduling MDP (paper §2.3): the simulator over a problem, the reward
 //! r_t = −ΔCmax_t − λ·ΔU_t, and the observation the policy sees at each decision.
 //!
+//! With [`Reward::LowerBound`] the first term is −ΔLB_t instead, the change of a lower bound of
+//! the whole schedule's completion time (as DAN and Song et al. use): scheduled tasks at their
+//! ends, every other task after its predecessors' bounds with its shortest duration, LB the
+//! largest end. ΔCmax is zero at most steps of a large problem; ΔLB moves whenever a decision
+//! delays the critical path. Both telescope to the final makespan (LB_T = Cmax_T), so the
+//! return differs only by the constant LB_0.
+//!
 //! U is the spread a4 − a1 of the partial schedule's fuzzy makespan: the chosen pairs' SVTNNs
 //! (robots as crisp numbers) added along precedence and executor order and joined by the
 //! vertex-wise max, as `sched::fuzzy::propagate` does for whole plans. Both terms are divided by
@@ -21,6 +28,46 @@ use crate::svtnn::Svtnn;
 
 use super::features::{Obs, ProblemFeatures, FD, FE, FT};
 
+/// The first term of the reward.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Reward {
+    /// −Δ(partial makespan): the paper's reward.
+    #[default]
+    Makespan,
+    /// −Δ(lower bound of the completion time): dense.
+    LowerBound,
+}
+
+impl Reward {
+    /// Whether this is the default (so configs that keep it serialize as before).
+    pub fn is_makespan(&self) -> bool {
+        *self == Reward::Makespan
+    }
+}
+
+/// How an episode decides and is scored.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Setup {
+    /// Weight λ of the uncertainty term.
+    pub lambda: f64,
+    /// Which pairs a decision offers.
+    pub mode: Mode,
+    /// The makespan term of the reward.
+    pub reward: Reward,
+}
+
+impl Setup {
+    /// Decisions in `mode` scored by the paper's reward with weight `lambda`.
+    pub fn new(lambda: f64, mode: Mode) -> Setup {
+        Setup {
+            lambda,
+            mode,
+            reward: Reward::Makespan,
+        }
+    }
+}
+
 /// An episode in progress.
 pub struct Episode<'p> {
     sim: Sim<'p>,
@@ -30,6 +77,10 @@ pub struct Episode<'p> {
     durations: &'p [f64],
     lambda: f64,
     mode: Mode,
+    reward: Reward,
+    /// Lower bound of each subtask's end (for [`Reward::LowerBound`]).
+    bound_end: Vec<f64>,
+    bound: f64,
     expected_free: Vec<f64>,
     expected_worked: Vec<f64>,
     fuzzy_end: Vec<Svtnn>,
@@ -44,28 +95,65 @@ impl<'p> Episode<'p> {
         p: &'p Problem,
         feats: &'p ProblemFeatures,
         durations: &'p [f64],
-        lambda: f64,
-        mode: Mode,
+        setup: &Setup,
     ) -> Result<Self, SimError> {
         let opt = SimOptions {
-            mode,
+            mode: setup.mode,
             ..Default::default()
         };
         let mut sim = Sim::new(p, opt);
         sim.settle()?;
-        Ok(Episode {
+        let mut e = Episode {
             sim,
             feats,
             durations,
-            lambda,
-            mode,
+            lambda: setup.lambda,
+            mode: setup.mode,
+            reward: setup.reward,
+            bound_end: vec![0.0; p.n_tasks()],
+            bound: 0.0,
             expected_free: vec![0.0; p.n_execs()],
             expected_worked: vec![0.0; p.n_execs()],
             fuzzy_end: vec![crisp(0.0); p.n_tasks()],
             fuzzy_free: vec![crisp(0.0); p.n_execs()],
             fuzzy_makespan: crisp(0.0),
             cmax: 0.0,
-        })
+        };
+        if e.reward == Reward::LowerBound {
+            e.bound = e.lower_bound();
+        }
+        Ok(e)
+    }
+
+    /// The lower bound of the completion time of any schedule that extends this partial one
+    /// (see the module doc); fills `bound_end`.
+    fn lower_bound(&mut self) -> f64 {
+        let p = self.sim.problem();
+        let now = if self.mode.plans_ahead() {
+            0.0
+        } else {
+            self.sim.now()
+        };
+        let mut lb: f64 = 0.0;
+        for &i in p.topo() {
+            let i = i as usize;
+            let end = match (self.sim.known_end(i), self.sim.assignment(i)) {
+                (Some(end), _) => end,
+                // Running, non-delay: its end is not known yet.
+                (None, Some((k, s))) => now.max(s + p.dur(i, k as usize)),
+                (None, None) => {
+                    let ready = p
+                        .preds(i)
+                        .iter()
+                        .map(|&j| self.bound_end[j as usize])
+                        .fold(now, f64::max);
+                    ready + p.min_dur(i)
+                }
+            };
+            self.bound_end[i] = end;
+            lb = lb.max(end);
+        }
+        lb
     }
 
     /// Whether every task is scheduled and finished.
@@ -111,7 +199,16 @@ impl<'p> Episode<'p> {
         let cmax = self.sim.partial_makespan();
         let dc = cmax - self.cmax;
         self.cmax = cmax;
-        Ok(-(dc + self.lambda * du) / self.feats.scale)
+        let first = match self.reward {
+            Reward::Makespan => dc,
+            Reward::LowerBound => {
+                let lb = self.lower_bound();
+                let d = lb - self.bound;
+                self.bound = lb;
+                d
+            }
+        };
+        Ok(-(first + self.lambda * du) / self.feats.scale)
     }
 
     /// Spread a4 − a1 of the partial schedule's fuzzy makespan.
@@ -135,7 +232,7 @@ impl<'p> Episode<'p> {
         let p = self.sim.problem();
         let (n, m) = (p.n_tasks(), p.n_execs());
         let f = self.feats;
-        let active = self.mode == Mode::Active;
+        let active = self.mode.plans_ahead();
         // The reference time: now (non-delay), or the earliest start offered (active).
         let now = if active {
             self.sim
@@ -218,8 +315,8 @@ mod tests {
         let p = problem();
         let f = ProblemFeatures::new(&p);
         let d = points(&p);
-        for mode in [Mode::Active, Mode::NonDelay] {
-            let mut e = Episode::new(&p, &f, &d, 0.5, mode).unwrap();
+        for mode in [Mode::Active, Mode::GifflerThompson, Mode::NonDelay] {
+            let mut e = Episode::new(&p, &f, &d, &Setup::new(0.5, mode)).unwrap();
             let mut obs = f.obs();
             let mut total = 0.0;
             while !e.is_done() {
@@ -237,12 +334,40 @@ mod tests {
     }
 
     #[test]
+    fn lower_bound_rewards_add_up_to_the_makespan_less_the_first_bound() {
+        let p = problem();
+        let f = ProblemFeatures::new(&p);
+        let mut d = points(&p);
+        d[0] = 4.5; // a realized longer than planned
+        for mode in [Mode::Active, Mode::GifflerThompson, Mode::NonDelay] {
+            let setup = Setup {
+                reward: Reward::LowerBound,
+                ..Setup::new(0.0, mode)
+            };
+            let mut e = Episode::new(&p, &f, &d, &setup).unwrap();
+            // The critical path of shortest durations: a (3) then b (2), or c (5).
+            assert_eq!(e.bound, 5.0, "{mode:?}");
+            let mut obs = f.obs();
+            let (mut total, mut dense) = (0.0, 0);
+            while !e.is_done() {
+                e.observe(&mut obs);
+                let r = e.step(first_feasible(&obs)).unwrap();
+                dense += usize::from(r != 0.0);
+                total += r;
+            }
+            let expect = -(e.makespan() - 5.0) / f.scale;
+            assert!((total - expect).abs() < 1e-12, "{mode:?}: {total} vs {expect}");
+            assert!(dense >= 1 && e.bound == e.makespan(), "{mode:?}");
+        }
+    }
+
+    #[test]
     fn online_observations_show_expected_not_realized_ends() {
         let p = problem();
         let f = ProblemFeatures::new(&p);
         let mut d = points(&p);
         d[0] = 30.0; // a on W1 really takes 30, planned 3
-        let mut e = Episode::new(&p, &f, &d, 0.0, Mode::NonDelay).unwrap();
+        let mut e = Episode::new(&p, &f, &d, &Setup::new(0.0, Mode::NonDelay)).unwrap();
         let mut obs = f.obs();
         e.observe(&mut obs);
         // Start a on W1 (index 0); c on M2 is then still offered at time 0.
@@ -260,7 +385,7 @@ mod tests {
         let p = problem();
         let f = ProblemFeatures::new(&p);
         let d = points(&p);
-        let mut e = Episode::new(&p, &f, &d, 0.0, Mode::Active).unwrap();
+        let mut e = Episode::new(&p, &f, &d, &Setup::new(0.0, Mode::Active)).unwrap();
         // b waits for a: (b, W1) = index 2 is not offered.
         assert!(matches!(e.step(2), Err(SimError::BadAction { .. })));
     }

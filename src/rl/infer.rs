@@ -6,12 +6,14 @@ use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 
 use super::batch::Structure;
+use super::env::Setup;
 use super::features::{FeatureView, ProblemFeatures};
 use serde::{Deserialize, Serialize};
 
 use super::instances::{points, realize};
 use super::model::{Policy, PolicyConfig};
 use super::rollout::{self, Choice, Episodes};
+use super::train::Selected;
 use super::RlError;
 use crate::domain::{ExecutorKind, Subtask};
 use crate::sched::evaluate::{summarize, Robustness};
@@ -25,7 +27,7 @@ use crate::sched::solve::Planner;
 pub enum Decode {
     /// The most probable pair at every decision.
     Greedy,
-    /// The shortest of `k` sampled plans (seeded).
+    /// The shortest of the greedy plan and `k` sampled plans (seeded).
     Sample {
         /// Plans drawn.
         k: usize,
@@ -55,40 +57,41 @@ pub fn plan(
 ) -> Result<Plan, RlError> {
     let f = ProblemFeatures::of(p, features);
     let s = Structure::new(&f, device);
-    let done = match decode {
-        Decode::Greedy => rollout::run::<ChaCha8Rng>(
+    let setup = Setup::new(0.0, mode);
+    let greedy = |device: &Device| {
+        rollout::run::<ChaCha8Rng>(
             policy,
             p,
             &f,
             &s,
             &Episodes {
                 durations: &[points(p)],
-                lambda: 0.0,
-                mode,
+                setup,
             },
             Choice::Greedy,
             None,
             device,
-        )?,
-        Decode::Sample { k, seed } => {
-            let mut rng = ChaCha8Rng::seed_from_u64(seed);
-            let d = vec![points(p); k.max(1)];
-            rollout::run(
-                policy,
-                p,
-                &f,
-                &s,
-                &Episodes {
-                    durations: &d,
-                    lambda: 0.0,
-                    mode,
-                },
-                Choice::Sample(&mut rng),
-                None,
-                device,
-            )?
-        }
+        )
     };
+    let mut done = greedy(device)?;
+    if let Decode::Sample { k, seed } = decode {
+        // Best of the greedy plan and k samples: sampling never makes the plan worse.
+        let mut rng = ChaCha8Rng::seed_from_u64(seed);
+        let d = vec![points(p); k.max(1)];
+        done.extend(rollout::run(
+            policy,
+            p,
+            &f,
+            &s,
+            &Episodes {
+                durations: &d,
+                setup,
+            },
+            Choice::Sample(&mut rng),
+            None,
+            device,
+        )?);
+    }
     done.into_iter()
         .min_by(|a, b| a.makespan.total_cmp(&b.makespan))
         .map(|d| d.plan)
@@ -113,8 +116,7 @@ pub fn online(
         &s,
         &Episodes {
             durations: realizations,
-            lambda: 0.0,
-            mode: Mode::NonDelay,
+            setup: Setup::new(0.0, Mode::NonDelay),
         },
         Choice::Greedy,
         None,
@@ -146,6 +148,9 @@ pub struct PolicyMeta {
     pub parent: Option<String>,
     /// Iterations trained.
     pub iterations: usize,
+    /// The validated iterate shipped, for a run with `keep = "best"` (else the last).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub selected: Option<Selected>,
 }
 
 /// A trained policy with what it was trained on, as loaded from a `policies` artifact.

@@ -11,12 +11,12 @@ use burn::prelude::*;
 use rand::Rng;
 
 use super::batch::{graph, graph_mixed, Structure};
-use super::env::Episode;
+use super::env::{Episode, Setup};
 use super::features::{Obs, ProblemFeatures};
 use super::model::Policy;
 use crate::sched::plan::Plan;
 use crate::sched::problem::Problem;
-use crate::sched::sim::{Mode, SimError};
+use crate::sched::sim::SimError;
 
 use super::RlError;
 
@@ -90,10 +90,8 @@ pub fn pick<R: Rng>(log_probs: &[f32], mask: &[bool], choice: &mut Choice<'_, R>
 pub struct Episodes<'a> {
     /// Base durations per episode (task × executor, task-major).
     pub durations: &'a [Vec<f64>],
-    /// Weight of the uncertainty term in the reward.
-    pub lambda: f64,
-    /// Active (planning) or non-delay (online) decisions.
-    pub mode: Mode,
+    /// Decisions (active for planning, non-delay online) and reward.
+    pub setup: Setup,
 }
 
 /// One environment of a batch that may mix problems: its problem, features, structure
@@ -133,7 +131,7 @@ pub fn run<R: Rng>(
             durations: d,
         })
         .collect();
-    run_envs(policy, &envs, set.lambda, set.mode, choice, record, device)
+    run_envs(policy, &envs, &set.setup, choice, record, device)
 }
 
 /// Runs the episodes of `envs` (each its own problem, or shared) in lockstep to the end: one
@@ -143,8 +141,7 @@ pub fn run<R: Rng>(
 pub fn run_envs<R: Rng>(
     policy: &Policy,
     envs: &[Env<'_>],
-    lambda: f64,
-    mode: Mode,
+    setup: &Setup,
     mut choice: Choice<'_, R>,
     mut record: Option<&mut Vec<Vec<Transition>>>,
     device: &Device,
@@ -152,7 +149,7 @@ pub fn run_envs<R: Rng>(
     let b = envs.len();
     let mut episodes = envs
         .iter()
-        .map(|e| Episode::new(e.p, e.f, e.durations, lambda, mode))
+        .map(|e| Episode::new(e.p, e.f, e.durations, setup))
         .collect::<Result<Vec<_>, _>>()?;
     let mut obs: Vec<Obs> = envs.iter().map(|e| e.f.obs()).collect();
     let mut returns = vec![0.0f64; b];

@@ -24,12 +24,13 @@ use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 
 use super::batch::Structure;
-use super::config::TrainConfig;
-use super::features::{FeatureView, ProblemFeatures};
+use super::config::{Keep, TrainConfig};
+use super::env::Setup;
+use super::features::ProblemFeatures;
 use super::instances::{points, realize, Sampler};
 use super::model::{Policy, PolicyConfig};
 use super::ppo::{gae, update, Batch};
-use super::rollout::{self, Choice, Env, Episodes, Transition};
+use super::rollout::{self, Choice, Env, Transition};
 use super::tensorboard::EventWriter;
 use super::RlError;
 use crate::sched::dispatch::best_rule;
@@ -89,6 +90,18 @@ struct State {
     /// A warm start's validation of its initial weights, before the first update.
     #[serde(default)]
     start_validation: Option<Validation>,
+    /// With `keep = "best"`: the best validated iterate so far (its weights: best.bpk).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    best: Option<Selected>,
+}
+
+/// The iterate a `keep = "best"` run ships: the one with the lowest validation ratio.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Selected {
+    /// Its iteration (0: the warm start's initial weights).
+    pub iteration: usize,
+    /// Its validation.
+    pub validation: Validation,
 }
 
 /// A finished training run.
@@ -103,47 +116,89 @@ pub struct Trained {
     pub resumed_from: usize,
     /// For a warm start: the validation of the initial weights, before any update.
     pub start_validation: Option<Validation>,
+    /// With `keep = "best"`: the iterate shipped as `policy`.
+    pub selected: Option<Selected>,
 }
 
-/// The fixed validation instances of a config.
-pub fn validation_set(cfg: &TrainConfig, sampler: &Sampler<'_>) -> Result<Vec<Problem>, RlError> {
+/// A config's fixed validation instances, with what the greedy policy is measured against.
+pub struct ValidationSet {
+    problems: Vec<Problem>,
+    features: Vec<ProblemFeatures>,
+    points: Vec<Vec<f64>>,
+    /// Each problem's best dispatching-rule makespan (point durations).
+    best_rule: Vec<f64>,
+}
+
+/// The fixed validation instances of a config: drawn from its training distribution with a
+/// seed of their own.
+pub fn validation_set(
+    cfg: &TrainConfig,
+    sampler: &Sampler<'_>,
+) -> Result<ValidationSet, RlError> {
     let mut rng = ChaCha8Rng::seed_from_u64(cfg.seed ^ 0x7661_6c69_6461_7465);
-    (0..cfg.validation)
+    let problems = (0..cfg.validation)
         .map(|v| {
             let inst = sampler.instance(&mut rng, &format!("validation-{v}"))?;
             Ok(Problem::new(&inst).map_err(super::instances::InstanceDrawError::from)?)
         })
-        .collect()
+        .collect::<Result<Vec<_>, RlError>>()?;
+    let best_rule = problems
+        .iter()
+        .map(|p| Ok(best_rule(p, SimOptions::default())?.1.makespan()))
+        .collect::<Result<Vec<f64>, RlError>>()?;
+    Ok(ValidationSet {
+        features: problems
+            .iter()
+            .map(|p| ProblemFeatures::of(p, cfg.features))
+            .collect(),
+        points: problems.iter().map(points).collect(),
+        problems,
+        best_rule,
+    })
 }
 
-/// Greedy policy vs best dispatching rule on each problem.
+/// Greedy policy vs best dispatching rule on each problem, all planned in one lockstep batch.
 pub fn validate(
     policy: &Policy,
-    set: &[Problem],
-    lambda: f64,
+    set: &ValidationSet,
     mode: Mode,
-    features: FeatureView,
     device: &Device,
 ) -> Result<Validation, RlError> {
-    let (mut ratio, mut pm, mut bm) = (0.0, 0.0, 0.0);
-    for p in set {
-        let f = ProblemFeatures::of(p, features);
-        let s = Structure::new(&f, device);
-        let d = vec![points(p)];
-        let set = Episodes {
-            durations: &d,
-            lambda,
-            mode,
-        };
-        let got =
-            rollout::run::<ChaCha8Rng>(policy, p, &f, &s, &set, Choice::Greedy, None, device)?;
-        let mk = got[0].makespan;
-        let (_, best) = best_rule(p, SimOptions::default())?;
-        ratio += mk / best.makespan();
-        pm += mk;
-        bm += best.makespan();
+    if set.problems.is_empty() {
+        return Ok(Validation {
+            ratio_to_best_rule: 0.0,
+            policy_makespan: 0.0,
+            best_rule_makespan: 0.0,
+        });
     }
-    let n = set.len().max(1) as f64;
+    let structures: Vec<Structure> = set
+        .features
+        .iter()
+        .map(|f| Structure::new(f, device))
+        .collect();
+    let envs: Vec<Env<'_>> = (0..set.problems.len())
+        .map(|q| Env {
+            p: &set.problems[q],
+            f: &set.features[q],
+            s: &structures[q],
+            durations: &set.points[q],
+        })
+        .collect();
+    let got = rollout::run_envs::<ChaCha8Rng>(
+        policy,
+        &envs,
+        &Setup::new(0.0, mode),
+        Choice::Greedy,
+        None,
+        device,
+    )?;
+    let (mut ratio, mut pm, mut bm) = (0.0, 0.0, 0.0);
+    for (done, &best) in got.iter().zip(&set.best_rule) {
+        ratio += done.makespan / best;
+        pm += done.makespan;
+        bm += best;
+    }
+    let n = set.problems.len() as f64;
     Ok(Validation {
         ratio_to_best_rule: ratio / n,
         policy_makespan: pm / n,
@@ -379,6 +434,7 @@ fn append_logs(files: &RunFiles, m: &IterationMetrics) -> Result<(), RlError> {
 fn save_checkpoint(
     files: &RunFiles,
     policy: &Policy,
+    best: Option<&Policy>,
     optim: &ModuleOptimizer,
     state: &State,
 ) -> Result<(), RlError> {
@@ -392,6 +448,9 @@ fn save_checkpoint(
     }
     fs::create_dir_all(&tmp).map_err(RlError::io(&tmp))?;
     save_policy(policy, &tmp.join("policy.bpk"))?;
+    if let Some(best) = best {
+        save_policy(best, &tmp.join("best.bpk"))?;
+    }
     let opt_path = tmp.join("optimizer.bpk");
     optim
         .save(&opt_path)
@@ -417,12 +476,16 @@ pub fn checkpoint_iteration(run_dir: &Path) -> Option<usize> {
         .map(|s| s.iterations_done)
 }
 
+/// What a checkpoint restores: the weights, the best validated weights so far (with `keep =
+/// "best"`), the optimizer and the state.
+type Restored = (Policy, Option<Policy>, ModuleOptimizer, State);
+
 fn load_checkpoint(
     files: &RunFiles,
     cfg: &TrainConfig,
     net: &PolicyConfig,
     device: &Device,
-) -> Result<(Policy, ModuleOptimizer, State), RlError> {
+) -> Result<Restored, RlError> {
     let dir = files.checkpoint();
     let state_path = dir.join("state.json");
     let text = fs::read_to_string(&state_path).map_err(RlError::io(&state_path))?;
@@ -435,11 +498,15 @@ fn load_checkpoint(
         )));
     }
     let policy = load_policy(net, &dir.join("policy.bpk"), device)?;
+    let best = match state.best {
+        Some(_) => Some(load_policy(net, &dir.join("best.bpk"), device)?.valid()),
+        None => None,
+    };
     let opt_path = dir.join("optimizer.bpk");
     let optim = optimizer(cfg)
         .load(&opt_path)
         .map_err(|e| record_err(&opt_path, e))?;
-    Ok((policy, optim, state))
+    Ok((policy, best, optim, state))
 }
 
 fn now_unix() -> f64 {
@@ -480,33 +547,38 @@ pub fn train(
     let train_device = device.clone().autodiff();
     let net = cfg.policy();
     let validation = validation_set(cfg, sampler)?;
-    let (mut policy, mut optim, mut state) = if opts.resume && files.checkpoint().exists() {
-        let (p, o, s) = load_checkpoint(&files, cfg, &net, &train_device)?;
-        (p, o, s)
+    let (mut policy, mut best, mut optim, mut state) = if opts.resume && files.checkpoint().exists()
+    {
+        load_checkpoint(&files, cfg, &net, &train_device)?
     } else {
         train_device.seed(cfg.seed);
         let (policy, start_validation) = match opts.init {
             Some(weights) => {
                 let p = load_policy(&net, weights, &train_device)?;
-                let v = validate(
-                    &p.valid(),
-                    &validation,
-                    cfg.lambda,
-                    cfg.mode,
-                    cfg.features,
-                    device,
-                )?;
+                let v = validate(&p.valid(), &validation, cfg.mode, device)?;
                 (p, Some(v))
             }
             None => (net.init(&train_device), None),
+        };
+        // A warm start's initial weights are the first candidate of a best-keeping run.
+        let (best, selected) = match (&start_validation, cfg.keep) {
+            (Some(v), Keep::Best) => (
+                Some(policy.valid()),
+                Some(Selected {
+                    iteration: 0,
+                    validation: v.clone(),
+                }),
+            ),
+            _ => (None, None),
         };
         let state = State {
             config: cfg.clone(),
             iterations_done: 0,
             metrics: Vec::new(),
             start_validation,
+            best: selected,
         };
-        (policy, optimizer(cfg), state)
+        (policy, best, optimizer(cfg), state)
     };
     let resumed_from = state.iterations_done;
     // The live logs restart from what the checkpoint knows.
@@ -563,8 +635,7 @@ pub fn train(
         let done = rollout::run_envs(
             &actor,
             &envs,
-            cfg.lambda,
-            cfg.mode,
+            &cfg.setup(),
             Choice::Sample(&mut rng),
             Some(&mut traj),
             device,
@@ -609,17 +680,22 @@ pub fn train(
         );
         let iteration = t + 1;
         let validation = if iteration % cfg.validate_every == 0 || iteration == cfg.iterations {
-            Some(validate(
-                &policy.valid(),
-                &validation,
-                cfg.lambda,
-                cfg.mode,
-                cfg.features,
-                device,
-            )?)
+            Some(validate(&policy.valid(), &validation, cfg.mode, device)?)
         } else {
             None
         };
+        if let (Some(v), Keep::Best) = (&validation, cfg.keep) {
+            let better = state.best.as_ref().is_none_or(|b| {
+                v.ratio_to_best_rule < b.validation.ratio_to_best_rule
+            });
+            if better {
+                best = Some(policy.valid());
+                state.best = Some(Selected {
+                    iteration,
+                    validation: v.clone(),
+                });
+            }
+        }
         let e = done.len().max(1) as f64;
         let m = IterationMetrics {
             iteration,
@@ -642,7 +718,7 @@ pub fn train(
         state.metrics.push(m);
         state.iterations_done = iteration;
         if iteration % cfg.checkpoint_every == 0 || iteration == cfg.iterations {
-            save_checkpoint(&files, &policy, &optim, &state)?;
+            save_checkpoint(&files, &policy, best.as_ref(), &optim, &state)?;
         }
         if opts.stop_after == Some(iteration) && iteration < cfg.iterations {
             return Err(RlError::Invalid(format!(
@@ -650,12 +726,17 @@ pub fn train(
             )));
         }
     }
+    let shipped = match (cfg.keep, best) {
+        (Keep::Best, Some(best)) => best,
+        _ => policy.valid(),
+    };
     Ok(Trained {
-        policy: policy.valid(),
+        policy: shipped,
         net,
         metrics: state.metrics,
         resumed_from,
         start_validation: state.start_validation,
+        selected: state.best,
     })
 }
 
@@ -700,6 +781,78 @@ mod tests {
         .unwrap();
         let w = weights(&out.policy);
         (out, w)
+    }
+
+    /// A `keep = "best"` job-shop run in Giffler–Thompson mode with the lower-bound reward,
+    /// validated every iteration.
+    fn best_run(dir: &Path, opts: RunOptions<'_>) -> (Result<Trained, RlError>, TrainConfig) {
+        let mut cfg = TrainConfig {
+            iterations: 5,
+            envs: 2,
+            problems: 2,
+            validate_every: 1,
+            checkpoint_every: 1,
+            validation: 3,
+            keep: Keep::Best,
+            reward: super::super::env::Reward::LowerBound,
+            mode: Mode::GifflerThompson,
+            ..TrainConfig::default()
+        };
+        cfg.instances.family = Family::Fjsp;
+        cfg.instances.jobs = Range(3, 5);
+        cfg.instances.machines = Range(2, 3);
+        cfg.ppo.minibatch = 16;
+        cfg.ppo.lr = 3e-3; // so the validation moves within 5 iterations
+        let (table, executors) = (calibration_table(), ExecutorConfig::default());
+        let sampler = Sampler {
+            ranges: &cfg.instances,
+            table: &table,
+            executors: &executors,
+        };
+        let out = train(&cfg, &sampler, dir, opts, &Device::flex(), &mut |_| {});
+        (out, cfg)
+    }
+
+    #[test]
+    fn keep_best_ships_the_best_validated_iterate_and_resumes_to_the_same() {
+        let a = tempfile::tempdir().unwrap();
+        let (whole, cfg) = best_run(a.path(), RunOptions::default());
+        let whole = whole.unwrap();
+        let ratios: Vec<f64> = whole
+            .metrics
+            .iter()
+            .map(|m| m.validation.as_ref().unwrap().ratio_to_best_rule)
+            .collect();
+        let best = (0..ratios.len())
+            .reduce(|b, i| if ratios[i] < ratios[b] { i } else { b })
+            .unwrap();
+        let selected = whole.selected.clone().unwrap();
+        assert_eq!(selected.iteration, best + 1, "{ratios:?}");
+        // The shipped weights are that iterate's: they score its validation again.
+        let (table, executors) = (calibration_table(), ExecutorConfig::default());
+        let sampler = Sampler {
+            ranges: &cfg.instances,
+            table: &table,
+            executors: &executors,
+        };
+        let set = validation_set(&cfg, &sampler).unwrap();
+        let again = validate(&whole.policy, &set, cfg.mode, &Device::flex()).unwrap();
+        assert_eq!(again, selected.validation);
+        // Killed after iteration 3 and resumed: the same iterate, the same weights.
+        let b = tempfile::tempdir().unwrap();
+        let stop = RunOptions {
+            stop_after: Some(3),
+            ..RunOptions::default()
+        };
+        assert!(best_run(b.path(), stop).0.is_err());
+        let resume = RunOptions {
+            resume: true,
+            ..RunOptions::default()
+        };
+        let resumed = best_run(b.path(), resume).0.unwrap();
+        assert_eq!(resumed.resumed_from, 3);
+        assert_eq!(resumed.selected, whole.selected);
+        assert_eq!(weights(&resumed.policy), weights(&whole.policy));
     }
 
     #[test]

@@ -14,7 +14,7 @@ use serde_json::{json, Value};
 
 use super::batch::{graph, Structure};
 use super::config::TrainConfig;
-use super::env::Episode;
+use super::env::{Episode, Setup};
 use super::features::{Obs, ProblemFeatures};
 use super::instances::{points, realize};
 use super::model::{Adjacency, Graph, Policy, Precedence};
@@ -144,7 +144,7 @@ pub fn export(p: &Problem, cfg: &TrainConfig, device: &Device) -> Result<Value, 
     let s = Structure::new(&f, device);
     // The forward case: the first decision of a plan on point durations.
     let mut first = f.obs();
-    Episode::new(p, &f, &points(p), cfg.lambda, Mode::Active)?.observe(&mut first);
+    Episode::new(p, &f, &points(p), &Setup::new(cfg.lambda, Mode::Active))?.observe(&mut first);
     let g = graph(&f, &s, &[&first], device);
     let out = policy.forward(&g);
     let forward = json!({
@@ -163,8 +163,7 @@ pub fn export(p: &Problem, cfg: &TrainConfig, device: &Device) -> Result<Value, 
         &s,
         &Episodes {
             durations: &d,
-            lambda: cfg.lambda,
-            mode: Mode::Active,
+            setup: Setup::new(cfg.lambda, Mode::Active),
         },
         Choice::Sample(&mut rng),
         Some(&mut traj),

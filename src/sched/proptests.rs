@@ -118,7 +118,7 @@ proptest! {
         let lb = lower_bound(&p).value;
         let mut best_heuristic = f64::INFINITY;
         for r in DispatchRule::ALL {
-            for mode in [Mode::NonDelay, Mode::Active] {
+            for mode in [Mode::NonDelay, Mode::Active, Mode::GifflerThompson] {
                 for safety in [false, true] {
                     let plan = super::sim::plan(&p, SimOptions { mode, safety, fatigue: None }, &mut super::dispatch::RuleDispatcher::new(&p, r)).unwrap();
                     prop_assert!(feasible(&inst, &p, &plan), "{r} {mode:?} safety={safety}");
@@ -137,6 +137,9 @@ proptest! {
         if p.n_tasks() <= 5 && p.n_execs() <= 2 {
             let sim = super::sim::Sim::new(&p, SimOptions { mode: Mode::Active, ..Default::default() });
             prop_assert!((brute(&sim) - e.makespan).abs() < 1e-9, "bnb {} vs exhaustive", e.makespan);
+            // The Giffler–Thompson pairs still reach an optimal schedule.
+            let gt = super::sim::Sim::new(&p, SimOptions { mode: Mode::GifflerThompson, ..Default::default() });
+            prop_assert!((brute(&gt) - e.makespan).abs() < 1e-9, "bnb {} vs exhaustive Giffler-Thompson", e.makespan);
         }
         let retimed = e.plan.retime(&p);
         prop_assert!(retimed.makespan() <= e.makespan + 1e-9);

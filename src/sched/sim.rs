@@ -6,7 +6,11 @@
 //! - **non-delay**: ready tasks (all predecessors finished) × idle capable executors, starting now;
 //!   time advances to the next completion when no pair is eligible;
 //! - **active**: tasks whose predecessors are all *scheduled* × every capable executor, busy or not,
-//!   starting at max(predecessors' end, executor free); it reaches every active schedule.
+//!   starting at max(predecessors' end, executor free); it reaches every active schedule;
+//! - **Giffler–Thompson**: the active pairs whose start is before the earliest completion among
+//!   them. Any other pair could wait for that completion without delaying anyone, so the set
+//!   still reaches every active schedule (the optimum among them) with far fewer choices: on
+//!   Brandimarte's mk09/10 a handful of pairs instead of 50–60.
 //!
 //! Options (off by default): worker fatigue inflates a worker's duration with the time it has
 //! worked; the safety rule keeps a worker and a robot out of the same zone at the same time.
@@ -25,6 +29,16 @@ pub enum Mode {
     NonDelay,
     /// Scheduled-predecessor tasks × all capable executors, start as early as possible.
     Active,
+    /// The active pairs that start before the earliest completion among them.
+    GifflerThompson,
+}
+
+impl Mode {
+    /// Whether decisions place tasks ahead of time at their earliest start (active and
+    /// Giffler–Thompson), rather than on idle executors now (non-delay).
+    pub fn plans_ahead(self) -> bool {
+        self != Mode::NonDelay
+    }
 }
 
 fn d_rate() -> f64 {
@@ -176,7 +190,7 @@ impl<'p> Sim<'p> {
     /// A fresh simulator at time 0.
     pub fn new(p: &'p Problem, opt: SimOptions) -> Self {
         let (n, m) = (p.n_tasks(), p.n_execs());
-        let zone_iv = if opt.safety && opt.mode == Mode::Active {
+        let zone_iv = if opt.safety && opt.mode.plans_ahead() {
             vec![Vec::with_capacity(n); p.n_zones]
         } else {
             Vec::new()
@@ -283,7 +297,8 @@ impl<'p> Sim<'p> {
     /// End of a finished task (non-delay), or of a scheduled one (active, where ends are planned).
     pub fn known_end(&self, i: usize) -> Option<f64> {
         match (self.state[i], self.opt.mode) {
-            (TaskState::Finished, _) | (TaskState::Scheduled, Mode::Active) => Some(self.end[i]),
+            (TaskState::Finished, _) => Some(self.end[i]),
+            (TaskState::Scheduled, mode) if mode.plans_ahead() => Some(self.end[i]),
             _ => None,
         }
     }
@@ -293,9 +308,10 @@ impl<'p> Sim<'p> {
     }
     /// Whether every task is scheduled (and, non-delay, finished).
     pub fn is_done(&self) -> bool {
-        match self.opt.mode {
-            Mode::Active => self.scheduled == self.p.n_tasks(),
-            Mode::NonDelay => self.finished == self.p.n_tasks(),
+        if self.opt.mode.plans_ahead() {
+            self.scheduled == self.p.n_tasks()
+        } else {
+            self.finished == self.p.n_tasks()
         }
     }
     /// Largest end among scheduled tasks (the partial makespan; uses committed durations).
@@ -318,12 +334,13 @@ impl<'p> Sim<'p> {
             });
         }
         let d = self.inflate(k, base);
-        let s = match self.opt.mode {
-            Mode::NonDelay => self.now,
-            Mode::Active => self.earliest_start(i, k, d),
+        let s = if self.opt.mode.plans_ahead() {
+            self.earliest_start(i, k, d)
+        } else {
+            self.now
         };
         self.commit(i, k, s, d);
-        if self.opt.mode == Mode::Active {
+        if self.opt.mode.plans_ahead() {
             self.release_after_schedule(i);
         }
         self.refresh();
@@ -354,10 +371,7 @@ impl<'p> Sim<'p> {
 
     #[inline]
     fn inflate(&self, k: usize, base: f64) -> f64 {
-        match self.opt.fatigue {
-            Some(f) if self.p.is_human(k) => base * f.factor(self.worked[k]),
-            _ => base,
-        }
+        inflated(self.p, self.opt.fatigue, &self.worked, k, base)
     }
 
     fn commit(&mut self, i: usize, k: usize, s: f64, d: f64) {
@@ -483,9 +497,10 @@ impl<'p> Sim<'p> {
                 let start = match self.opt.mode {
                     Mode::NonDelay if self.running[k] != NONE || !self.zone_clear(i, k) => continue,
                     Mode::NonDelay => self.now,
-                    Mode::Active => self.earliest_start(i, k, self.inflate(k, p.dur(i, k))),
+                    Mode::Active | Mode::GifflerThompson => {
+                        self.earliest_start(i, k, self.inflate(k, p.dur(i, k)))
+                    }
                 };
-                self.mask[i * m + k] = true;
                 self.pairs.push(Pair {
                     task: i as u32,
                     executor: k as u32,
@@ -493,6 +508,31 @@ impl<'p> Sim<'p> {
                 });
             }
         }
+        if self.opt.mode == Mode::GifflerThompson {
+            // Keep the pairs that start before the earliest completion, and those that attain
+            // it (a zero-length pair starts at its own completion).
+            let (fatigue, worked) = (self.opt.fatigue, &self.worked);
+            let end = |q: &Pair| {
+                let (i, k) = (q.task as usize, q.executor as usize);
+                q.start + inflated(p, fatigue, worked, k, p.dur(i, k))
+            };
+            let first = self.pairs.iter().map(end).fold(f64::INFINITY, f64::min);
+            let mut pairs = std::mem::take(&mut self.pairs); // no allocation
+            pairs.retain(|q| q.start < first || end(q) <= first);
+            self.pairs = pairs;
+        }
+        for q in &self.pairs {
+            self.mask[q.task as usize * m + q.executor as usize] = true;
+        }
+    }
+}
+
+/// Executor `k`'s duration for `base`, after fatigue.
+#[inline]
+fn inflated(p: &Problem, fatigue: Option<Fatigue>, worked: &[f64], k: usize, base: f64) -> f64 {
+    match fatigue {
+        Some(f) if p.is_human(k) => base * f.factor(worked[k]),
+        _ => base,
     }
 }
 
@@ -608,6 +648,47 @@ mod tests {
                 && starts.contains(&(1, 0, 3.0))
         );
         let plan = run(&mut sim, &mut First, &mut |i, k| p.dur(i, k)).unwrap();
+        assert_eq!(plan.makespan(), 10.0);
+    }
+
+    #[test]
+    fn giffler_thompson_offers_the_active_pairs_that_start_before_the_first_completion() {
+        let p = two_chains();
+        let opt = |mode| SimOptions {
+            mode,
+            ..Default::default()
+        };
+        let (mut active, mut gt) = (
+            Sim::new(&p, opt(Mode::Active)),
+            Sim::new(&p, opt(Mode::GifflerThompson)),
+        );
+        // a@M1 (0–3) and c@M1 (0–5) both start before the first completion, 3.
+        assert_eq!(gt.pairs(), active.pairs());
+        active.step(0, 3.0).unwrap();
+        gt.step(0, 3.0).unwrap();
+        // Then b@M1 3–5, b@M2 3–7, c@M1 3–8: all start at 3 < 5.
+        assert_eq!(gt.pairs().len(), 3);
+        active.step(0, 2.0).unwrap(); // b on M1, free at 5
+        gt.step(0, 2.0).unwrap();
+        // Only c@M1 (5–10) is left either way.
+        assert_eq!(gt.pairs(), active.pairs());
+        // Once a takes M1 for 0–9, b@M1 would start at 9, after d@M2 ends at 5: not offered.
+        let json = r#"{"name":"gt","tasks":[{"id":"a"},{"id":"b"},{"id":"d"}],
+          "executors":[{"id":"M1","kind":"machine"},{"id":"M2","kind":"machine"}],
+          "durations":[{"task":"a","executor":"M1","point":9},{"task":"b","executor":"M1","point":1},
+                       {"task":"d","executor":"M2","point":5}]}"#;
+        let q = Problem::new(&Instance::from_json(json).unwrap()).unwrap();
+        let (mut active, mut gt) = (
+            Sim::new(&q, opt(Mode::Active)),
+            Sim::new(&q, opt(Mode::GifflerThompson)),
+        );
+        active.step(0, 9.0).unwrap();
+        gt.step(0, 9.0).unwrap();
+        assert_eq!(active.pairs().len(), 2);
+        let offered: Vec<(u32, f64)> = gt.pairs().iter().map(|q| (q.task, q.start)).collect();
+        assert_eq!(offered, vec![(2, 0.0)]);
+        assert!(!gt.mask()[q.n_execs()], "b@M1 is masked");
+        let plan = run(&mut gt, &mut First, &mut |i, k| q.dur(i, k)).unwrap();
         assert_eq!(plan.makespan(), 10.0);
     }
 
