@@ -141,12 +141,12 @@ fn a_resumed_run_ends_with_the_weights_of_an_uninterrupted_one() {
         resumed == whole,
         "resumed weights differ from the uninterrupted run's"
     );
-    // Same rewards and losses row for row (the seconds column is wall time).
+    // Same rewards and losses row for row (the three seconds columns are wall time).
     let strip = |csv: &str| -> Vec<String> {
         csv.lines()
             .map(|l| {
                 let f: Vec<&str> = l.split(',').collect();
-                [&f[..11], &f[12..]].concat().join(",")
+                [&f[..11], &f[14..]].concat().join(",")
             })
             .collect()
     };

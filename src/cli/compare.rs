@@ -138,28 +138,35 @@ fn fjsp(
         dir.display(),
         cfg.samples
     );
-    let (mut g, mut s) = (0.0, 0.0);
+    let (mut g, mut s, mut gt, mut st) = (0.0, 0.0, 0.0, 0.0);
     for r in &rows {
         g += r.greedy_gap;
         s += r.sampled_gap;
+        gt += r.greedy_seconds;
+        st += r.sampled_seconds;
         let _ = writeln!(
             human,
-            "  {:<6} bks {:>5}  greedy {:>6} ({:>6.2}%)  sampled {:>6} ({:>6.2}%)",
+            "  {:<6} bks {:>5}  greedy {:>6} ({:>6.2}%, {:>6.3} s)  sampled {:>6} ({:>6.2}%, {:>7.2} s)",
             r.instance,
             r.bks,
             r.greedy,
             100.0 * r.greedy_gap,
+            r.greedy_seconds,
             r.sampled,
-            100.0 * r.sampled_gap
+            100.0 * r.sampled_gap,
+            r.sampled_seconds
         );
     }
     let n = rows.len().max(1) as f64;
     let _ = writeln!(
         human,
-        "  mean gap: greedy {:.2}%, best of {} {:.2}%",
+        "  mean gap: greedy {:.2}%, best of {} {:.2}%; mean time: greedy {:.3} s, best of {} {:.2} s",
         100.0 * g / n,
         cfg.samples,
-        100.0 * s / n
+        100.0 * s / n,
+        gt / n,
+        cfg.samples,
+        st / n
     );
     printer.result(
         "compare",

@@ -23,9 +23,11 @@ use crate::sched::dispatch::best_rule;
 use crate::sched::durations::DurationTable;
 use crate::sched::evaluate::{monte_carlo, summarize, McConfig, Realizations};
 use crate::sched::execute::ExecOptions;
+use crate::sched::check::{check, CheckOptions};
 use crate::sched::fjsp;
 use crate::sched::ga;
 use crate::sched::problem::Problem;
+use crate::sched::schedule::Schedule;
 use crate::sched::sim::SimOptions;
 use crate::sched::team::Team;
 
@@ -215,6 +217,10 @@ pub struct FjspRow {
     pub greedy_gap: f64,
     /// Gap of the sampled plan.
     pub sampled_gap: f64,
+    /// Wall time of the greedy plan (s).
+    pub greedy_seconds: f64,
+    /// Wall time of the best-of-K plan, greedy included (s).
+    pub sampled_seconds: f64,
 }
 
 /// Greedy and best-of-`samples` gaps of the policy on `mk01.fjs` … `mk10.fjs` in `dir`.
@@ -233,11 +239,29 @@ pub fn fjsp_gaps(
         let inst = fjsp::parse_fjs(name, &text).with_context(|| format!("{}", path.display()))?;
         let p = Problem::new(&inst)?;
         loaded.check(&p)?;
-        let greedy = loaded.plan(&p, Decode::Greedy, device)?.makespan();
-        let sampled = loaded
-            .plan(&p, Decode::Sample { k: samples, seed }, device)?
-            .makespan();
+        let timed = |decode: Decode| -> anyhow::Result<(f64, f64)> {
+            let started = std::time::Instant::now();
+            let plan = loaded.plan(&p, decode, device)?;
+            let seconds = started.elapsed().as_secs_f64();
+            // Every plan the policy returns passes the independent checker.
+            let s = Schedule::from_plan(&p, &plan, "policy", name, None);
+            let violations = check(&inst, &s, CheckOptions::default());
+            if let Some(v) = violations.first() {
+                anyhow::bail!(
+                    "{}: the policy's plan is infeasible ({} violations), first: {v}; \
+                     this is a bug in hrc, please report it with the policy id {}",
+                    path.display(),
+                    violations.len(),
+                    loaded.id
+                );
+            }
+            Ok((plan.makespan(), seconds))
+        };
+        let (greedy, greedy_seconds) = timed(Decode::Greedy)?;
+        let (sampled, sampled_seconds) = timed(Decode::Sample { k: samples, seed })?;
         rows.push(FjspRow {
+            greedy_seconds,
+            sampled_seconds,
             instance: name.into(),
             bks,
             greedy,

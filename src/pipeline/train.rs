@@ -505,6 +505,9 @@ mod tests {
             tasks: 1,
             executors: 1,
             seconds: 0.0,
+            rollout_seconds: 0.0,
+            update_seconds: 0.0,
+            transitions: 0,
             wall_time: 0.0,
             validation: None,
         }

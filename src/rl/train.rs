@@ -75,6 +75,15 @@ pub struct IterationMetrics {
     pub executors: usize,
     /// Seconds the iteration took.
     pub seconds: f64,
+    /// Of which rolling out the episodes.
+    #[serde(default)]
+    pub rollout_seconds: f64,
+    /// Of which the PPO update.
+    #[serde(default)]
+    pub update_seconds: f64,
+    /// Decisions taken in the rollout (the transitions the update learns from).
+    #[serde(default)]
+    pub transitions: usize,
     /// Seconds since the Unix epoch when it ended (for TensorBoard's time axis).
     pub wall_time: f64,
     /// Validation, on the iterations that ran one.
@@ -296,6 +305,9 @@ struct CsvRow {
     executors: usize,
     /// Milliseconds are all a person reads.
     seconds: String,
+    rollout_seconds: String,
+    update_seconds: String,
+    transitions: usize,
     validation_ratio: Option<f64>,
     validation_policy_makespan: Option<f64>,
     validation_best_rule_makespan: Option<f64>,
@@ -317,6 +329,9 @@ impl CsvRow {
             tasks: m.tasks,
             executors: m.executors,
             seconds: format!("{:.3}", m.seconds),
+            rollout_seconds: format!("{:.3}", m.rollout_seconds),
+            update_seconds: format!("{:.3}", m.update_seconds),
+            transitions: m.transitions,
             validation_ratio: v.map(|v| v.ratio_to_best_rule),
             validation_policy_makespan: v.map(|v| v.policy_makespan),
             validation_best_rule_makespan: v.map(|v| v.best_rule_makespan),
@@ -326,7 +341,7 @@ impl CsvRow {
 
 /// The columns of `metrics.csv`: [`CsvRow`]'s fields (a test keeps them equal), written even
 /// when there are no rows yet.
-const CSV_COLUMNS: [&str; 15] = [
+const CSV_COLUMNS: [&str; 18] = [
     "iteration",
     "reward",
     "makespan",
@@ -339,6 +354,9 @@ const CSV_COLUMNS: [&str; 15] = [
     "tasks",
     "executors",
     "seconds",
+    "rollout_seconds",
+    "update_seconds",
+    "transitions",
     "validation_ratio",
     "validation_policy_makespan",
     "validation_best_rule_makespan",
@@ -380,6 +398,12 @@ fn scalars(m: &IterationMetrics) -> Vec<(&'static str, f64)> {
         ("ppo/approx_kl", m.approx_kl),
         ("ppo/clip_fraction", m.clip_fraction),
         ("time/iteration_seconds", m.seconds),
+        ("time/rollout_seconds", m.rollout_seconds),
+        ("time/update_seconds", m.update_seconds),
+        (
+            "time/rollout_steps_per_second",
+            m.transitions as f64 / m.rollout_seconds.max(1e-9),
+        ),
     ];
     if let Some(val) = &m.validation {
         v.push(("validation/ratio_to_best_rule", val.ratio_to_best_rule));
@@ -710,6 +734,9 @@ pub fn train(
             tasks: problems.iter().map(Problem::n_tasks).sum::<usize>() / problems.len(),
             executors: problems.iter().map(Problem::n_execs).sum::<usize>() / problems.len(),
             seconds: started.elapsed().as_secs_f64(),
+            rollout_seconds: rollout_s,
+            update_seconds: update_s,
+            transitions: batch.transitions.len(),
             wall_time: now_unix(),
             validation,
         };
@@ -885,6 +912,9 @@ mod tests {
             tasks: 30,
             executors: 4,
             seconds: 0.12345,
+            rollout_seconds: 0.02,
+            update_seconds: 0.1,
+            transitions: 240,
             wall_time: 1.0,
             validation,
         }
@@ -902,7 +932,7 @@ mod tests {
         assert_eq!(lines.next().unwrap(), CSV_COLUMNS.join(","));
         assert_eq!(
             lines.next().unwrap(),
-            "1,-1.25,900.5,12.0,0.01,0.2,1.5,0.003,0.1,30,4,0.123,,,"
+            "1,-1.25,900.5,12.0,0.01,0.2,1.5,0.003,0.1,30,4,0.123,0.020,0.100,240,,,"
         );
         assert!(lines.next().unwrap().ends_with(",0.98,880.0,897.5"));
         // The header serde would write is the one written for an empty file.
