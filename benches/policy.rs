@@ -7,9 +7,9 @@ mod common;
 use burn::prelude::*;
 use common::rebar15;
 use criterion::{criterion_group, criterion_main, Criterion, Throughput};
-use hrc::rl::env::Setup;
 use hrc::rl::batch::{graph, Structure};
 use hrc::rl::config::TrainConfig;
+use hrc::rl::env::Setup;
 use hrc::rl::features::FeatureView;
 use hrc::rl::features::ProblemFeatures;
 use hrc::rl::infer::{plan, Decode};
@@ -40,9 +40,14 @@ fn inference(c: &mut Criterion) {
     // The first decision of a plan (its feasible pairs offered), as the PyTorch twin runs it:
     // with the graph built from the observation each time, and on a prebuilt graph.
     let mut first = f.obs();
-    hrc::rl::env::Episode::new(&p, &f, &hrc::rl::instances::points(&p), &Setup::new(0.5, Mode::Active))
-        .expect("episode")
-        .observe(&mut first);
+    hrc::rl::env::Episode::new(
+        &p,
+        &f,
+        &hrc::rl::instances::points(&p),
+        &Setup::new(0.5, Mode::Active),
+    )
+    .expect("episode")
+    .observe(&mut first);
     c.bench_function("policy_forward_15x15_batch1_first_decision", |b| {
         b.iter(|| {
             black_box(policy.forward(&graph(&f, &s, &[&first], &device)))

@@ -177,3 +177,52 @@ fn export_batch_writes_what_the_twin_reads() {
         );
     }
 }
+
+#[test]
+fn random_job_shops_are_written_as_fjs_files_that_schedule_and_never_overwrite() {
+    let dir = Dir::new();
+    dir.run(&[
+        "debug",
+        "random-fjsp",
+        "--jobs",
+        "4",
+        "--machines",
+        "3",
+        "--count",
+        "2",
+        "--seed",
+        "9",
+        "--out",
+        "shops",
+    ])
+    .ok();
+    let first = std::fs::read_to_string(dir.join("shops/r4x3-1.fjs")).unwrap();
+    let second = std::fs::read_to_string(dir.join("shops/r4x3-2.fjs")).unwrap();
+    assert!(first.starts_with("4 3\n") && first != second, "{first}");
+    let data = dir
+        .run(&[
+            "--json",
+            "schedule",
+            "--instance",
+            "shops/r4x3-1.fjs",
+            "--method",
+            "eft",
+        ])
+        .json_data();
+    assert!(data["makespan"].as_f64().unwrap() > 0.0, "{data}");
+    let again = dir.run(&[
+        "debug",
+        "random-fjsp",
+        "--jobs",
+        "4",
+        "--machines",
+        "3",
+        "--out",
+        "shops",
+    ]);
+    assert!(again.user_error().contains("exists"), "{}", again.stderr());
+    assert_eq!(
+        std::fs::read_to_string(dir.join("shops/r4x3-1.fjs")).unwrap(),
+        first
+    );
+}

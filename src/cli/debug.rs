@@ -22,6 +22,51 @@ pub struct WriteArtifact {
     pub chunk_delay_ms: u64,
 }
 
+/// Writes `count` random job shops of `jobs` × `machines` as `.fjs` files into `out`, never
+/// over an existing file.
+pub fn random_fjsp(
+    printer: &Printer,
+    jobs: u32,
+    machines: u32,
+    count: u32,
+    seed: u64,
+    out: &Path,
+) -> anyhow::Result<()> {
+    use rand::SeedableRng;
+    if jobs == 0 || machines == 0 {
+        anyhow::bail!("a job shop needs at least 1 job and 1 machine, found --jobs {jobs} --machines {machines}");
+    }
+    std::fs::create_dir_all(out).map_err(|e| anyhow::anyhow!("creating {}: {e}", out.display()))?;
+    let mut written = Vec::new();
+    for k in 1..=count {
+        let name = format!("r{jobs}x{machines}-{k}");
+        let path = out.join(format!("{name}.fjs"));
+        if path.exists() {
+            anyhow::bail!(
+                "{} exists; choose another --out folder or remove it",
+                path.display()
+            );
+        }
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
+        rng.set_stream(u64::from(k));
+        let inst = crate::rl::instances::random_fjsp(&mut rng, &name, jobs, machines);
+        let text = crate::sched::fjsp::to_fjs(&inst).map_err(|e| anyhow::anyhow!("{name}: {e}"))?;
+        crate::artifacts::write_file_atomically(&path, text.as_bytes())
+            .map_err(|e| anyhow::anyhow!("writing {}: {e}", path.display()))?;
+        written.push(path);
+    }
+    let human = written
+        .iter()
+        .map(|p| format!("wrote {}", p.display()))
+        .collect::<Vec<_>>()
+        .join("\n");
+    printer.result(
+        "debug random-fjsp",
+        &serde_json::json!({ "written": written }),
+        &human,
+    )
+}
+
 /// Writes a `payload.bin` artifact of the given size, slowly if asked.
 pub fn write_artifact(
     printer: &Printer,

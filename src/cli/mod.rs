@@ -159,6 +159,26 @@ pub enum DebugAction {
         #[arg(long)]
         out: PathBuf,
     },
+    /// Write random flexible job shops of the training generator (Song et al. 2022: 4–6
+    /// operations per job, 1–5 eligible machines, times 1–20) as `.fjs` files, for checks of
+    /// how a policy generalizes to sizes it was not trained on.
+    RandomFjsp {
+        /// Jobs per shop.
+        #[arg(long)]
+        jobs: u32,
+        /// Machines per shop.
+        #[arg(long)]
+        machines: u32,
+        /// Shops to write: `<out>/r<jobs>x<machines>-<k>.fjs`, k from 1.
+        #[arg(long, default_value_t = 1)]
+        count: u32,
+        /// Seed (shop k draws from stream k).
+        #[arg(long, default_value_t = 0)]
+        seed: u64,
+        /// The folder to write into.
+        #[arg(long)]
+        out: PathBuf,
+    },
     /// Write an artifact with a synthetic payload, optionally slowly.
     WriteArtifact {
         /// The kind.
@@ -242,6 +262,16 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
         Command::Debug {
             action: DebugAction::ExportBatch { out },
         } => debug::export_batch(&printer, &out),
+        Command::Debug {
+            action:
+                DebugAction::RandomFjsp {
+                    jobs,
+                    machines,
+                    count,
+                    seed,
+                    out,
+                },
+        } => debug::random_fjsp(&printer, jobs, machines, count, seed, &out),
         Command::Debug {
             action:
                 DebugAction::WriteArtifact {

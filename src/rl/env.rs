@@ -356,7 +356,10 @@ mod tests {
                 total += r;
             }
             let expect = -(e.makespan() - 5.0) / f.scale;
-            assert!((total - expect).abs() < 1e-12, "{mode:?}: {total} vs {expect}");
+            assert!(
+                (total - expect).abs() < 1e-12,
+                "{mode:?}: {total} vs {expect}"
+            );
             assert!(dense >= 1 && e.bound == e.makespan(), "{mode:?}");
         }
     }

@@ -140,10 +140,7 @@ pub struct ValidationSet {
 
 /// The fixed validation instances of a config: drawn from its training distribution with a
 /// seed of their own.
-pub fn validation_set(
-    cfg: &TrainConfig,
-    sampler: &Sampler<'_>,
-) -> Result<ValidationSet, RlError> {
+pub fn validation_set(cfg: &TrainConfig, sampler: &Sampler<'_>) -> Result<ValidationSet, RlError> {
     let mut rng = ChaCha8Rng::seed_from_u64(cfg.seed ^ 0x7661_6c69_6461_7465);
     let problems = (0..cfg.validation)
         .map(|v| {
@@ -709,9 +706,10 @@ pub fn train(
             None
         };
         if let (Some(v), Keep::Best) = (&validation, cfg.keep) {
-            let better = state.best.as_ref().is_none_or(|b| {
-                v.ratio_to_best_rule < b.validation.ratio_to_best_rule
-            });
+            let better = state
+                .best
+                .as_ref()
+                .is_none_or(|b| v.ratio_to_best_rule < b.validation.ratio_to_best_rule);
             if better {
                 best = Some(policy.valid());
                 state.best = Some(Selected {

@@ -209,6 +209,78 @@ fn parse_operation(
     Ok(())
 }
 
+/// Writes a job shop as an `.fjs` file (`parse_fjs` reads it back): tasks must be `J<j>.O<o>`
+/// chains numbered from 1 on machines `M<m>`, with integral times, as `parse_fjs` and the
+/// random job-shop generator make them. Anything else is an error naming the task.
+pub fn to_fjs(inst: &Instance) -> Result<String, String> {
+    let machine = |id: &str| -> Result<usize, String> {
+        id.strip_prefix('M')
+            .and_then(|n| n.parse::<usize>().ok())
+            .filter(|&n| (1..=inst.executors.len()).contains(&n))
+            .ok_or_else(|| format!("executor '{id}' is not M1..M{}", inst.executors.len()))
+    };
+    let mut jobs: Vec<Vec<Vec<(usize, f64)>>> = Vec::new();
+    for t in &inst.tasks {
+        let (j, o) =
+            t.id.strip_prefix('J')
+                .and_then(|r| r.split_once(".O"))
+                .and_then(|(j, o)| Some((j.parse::<usize>().ok()?, o.parse::<usize>().ok()?)))
+                .ok_or_else(|| format!("task '{}' is not named J<job>.O<operation>", t.id))?;
+        if j != jobs.len() && j != jobs.len() + 1 || j == 0 {
+            return Err(format!(
+                "task '{}': jobs must be numbered 1, 2, … in order",
+                t.id
+            ));
+        }
+        if j == jobs.len() + 1 {
+            jobs.push(Vec::new());
+        }
+        let ops = &mut jobs[j - 1];
+        let chained = match o {
+            1 => t.predecessors.is_empty(),
+            _ => t.predecessors == [format!("J{j}.O{}", o - 1)],
+        };
+        if o != ops.len() + 1 || !chained {
+            return Err(format!(
+                "task '{}': operations of a job must be numbered 1, 2, … each after the last",
+                t.id
+            ));
+        }
+        ops.push(Vec::new());
+    }
+    for d in &inst.durations {
+        let task = inst.tasks.iter().position(|t| t.id == d.task);
+        let Some(i) = task else {
+            return Err(format!("duration of unknown task '{}'", d.task));
+        };
+        if d.point.fract() != 0.0 || d.point < 0.0 {
+            return Err(format!(
+                "task '{}' on {}: .fjs times are integers ≥ 0, found {}",
+                d.task, d.executor, d.point
+            ));
+        }
+        let (mut job, mut op) = (0, i);
+        while op >= jobs[job].len() {
+            op -= jobs[job].len();
+            job += 1;
+        }
+        jobs[job][op].push((machine(&d.executor)?, d.point));
+    }
+    let mut out = format!("{} {}\n", jobs.len(), inst.executors.len());
+    for ops in &jobs {
+        let mut line = ops.len().to_string();
+        for options in ops {
+            line.push_str(&format!(" {}", options.len()));
+            for (m, p) in options {
+                line.push_str(&format!(" {m} {p}"));
+            }
+        }
+        out.push_str(&line);
+        out.push('\n');
+    }
+    Ok(out)
+}
+
 /// Best-known makespans of Brandimarte mk01–mk10 (`shared/fixtures/fjsp/BOUNDS.md`).
 pub const BRANDIMARTE_BKS: [(&str, f64); 10] = [
     ("mk01", 40.0),
@@ -253,6 +325,36 @@ mod tests {
         assert!(err("1 3\n1 2 2 2 2 3\n").contains("machine 2 listed twice"));
         assert!(err("1 3\n1 0\n")
             .contains("machine count of job 1 operation 1 (integer ≥ 1), found '0'"));
+    }
+
+    #[test]
+    fn written_files_read_back_as_the_same_shop() {
+        use rand::SeedableRng;
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(4);
+        let inst = crate::rl::instances::random_fjsp(&mut rng, "r", 6, 4);
+        let text = to_fjs(&inst).unwrap();
+        let back = parse_fjs("r", &text).unwrap();
+        assert_eq!(to_fjs(&back).unwrap(), text);
+        let ids = |i: &Instance| i.tasks.iter().map(|t| t.id.clone()).collect::<Vec<_>>();
+        assert_eq!(ids(&back), ids(&inst));
+        let times = |i: &Instance| {
+            let mut d: Vec<(String, String, u64)> = i
+                .durations
+                .iter()
+                .map(|d| (d.task.clone(), d.executor.clone(), d.point as u64))
+                .collect();
+            d.sort();
+            d
+        };
+        assert_eq!(times(&back), times(&inst));
+        let mk = parse_fjs("mk", "2 3 1.5\n2 1 1 4 2 2 5 3 6\n1 1 3 2\n").unwrap();
+        assert_eq!(to_fjs(&mk).unwrap(), "2 3\n2 1 1 4 2 2 5 3 6\n1 1 3 2\n");
+        let mut odd = mk.clone();
+        odd.tasks[0].id = "first".into();
+        assert!(to_fjs(&odd).unwrap_err().contains("'first'"));
+        let mut frac = mk;
+        frac.durations[0].point = 2.5;
+        assert!(to_fjs(&frac).unwrap_err().contains("found 2.5"));
     }
 
     #[test]
