@@ -311,15 +311,50 @@ fn compare_reports_every_method_for_every_team() {
 }
 
 #[test]
+fn a_rebar_policy_refuses_a_job_shop() {
+    let dir = Dir::new();
+    trained(&dir);
+    let mk01 = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/fjsp/mk01.fjs");
+    let err = dir
+        .run(&[
+            "schedule",
+            "--instance",
+            mk01.to_str().unwrap(),
+            "--method",
+            "policy",
+        ])
+        .user_error();
+    assert!(
+        err.contains("trained for executor kinds") && err.contains("Machine"),
+        "{err}"
+    );
+}
+
+#[test]
 fn a_job_shop_policy_trains_without_annotations_and_reports_brandimarte_gaps() {
     let dir = Dir::new();
     dir.write(
         "fjsp.toml",
-        "[train]\niterations = 2\nenvs = 2\nvalidation = 1\nlambda = 0.0\n\
+        "[train]\niterations = 2\nenvs = 2\nproblems = 2\nvalidation = 2\nvalidate_every = 1\n\
+         lambda = 0.0\nkeep = \"best\"\nmode = \"giffler_thompson\"\nreward = \"lower_bound\"\n\
          [train.instances]\nfamily = \"fjsp\"\njobs = [3, 3]\nmachines = [2, 3]\n\
          [train.net]\nd_model = 8\nheads = 2\nhidden = 8\n",
     );
-    dir.run(&["train", "--pipeline", "fjsp.toml"]).ok();
+    let trained = dir
+        .run(&["--json", "train", "--pipeline", "fjsp.toml"])
+        .json_data();
+    let iteration = trained["selected"]["iteration"].as_u64().unwrap();
+    assert!((1..=2).contains(&iteration), "{trained}");
+    let id = trained["artifact"]
+        .as_str()
+        .unwrap()
+        .trim_start_matches("policies/");
+    let meta =
+        std::fs::read_to_string(dir.join(&format!("models/policies/{id}/policy.json"))).unwrap();
+    assert!(
+        meta.contains("\"giffler_thompson\"") && meta.contains("\"selected\""),
+        "{meta}"
+    );
     let fixtures = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/fjsp");
     let data = dir
         .run(&[
@@ -340,7 +375,56 @@ fn a_job_shop_policy_trains_without_annotations_and_reports_brandimarte_gaps() {
             "{r}"
         );
         assert!(r["sampled_gap"].as_f64().unwrap() >= -1e-9, "{r}");
+        // Best of K includes the greedy plan.
+        assert!(r["sampled"].as_f64() <= r["greedy"].as_f64(), "{r}");
+        assert!(r["greedy_seconds"].as_f64().unwrap() > 0.0, "{r}");
     }
+    // Odd shops plan correctly: one machine (2 + 3 then 4 in a row), jobs of one operation
+    // (J2 on M1 after J1, J3 on M2 beside them), zero times.
+    for (file, text, makespan) in [
+        ("one.fjs", "2 1\n2 1 1 3 1 1 2\n1 1 1 4\n", 9.0),
+        ("single.fjs", "3 2\n1 1 1 3\n1 2 1 2 2 5\n1 1 2 4\n", 5.0),
+        ("zero.fjs", "2 3\n1 1 1 0\n1 1 2 0\n", 0.0),
+    ] {
+        dir.write(file, text);
+        let data = dir
+            .run(&[
+                "--json",
+                "schedule",
+                "--instance",
+                file,
+                "--method",
+                "policy",
+                "--sample",
+                "4",
+            ])
+            .json_data();
+        assert_eq!(data["makespan"].as_f64(), Some(makespan), "{file}: {data}");
+    }
+    // An operation no machine can do is a parse error naming the line.
+    dir.write("none.fjs", "1 3\n1 0\n");
+    let err = dir
+        .run(&["schedule", "--instance", "none.fjs", "--method", "policy"])
+        .user_error();
+    assert!(err.contains("none.fjs") && err.contains("line 2"), "{err}");
+    // A job-shop policy refuses a rebar team.
+    dir.write(
+        "team.toml",
+        "[fit]\nmin_count = 3\n[team]\nspec = \"2W+1T\"\n",
+    );
+    crate::pipeline::small_campaign(&dir);
+    dir.run(&[
+        "ingest",
+        "--pipeline",
+        "team.toml",
+        "annotations/campaign.csv",
+    ])
+    .ok();
+    dir.run(&["fit", "--pipeline", "team.toml"]).ok();
+    let err = dir
+        .run(&["schedule", "--pipeline", "team.toml", "--method", "policy"])
+        .user_error();
+    assert!(err.contains("trained for executor kinds"), "{err}");
     // A missing benchmark folder is named.
     let err = dir.run(&["compare", "--fjsp", "/nonexistent"]).user_error();
     assert!(err.contains("/nonexistent/mk01.fjs"), "{err}");
