@@ -425,6 +425,24 @@ fn a_job_shop_policy_trains_without_annotations_and_reports_brandimarte_gaps() {
         .run(&["schedule", "--pipeline", "team.toml", "--method", "policy"])
         .user_error();
     assert!(err.contains("trained for executor kinds"), "{err}");
+    // Temperatures are tuned on the policy's validation set: greedy first, then each one.
+    let tuned = dir
+        .run(&["--json", "compare", "--tune", "0.5,1", "--samples", "3"])
+        .json_data();
+    let rows = tuned["rows"].as_array().unwrap();
+    assert_eq!(rows.len(), 3, "{tuned}");
+    assert!(
+        rows[0]["temperature"].is_null() && rows[1]["temperature"] == 0.5,
+        "{tuned}"
+    );
+    for r in &rows[1..] {
+        // Best of K includes the greedy plan, problem by problem.
+        assert!(r["ratio_to_best_rule"].as_f64() <= rows[0]["ratio_to_best_rule"].as_f64());
+    }
+    let err = dir
+        .run(&["compare", "--tune", "0", "--samples", "3"])
+        .user_error();
+    assert!(err.contains("expected numbers > 0, found 0"), "{err}");
     // A missing benchmark folder is named.
     let err = dir.run(&["compare", "--fjsp", "/nonexistent"]).user_error();
     assert!(err.contains("/nonexistent/mk01.fjs"), "{err}");

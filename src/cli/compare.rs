@@ -11,6 +11,7 @@ use crate::artifacts::Store;
 use crate::config::Pipeline;
 use crate::pipeline::compare::{self as stage, CompareConfig};
 use crate::pipeline::train;
+use crate::rl::infer::Decode;
 
 /// The flags of `hrc compare`.
 #[derive(Debug, Clone, clap::Args)]
@@ -46,9 +47,18 @@ pub struct CompareArgs {
     /// Seed.
     #[arg(long, default_value_t = 0)]
     pub seed: u64,
+    /// Sampling temperature of the best-of-K plans (1: the policy's own distribution; choose
+    /// another with --tune, on validation data).
+    #[arg(long, default_value_t = 1.0)]
+    pub temperature: f64,
     /// Instead: the policy's gaps on mk01.fjs … mk10.fjs in this folder.
     #[arg(long, value_name = "DIR")]
     pub fjsp: Option<PathBuf>,
+    /// Instead: the greedy plan and the best of --samples at each of these temperatures on the
+    /// validation set of the policy's own training distribution (never a benchmark), to choose
+    /// --temperature.
+    #[arg(long, value_delimiter = ',', value_name = "T,T,...")]
+    pub tune: Option<Vec<f64>>,
 }
 
 impl CompareArgs {
@@ -57,6 +67,13 @@ impl CompareArgs {
         if self.cases == 0 || self.realizations == 0 || self.samples == 0 {
             anyhow::bail!("--cases, --realizations and --samples must be at least 1");
         }
+        let temperatures = std::iter::once(&self.temperature).chain(self.tune.iter().flatten());
+        if let Some(t) = temperatures
+            .into_iter()
+            .find(|t| !(t.is_finite() && **t > 0.0))
+        {
+            anyhow::bail!("--temperature and --tune: expected numbers > 0, found {t}");
+        }
         Ok(CompareConfig {
             teams: self.teams.clone(),
             cases: self.cases,
@@ -64,6 +81,7 @@ impl CompareArgs {
             samples: self.samples,
             ga_budget: self.ga_budget,
             seed: self.seed,
+            temperature: self.temperature,
         })
     }
 }
@@ -77,6 +95,9 @@ pub fn compare(
 ) -> anyhow::Result<()> {
     let config = args.config()?;
     let loaded = train::load(store, &args.policy, device)?;
+    if let Some(temperatures) = &args.tune {
+        return tune(printer, store, &loaded, temperatures, &config, device);
+    }
     if let Some(dir) = &args.fjsp {
         return fjsp(printer, &loaded, dir, &config, device);
     }
@@ -131,12 +152,14 @@ fn fjsp(
     cfg: &CompareConfig,
     device: &Device,
 ) -> anyhow::Result<()> {
-    let rows = stage::fjsp_gaps(dir, loaded, cfg.samples, cfg.seed, device)?;
+    let decode = Decode::best_of(cfg.samples, cfg.seed).at(cfg.temperature);
+    let rows = stage::fjsp_gaps(dir, loaded, decode, device)?;
     let mut human = format!(
-        "policies/{} on Brandimarte ({}): greedy and best of {}\n",
+        "policies/{} on Brandimarte ({}): greedy and best of {} at temperature {}\n",
         loaded.id,
         dir.display(),
-        cfg.samples
+        cfg.samples,
+        cfg.temperature
     );
     let (mut g, mut s, mut gt, mut st) = (0.0, 0.0, 0.0, 0.0);
     for r in &rows {
@@ -178,6 +201,45 @@ fn fjsp(
         },
         &human,
     )
+}
+
+fn tune(
+    printer: &Printer,
+    store: &Store,
+    loaded: &crate::rl::infer::TrainedPolicy,
+    temperatures: &[f64],
+    cfg: &CompareConfig,
+    device: &Device,
+) -> anyhow::Result<()> {
+    let rows = stage::tune_temperature(store, loaded, cfg.samples, cfg.seed, temperatures, device)?;
+    let mut human = format!(
+        "policies/{} on its validation set: mean makespan / best rule\n",
+        loaded.id
+    );
+    for r in &rows {
+        let what = match r.temperature {
+            None => "greedy".to_string(),
+            Some(t) => format!("best of {} at temperature {t}", cfg.samples),
+        };
+        let _ = writeln!(human, "  {what:<34} {:.4}", r.ratio_to_best_rule);
+    }
+    printer.result(
+        "compare",
+        &Tuned {
+            policy: &loaded.id,
+            samples: cfg.samples,
+            rows: &rows,
+        },
+        &human,
+    )
+}
+
+/// `--json` data of `compare --tune T,…`.
+#[derive(serde::Serialize)]
+struct Tuned<'a> {
+    policy: &'a str,
+    samples: usize,
+    rows: &'a [stage::TemperatureRow],
 }
 
 /// `--json` data of `compare` on rebar cases.

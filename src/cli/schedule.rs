@@ -51,10 +51,14 @@ pub struct ScheduleArgs {
     /// With `--method policy`: the best of K sampled plans instead of the greedy one.
     #[arg(long, value_name = "K")]
     pub sample: Option<usize>,
+    /// With `--sample`: the sampling temperature (1: the policy's own distribution; choose
+    /// another with `hrc compare --tune` on validation data).
+    #[arg(long, default_value_t = 1.0)]
+    pub temperature: f64,
     /// Wall-clock limit of the ga and exact searches, seconds.
     #[arg(long, default_value_t = 10.0)]
     pub time_limit: f64,
-    /// Seed of the ga.
+    /// Seed of the ga and of the policy's samples.
     #[arg(long, default_value_t = 0)]
     pub seed: u64,
     /// Write the schedule JSON here.
@@ -92,6 +96,12 @@ pub fn schedule(
     if args.sample == Some(0) {
         anyhow::bail!("--sample must be at least 1 (leave it out for the greedy plan)");
     }
+    if !(args.temperature.is_finite() && args.temperature > 0.0) {
+        anyhow::bail!(
+            "--temperature: expected a number > 0, found {}",
+            args.temperature
+        );
+    }
     let policy = match method {
         Method::Policy => {
             let device = device()?;
@@ -101,7 +111,7 @@ pub fn schedule(
         _ => None,
     };
     let decode = match args.sample {
-        Some(k) => Decode::Sample { k, seed: args.seed },
+        Some(k) => Decode::best_of(k, args.seed).at(args.temperature),
         None => Decode::Greedy,
     };
     let run = policy.as_ref().map(|(loaded, device)| PolicyPlanner {

@@ -14,16 +14,20 @@ use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use serde::Serialize;
 
+use super::train;
+use crate::artifacts::Store;
 use crate::config::Pipeline;
 use crate::domain::Skill;
-use crate::rl::infer::Decode;
-use crate::rl::infer::TrainedPolicy;
+use crate::rl::config::TrainConfig;
+use crate::rl::infer::{validate_decode, Decode, TrainedPolicy};
 use crate::rl::instances::{realize, Sampler};
+use crate::rl::train::validation_set;
 use crate::sched::check::{check, CheckOptions};
 use crate::sched::dispatch::best_rule;
 use crate::sched::durations::DurationTable;
 use crate::sched::evaluate::{monte_carlo, summarize, McConfig, Realizations};
 use crate::sched::execute::ExecOptions;
+use crate::sched::executor::ExecutorConfig;
 use crate::sched::fjsp;
 use crate::sched::ga;
 use crate::sched::problem::Problem;
@@ -46,6 +50,8 @@ pub struct CompareConfig {
     pub ga_budget: u64,
     /// Seed of the cases, the GA, the sampling and the realizations.
     pub seed: u64,
+    /// Sampling temperature of the best-of-K plans (1: the policy's own distribution).
+    pub temperature: f64,
 }
 
 /// One method on one case.
@@ -153,10 +159,7 @@ pub fn rebar(
             push("policy greedy".into(), r.planned, r.mean);
             let sampled = loaded.plan(
                 &p,
-                Decode::Sample {
-                    k: cfg.samples,
-                    seed: cfg.seed,
-                },
+                Decode::best_of(cfg.samples, cfg.seed).at(cfg.temperature),
                 device,
             )?;
             let r = monte_carlo(&p, &sampled, &mc)?;
@@ -223,12 +226,75 @@ pub struct FjspRow {
     pub sampled_seconds: f64,
 }
 
+/// One sampling temperature on the policy's validation set.
+#[derive(Clone, Debug, Serialize)]
+pub struct TemperatureRow {
+    /// The temperature (`None`: the greedy plan).
+    pub temperature: Option<f64>,
+    /// Mean over the validation problems of plan makespan / best rule makespan.
+    pub ratio_to_best_rule: f64,
+    /// Mean plan makespan.
+    pub makespan: f64,
+}
+
+/// The greedy plan and the best of `samples` at each of `temperatures` on the validation set
+/// of the policy's own `[train]` (instances of its training distribution, seeded apart from
+/// training): how to choose a temperature without looking at a benchmark.
+pub fn tune_temperature(
+    store: &Store,
+    loaded: &TrainedPolicy,
+    samples: usize,
+    seed: u64,
+    temperatures: &[f64],
+    device: &Device,
+) -> anyhow::Result<Vec<TemperatureRow>> {
+    let version = store.resolve(train::KIND, &loaded.id, "hrc train")?;
+    let path = version.dir.join(train::CONFIG_FILE);
+    let text =
+        std::fs::read_to_string(&path).with_context(|| format!("reading {}", path.display()))?;
+    let cfg: TrainConfig = serde_json::from_str(&text)
+        .with_context(|| format!("{}: not a [train] section", path.display()))?;
+    if cfg.validation == 0 {
+        bail!(
+            "policies/{} was trained with validation = 0: it has no validation set to tune on",
+            loaded.id
+        );
+    }
+    let table = match &loaded.meta.svtnn {
+        Some(id) => train::duration_table(store, id)?.0,
+        None => DurationTable::new(),
+    };
+    let executors: ExecutorConfig = match version.manifest.config.get("executors") {
+        Some(v) => serde_json::from_value(v.clone())
+            .with_context(|| format!("policies/{}: the manifest's executors", loaded.id))?,
+        None => ExecutorConfig::default(),
+    };
+    let sampler = Sampler {
+        ranges: &cfg.instances,
+        table: &table,
+        executors: &executors,
+    };
+    let set = validation_set(&cfg, &sampler)?;
+    let row = |temperature: Option<f64>, decode: Decode| -> anyhow::Result<TemperatureRow> {
+        let v = validate_decode(loaded, &set, decode, device)?;
+        Ok(TemperatureRow {
+            temperature,
+            ratio_to_best_rule: v.ratio_to_best_rule,
+            makespan: v.policy_makespan,
+        })
+    };
+    let mut rows = vec![row(None, Decode::Greedy)?];
+    for &t in temperatures {
+        rows.push(row(Some(t), Decode::best_of(samples, seed).at(t))?);
+    }
+    Ok(rows)
+}
+
 /// Greedy and best-of-`samples` gaps of the policy on `mk01.fjs` … `mk10.fjs` in `dir`.
 pub fn fjsp_gaps(
     dir: &Path,
     loaded: &TrainedPolicy,
-    samples: usize,
-    seed: u64,
+    decode: Decode,
     device: &Device,
 ) -> anyhow::Result<Vec<FjspRow>> {
     let mut rows = Vec::new();
@@ -258,7 +324,7 @@ pub fn fjsp_gaps(
             Ok((plan.makespan(), seconds))
         };
         let (greedy, greedy_seconds) = timed(Decode::Greedy)?;
-        let (sampled, sampled_seconds) = timed(Decode::Sample { k: samples, seed })?;
+        let (sampled, sampled_seconds) = timed(decode)?;
         rows.push(FjspRow {
             greedy_seconds,
             sampled_seconds,

@@ -312,10 +312,7 @@ fn compare_case(
     let policy_plan = |loaded: &TrainedPolicy| -> anyhow::Result<Schedule> {
         let run = PolicyPlanner {
             trained: loaded,
-            decode: Decode::Sample {
-                k: cfg.samples,
-                seed: cfg.seed,
-            },
+            decode: Decode::best_of(cfg.samples, cfg.seed),
             device,
         };
         let s = schedule::plan(

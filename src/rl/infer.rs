@@ -13,7 +13,7 @@ use serde::{Deserialize, Serialize};
 use super::instances::{points, realize};
 use super::model::{Policy, PolicyConfig};
 use super::rollout::{self, Choice, Episodes};
-use super::train::Selected;
+use super::train::{Selected, Validation, ValidationSet};
 use super::RlError;
 use crate::domain::{ExecutorKind, Subtask};
 use crate::sched::evaluate::{summarize, Robustness};
@@ -23,7 +23,7 @@ use crate::sched::sim::Mode;
 use crate::sched::solve::Planner;
 
 /// How to turn the policy's distribution into a plan.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, PartialEq)]
 pub enum Decode {
     /// The most probable pair at every decision.
     Greedy,
@@ -33,15 +33,34 @@ pub enum Decode {
         k: usize,
         /// Seed of the draws.
         seed: u64,
+        /// Sampling temperature (1: the policy's own distribution).
+        temperature: f64,
     },
 }
 
 impl Decode {
-    /// Greedy for `samples` = 0, else the best of that many plans drawn with `seed`.
+    /// Greedy for `samples` = 0, else the best of that many plans drawn with `seed` at
+    /// temperature 1.
     pub fn best_of(samples: usize, seed: u64) -> Decode {
         match samples {
             0 => Decode::Greedy,
-            k => Decode::Sample { k, seed },
+            k => Decode::Sample {
+                k,
+                seed,
+                temperature: 1.0,
+            },
+        }
+    }
+
+    /// The same decoding, sampling at `temperature` (no effect on greedy).
+    pub fn at(self, temperature: f64) -> Decode {
+        match self {
+            Decode::Sample { k, seed, .. } => Decode::Sample {
+                k,
+                seed,
+                temperature,
+            },
+            greedy => greedy,
         }
     }
 }
@@ -74,10 +93,26 @@ pub fn plan(
         )
     };
     let mut done = greedy(device)?;
-    if let Decode::Sample { k, seed } = decode {
+    if let Decode::Sample {
+        k,
+        seed,
+        temperature,
+    } = decode
+    {
+        if !(temperature.is_finite() && temperature > 0.0) {
+            return Err(RlError::Invalid(format!(
+                "sampling temperature: expected a number > 0, found {temperature}"
+            )));
+        }
         // Best of the greedy plan and k samples: sampling never makes the plan worse.
         let mut rng = ChaCha8Rng::seed_from_u64(seed);
         let d = vec![points(p); k.max(1)];
+        // Temperature 1 draws exactly as before tempering existed.
+        let choice = if temperature == 1.0 {
+            Choice::Sample(&mut rng)
+        } else {
+            Choice::Tempered(&mut rng, temperature)
+        };
         done.extend(rollout::run(
             policy,
             p,
@@ -87,7 +122,7 @@ pub fn plan(
                 durations: &d,
                 setup,
             },
-            Choice::Sample(&mut rng),
+            choice,
             None,
             device,
         )?);
@@ -96,6 +131,31 @@ pub fn plan(
         .min_by(|a, b| a.makespan.total_cmp(&b.makespan))
         .map(|d| d.plan)
         .ok_or_else(|| RlError::Invalid("no plan was produced".into()))
+}
+
+/// `decode`'s plans of every validation problem against its best dispatching rule: the mean
+/// ratio of makespans (lower is better), to choose decoding settings such as the sampling
+/// temperature on data of the training distribution, never on a benchmark.
+pub fn validate_decode(
+    trained: &TrainedPolicy,
+    set: &ValidationSet,
+    decode: Decode,
+    device: &Device,
+) -> Result<Validation, RlError> {
+    let (mut ratio, mut pm, mut bm) = (0.0, 0.0, 0.0);
+    for (p, &best) in set.problems().iter().zip(set.best_rule()) {
+        trained.check(p)?;
+        let mk = trained.plan(p, decode, device)?.makespan();
+        ratio += mk / best;
+        pm += mk;
+        bm += best;
+    }
+    let n = set.problems().len().max(1) as f64;
+    Ok(Validation {
+        ratio_to_best_rule: ratio / n,
+        policy_makespan: pm / n,
+        best_rule_makespan: bm / n,
+    })
 }
 
 /// Online execution: for each realization (task-major base durations), the greedy policy

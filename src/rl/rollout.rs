@@ -26,6 +26,9 @@ pub enum Choice<'r, R: Rng> {
     Greedy,
     /// A draw from the distribution.
     Sample(&'r mut R),
+    /// A draw from the distribution sharpened (temperature < 1) or flattened (> 1):
+    /// p_a ∝ exp(log p_a / temperature).
+    Tempered(&'r mut R, f64),
 }
 
 /// One decision of one episode, as PPO stores it.
@@ -77,6 +80,20 @@ pub fn pick<R: Rng>(log_probs: &[f32], mask: &[bool], choice: &mut Choice<'_, R>
             for a in feasible() {
                 last = a;
                 u -= f64::from(log_probs[a]).exp();
+                if u <= 0.0 {
+                    return a;
+                }
+            }
+            last
+        }
+        Choice::Tempered(rng, temperature) => {
+            let weight = |a: usize| (f64::from(log_probs[a]) / *temperature).exp();
+            let total: f64 = feasible().map(weight).sum();
+            let mut u = rng.random::<f64>() * total;
+            let mut last = 0;
+            for a in feasible() {
+                last = a;
+                u -= weight(a);
                 if u <= 0.0 {
                     return a;
                 }
@@ -254,6 +271,8 @@ mod tests {
             }
             let sampled = pick(&logits, &mask, &mut Choice::Sample(&mut rng));
             prop_assert!(mask[sampled]);
+            let tempered = pick(&logits, &mask, &mut Choice::Tempered(&mut rng, 0.5));
+            prop_assert!(mask[tempered]);
         }
     }
 
@@ -269,5 +288,11 @@ mod tests {
             .count();
         let share = first as f64 / n as f64;
         assert!((share - 0.75).abs() < 0.015, "{share}");
+        // At temperature 0.5 the odds 3 : 1 become 9 : 1.
+        let first = (0..n)
+            .filter(|_| pick(&lp, &mask, &mut Choice::Tempered(&mut rng, 0.5)) == 0)
+            .count();
+        let share = first as f64 / n as f64;
+        assert!((share - 0.9).abs() < 0.015, "{share}");
     }
 }

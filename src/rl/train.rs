@@ -138,6 +138,18 @@ pub struct ValidationSet {
     best_rule: Vec<f64>,
 }
 
+impl ValidationSet {
+    /// The validation problems.
+    pub fn problems(&self) -> &[Problem] {
+        &self.problems
+    }
+
+    /// Each problem's best dispatching-rule makespan.
+    pub fn best_rule(&self) -> &[f64] {
+        &self.best_rule
+    }
+}
+
 /// The fixed validation instances of a config: drawn from its training distribution with a
 /// seed of their own.
 pub fn validation_set(cfg: &TrainConfig, sampler: &Sampler<'_>) -> Result<ValidationSet, RlError> {
