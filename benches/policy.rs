@@ -10,7 +10,7 @@ use criterion::{criterion_group, criterion_main, Criterion, Throughput};
 use hrc::rl::batch::{graph, Structure};
 use hrc::rl::config::TrainConfig;
 use hrc::rl::env::Setup;
-use hrc::rl::features::FeatureView;
+use hrc::rl::features::Inputs;
 use hrc::rl::features::ProblemFeatures;
 use hrc::rl::infer::{plan, Decode};
 use hrc::rl::instances::realize;
@@ -67,7 +67,7 @@ fn inference(c: &mut Criterion) {
                     &p,
                     Decode::Greedy,
                     Mode::Active,
-                    FeatureView::Fuzzy,
+                    Inputs::default(),
                     &device,
                 )
                 .expect("plan"),

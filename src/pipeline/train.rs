@@ -267,6 +267,7 @@ pub fn train(
         lambda: cfg.lambda,
         mode: cfg.mode,
         features: cfg.features,
+        time_unit: cfg.time_unit,
         svtnn: svtnn_id,
         parent: parent_id.clone(),
         iterations: cfg.iterations,

@@ -1,7 +1,7 @@
 //! `[train]`: everything a training run depends on, so the policy artifact's id is a hash of it
 //! (with the SVTNN artifact it trains on and the code's format version).
 
-use super::features::FeatureView;
+use super::features::{FeatureView, Inputs, TimeUnit};
 use serde::{Deserialize, Serialize};
 
 use super::env::{Reward, Setup};
@@ -207,6 +207,11 @@ pub struct TrainConfig {
     /// serialized config when fuzzy, so existing artifact ids stay as they were.
     #[serde(skip_serializing_if = "FeatureView::is_fuzzy")]
     pub features: FeatureView,
+    /// Unit of feature times: lower_bound (the makespan lower bound, default) or
+    /// mean_duration (ten mean shortest durations, the same for every size). Left out of the
+    /// serialized config when lower_bound.
+    #[serde(skip_serializing_if = "TimeUnit::is_lower_bound")]
+    pub time_unit: TimeUnit,
     /// Start from the weights of the newest stored policy of the same settings trained on
     /// another `svtnn` version (a refit), recorded as the new policy's parent; from scratch
     /// when there is none (default false). Left out of the serialized config when false.
@@ -233,12 +238,21 @@ impl Default for TrainConfig {
             ppo: PpoConfig::default(),
             net: NetConfig::default(),
             features: FeatureView::Fuzzy,
+            time_unit: TimeUnit::LowerBound,
             warm_start: false,
         }
     }
 }
 
 impl TrainConfig {
+    /// What the policy reads of a problem.
+    pub fn inputs(&self) -> Inputs {
+        Inputs {
+            view: self.features,
+            time_unit: self.time_unit,
+        }
+    }
+
     /// How training episodes decide and are scored.
     pub fn setup(&self) -> Setup {
         Setup {
@@ -345,6 +359,28 @@ mod tests {
         // One problem per iteration serializes as before this option existed (same ids).
         let json = serde_json::to_value(TrainConfig::default()).unwrap();
         assert!(json.get("problems").is_none() && json.get("resample_every").is_none());
+        for later in ["reward", "keep", "time_unit", "features", "warm_start"] {
+            assert!(
+                json.get(later).is_none(),
+                "{later} serialized at its default"
+            );
+        }
+        let set: TrainConfig = toml::from_str(
+            "keep = \"best\"\nreward = \"lower_bound\"\nmode = \"giffler_thompson\"\n\
+             time_unit = \"mean_duration\"\n",
+        )
+        .unwrap();
+        let json = serde_json::to_value(&set).unwrap();
+        assert_eq!(json["keep"], "best");
+        assert_eq!(json["reward"], "lower_bound");
+        assert_eq!(json["mode"], "giffler_thompson");
+        assert_eq!(json["time_unit"], "mean_duration");
+        let c = TrainConfig {
+            keep: Keep::Best,
+            validation: 0,
+            ..TrainConfig::default()
+        };
+        assert!(c.check().unwrap().contains("validation = 0"));
         let c = TrainConfig {
             problems: 0,
             ..TrainConfig::default()

@@ -259,7 +259,7 @@ impl<'p> Episode<'p> {
             };
             row[status] = 1.0;
             if status == 1 {
-                row[FT - 1] = ((now - self.sim.ready_since(i)) / f.scale) as f32;
+                row[FT - 1] = ((now - self.sim.ready_since(i)) / f.time) as f32;
             }
         }
         for k in 0..m {
@@ -270,8 +270,8 @@ impl<'p> Episode<'p> {
             } else {
                 (self.expected_free[k], self.expected_worked[k])
             };
-            row[4] = ((free - now).max(0.0) / f.scale) as f32;
-            row[5] = (worked / f.scale) as f32;
+            row[4] = ((free - now).max(0.0) / f.time) as f32;
+            row[5] = (worked / f.time) as f32;
             row[6] = if now > 0.0 {
                 (worked / now).min(1.0) as f32
             } else {
@@ -283,8 +283,8 @@ impl<'p> Episode<'p> {
         for q in self.sim.pairs() {
             let (i, k) = (q.task as usize, q.executor as usize);
             let a = i * m + k;
-            obs.pair[a * FD] = ((q.start - now) / f.scale) as f32;
-            obs.pair[a * FD + 1] = ((q.start + p.dur(i, k) - now) / f.scale) as f32;
+            obs.pair[a * FD] = ((q.start - now) / f.time) as f32;
+            obs.pair[a * FD + 1] = ((q.start + p.dur(i, k) - now) / f.time) as f32;
         }
     }
 }
@@ -376,7 +376,7 @@ mod tests {
         // Start a on W1 (index 0); c on M2 is then still offered at time 0.
         e.step(0).unwrap();
         e.observe(&mut obs);
-        let until = obs.exec[4] as f64 * f.scale;
+        let until = obs.exec[4] as f64 * f.time;
         assert!(
             (until - 3.0).abs() < 1e-6,
             "W1 free in {until}, expected 3 (point)"

@@ -9,7 +9,10 @@
 //!
 //! Times are divided by the problem's scale, max(total shortest work / executors, longest
 //! precedence chain of shortest durations), a lower bound of the makespan, so features of a small
-//! and a large mesh fall in the same range.
+//! and a large mesh fall in the same range ([`TimeUnit::LowerBound`], the default). That unit
+//! grows with the problem, so a large shop's durations look small; [`TimeUnit::MeanDuration`]
+//! measures feature times in ten mean shortest subtask durations instead, the same unit for a
+//! problem of any size. Rewards are divided by the scale either way.
 
 use crate::domain::ExecutorKind;
 use crate::sched::problem::Problem;
@@ -46,6 +49,34 @@ impl FeatureView {
     }
 }
 
+/// The unit feature times are measured in (see the module doc).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum TimeUnit {
+    /// The makespan lower bound (the default).
+    #[default]
+    LowerBound,
+    /// Ten mean shortest subtask durations: ten so that a 10×5 job shop's features fall about
+    /// where the lower bound puts them, the same unit for every size.
+    MeanDuration,
+}
+
+impl TimeUnit {
+    /// Whether this is the default (so configs that keep it serialize as before).
+    pub fn is_lower_bound(&self) -> bool {
+        *self == TimeUnit::LowerBound
+    }
+}
+
+/// What the policy reads of a problem: the duration view and the time unit.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct Inputs {
+    /// Fuzzy or point durations.
+    pub view: FeatureView,
+    /// The unit of feature times.
+    pub time_unit: TimeUnit,
+}
+
 /// The per-problem, per-episode-constant part of the graph.
 #[derive(Clone, Debug)]
 pub struct ProblemFeatures {
@@ -53,8 +84,10 @@ pub struct ProblemFeatures {
     pub n: usize,
     /// Executors.
     pub m: usize,
-    /// Time scale (see the module doc).
+    /// Time scale (see the module doc): rewards are divided by it.
     pub scale: f64,
+    /// The unit of feature times: `scale`, or ten mean shortest durations.
+    pub time: f64,
     /// Static subtask features, n × FT (status and waiting time left zero).
     pub task: Vec<f32>,
     /// Static executor features, m × FE (dynamic entries left zero).
@@ -101,14 +134,19 @@ fn critical_path(p: &Problem) -> f64 {
 impl ProblemFeatures {
     /// Computes the static features of a problem, SVTNNs in full.
     pub fn new(p: &Problem) -> ProblemFeatures {
-        ProblemFeatures::of(p, FeatureView::Fuzzy)
+        ProblemFeatures::of(p, Inputs::default())
     }
 
-    /// Computes the static features of a problem as `view` shows durations.
-    pub fn of(p: &Problem, view: FeatureView) -> ProblemFeatures {
+    /// Computes the static features of a problem as `inputs` says.
+    pub fn of(p: &Problem, inputs: Inputs) -> ProblemFeatures {
         let (n, m) = (p.n_tasks(), p.n_execs());
+        let view = inputs.view;
         let total: f64 = (0..n).map(|i| p.min_dur(i)).sum();
-        let scale = (total / m as f64).max(critical_path(p)).max(1e-9);
+        let lower_bound = (total / m as f64).max(critical_path(p)).max(1e-9);
+        let unit = match inputs.time_unit {
+            TimeUnit::LowerBound => lower_bound,
+            TimeUnit::MeanDuration => (10.0 * total / n.max(1) as f64).max(1e-9),
+        };
         let (_, work) = crate::sched::dispatch::remaining(p);
         let max_succ = (0..n).map(|i| p.succs(i).len()).max().unwrap_or(0).max(1) as f32;
         let mut task = vec![0.0f32; n * FT];
@@ -126,18 +164,18 @@ impl ProblemFeatures {
                 };
                 let row = &mut pair[(i * m + k) * FP..(i * m + k + 1) * FP];
                 for v in 0..4 {
-                    row[v] = (a[v] / scale) as f32;
-                    mean[v] += a[v] / scale;
+                    row[v] = (a[v] / unit) as f32;
+                    mean[v] += a[v] / unit;
                 }
                 row[4] = t as f32;
                 row[5] = ind as f32;
                 row[6] = f as f32;
-                row[7] = (d / scale) as f32;
+                row[7] = (d / unit) as f32;
                 row[8] = (d / p.min_dur(i).max(1e-9) - 1.0).min(10.0) as f32;
                 mean[4] += t;
                 mean[5] += ind;
                 mean[6] += f;
-                mean[7] += score / scale;
+                mean[7] += score / unit;
                 cap[i * m + k] = true;
             }
             let c = capable.len() as f64;
@@ -145,7 +183,7 @@ impl ProblemFeatures {
             for v in 0..8 {
                 row[4 + v] = (mean[v] / c) as f32;
             }
-            row[12] = (work[i] / scale) as f32;
+            row[12] = (work[i] / unit) as f32;
             row[13] = p.succs(i).len() as f32 / max_succ;
             row[14] = (c / m as f64) as f32;
         }
@@ -164,7 +202,8 @@ impl ProblemFeatures {
         ProblemFeatures {
             n,
             m,
-            scale,
+            scale: lower_bound,
+            time: unit,
             task,
             exec,
             pair,
@@ -212,5 +251,28 @@ mod tests {
         // Remaining work of a: itself and b, 5 / 5.
         assert_eq!(f.task[12], 1.0);
         assert_eq!(f.exec[3], 1.0);
+        assert_eq!(f.time, f.scale);
+    }
+
+    #[test]
+    fn the_mean_duration_unit_does_not_grow_with_the_problem() {
+        let inputs = Inputs {
+            time_unit: TimeUnit::MeanDuration,
+            ..Inputs::default()
+        };
+        let f = ProblemFeatures::of(&chain(), inputs);
+        // Shortest durations 3 and 2: ten means are 25; rewards keep the lower bound 5.
+        assert_eq!((f.time, f.scale), (25.0, 5.0));
+        assert_eq!(f.pair[3 * FP + 7], 4.0 / 25.0);
+        // A shop twice as long in every job keeps the unit; the lower bound doubles.
+        let json = r#"{"name":"t","tasks":[{"id":"a"},{"id":"b","predecessors":["a"]},
+          {"id":"c","predecessors":["b"]},{"id":"d","predecessors":["c"]}],
+          "executors":[{"id":"M1","kind":"machine"},{"id":"M2","kind":"machine"}],
+          "durations":[{"task":"a","executor":"M1","point":3},{"task":"b","executor":"M1","point":2},
+                       {"task":"c","executor":"M1","point":3},{"task":"d","executor":"M2","point":2}]}"#;
+        let long =
+            Problem::new(&crate::sched::instance::Instance::from_json(json).unwrap()).unwrap();
+        let g = ProblemFeatures::of(&long, inputs);
+        assert_eq!((g.time, g.scale), (25.0, 10.0));
     }
 }

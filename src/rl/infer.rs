@@ -7,7 +7,7 @@ use rand_chacha::ChaCha8Rng;
 
 use super::batch::Structure;
 use super::env::Setup;
-use super::features::{FeatureView, ProblemFeatures};
+use super::features::{FeatureView, Inputs, ProblemFeatures, TimeUnit};
 use serde::{Deserialize, Serialize};
 
 use super::instances::{points, realize};
@@ -71,10 +71,10 @@ pub fn plan(
     p: &Problem,
     decode: Decode,
     mode: Mode,
-    features: FeatureView,
+    inputs: Inputs,
     device: &Device,
 ) -> Result<Plan, RlError> {
-    let f = ProblemFeatures::of(p, features);
+    let f = ProblemFeatures::of(p, inputs);
     let s = Structure::new(&f, device);
     let setup = Setup::new(0.0, mode);
     let greedy = |device: &Device| {
@@ -164,10 +164,10 @@ pub fn online(
     policy: &Policy,
     p: &Problem,
     realizations: &[Vec<f64>],
-    features: FeatureView,
+    inputs: Inputs,
     device: &Device,
 ) -> Result<Vec<f64>, RlError> {
-    let f = ProblemFeatures::of(p, features);
+    let f = ProblemFeatures::of(p, inputs);
     let s = Structure::new(&f, device);
     let done = rollout::run::<ChaCha8Rng>(
         policy,
@@ -201,6 +201,9 @@ pub struct PolicyMeta {
     /// Duration features it reads (fuzzy unless trained as the point-feature ablation).
     #[serde(default, skip_serializing_if = "FeatureView::is_fuzzy")]
     pub features: FeatureView,
+    /// The unit of its feature times (the makespan lower bound unless trained otherwise).
+    #[serde(default, skip_serializing_if = "TimeUnit::is_lower_bound")]
+    pub time_unit: TimeUnit,
     /// The `svtnn` version trained on (none for job shops).
     pub svtnn: Option<String>,
     /// The policy whose weights a warm start began from.
@@ -211,6 +214,16 @@ pub struct PolicyMeta {
     /// The validated iterate shipped, for a run with `keep = "best"` (else the last).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub selected: Option<Selected>,
+}
+
+impl PolicyMeta {
+    /// What the policy reads of a problem.
+    pub fn inputs(&self) -> Inputs {
+        Inputs {
+            view: self.features,
+            time_unit: self.time_unit,
+        }
+    }
 }
 
 /// A trained policy with what it was trained on, as loaded from a `policies` artifact.
@@ -231,7 +244,7 @@ impl TrainedPolicy {
             p,
             decode,
             self.meta.mode,
-            self.meta.features,
+            self.meta.inputs(),
             device,
         )
     }
@@ -243,7 +256,7 @@ impl TrainedPolicy {
         realizations: &[Vec<f64>],
         device: &Device,
     ) -> Result<Vec<f64>, RlError> {
-        online(&self.policy, p, realizations, self.meta.features, device)
+        online(&self.policy, p, realizations, self.meta.inputs(), device)
     }
 
     /// Refuses a problem with executor kinds the policy was not trained for.

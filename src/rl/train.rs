@@ -167,7 +167,7 @@ pub fn validation_set(cfg: &TrainConfig, sampler: &Sampler<'_>) -> Result<Valida
     Ok(ValidationSet {
         features: problems
             .iter()
-            .map(|p| ProblemFeatures::of(p, cfg.features))
+            .map(|p| ProblemFeatures::of(p, cfg.inputs()))
             .collect(),
         points: problems.iter().map(points).collect(),
         problems,
@@ -649,7 +649,7 @@ pub fn train(
             .collect();
         let features: Vec<ProblemFeatures> = problems
             .iter()
-            .map(|p| ProblemFeatures::of(p, cfg.features))
+            .map(|p| ProblemFeatures::of(p, cfg.inputs()))
             .collect();
         let actor = policy.valid();
         let plain: Vec<Structure> = features.iter().map(|f| Structure::new(f, device)).collect();

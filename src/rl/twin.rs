@@ -140,7 +140,7 @@ fn graph_json(g: &Graph) -> Result<Value, RlError> {
 pub fn export(p: &Problem, cfg: &TrainConfig, device: &Device) -> Result<Value, RlError> {
     device.seed(0);
     let policy = cfg.policy().init(device);
-    let f = ProblemFeatures::of(p, cfg.features);
+    let f = ProblemFeatures::of(p, cfg.inputs());
     let s = Structure::new(&f, device);
     // The forward case: the first decision of a plan on point durations.
     let mut first = f.obs();
