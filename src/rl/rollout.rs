@@ -73,34 +73,34 @@ pub fn pick<R: Rng>(log_probs: &[f32], mask: &[bool], choice: &mut Choice<'_, R>
         Choice::Greedy => feasible()
             .max_by(|&a, &b| log_probs[a].total_cmp(&log_probs[b]).then(b.cmp(&a)))
             .unwrap_or(0),
-        Choice::Sample(rng) => {
-            let total: f64 = feasible().map(|a| f64::from(log_probs[a]).exp()).sum();
-            let mut u = rng.random::<f64>() * total;
-            let mut last = 0;
-            for a in feasible() {
-                last = a;
-                u -= f64::from(log_probs[a]).exp();
-                if u <= 0.0 {
-                    return a;
-                }
-            }
-            last
-        }
+        Choice::Sample(rng) => draw(log_probs, mask, rng, |lp| lp.exp()),
         Choice::Tempered(rng, temperature) => {
-            let weight = |a: usize| (f64::from(log_probs[a]) / *temperature).exp();
-            let total: f64 = feasible().map(weight).sum();
-            let mut u = rng.random::<f64>() * total;
-            let mut last = 0;
-            for a in feasible() {
-                last = a;
-                u -= weight(a);
-                if u <= 0.0 {
-                    return a;
-                }
-            }
-            last
+            let t = *temperature;
+            draw(log_probs, mask, rng, |lp| (lp / t).exp())
         }
     }
+}
+
+/// A feasible pair drawn with probability ∝ `weight(log p)`.
+fn draw<R: Rng>(
+    log_probs: &[f32],
+    mask: &[bool],
+    rng: &mut R,
+    weight: impl Fn(f64) -> f64,
+) -> usize {
+    let feasible = || (0..log_probs.len()).filter(|&a| mask[a]);
+    let w = |a: usize| weight(f64::from(log_probs[a]));
+    let total: f64 = feasible().map(w).sum();
+    let mut u = rng.random::<f64>() * total;
+    let mut last = 0;
+    for a in feasible() {
+        last = a;
+        u -= w(a);
+        if u <= 0.0 {
+            return a;
+        }
+    }
+    last
 }
 
 /// The episodes of one batch: one per duration matrix, all of one problem.
