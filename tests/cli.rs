@@ -181,21 +181,13 @@ fn export_batch_writes_what_the_twin_reads() {
 #[test]
 fn random_job_shops_are_written_as_fjs_files_that_schedule_and_never_overwrite() {
     let dir = Dir::new();
-    dir.run(&[
-        "debug",
-        "random-fjsp",
-        "--jobs",
-        "4",
-        "--machines",
-        "3",
-        "--count",
-        "2",
-        "--seed",
-        "9",
-        "--out",
-        "shops",
-    ])
-    .ok();
+    let shops = |more: &[&str]| {
+        let mut args = vec!["debug", "random-fjsp", "--jobs", "4", "--machines", "3"];
+        args.extend_from_slice(more);
+        args.extend_from_slice(&["--out", "shops"]);
+        dir.run(&args)
+    };
+    shops(&["--count", "2", "--seed", "9"]).ok();
     let first = std::fs::read_to_string(dir.join("shops/r4x3-1.fjs")).unwrap();
     let second = std::fs::read_to_string(dir.join("shops/r4x3-2.fjs")).unwrap();
     assert!(first.starts_with("4 3\n") && first != second, "{first}");
@@ -210,16 +202,7 @@ fn random_job_shops_are_written_as_fjs_files_that_schedule_and_never_overwrite()
         ])
         .json_data();
     assert!(data["makespan"].as_f64().unwrap() > 0.0, "{data}");
-    let again = dir.run(&[
-        "debug",
-        "random-fjsp",
-        "--jobs",
-        "4",
-        "--machines",
-        "3",
-        "--out",
-        "shops",
-    ]);
+    let again = shops(&[]);
     assert!(again.user_error().contains("exists"), "{}", again.stderr());
     assert_eq!(
         std::fs::read_to_string(dir.join("shops/r4x3-1.fjs")).unwrap(),
