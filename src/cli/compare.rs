@@ -67,11 +67,8 @@ impl CompareArgs {
         if self.cases == 0 || self.realizations == 0 || self.samples == 0 {
             anyhow::bail!("--cases, --realizations and --samples must be at least 1");
         }
-        let temperatures = std::iter::once(&self.temperature).chain(self.tune.iter().flatten());
-        if let Some(t) = temperatures
-            .into_iter()
-            .find(|t| !(t.is_finite() && **t > 0.0))
-        {
+        let mut temperatures = std::iter::once(&self.temperature).chain(self.tune.iter().flatten());
+        if let Some(t) = temperatures.find(|t| !(t.is_finite() && **t > 0.0)) {
             anyhow::bail!("--temperature and --tune: expected numbers > 0, found {t}");
         }
         Ok(CompareConfig {

@@ -77,22 +77,19 @@ pub fn plan(
     let f = ProblemFeatures::of(p, inputs);
     let s = Structure::new(&f, device);
     let setup = Setup::new(0.0, mode);
-    let greedy = |device: &Device| {
-        rollout::run::<ChaCha8Rng>(
-            policy,
-            p,
-            &f,
-            &s,
-            &Episodes {
-                durations: &[points(p)],
-                setup,
-            },
-            Choice::Greedy,
-            None,
-            device,
-        )
-    };
-    let mut done = greedy(device)?;
+    let mut done = rollout::run::<ChaCha8Rng>(
+        policy,
+        p,
+        &f,
+        &s,
+        &Episodes {
+            durations: &[points(p)],
+            setup,
+        },
+        Choice::Greedy,
+        None,
+        device,
+    )?;
     if let Decode::Sample {
         k,
         seed,
@@ -107,12 +104,8 @@ pub fn plan(
         // Best of the greedy plan and k samples: sampling never makes the plan worse.
         let mut rng = ChaCha8Rng::seed_from_u64(seed);
         let d = vec![points(p); k.max(1)];
-        // Temperature 1 draws exactly as before tempering existed.
-        let choice = if temperature == 1.0 {
-            Choice::Sample(&mut rng)
-        } else {
-            Choice::Tempered(&mut rng, temperature)
-        };
+        // At temperature 1, exp(log p / 1) is exp(log p): the same draws as `Choice::Sample`.
+        let choice = Choice::Tempered(&mut rng, temperature);
         done.extend(rollout::run(
             policy,
             p,
