@@ -4,7 +4,7 @@
 use super::features::{FeatureView, Inputs, TimeUnit};
 use serde::{Deserialize, Serialize};
 
-use super::env::{Reward, Setup};
+use super::env::{Reward, Risk, Setup};
 use super::model::PolicyConfig;
 use crate::sched::sim::Mode;
 
@@ -159,6 +159,10 @@ fn is_one(x: &usize) -> bool {
     *x == 1
 }
 
+fn is_zero(x: &usize) -> bool {
+    *x == 0
+}
+
 /// `[train]` of a pipeline.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
@@ -185,6 +189,19 @@ pub struct TrainConfig {
     /// lower_bound (−ΔLB, dense). Left out of the serialized config when makespan.
     #[serde(skip_serializing_if = "Reward::is_makespan")]
     pub reward: Reward,
+    /// What the uncertainty term U measures: spread (a4 − a1 of the fuzzy makespan, the
+    /// paper's, default; it rewards finishing crisp work late) or pessimistic (its a4, never
+    /// lowered by a delay). Left out of the serialized config when spread.
+    #[serde(skip_serializing_if = "Risk::is_spread")]
+    pub risk: Risk,
+    /// Realizations each rollout's plan is executed under to score it (0, the default: every
+    /// environment steps the simulator on one realization of its own, so later decisions see
+    /// the realized ends of earlier ones, which planning never can). With K > 0 rollouts plan
+    /// on the point durations, as the policy will, and the last reward adds
+    /// −(E[C] − Cmax)/scale, E[C] the mean makespan of executing the plan under K draws shared
+    /// by the problem's environments. Left out of the serialized config when 0.
+    #[serde(skip_serializing_if = "is_zero")]
+    pub realizations: usize,
     /// Weights shipped: last (default) or best (on validation). Left out of the serialized
     /// config when last.
     #[serde(skip_serializing_if = "Keep::is_last")]
@@ -229,6 +246,8 @@ impl Default for TrainConfig {
             lambda: 0.5,
             mode: Mode::Active,
             reward: Reward::Makespan,
+            risk: Risk::Spread,
+            realizations: 0,
             keep: Keep::Last,
             seed: 0,
             validate_every: 25,
@@ -259,6 +278,7 @@ impl TrainConfig {
             lambda: self.lambda,
             mode: self.mode,
             reward: self.reward,
+            risk: self.risk,
         }
     }
 
@@ -359,7 +379,15 @@ mod tests {
         // One problem per iteration serializes as before this option existed (same ids).
         let json = serde_json::to_value(TrainConfig::default()).unwrap();
         assert!(json.get("problems").is_none() && json.get("resample_every").is_none());
-        for later in ["reward", "keep", "time_unit", "features", "warm_start"] {
+        for later in [
+            "reward",
+            "risk",
+            "realizations",
+            "keep",
+            "time_unit",
+            "features",
+            "warm_start",
+        ] {
             assert!(
                 json.get(later).is_none(),
                 "{later} serialized at its default"
@@ -367,10 +395,12 @@ mod tests {
         }
         let set: TrainConfig = toml::from_str(
             "keep = \"best\"\nreward = \"lower_bound\"\nmode = \"giffler_thompson\"\n\
-             time_unit = \"mean_duration\"\n",
+             time_unit = \"mean_duration\"\nrisk = \"pessimistic\"\nrealizations = 32\n",
         )
         .unwrap();
         let json = serde_json::to_value(&set).unwrap();
+        assert_eq!(json["risk"], "pessimistic");
+        assert_eq!(json["realizations"], 32);
         assert_eq!(json["keep"], "best");
         assert_eq!(json["reward"], "lower_bound");
         assert_eq!(json["mode"], "giffler_thompson");

@@ -8,10 +8,14 @@
 //! delays the critical path. Both telescope to the final makespan (LB_T = Cmax_T), so the
 //! return differs only by the constant LB_0.
 //!
-//! U is the spread a4 − a1 of the partial schedule's fuzzy makespan: the chosen pairs' SVTNNs
-//! (robots as crisp numbers) added along precedence and executor order and joined by the
-//! vertex-wise max, as `sched::fuzzy::propagate` does for whole plans. Both terms are divided by
-//! the problem's scale, so an episode's return is −(Cmax + λ·U)/scale.
+//! U is read off the partial schedule's fuzzy makespan: the chosen pairs' SVTNNs (robots as
+//! crisp numbers) added along precedence and executor order and joined by the vertex-wise max,
+//! as `sched::fuzzy::propagate` does for whole plans. With [`Risk::Pessimistic`] U is its a4,
+//! the latest the plan can end: every vertex only grows when any duration grows, so the return
+//! never rewards a delay. [`Risk::Spread`] (the paper's a4 − a1, the old default) does: a1 of the
+//! max is the largest a1 of all ends, so a crisp robot chain that ends later raises a1 and
+//! shrinks U for a plan that is no earlier in any realization. Both terms are divided by the
+//! problem's scale, so an episode's return is −(Cmax + λ·U)/scale.
 //!
 //! Planning and training use the simulator's active mode: a decision places a task whose
 //! predecessors are scheduled on any capable executor at its earliest start, as the
@@ -20,6 +24,7 @@
 //! idle executor, now): there, busy executors are described by their *expected* free time
 //! (start + point duration), never by a realized end the policy could not know yet.
 
+use crate::sched::execute::{ExecOptions, PlanRunner};
 use crate::sched::fuzzy::crisp;
 use crate::sched::plan::Plan;
 use crate::sched::problem::Problem;
@@ -46,6 +51,33 @@ impl Reward {
     }
 }
 
+/// What the uncertainty term U of the reward measures on the partial fuzzy makespan.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Risk {
+    /// a4 − a1, the paper's spread; rewards finishing crisp work late (module doc). Kept so
+    /// that policies trained with it retrain to the same artifact.
+    #[default]
+    Spread,
+    /// a4, the latest the partial schedule can end: never lowered by a longer duration.
+    Pessimistic,
+}
+
+impl Risk {
+    /// Whether this is the default (so configs that keep it serialize as before).
+    pub fn is_spread(&self) -> bool {
+        *self == Risk::Spread
+    }
+
+    /// U of a fuzzy makespan.
+    pub fn of(self, makespan: &Svtnn) -> f64 {
+        match self {
+            Risk::Spread => makespan.a[3] - makespan.a[0],
+            Risk::Pessimistic => makespan.a[3],
+        }
+    }
+}
+
 /// How an episode decides and is scored.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Setup {
@@ -55,6 +87,8 @@ pub struct Setup {
     pub mode: Mode,
     /// The makespan term of the reward.
     pub reward: Reward,
+    /// What the uncertainty term measures.
+    pub risk: Risk,
 }
 
 impl Setup {
@@ -64,8 +98,36 @@ impl Setup {
             lambda,
             mode,
             reward: Reward::Makespan,
+            risk: Risk::Spread,
         }
     }
+}
+
+/// Whether any pair of `p` has an SVTNN, so that realizations differ from the point durations.
+pub fn is_uncertain(p: &Problem) -> bool {
+    (0..p.n_tasks()).any(|i| {
+        p.capable(i)
+            .iter()
+            .any(|&k| p.fuzzy(i, k as usize).is_some())
+    })
+}
+
+/// Mean makespan of executing `plan` (its assignment and per-executor order, timed
+/// semi-actively) under each of `draws` (base durations, task × executor, task-major): how a
+/// plan made on point durations is scored by what happens in execution.
+pub fn executed_makespan(p: &Problem, plan: &Plan, draws: &[Vec<f64>]) -> f64 {
+    let runner = PlanRunner::new(p, plan, ExecOptions::default());
+    let mut buf = runner.buffers(p);
+    let m = p.n_execs();
+    let mut d = vec![0.0; p.n_tasks()];
+    let mut total = 0.0;
+    for draw in draws {
+        for (i, x) in d.iter_mut().enumerate() {
+            *x = draw[i * m + plan.exec[i] as usize];
+        }
+        total += runner.run(p, &d, &mut buf);
+    }
+    total / draws.len().max(1) as f64
 }
 
 /// An episode in progress.
@@ -78,6 +140,7 @@ pub struct Episode<'p> {
     lambda: f64,
     mode: Mode,
     reward: Reward,
+    risk: Risk,
     /// Lower bound of each subtask's end (for [`Reward::LowerBound`]).
     bound_end: Vec<f64>,
     bound: f64,
@@ -110,6 +173,7 @@ impl<'p> Episode<'p> {
             lambda: setup.lambda,
             mode: setup.mode,
             reward: setup.reward,
+            risk: setup.risk,
             bound_end: vec![0.0; p.n_tasks()],
             bound: 0.0,
             expected_free: vec![0.0; p.n_execs()],
@@ -211,9 +275,9 @@ impl<'p> Episode<'p> {
         Ok(-(first + self.lambda * du) / self.feats.scale)
     }
 
-    /// Spread a4 − a1 of the partial schedule's fuzzy makespan.
+    /// U of the partial schedule's fuzzy makespan (the setup's [`Risk`]).
     pub fn uncertainty(&self) -> f64 {
-        self.fuzzy_makespan.a[3] - self.fuzzy_makespan.a[0]
+        self.risk.of(&self.fuzzy_makespan)
     }
 
     /// The partial (at the end, the realized) makespan.
@@ -381,6 +445,162 @@ mod tests {
             (until - 3.0).abs() < 1e-6,
             "W1 free in {until}, expected 3 (point)"
         );
+    }
+
+    /// A worker task w of SVTNN (1500, 1800, 1900, 2200) beside a robot task r of `robot` s.
+    fn robot_beside_worker(robot: f64) -> Problem {
+        let json = serde_json::json!({"name": "t",
+            "tasks": [{"id": "w"}, {"id": "r"}],
+            "executors": [{"id": "W1", "kind": "worker"}, {"id": "M1", "kind": "machine"}],
+            "durations": [
+                {"task": "w", "executor": "W1", "point": 1850,
+                 "svtnn": {"a": [1500, 1800, 1900, 2200], "t": 0.9, "i": 0.1, "f": 0.1}},
+                {"task": "r", "executor": "M1", "point": robot}]});
+        Problem::new(&Instance::from_json(&json.to_string()).unwrap()).unwrap()
+    }
+
+    /// −(Cmax + λ·U) of the episode that takes `actions` (unscaled, so problems compare).
+    fn unscaled_return(p: &Problem, actions: &[usize], setup: &Setup) -> f64 {
+        let f = ProblemFeatures::new(p);
+        let d = points(p);
+        let mut e = Episode::new(p, &f, &d, setup).unwrap();
+        let mut total = 0.0;
+        for &a in actions {
+            total += e.step(a).unwrap();
+        }
+        assert!(e.is_done());
+        total * f.scale
+    }
+
+    #[test]
+    fn the_spread_rewards_a_later_robot_and_the_pessimistic_end_does_not() {
+        // Both tasks at once: w on W1 (index 0), r on M1 (index 3).
+        let (early, late) = (robot_beside_worker(1600.0), robot_beside_worker(2000.0));
+        let spread = Setup::new(0.5, Mode::Active);
+        // Spread: U 600 beside Cmax 1850, against U 200 beside Cmax 2000.
+        let (a, b) = (
+            unscaled_return(&early, &[0, 3], &spread),
+            unscaled_return(&late, &[0, 3], &spread),
+        );
+        assert!((a + 1850.0 + 300.0).abs() < 1e-9 && (b + 2000.0 + 100.0).abs() < 1e-9);
+        assert!(b > a, "the defect: the later robot scores better");
+        let pessimistic = Setup {
+            risk: Risk::Pessimistic,
+            ..spread
+        };
+        let (a, b) = (
+            unscaled_return(&early, &[0, 3], &pessimistic),
+            unscaled_return(&late, &[0, 3], &pessimistic),
+        );
+        assert!((a + 1850.0 + 1100.0).abs() < 1e-9 && (b + 2000.0 + 1100.0).abs() < 1e-9);
+        assert!(a > b);
+    }
+
+    /// A random DAG of up to 6 tasks on a worker (fuzzy) and a robot (crisp).
+    fn random_problem(
+        edges: &[bool],
+        capable: &[u8],
+        dur: &[(u32, u32, u32, u32)],
+        shorten: Option<(usize, f64)>,
+    ) -> Problem {
+        let n = capable.len();
+        let tasks: Vec<_> = (0..n)
+            .map(|i| {
+                let preds: Vec<String> = (0..i)
+                    .filter(|&j| edges[i * 6 + j])
+                    .map(|j| format!("t{j}"))
+                    .collect();
+                serde_json::json!({"id": format!("t{i}"), "predecessors": preds})
+            })
+            .collect();
+        let mut durations = Vec::new();
+        for i in 0..n {
+            let (lo, x, y, z) = dur[i];
+            let cut = |pair: usize, v: f64| match shorten {
+                Some((q, by)) if q == pair => (v - by).max(0.0),
+                _ => v,
+            };
+            if capable[i] & 1 != 0 {
+                let a = [lo, lo + x, lo + x + y, lo + x + y + z].map(|v| cut(2 * i, f64::from(v)));
+                durations.push(
+                    serde_json::json!({"task": format!("t{i}"), "executor": "W1",
+                    "point": (a[1] + a[2]) / 2.0,
+                    "svtnn": {"a": a, "t": 0.9, "i": 0.1, "f": 0.1}}),
+                );
+            }
+            if capable[i] & 2 != 0 {
+                durations.push(
+                    serde_json::json!({"task": format!("t{i}"), "executor": "M1",
+                    "point": cut(2 * i + 1, f64::from(lo + x))}),
+                );
+            }
+        }
+        let json = serde_json::json!({"name": "r", "tasks": tasks, "durations": durations,
+            "executors": [{"id": "W1", "kind": "worker"}, {"id": "M1", "kind": "machine"}]});
+        Problem::new(&Instance::from_json(&json.to_string()).unwrap()).unwrap()
+    }
+
+    proptest::proptest! {
+        /// Shortening any one duration (point and SVTNN) of a fixed plan never lowers the
+        /// return under the pessimistic U, for any λ ≥ 0.
+        #[test]
+        fn a_shorter_duration_never_lowers_the_pessimistic_return(
+            edges in proptest::collection::vec(proptest::bool::weighted(0.3), 36),
+            capable in proptest::collection::vec(1u8..4, 2..7),
+            dur in proptest::collection::vec((1u32..50, 0u32..20, 0u32..20, 0u32..40), 6),
+            picks in proptest::collection::vec(0usize..1000, 6),
+            pair in 0usize..12,
+            by in 0.5f64..60.0,
+            lambda in 0.0f64..3.0,
+        ) {
+            let p = random_problem(&edges, &capable, &dur, None);
+            let shorter = random_problem(&edges, &capable, &dur, Some((pair, by)));
+            // One fixed action sequence: the same picks among the offered pairs, which in
+            // active mode depend only on what is scheduled, not on durations.
+            let f = ProblemFeatures::new(&p);
+            let d = points(&p);
+            let setup = Setup { risk: Risk::Pessimistic, ..Setup::new(lambda, Mode::Active) };
+            let mut e = Episode::new(&p, &f, &d, &setup).unwrap();
+            let mut obs = f.obs();
+            let mut actions = Vec::new();
+            let mut t = 0;
+            while !e.is_done() {
+                e.observe(&mut obs);
+                let offered: Vec<usize> = (0..obs.mask.len()).filter(|&a| obs.mask[a]).collect();
+                let a = offered[picks[t % picks.len()] % offered.len()];
+                e.step(a).unwrap();
+                actions.push(a);
+                t += 1;
+            }
+            let before = unscaled_return(&p, &actions, &setup);
+            let after = unscaled_return(&shorter, &actions, &setup);
+            proptest::prop_assert!(after >= before - 1e-9, "{after} < {before}");
+        }
+    }
+
+    #[test]
+    fn executing_a_plan_under_its_points_gives_its_makespan_and_longer_draws_more() {
+        let p = problem();
+        let f = ProblemFeatures::new(&p);
+        let d = points(&p);
+        let mut e = Episode::new(&p, &f, &d, &Setup::new(0.0, Mode::Active)).unwrap();
+        let mut obs = f.obs();
+        while !e.is_done() {
+            e.observe(&mut obs);
+            e.step(first_feasible(&obs)).unwrap();
+        }
+        let plan = e.plan().unwrap();
+        assert_eq!(
+            executed_makespan(&p, &plan, std::slice::from_ref(&d)),
+            plan.makespan()
+        );
+        let mut longer = d.clone();
+        for x in longer.iter_mut().filter(|x| x.is_finite()) {
+            *x += 1.0;
+        }
+        let mean = executed_makespan(&p, &plan, &[d.clone(), longer]);
+        assert!(mean > plan.makespan());
+        assert!(is_uncertain(&p));
     }
 
     #[test]

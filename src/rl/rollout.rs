@@ -53,7 +53,7 @@ pub struct Finished {
     pub plan: Plan,
     /// Its makespan.
     pub makespan: f64,
-    /// Spread of its fuzzy makespan.
+    /// The uncertainty term U of its fuzzy makespan (the setup's risk).
     pub uncertainty: f64,
     /// Sum of rewards.
     pub ret: f64,

@@ -25,7 +25,7 @@ use serde::{Deserialize, Serialize};
 
 use super::batch::Structure;
 use super::config::{Keep, TrainConfig};
-use super::env::Setup;
+use super::env::{executed_makespan, is_uncertain, Setup};
 use super::features::ProblemFeatures;
 use super::instances::{points, realize, Sampler};
 use super::model::{Policy, PolicyConfig};
@@ -55,9 +55,10 @@ pub struct IterationMetrics {
     pub iteration: usize,
     /// Mean episode return, −(Cmax + λU)/scale.
     pub reward: f64,
-    /// Mean realized makespan of the rollouts (s).
+    /// Mean realized makespan of the rollouts (s): of the one realization each stepped on, or
+    /// (`realizations` > 0) the mean of executing each plan under the iteration's draws.
     pub makespan: f64,
-    /// Mean spread of their fuzzy makespans (s).
+    /// Mean uncertainty term U of their fuzzy makespans (s; `[train] risk`).
     pub uncertainty: f64,
     /// Clipped surrogate loss.
     pub policy_loss: f64,
@@ -560,6 +561,9 @@ pub struct RunOptions<'a> {
     pub init: Option<&'a Path>,
 }
 
+/// Base-duration matrices (task × executor, task-major), one per environment or draw.
+type Draws = Vec<Vec<f64>>;
+
 /// Trains a policy. `run_dir` holds the checkpoint and live logs. `on_iteration` sees every
 /// iteration's metrics as they come.
 pub fn train(
@@ -642,11 +646,27 @@ pub fn train(
             let inst = sampler.instance(r, &name)?;
             problems.push(Problem::new(&inst).map_err(super::instances::InstanceDrawError::from)?);
         }
-        // Realizations are fresh every iteration, also of kept problems.
-        let durations: Vec<Vec<Vec<f64>>> = problems
+        // Realizations are fresh every iteration, also of kept problems: one per environment
+        // to step on (clairvoyant), or the point durations to step on and K draws shared by
+        // the problem's environments to execute their plans under. A crisp problem executes
+        // as planned, so it draws none.
+        let (durations, draws): (Vec<Draws>, Vec<Draws>) = problems
             .iter()
-            .map(|p| (0..cfg.envs).map(|_| realize(p, &mut rng)).collect())
-            .collect();
+            .map(|p| match cfg.realizations {
+                0 => (
+                    (0..cfg.envs).map(|_| realize(p, &mut rng)).collect(),
+                    Vec::new(),
+                ),
+                k => {
+                    let draws = if is_uncertain(p) {
+                        (0..k).map(|_| realize(p, &mut rng)).collect()
+                    } else {
+                        Vec::new()
+                    };
+                    (vec![points(p); cfg.envs], draws)
+                }
+            })
+            .unzip();
         let features: Vec<ProblemFeatures> = problems
             .iter()
             .map(|p| ProblemFeatures::of(p, cfg.inputs()))
@@ -665,7 +685,7 @@ pub fn train(
             }
         }
         let mut traj: Vec<Vec<Transition>> = Vec::new();
-        let done = rollout::run_envs(
+        let mut done = rollout::run_envs(
             &actor,
             &envs,
             &cfg.setup(),
@@ -673,6 +693,20 @@ pub fn train(
             Some(&mut traj),
             device,
         )?;
+        for (e, d) in done.iter_mut().enumerate() {
+            let q = e / cfg.envs;
+            if draws[q].is_empty() {
+                continue;
+            }
+            // The last decision's reward also pays for what execution adds to the plan.
+            let executed = executed_makespan(&problems[q], &d.plan, &draws[q]);
+            let extra = -(executed - d.makespan) / features[q].scale;
+            if let Some(last) = traj[e].last_mut() {
+                last.reward += extra as f32;
+            }
+            d.ret += extra;
+            d.makespan = executed;
+        }
         let rollout_s = started.elapsed().as_secs_f64();
         let mut advantages = Vec::new();
         let mut returns = Vec::new();
@@ -906,6 +940,59 @@ mod tests {
         let c = tempfile::tempdir().unwrap();
         let (_, wc) = job_shop_run(1, 1, c.path());
         assert_ne!(wa, wc, "three problems per iteration trained like one");
+    }
+
+    /// Two iterations on small rebar meshes, scored by executing each plan under `realizations`
+    /// draws (0: clairvoyant), with the pessimistic uncertainty term.
+    fn rebar_run(realizations: usize, dir: &Path) -> (Trained, Vec<f32>) {
+        let mut cfg = TrainConfig {
+            iterations: 2,
+            envs: 3,
+            validate_every: 2,
+            checkpoint_every: 2,
+            validation: 2,
+            realizations,
+            risk: super::super::env::Risk::Pessimistic,
+            ..TrainConfig::default()
+        };
+        cfg.instances.main_bars = Range(3, 4);
+        cfg.instances.distribution_bars = Range(3, 4);
+        cfg.instances.team_size = Range(3, 5);
+        cfg.ppo.minibatch = 16;
+        let (table, executors) = (calibration_table(), ExecutorConfig::default());
+        let sampler = Sampler {
+            ranges: &cfg.instances,
+            table: &table,
+            executors: &executors,
+        };
+        let out = train(
+            &cfg,
+            &sampler,
+            dir,
+            RunOptions::default(),
+            &Device::flex(),
+            &mut |_| {},
+        )
+        .unwrap();
+        let w = weights(&out.policy);
+        (out, w)
+    }
+
+    #[test]
+    fn execution_scoring_trains_deterministically_and_not_as_clairvoyant_training() {
+        let dirs: Vec<_> = (0..3).map(|_| tempfile::tempdir().unwrap()).collect();
+        let (first, wa) = rebar_run(8, dirs[0].path());
+        let (_, wb) = rebar_run(8, dirs[1].path());
+        assert_eq!(wa, wb, "the same seed gave other weights");
+        assert!(first
+            .metrics
+            .iter()
+            .all(|m| m.makespan > 0.0 && m.reward < 0.0 && m.uncertainty >= m.makespan * 0.5));
+        let (_, wc) = rebar_run(0, dirs[2].path());
+        assert_ne!(
+            wa, wc,
+            "execution scoring trained like clairvoyant stepping"
+        );
     }
 
     fn row(iteration: usize, validation: Option<Validation>) -> IterationMetrics {
