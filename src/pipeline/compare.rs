@@ -174,6 +174,9 @@ pub fn rebar(
             let online = loaded.online(&p, &draws, device)?;
             let r = summarize(greedy.makespan(), online);
             push("policy online".into(), r.planned, r.mean);
+            let online = loaded.online_non_delay(&p, &draws, device)?;
+            let r = summarize(greedy.makespan(), online);
+            push("policy online non-delay".into(), r.planned, r.mean);
         }
     }
     Ok((rows.clone(), summarize_rows(&rows)))

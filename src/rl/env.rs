@@ -130,6 +130,28 @@ pub fn executed_makespan(p: &Problem, plan: &Plan, draws: &[Vec<f64>]) -> f64 {
     total / draws.len().max(1) as f64
 }
 
+/// A task carried out (or running) when a plan is revised during execution.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Started {
+    /// Task index.
+    pub task: u32,
+    /// Executor index.
+    pub executor: u32,
+    /// When it started.
+    pub start: f64,
+    /// Its realized duration once finished; its expected one while running.
+    pub duration: f64,
+}
+
+/// The state a plan is revised from: the work started so far, in start order, and the time.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Revision {
+    /// Work done or running.
+    pub started: Vec<Started>,
+    /// The time of the revision: nothing else starts before it.
+    pub now: f64,
+}
+
 /// An episode in progress.
 pub struct Episode<'p> {
     sim: Sim<'p>,
@@ -187,6 +209,27 @@ impl<'p> Episode<'p> {
             e.bound = e.lower_bound();
         }
         Ok(e)
+    }
+
+    /// Takes the work of `revision` as done or running (planning modes), so that the rest of
+    /// the episode plans what is left from `revision.now` on.
+    pub fn resume_from(&mut self, revision: &Revision) -> Result<(), SimError> {
+        for w in &revision.started {
+            let (i, k) = (w.task as usize, w.executor as usize);
+            self.sim.pin(i, k, w.start, w.duration)?;
+            let end = crisp(w.start + w.duration);
+            self.fuzzy_end[i] = end;
+            self.fuzzy_free[k] = self.fuzzy_free[k].max_vertex(&end);
+            self.fuzzy_makespan = self.fuzzy_makespan.max_vertex(&end);
+            self.expected_free[k] = self.expected_free[k].max(w.start + w.duration);
+            self.expected_worked[k] += w.duration;
+        }
+        self.sim.not_before(revision.now);
+        self.cmax = self.sim.partial_makespan();
+        if self.reward == Reward::LowerBound {
+            self.bound = self.lower_bound();
+        }
+        Ok(())
     }
 
     /// The lower bound of the completion time of any schedule that extends this partial one

@@ -12,6 +12,7 @@ use serde::{Deserialize, Serialize};
 
 use super::instances::{points, realize};
 use super::model::{Policy, PolicyConfig};
+use super::replan;
 use super::rollout::{self, Choice, Episodes};
 use super::train::{Selected, Validation, ValidationSet};
 use super::RlError;
@@ -152,20 +153,39 @@ pub fn validate_decode(
 }
 
 /// Online execution: for each realization (task-major base durations), the greedy policy
-/// dispatches at every event seeing only completed work; returns each realized makespan.
+/// dispatches seeing only completed work; returns each realized makespan. A policy trained to
+/// plan (active or Giffler–Thompson mode) re-plans what is left at every event and starts what
+/// its plan starts now (`replan`); one trained in non-delay mode dispatches ready tasks to idle
+/// executors directly.
 pub fn online(
     policy: &Policy,
     p: &Problem,
     realizations: &[Vec<f64>],
+    mode: Mode,
     inputs: Inputs,
     device: &Device,
 ) -> Result<Vec<f64>, RlError> {
     let f = ProblemFeatures::of(p, inputs);
-    let s = Structure::new(&f, device);
+    if mode.plans_ahead() {
+        return replan::online(policy, p, &f, mode, realizations, device);
+    }
+    dispatch_non_delay(policy, p, &f, realizations, device)
+}
+
+/// Non-delay dispatching: at every event a ready task on an idle executor, now. The inputs of a
+/// planning policy are then ones it never saw in training (module doc of `replan`).
+pub fn dispatch_non_delay(
+    policy: &Policy,
+    p: &Problem,
+    f: &ProblemFeatures,
+    realizations: &[Vec<f64>],
+    device: &Device,
+) -> Result<Vec<f64>, RlError> {
+    let s = Structure::new(f, device);
     let done = rollout::run::<ChaCha8Rng>(
         policy,
         p,
-        &f,
+        f,
         &s,
         &Episodes {
             durations: realizations,
@@ -242,14 +262,34 @@ impl TrainedPolicy {
         )
     }
 
-    /// Dispatches `p` online under each realization; returns the realized makespans.
+    /// Dispatches `p` online under each realization (re-planning at every event when the
+    /// policy plans); returns the realized makespans.
     pub fn online(
         &self,
         p: &Problem,
         realizations: &[Vec<f64>],
         device: &Device,
     ) -> Result<Vec<f64>, RlError> {
-        online(&self.policy, p, realizations, self.meta.inputs(), device)
+        online(
+            &self.policy,
+            p,
+            realizations,
+            self.meta.mode,
+            self.meta.inputs(),
+            device,
+        )
+    }
+
+    /// Dispatches `p` online in non-delay mode whatever the policy's training mode (the
+    /// dispatching of earlier versions, kept to compare with re-planning).
+    pub fn online_non_delay(
+        &self,
+        p: &Problem,
+        realizations: &[Vec<f64>],
+        device: &Device,
+    ) -> Result<Vec<f64>, RlError> {
+        let f = ProblemFeatures::of(p, self.meta.inputs());
+        dispatch_non_delay(&self.policy, p, &f, realizations, device)
     }
 
     /// Refuses a problem with executor kinds the policy was not trained for.

@@ -9,7 +9,8 @@
 //! * [`ppo`] is the update, [`train`] the loop with validation, checkpoints and logs;
 //! * [`instances`] draws training instances and duration realizations;
 //! * [`infer`] plans and dispatches with a trained policy (and is the `sched::solve::Planner`
-//!   of one); [`tensorboard`] writes event files;
+//!   of one); [`replan`] dispatches online by re-planning at every event; [`tensorboard`]
+//!   writes event files;
 //! * [`twin`] exports a batch, the weights and hrc's outputs for the PyTorch twin.
 //!
 //! `sched` never sees burn: this module adapts the simulator. The device is chosen by the
@@ -23,6 +24,7 @@ pub mod infer;
 pub mod instances;
 pub mod model;
 pub mod ppo;
+pub mod replan;
 pub mod rollout;
 pub mod tensorboard;
 pub mod train;

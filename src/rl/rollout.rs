@@ -11,7 +11,7 @@ use burn::prelude::*;
 use rand::Rng;
 
 use super::batch::{graph, graph_mixed, Structure};
-use super::env::{Episode, Setup};
+use super::env::{Episode, Revision, Setup};
 use super::features::{Obs, ProblemFeatures};
 use super::model::Policy;
 use crate::sched::plan::Plan;
@@ -123,6 +123,8 @@ pub struct Env<'a> {
     pub s: &'a Structure,
     /// Base durations (task × executor, task-major).
     pub durations: &'a [f64],
+    /// Work already started, when a plan is revised during execution.
+    pub revision: Option<&'a Revision>,
 }
 
 /// Runs every episode of `set` to the end. With `record`, every decision is appended to the
@@ -146,6 +148,7 @@ pub fn run<R: Rng>(
             f,
             s,
             durations: d,
+            revision: None,
         })
         .collect();
     run_envs(policy, &envs, &set.setup, choice, record, device)
@@ -166,8 +169,14 @@ pub fn run_envs<R: Rng>(
     let b = envs.len();
     let mut episodes = envs
         .iter()
-        .map(|e| Episode::new(e.p, e.f, e.durations, setup))
-        .collect::<Result<Vec<_>, _>>()?;
+        .map(|e| {
+            let mut episode = Episode::new(e.p, e.f, e.durations, setup)?;
+            if let Some(r) = e.revision {
+                episode.resume_from(r)?;
+            }
+            Ok(episode)
+        })
+        .collect::<Result<Vec<_>, SimError>>()?;
     let mut obs: Vec<Obs> = envs.iter().map(|e| e.f.obs()).collect();
     let mut returns = vec![0.0f64; b];
     if let Some(r) = record.as_deref_mut() {

@@ -201,6 +201,7 @@ pub fn validate(
             f: &set.features[q],
             s: &structures[q],
             durations: &set.points[q],
+            revision: None,
         })
         .collect();
     let got = rollout::run_envs::<ChaCha8Rng>(
@@ -681,6 +682,7 @@ pub fn train(
                     f: &features[q],
                     s: &plain[q],
                     durations: d,
+                    revision: None,
                 });
             }
         }

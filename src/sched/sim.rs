@@ -144,6 +144,9 @@ pub enum SimError {
     /// The episode is over.
     #[error("all tasks are scheduled")]
     Done,
+    /// Non-delay mode decides now; only a planning mode can take a started task as given.
+    #[error("a started task can only be pinned in a planning (active) mode")]
+    PinNonDelay,
 }
 
 /// Status of a task in the simulator.
@@ -184,6 +187,8 @@ pub struct Sim<'p> {
     zone_iv: Vec<Vec<(f64, f64, bool)>>,
     scheduled: usize,
     finished: usize,
+    /// No pair starts before this (active; a plan revised at this time).
+    floor: f64,
 }
 
 impl<'p> Sim<'p> {
@@ -216,6 +221,7 @@ impl<'p> Sim<'p> {
             zone_iv,
             scheduled: 0,
             finished: 0,
+            floor: 0.0,
         };
         sim.reset();
         sim
@@ -247,6 +253,7 @@ impl<'p> Sim<'p> {
         }
         self.scheduled = 0;
         self.finished = 0;
+        self.floor = 0.0;
         self.refresh();
     }
 
@@ -352,6 +359,41 @@ impl<'p> Sim<'p> {
         Ok(())
     }
 
+    /// Active modes: places ready task `i` on executor `k` from `start` for `duration` (after
+    /// fatigue), whatever the earliest start: a decision already carried out, when a plan is
+    /// revised during execution. Pin tasks in the order they started.
+    pub fn pin(&mut self, i: usize, k: usize, start: f64, duration: f64) -> Result<(), SimError> {
+        if !self.opt.mode.plans_ahead() {
+            return Err(SimError::PinNonDelay);
+        }
+        if !self
+            .pairs
+            .iter()
+            .any(|q| q.task as usize == i && q.executor as usize == k)
+        {
+            return Err(SimError::BadAction {
+                index: i * self.p.n_execs() + k,
+                pairs: self.pairs.len(),
+            });
+        }
+        if !(duration.is_finite() && duration >= 0.0 && start.is_finite()) {
+            return Err(SimError::BadDuration {
+                task: self.p.task_ids[i].clone(),
+                found: duration,
+            });
+        }
+        self.commit(i, k, start, duration);
+        self.release_after_schedule(i);
+        self.refresh();
+        Ok(())
+    }
+
+    /// Active modes: from now on no pair starts before `t` (the time a plan is revised at).
+    pub fn not_before(&mut self, t: f64) {
+        self.floor = self.floor.max(t);
+        self.refresh();
+    }
+
     /// Advances past completions until a decision is due (non-delay); a no-op otherwise.
     pub fn settle(&mut self) -> Result<(), SimError> {
         while self.opt.mode == Mode::NonDelay && self.pairs.is_empty() && !self.is_done() {
@@ -453,7 +495,7 @@ impl<'p> Sim<'p> {
 
     /// Active mode: max(predecessors' end, executor free), then past other-class work in the zone.
     fn earliest_start(&self, i: usize, k: usize, d: f64) -> f64 {
-        let mut s = self.ready_at[i].max(self.free[k]);
+        let mut s = self.ready_at[i].max(self.free[k]).max(self.floor);
         let z = self.p.zone[i];
         if let Some(iv) = (z != NO_ZONE)
             .then(|| self.zone_iv.get(z as usize))
@@ -649,6 +691,36 @@ mod tests {
         );
         let plan = run(&mut sim, &mut First, &mut |i, k| p.dur(i, k)).unwrap();
         assert_eq!(plan.makespan(), 10.0);
+    }
+
+    #[test]
+    fn pinned_work_stays_where_it_ran_and_nothing_new_starts_before_the_floor() {
+        let p = two_chains();
+        let active = SimOptions {
+            mode: Mode::Active,
+            ..Default::default()
+        };
+        let mut sim = Sim::new(&p, active);
+        // a ran on M1 from 1 to 5 (planned 3); revised at time 6.
+        sim.pin(0, 0, 1.0, 4.0).unwrap();
+        sim.not_before(6.0);
+        let starts: Vec<(u32, u32, f64)> = sim
+            .pairs()
+            .iter()
+            .map(|q| (q.task, q.executor, q.start))
+            .collect();
+        assert!(starts.contains(&(1, 1, 6.0)) && starts.contains(&(2, 0, 6.0)));
+        assert!(starts.iter().all(|q| q.2 >= 6.0));
+        assert_eq!(sim.assignment(0), Some((0, 1.0)));
+        assert_eq!(sim.known_end(0), Some(5.0));
+        // b is not ready before a is pinned; pinning online is refused.
+        let mut fresh = Sim::new(&p, active);
+        assert!(matches!(
+            fresh.pin(1, 1, 0.0, 1.0),
+            Err(SimError::BadAction { .. })
+        ));
+        let mut online = Sim::new(&p, SimOptions::default());
+        assert_eq!(online.pin(0, 0, 0.0, 1.0), Err(SimError::PinNonDelay));
     }
 
     #[test]

@@ -142,6 +142,24 @@ impl Svtnn {
         Rule::of(self).inverse(p)
     }
 
+    /// E[X | X > x] under the sampling rule: the expected whole duration of work that has
+    /// already lasted `x`, as a plan revised during execution times a running task. The mean
+    /// of the quantile function over (F(x), 1] by a 64-point midpoint rule; `x` itself once
+    /// no draw can exceed it.
+    pub fn mean_beyond(&self, x: f64) -> f64 {
+        let r = Rule::of(self);
+        let from = r.cdf(x);
+        if from >= 1.0 {
+            return x;
+        }
+        const POINTS: usize = 64;
+        let width = (1.0 - from) / POINTS as f64;
+        let sum: f64 = (0..POINTS)
+            .map(|j| r.inverse(from + (j as f64 + 0.5) * width))
+            .sum();
+        (sum / POINTS as f64).max(x)
+    }
+
     /// The closed range every draw lies in: [max(0, a1 − s), a4 + s] with s = a4 − a1
     /// (the lower end is a1 itself when a1 ≤ 0).
     pub fn sample_bounds(&self) -> [f64; 2] {
@@ -184,6 +202,24 @@ mod tests {
     use proptest::prelude::*;
     use rand::SeedableRng;
     use rand_chacha::ChaCha8Rng;
+
+    #[test]
+    fn the_mean_beyond_matches_the_draws_that_exceed() {
+        let x = Svtnn::new([100.0, 140.0, 160.0, 260.0], 0.8, 0.1, 0.2).unwrap();
+        let mut rng = ChaCha8Rng::seed_from_u64(4);
+        let draws: Vec<f64> = (0..400_000).map(|_| x.sample(&mut rng)).collect();
+        for elapsed in [0.0, 120.0, 150.0, 250.0, 300.0] {
+            let beyond: Vec<f64> = draws.iter().copied().filter(|&d| d > elapsed).collect();
+            let mc = beyond.iter().sum::<f64>() / beyond.len() as f64;
+            let got = x.mean_beyond(elapsed);
+            assert!((got - mc).abs() < 0.01 * mc, "{elapsed}: {got} vs {mc}");
+            assert!(got > elapsed);
+        }
+        // Past every draw: ends now; a crisp number is its value until it has passed.
+        assert_eq!(x.mean_beyond(1e6), 1e6);
+        let c = Svtnn::new([50.0; 4], 1.0, 0.0, 0.0).unwrap();
+        assert_eq!(c.mean_beyond(10.0), 50.0);
+    }
 
     fn million_draws_match(x: Svtnn, seed: u64) {
         let mut rng = ChaCha8Rng::seed_from_u64(seed);

@@ -1,0 +1,214 @@
+//! Online dispatching by rolling re-planning: at every event of execution (a start, a
+//! completion) the planning policy re-plans what is left from the current state, and only the
+//! pairs its plan starts now are started.
+//!
+//! Why not let the policy dispatch in non-delay mode? It was trained to plan (active mode, on
+//! point durations, every executor's free time known as planned), so online inputs of another
+//! kind (busy/idle now, tasks marked finished, an executor's expected free time) are ones it
+//! never saw, and non-delay decisions cannot wait for a busy fast robot. Re-planning asks it only
+//! what it learned: a plan from a partial schedule. Finished work enters at its realized times;
+//! running work at its start with its expected whole duration given how long it has lasted
+//! ([`Svtnn::mean_beyond`]; a robot's crisp duration is known); nothing new starts before now.
+//! Realized durations are revealed only at completion.
+//!
+//! All realizations advance in lockstep, one batched re-plan per round, so a round costs one
+//! plan of the batch, not one per realization.
+
+use burn::prelude::*;
+use rand_chacha::ChaCha8Rng;
+
+use super::batch::Structure;
+use super::env::{Revision, Setup, Started};
+use super::features::ProblemFeatures;
+use super::instances::points;
+use super::model::Policy;
+use super::rollout::{self, Choice, Env};
+use super::RlError;
+use crate::sched::problem::Problem;
+use crate::sched::sim::{Mode, SimError};
+use crate::svtnn::Svtnn;
+
+/// One realization in execution.
+struct Execution<'d> {
+    /// Base durations of this realization (task × executor, task-major), revealed at completion.
+    realized: &'d [f64],
+    /// Work started, in start order, with realized durations.
+    started: Vec<Started>,
+    /// Whether each task has started.
+    begun: Vec<bool>,
+    /// Realized end of each started task.
+    end: Vec<f64>,
+    now: f64,
+}
+
+impl Execution<'_> {
+    fn done(&self) -> bool {
+        self.started.len() == self.begun.len()
+    }
+
+    /// What the planner knows now: finished work as it ran, running work at its expected
+    /// duration given its elapsed time.
+    fn revision(&self, p: &Problem) -> Revision {
+        let started = self
+            .started
+            .iter()
+            .map(|w| {
+                let (i, k) = (w.task as usize, w.executor as usize);
+                if self.end[i] <= self.now {
+                    *w
+                } else {
+                    let expected = match p.fuzzy(i, k) {
+                        Some(x) => Svtnn::mean_beyond(x, self.now - w.start),
+                        None => p.dur(i, k),
+                    };
+                    Started {
+                        duration: expected.max(self.now - w.start),
+                        ..*w
+                    }
+                }
+            })
+            .collect();
+        Revision {
+            started,
+            now: self.now,
+        }
+    }
+
+    /// Starts the planned pairs due now whose predecessors have finished and whose executor
+    /// is idle; then moves to the next completion. Returns whether it moved on at all.
+    fn advance(&mut self, p: &Problem, rank: &[usize], plan: &crate::sched::plan::Plan) -> bool {
+        let m = p.n_execs();
+        let now = self.now;
+        let mut due: Vec<usize> = (0..p.n_tasks())
+            .filter(|&i| !self.begun[i] && plan.start[i] <= now)
+            .collect();
+        due.sort_by_key(|&i| rank[i]);
+        let mut started_any = false;
+        for i in due {
+            let k = plan.exec[i] as usize;
+            let idle = !self
+                .started
+                .iter()
+                .any(|w| w.executor as usize == k && self.end[w.task as usize] > now);
+            let ready = p.preds(i).iter().all(|&j| {
+                let j = j as usize;
+                self.begun[j] && self.end[j] <= now
+            });
+            if idle && ready {
+                let d = self.realized[i * m + k];
+                self.started.push(Started {
+                    task: i as u32,
+                    executor: k as u32,
+                    start: now,
+                    duration: d,
+                });
+                self.begun[i] = true;
+                self.end[i] = now + d;
+                started_any = true;
+            }
+        }
+        if self.done() {
+            return true;
+        }
+        let next_end = self
+            .started
+            .iter()
+            .map(|w| self.end[w.task as usize])
+            .filter(|&e| e > now)
+            .fold(f64::INFINITY, f64::min);
+        let next = if next_end.is_finite() {
+            next_end
+        } else {
+            // Nothing runs: the plan's next start (later than now, or nothing was due).
+            (0..p.n_tasks())
+                .filter(|&i| !self.begun[i] && plan.start[i] > now)
+                .map(|i| plan.start[i])
+                .fold(f64::INFINITY, f64::min)
+        };
+        if next.is_finite() && !started_any {
+            self.now = next;
+            return true;
+        }
+        if started_any {
+            // Starting work is an event too: re-plan at the same time before moving on, unless
+            // nothing else can start now.
+            let more = (0..p.n_tasks()).any(|i| !self.begun[i] && plan.start[i] <= now);
+            if !more && next.is_finite() {
+                self.now = next;
+            }
+            return true;
+        }
+        false
+    }
+
+    fn makespan(&self) -> f64 {
+        self.end.iter().copied().fold(0.0, f64::max)
+    }
+}
+
+/// Executes `p` under each realization (task-major base durations) by rolling re-planning with
+/// the greedy planning policy (trained in `mode`); returns each realized makespan.
+pub fn online(
+    policy: &Policy,
+    p: &Problem,
+    f: &ProblemFeatures,
+    mode: Mode,
+    realizations: &[Vec<f64>],
+    device: &Device,
+) -> Result<Vec<f64>, RlError> {
+    let s = Structure::new(f, device);
+    let point = points(p);
+    let mut rank = vec![0usize; p.n_tasks()];
+    for (r, &i) in p.topo().iter().enumerate() {
+        rank[i as usize] = r;
+    }
+    let mut runs: Vec<Execution<'_>> = realizations
+        .iter()
+        .map(|r| Execution {
+            realized: r,
+            started: Vec::with_capacity(p.n_tasks()),
+            begun: vec![false; p.n_tasks()],
+            end: vec![0.0; p.n_tasks()],
+            now: 0.0,
+        })
+        .collect();
+    let setup = Setup::new(0.0, mode);
+    // Every round starts a task or reaches a completion or a planned start.
+    let limit = 3 * p.n_tasks() + 3;
+    for _ in 0..limit {
+        let open: Vec<usize> = (0..runs.len()).filter(|&r| !runs[r].done()).collect();
+        if open.is_empty() {
+            break;
+        }
+        let revisions: Vec<Revision> = open.iter().map(|&r| runs[r].revision(p)).collect();
+        let envs: Vec<Env<'_>> = revisions
+            .iter()
+            .map(|rev| Env {
+                p,
+                f,
+                s: &s,
+                durations: &point,
+                revision: Some(rev),
+            })
+            .collect();
+        let plans =
+            rollout::run_envs::<ChaCha8Rng>(policy, &envs, &setup, Choice::Greedy, None, device)?;
+        for (&r, planned) in open.iter().zip(&plans) {
+            if !runs[r].advance(p, &rank, &planned.plan) {
+                return Err(SimError::Stalled {
+                    time: runs[r].now,
+                    left: p.n_tasks() - runs[r].started.len(),
+                }
+                .into());
+            }
+        }
+    }
+    if let Some(r) = runs.iter().find(|r| !r.done()) {
+        return Err(SimError::Stalled {
+            time: r.now,
+            left: p.n_tasks() - r.started.len(),
+        }
+        .into());
+    }
+    Ok(runs.iter().map(Execution::makespan).collect())
+}
