@@ -51,6 +51,10 @@ pub struct CompareArgs {
     /// another with --tune, on validation data).
     #[arg(long, default_value_t = 1.0)]
     pub temperature: f64,
+    /// Also the best of --samples judged by mean makespan under N realizations of their own
+    /// (not the evaluation's), as `[schedule] judge` plans; 0 leaves the row out.
+    #[arg(long, value_name = "N", default_value_t = 200)]
+    pub judge: usize,
     /// Instead: the policy's gaps on mk01.fjs … mk10.fjs in this folder.
     #[arg(long, value_name = "DIR")]
     pub fjsp: Option<PathBuf>,
@@ -79,6 +83,7 @@ impl CompareArgs {
             ga_budget: self.ga_budget,
             seed: self.seed,
             temperature: self.temperature,
+            judge: self.judge,
         })
     }
 }

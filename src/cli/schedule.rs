@@ -55,6 +55,10 @@ pub struct ScheduleArgs {
     /// another with `hrc compare --tune` on validation data).
     #[arg(long, default_value_t = 1.0)]
     pub temperature: f64,
+    /// With `--sample`: judge the plans by their mean makespan executed under N SVTNN
+    /// realizations instead of by their planned makespan (0: planned).
+    #[arg(long, value_name = "N", default_value_t = 0)]
+    pub judge: usize,
     /// Wall-clock limit of the ga and exact searches, seconds.
     #[arg(long, default_value_t = 10.0)]
     pub time_limit: f64,
@@ -111,7 +115,9 @@ pub fn schedule(
         _ => None,
     };
     let decode = match args.sample {
-        Some(k) => Decode::best_of(k, args.seed).at(args.temperature),
+        Some(k) => Decode::best_of(k, args.seed)
+            .at(args.temperature)
+            .judged(args.judge),
         None => Decode::Greedy,
     };
     let run = policy.as_ref().map(|(loaded, device)| PolicyPlanner {

@@ -17,6 +17,15 @@ pub struct ScheduleConfig {
     pub seed: u64,
     /// With method `policy`: the best of this many sampled plans, or greedy when 0 (default 16).
     pub samples: usize,
+    /// With samples: judge the plans by their mean makespan executed under this many SVTNN
+    /// realizations, not by their planned one (default 0: planned). Left out of the
+    /// serialized config when 0.
+    #[serde(skip_serializing_if = "is_zero")]
+    pub judge: usize,
+}
+
+fn is_zero(x: &usize) -> bool {
+    *x == 0
 }
 
 impl Default for ScheduleConfig {
@@ -26,6 +35,7 @@ impl Default for ScheduleConfig {
             budget: 200_000,
             seed: 0,
             samples: 16,
+            judge: 0,
         }
     }
 }

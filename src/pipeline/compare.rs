@@ -52,6 +52,8 @@ pub struct CompareConfig {
     pub seed: u64,
     /// Sampling temperature of the best-of-K plans (1: the policy's own distribution).
     pub temperature: f64,
+    /// Realizations the judged best of K is chosen under (0: no such row).
+    pub judge: usize,
 }
 
 /// One method on one case.
@@ -164,6 +166,21 @@ pub fn rebar(
             )?;
             let r = monte_carlo(&p, &sampled, &mc)?;
             push(format!("policy best of {}", cfg.samples), r.planned, r.mean);
+            if cfg.judge > 0 {
+                let judged = loaded.plan(
+                    &p,
+                    Decode::best_of(cfg.samples, cfg.seed)
+                        .at(cfg.temperature)
+                        .judged(cfg.judge),
+                    device,
+                )?;
+                let r = monte_carlo(&p, &judged, &mc)?;
+                push(
+                    format!("policy best of {} by E[C]", cfg.samples),
+                    r.planned,
+                    r.mean,
+                );
+            }
             let draws: Vec<Vec<f64>> = (0..cfg.realizations)
                 .map(|i| {
                     let mut d = ChaCha8Rng::seed_from_u64(mc.seed);

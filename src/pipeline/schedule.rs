@@ -111,7 +111,7 @@ pub fn plan(
 impl ScheduleConfig {
     /// How a policy is decoded under these settings.
     pub fn decode(&self) -> Decode {
-        Decode::best_of(self.samples, self.seed)
+        Decode::best_of(self.samples, self.seed).judged(self.judge)
     }
 }
 

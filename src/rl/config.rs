@@ -17,6 +17,11 @@ impl Range {
     pub fn ok(&self) -> bool {
         self.0 <= self.1
     }
+
+    /// Whether it is 1–1.
+    pub fn is_one(&self) -> bool {
+        *self == Range(1, 1)
+    }
 }
 
 /// Which kind of problem training draws.
@@ -53,6 +58,11 @@ pub struct InstanceRanges {
     pub tying: Range,
     /// Team sizes outside this range are redrawn (default 3–12).
     pub team_size: Range,
+    /// Batches transport, marking and bar placing are each split into (`[task]`'s
+    /// `*_batches`; default 1–1, Table 1's single tasks). Left out of the serialized config
+    /// at 1–1.
+    #[serde(skip_serializing_if = "Range::is_one")]
+    pub batches: Range,
 }
 
 impl Default for InstanceRanges {
@@ -67,6 +77,7 @@ impl Default for InstanceRanges {
             placing: Range(0, 2),
             tying: Range(0, 6),
             team_size: Range(3, 12),
+            batches: Range(1, 1),
         }
     }
 }
@@ -292,6 +303,7 @@ impl TrainConfig {
             ("placing", r.placing),
             ("tying", r.tying),
             ("team_size", r.team_size),
+            ("batches", r.batches),
             ("jobs", r.jobs),
             ("machines", r.machines),
         ];
@@ -303,6 +315,9 @@ impl TrainConfig {
         }
         if r.main_bars.0 < 2 || r.distribution_bars.0 < 2 {
             return Some("[train.instances] a mesh needs at least 2 bars each way".into());
+        }
+        if r.batches.0 == 0 {
+            return Some("[train.instances] batches: expected at least 1".into());
         }
         if r.jobs.0 == 0 || r.machines.0 == 0 {
             return Some("[train.instances] a job shop needs at least 1 job and 1 machine".into());

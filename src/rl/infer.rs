@@ -6,7 +6,7 @@ use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 
 use super::batch::Structure;
-use super::env::Setup;
+use super::env::{executed_makespan, is_uncertain, Setup};
 use super::features::{FeatureView, Inputs, ProblemFeatures, TimeUnit};
 use serde::{Deserialize, Serialize};
 
@@ -28,7 +28,8 @@ use crate::sched::solve::Planner;
 pub enum Decode {
     /// The most probable pair at every decision.
     Greedy,
-    /// The shortest of the greedy plan and `k` sampled plans (seeded).
+    /// The best of the greedy plan and `k` sampled plans (seeded): the shortest, or the one
+    /// of least expected makespan when `judge` > 0.
     Sample {
         /// Plans drawn.
         k: usize,
@@ -36,6 +37,10 @@ pub enum Decode {
         seed: u64,
         /// Sampling temperature (1: the policy's own distribution).
         temperature: f64,
+        /// Realizations each candidate is executed under to judge it by its mean makespan
+        /// (0: by its planned makespan). Drawn from `seed` apart from any evaluation's, and
+        /// only for a problem with uncertain durations.
+        judge: usize,
     },
 }
 
@@ -49,6 +54,7 @@ impl Decode {
                 k,
                 seed,
                 temperature: 1.0,
+                judge: 0,
             },
         }
     }
@@ -56,10 +62,30 @@ impl Decode {
     /// The same decoding, sampling at `temperature` (no effect on greedy).
     pub fn at(self, temperature: f64) -> Decode {
         match self {
-            Decode::Sample { k, seed, .. } => Decode::Sample {
+            Decode::Sample { k, seed, judge, .. } => Decode::Sample {
                 k,
                 seed,
                 temperature,
+                judge,
+            },
+            greedy => greedy,
+        }
+    }
+
+    /// The same decoding, judging the candidates by their mean makespan under `realizations`
+    /// draws (no effect on greedy).
+    pub fn judged(self, realizations: usize) -> Decode {
+        match self {
+            Decode::Sample {
+                k,
+                seed,
+                temperature,
+                ..
+            } => Decode::Sample {
+                k,
+                seed,
+                temperature,
+                judge: realizations,
             },
             greedy => greedy,
         }
@@ -91,10 +117,12 @@ pub fn plan(
         None,
         device,
     )?;
+    let (mut judge, mut judge_seed) = (0, 0);
     if let Decode::Sample {
         k,
         seed,
         temperature,
+        judge: by,
     } = decode
     {
         if !(temperature.is_finite() && temperature > 0.0) {
@@ -102,6 +130,8 @@ pub fn plan(
                 "sampling temperature: expected a number > 0, found {temperature}"
             )));
         }
+        // Its own stream, apart from the sampling's and from evaluations' (seed + case).
+        (judge, judge_seed) = (by, seed ^ 0x6a75_6467_6564_0000);
         // Best of the greedy plan and k samples: sampling never makes the plan worse.
         let mut rng = ChaCha8Rng::seed_from_u64(seed);
         let d = vec![points(p); k.max(1)];
@@ -121,9 +151,28 @@ pub fn plan(
             device,
         )?);
     }
-    done.into_iter()
-        .min_by(|a, b| a.makespan.total_cmp(&b.makespan))
-        .map(|d| d.plan)
+    // Judged by execution: every candidate under the same draws, ties to the shorter plan.
+    let mut scored: Vec<(f64, f64, Plan)> = if judge > 0 && is_uncertain(p) {
+        let draws: Vec<Vec<f64>> = (0..judge)
+            .map(|r| {
+                let mut rng = ChaCha8Rng::seed_from_u64(judge_seed);
+                rng.set_stream(r as u64);
+                realize(p, &mut rng)
+            })
+            .collect();
+        done.into_iter()
+            .map(|d| (executed_makespan(p, &d.plan, &draws), d.makespan, d.plan))
+            .collect()
+    } else {
+        done.into_iter()
+            .map(|d| (d.makespan, d.makespan, d.plan))
+            .collect()
+    };
+    scored.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.total_cmp(&b.1)));
+    scored
+        .into_iter()
+        .next()
+        .map(|(_, _, plan)| plan)
         .ok_or_else(|| RlError::Invalid("no plan was produced".into()))
 }
 

@@ -91,11 +91,16 @@ impl Sampler<'_> {
 
     /// A random mesh and team.
     pub fn rebar(&self, rng: &mut impl Rng, name: &str) -> Result<Instance, InstanceDrawError> {
-        let mesh = MeshConfig {
+        let mut mesh = MeshConfig {
             main_bars: draw(rng, self.ranges.main_bars),
             distribution_bars: draw(rng, self.ranges.distribution_bars),
             ..MeshConfig::default()
         };
+        // Drawn only when it can vary, so the streams of configs without batches stay as
+        // they were.
+        if !self.ranges.batches.is_one() {
+            mesh = mesh.batched(draw(rng, self.ranges.batches));
+        }
         let team = self.team(rng)?;
         let skills = self.skills();
         let worker_skills: Vec<Skill> = (0..team.workers)
@@ -219,6 +224,31 @@ pub fn points(p: &Problem) -> Vec<f64> {
 mod tests {
     use super::*;
     use rand::SeedableRng;
+
+    #[test]
+    fn batched_meshes_are_drawn_only_when_asked() {
+        use crate::sched::durations::calibration_table;
+        let (table, executors) = (calibration_table(), ExecutorConfig::default());
+        let plain = InstanceRanges::default();
+        let batched = InstanceRanges {
+            batches: Range(2, 3),
+            ..InstanceRanges::default()
+        };
+        let draw = |ranges: &InstanceRanges| {
+            let sampler = Sampler {
+                ranges,
+                table: &table,
+                executors: &executors,
+            };
+            let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(11);
+            sampler.instance(&mut rng, "t").unwrap()
+        };
+        let ids =
+            |inst: &Instance| -> Vec<String> { inst.tasks.iter().map(|t| t.id.clone()).collect() };
+        assert!(ids(&draw(&plain)).contains(&"S21".to_string()));
+        let split = ids(&draw(&batched));
+        assert!(split.contains(&"S21.1".to_string()) && split.contains(&"S41.2".to_string()));
+    }
 
     #[test]
     fn random_job_shops_follow_the_published_distribution() {

@@ -24,6 +24,7 @@ use super::instances::points;
 use super::model::Policy;
 use super::rollout::{self, Choice, Env};
 use super::RlError;
+use crate::sched::plan::Plan;
 use crate::sched::problem::Problem;
 use crate::sched::sim::{Mode, SimError};
 use crate::svtnn::Svtnn;
@@ -76,7 +77,7 @@ impl Execution<'_> {
 
     /// Starts the planned pairs due now whose predecessors have finished and whose executor
     /// is idle; then moves to the next completion. Returns whether it moved on at all.
-    fn advance(&mut self, p: &Problem, rank: &[usize], plan: &crate::sched::plan::Plan) -> bool {
+    fn advance(&mut self, p: &Problem, rank: &[usize], plan: &Plan) -> bool {
         let m = p.n_execs();
         let now = self.now;
         let mut due: Vec<usize> = (0..p.n_tasks())
@@ -141,8 +142,19 @@ impl Execution<'_> {
         false
     }
 
-    fn makespan(&self) -> f64 {
-        self.end.iter().copied().fold(0.0, f64::max)
+    /// The executed schedule (realized times).
+    fn plan(&self, p: &Problem) -> Plan {
+        let n = p.n_tasks();
+        let mut plan = Plan {
+            exec: vec![crate::sched::plan::NONE; n],
+            start: vec![0.0; n],
+            end: self.end.clone(),
+        };
+        for w in &self.started {
+            plan.exec[w.task as usize] = w.executor;
+            plan.start[w.task as usize] = w.start;
+        }
+        plan
     }
 }
 
@@ -156,6 +168,19 @@ pub fn online(
     realizations: &[Vec<f64>],
     device: &Device,
 ) -> Result<Vec<f64>, RlError> {
+    let executed = execute(policy, p, f, mode, realizations, device)?;
+    Ok(executed.iter().map(Plan::makespan).collect())
+}
+
+/// [`online`]'s executed schedules, one per realization.
+pub fn execute(
+    policy: &Policy,
+    p: &Problem,
+    f: &ProblemFeatures,
+    mode: Mode,
+    realizations: &[Vec<f64>],
+    device: &Device,
+) -> Result<Vec<Plan>, RlError> {
     let s = Structure::new(f, device);
     let point = points(p);
     let mut rank = vec![0usize; p.n_tasks()];
@@ -210,5 +235,64 @@ pub fn online(
         }
         .into());
     }
-    Ok(runs.iter().map(Execution::makespan).collect())
+    Ok(runs.iter().map(|r| r.plan(p)).collect())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::rl::config::InstanceRanges;
+    use crate::rl::instances::{realize, Sampler};
+    use crate::rl::model::PolicyConfig;
+    use crate::sched::check::{check, CheckOptions};
+    use crate::sched::durations::calibration_table;
+    use crate::sched::executor::ExecutorConfig;
+    use crate::sched::schedule::Schedule;
+    use crate::sched::task_model::MeshConfig;
+    use crate::sched::team::Team;
+    use rand::SeedableRng;
+
+    #[test]
+    fn every_executed_schedule_is_feasible_under_its_realized_durations() {
+        let (table, executors) = (calibration_table(), ExecutorConfig::default());
+        let ranges = InstanceRanges::default();
+        let sampler = Sampler {
+            ranges: &ranges,
+            table: &table,
+            executors: &executors,
+        };
+        let mesh = MeshConfig {
+            main_bars: 5,
+            distribution_bars: 4,
+            ..MeshConfig::default()
+        };
+        let team: Team = "2W+1P+2T".parse().unwrap();
+        let skills = [
+            crate::domain::Skill::Expert,
+            crate::domain::Skill::Apprentice,
+        ];
+        let inst = sampler.build("t", &mesh, &team, &skills).unwrap();
+        let p = Problem::new(&inst).unwrap();
+        let f = ProblemFeatures::new(&p);
+        let device = Device::flex();
+        device.seed(5);
+        let policy = PolicyConfig::new().init(&device);
+        let mut rng = ChaCha8Rng::seed_from_u64(8);
+        let draws: Vec<Vec<f64>> = (0..12).map(|_| realize(&p, &mut rng)).collect();
+        let plans = execute(&policy, &p, &f, Mode::Active, &draws, &device).unwrap();
+        let m = p.n_execs();
+        for (d, plan) in draws.iter().zip(&plans) {
+            for i in 0..p.n_tasks() {
+                let k = plan.exec[i] as usize;
+                assert!((plan.end[i] - plan.start[i] - d[i * m + k]).abs() < 1e-9);
+            }
+            let s = Schedule::from_plan(&p, plan, "policy online", "2W+1P+2T", None);
+            let opt = CheckOptions {
+                planned_durations: false,
+                ..CheckOptions::default()
+            };
+            let violations = check(&inst, &s, opt);
+            assert!(violations.is_empty(), "{violations:?}");
+        }
+    }
 }

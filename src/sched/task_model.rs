@@ -110,6 +110,9 @@ fn d_marks() -> u32 {
 fn d_one() -> u32 {
     1
 }
+fn is_one(x: &u32) -> bool {
+    *x == 1
+}
 
 /// Mesh configuration. Every field has a default; the defaults give the paper's 5×5 case.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -136,6 +139,19 @@ pub struct MeshConfig {
     /// Subtasks per middle column (finer granularity; default 1).
     #[serde(default = "d_one")]
     pub middle_segments: u32,
+    /// Batches rebar transport is split into, of nearly equal bar counts (default 1: one task,
+    /// as Table 1), so several executors can share it.
+    #[serde(default = "d_one", skip_serializing_if = "is_one")]
+    pub transport_batches: u32,
+    /// Batches marking is split into (default 1).
+    #[serde(default = "d_one", skip_serializing_if = "is_one")]
+    pub marking_batches: u32,
+    /// Batches main-bar placing is split into (default 1).
+    #[serde(default = "d_one", skip_serializing_if = "is_one")]
+    pub main_bar_batches: u32,
+    /// Batches distribution-bar placing is split into (default 1).
+    #[serde(default = "d_one", skip_serializing_if = "is_one")]
+    pub distribution_bar_batches: u32,
     /// Type-level precedence rules (default `default_precedence()`).
     #[serde(default = "default_precedence")]
     pub precedence: Vec<PrecedenceRule>,
@@ -151,6 +167,10 @@ impl Default for MeshConfig {
             marks_per_bar: d_marks(),
             edge_segments: d_one(),
             middle_segments: d_one(),
+            transport_batches: d_one(),
+            marking_batches: d_one(),
+            main_bar_batches: d_one(),
+            distribution_bar_batches: d_one(),
             precedence: default_precedence(),
         }
     }
@@ -163,6 +183,17 @@ impl MeshConfig {
             main_bars: n,
             distribution_bars: n,
             ..Self::default()
+        }
+    }
+
+    /// The same mesh with transport, marking and both bar placings split into `b` batches each.
+    pub fn batched(self, b: u32) -> Self {
+        MeshConfig {
+            transport_batches: b,
+            marking_batches: b,
+            main_bar_batches: b,
+            distribution_bar_batches: b,
+            ..self
         }
     }
 }
@@ -231,6 +262,15 @@ fn check_sizes(cfg: &MeshConfig) -> Result<(), TaskModelError> {
     at_least("supports", 1, cfg.supports, "at least 1")?;
     at_least("edge_segments", 1, cfg.edge_segments, "at least 1")?;
     at_least("middle_segments", 1, cfg.middle_segments, "at least 1")?;
+    at_least("transport_batches", 1, cfg.transport_batches, "at least 1")?;
+    at_least("marking_batches", 1, cfg.marking_batches, "at least 1")?;
+    at_least("main_bar_batches", 1, cfg.main_bar_batches, "at least 1")?;
+    at_least(
+        "distribution_bar_batches",
+        1,
+        cfg.distribution_bar_batches,
+        "at least 1",
+    )?;
     at_least(
         "chairs_per_support",
         1,
@@ -250,7 +290,16 @@ fn check_sizes(cfg: &MeshConfig) -> Result<(), TaskModelError> {
     let (n, m) = (u64::from(cfg.main_bars), u64::from(cfg.distribution_bars));
     let edges = 2 * (u64::from(cfg.edge_segments).min(n) + u64::from(cfg.edge_segments).min(m));
     let middles = (m - 2) * u64::from(cfg.middle_segments).min(n);
-    let total = u64::from(cfg.supports) + 7 + edges + middles;
+    let batches = [
+        cfg.transport_batches,
+        cfg.marking_batches,
+        cfg.main_bar_batches,
+        cfg.distribution_bar_batches,
+    ]
+    .iter()
+    .map(|&b| u64::from(b).min(n + m))
+    .sum::<u64>();
+    let total = u64::from(cfg.supports) + 3 + batches + edges + middles;
     if total > MAX_TASKS {
         let found = u32::try_from(total).unwrap_or(u32::MAX);
         let field = "supports/edge_segments/middle_segments";
@@ -346,28 +395,41 @@ fn locate_tasks(cfg: &MeshConfig) -> Vec<Task> {
             vec![],
         ));
     }
-    out.push(task(
-        "S21".into(),
+    let mesh = |out: &mut Vec<Task>, base: &str, kind, units, parts, zone: &str| {
+        push_segmented(out, base, kind, units, parts, zone, &[]);
+    };
+    mesh(
+        &mut out,
+        "S21",
         TransportRebar,
         n + m,
-        "stock".into(),
-        vec![],
-    ));
-    out.push(task(
-        "S31".into(),
+        cfg.transport_batches,
+        "stock",
+    );
+    mesh(
+        &mut out,
+        "S31",
         MarkRebar,
         cfg.marks_per_bar * (n + m),
-        "mesh".into(),
-        vec![],
-    ));
-    out.push(task("S41".into(), PlaceMainBars, n, "mesh".into(), vec![]));
-    out.push(task(
-        "S51".into(),
+        cfg.marking_batches,
+        "mesh",
+    );
+    mesh(
+        &mut out,
+        "S41",
+        PlaceMainBars,
+        n,
+        cfg.main_bar_batches,
+        "mesh",
+    );
+    mesh(
+        &mut out,
+        "S51",
         PlaceDistributionBars,
         m,
-        "mesh".into(),
-        vec![],
-    ));
+        cfg.distribution_bar_batches,
+        "mesh",
+    );
     for c in 1..=4u8 {
         out.push(task(
             format!("S6{c}"),
@@ -547,6 +609,38 @@ mod tests {
         let e = TaskModel::generate(&cfg).unwrap_err();
         assert!(matches!(e, TaskModelError::Cycle { .. }), "{e}");
         assert!(e.to_string().contains("cycle"));
+    }
+
+    #[test]
+    fn batches_split_transport_marking_and_placing_and_keep_the_order() {
+        let m = TaskModel::generate(&MeshConfig::square(15).batched(3)).unwrap();
+        let of = |k: Subtask| -> Vec<&Task> { m.tasks.iter().filter(|t| t.subtask == k).collect() };
+        let units = |k| of(k).iter().map(|t| t.units).collect::<Vec<u32>>();
+        assert_eq!(units(TransportRebar), [10, 10, 10]);
+        assert_eq!(units(MarkRebar), [20, 20, 20]);
+        assert_eq!(units(PlaceMainBars), [5, 5, 5]);
+        assert_eq!(units(PlaceDistributionBars), [5, 5, 5]);
+        assert_eq!(of(TransportRebar)[1].id, "S21.2");
+        // Every marking batch waits for every transport batch (rule scope `all`).
+        for mark in of(MarkRebar) {
+            assert_eq!(mark.predecessors, ["S21.1", "S21.2", "S21.3"]);
+        }
+        assert_eq!(m.ties(), 225);
+        // One batch is Table 1's single task, and the default serializes as before.
+        let plain = MeshConfig::square(15);
+        assert_eq!(
+            TaskModel::generate(&plain.clone().batched(1))
+                .unwrap()
+                .tasks,
+            TaskModel::generate(&plain).unwrap().tasks
+        );
+        let json = serde_json::to_string(&plain).unwrap();
+        assert!(!json.contains("batches"), "{json}");
+        let bad = MeshConfig {
+            marking_batches: 0,
+            ..plain
+        };
+        assert!(TaskModel::generate(&bad).is_err());
     }
 
     #[test]
