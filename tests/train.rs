@@ -292,7 +292,8 @@ fn compare_reports_every_method_for_every_team() {
         ])
         .json_data();
     let summary = data["summary"].as_array().unwrap();
-    assert_eq!(summary.len(), 2 * 5, "{data}");
+    // best rule, ga, greedy, best of 2, best of 2 by E[C], online (re-plan), online non-delay.
+    assert_eq!(summary.len(), 2 * 7, "{data}");
     for s in summary {
         let (planned, expected) = (
             s["planned"].as_f64().unwrap(),
@@ -304,10 +305,14 @@ fn compare_reports_every_method_for_every_team() {
         .iter()
         .map(|s| s["method"].as_str().unwrap())
         .collect();
-    assert!(
-        methods.contains(&"ga") && methods.contains(&"policy online"),
-        "{methods:?}"
-    );
+    for m in [
+        "ga",
+        "policy online",
+        "policy online non-delay",
+        "policy best of 2 by E[C]",
+    ] {
+        assert!(methods.contains(&m), "{m} missing from {methods:?}");
+    }
 }
 
 #[test]
