@@ -121,13 +121,13 @@ pub fn compare(
     );
     let _ = writeln!(
         human,
-        "  {:<12} {:<24} {:>10} {:>10} {:>8}",
+        "  {:<12} {:<26} {:>10} {:>10} {:>8}",
         "team", "method", "planned", "E[C]", "RD"
     );
     for s in &summary {
         let _ = writeln!(
             human,
-            "  {:<12} {:<24} {:>10.1} {:>10.1} {:>7.2}%",
+            "  {:<12} {:<26} {:>10.1} {:>10.1} {:>7.2}%",
             s.team,
             s.method,
             s.planned,

@@ -75,8 +75,55 @@ impl Execution<'_> {
         }
     }
 
+    /// Whether executor `k` is idle now.
+    fn idle(&self, k: usize) -> bool {
+        !self
+            .started
+            .iter()
+            .any(|w| w.executor as usize == k && self.end[w.task as usize] > self.now)
+    }
+
+    /// Whether task `i` can start now: not started, its predecessors finished.
+    fn ready(&self, p: &Problem, i: usize) -> bool {
+        !self.begun[i]
+            && p.preds(i).iter().all(|&j| {
+                let j = j as usize;
+                self.begun[j] && self.end[j] <= self.now
+            })
+    }
+
+    /// Whether anything could start now: a ready task with an idle capable executor. When
+    /// nothing can, a re-plan would start nothing, so time moves on without one.
+    fn decidable(&self, p: &Problem) -> bool {
+        (0..p.n_tasks())
+            .any(|i| self.ready(p, i) && p.capable(i).iter().any(|&k| self.idle(k as usize)))
+    }
+
+    /// The next completion after now (infinite when nothing runs).
+    fn next_completion(&self) -> f64 {
+        self.started
+            .iter()
+            .map(|w| self.end[w.task as usize])
+            .filter(|&e| e > self.now)
+            .fold(f64::INFINITY, f64::min)
+    }
+
+    /// Moves through completions until a decision is due or all work has started. False when
+    /// nothing runs and nothing can start (a stall).
+    fn skip_to_decision(&mut self, p: &Problem) -> bool {
+        while !self.done() && !self.decidable(p) {
+            let next = self.next_completion();
+            if !next.is_finite() {
+                return false;
+            }
+            self.now = next;
+        }
+        true
+    }
+
     /// Starts the planned pairs due now whose predecessors have finished and whose executor
-    /// is idle; then moves to the next completion. Returns whether it moved on at all.
+    /// is idle; when the plan starts nothing now (it waits for running work), moves to the
+    /// next completion. Then on to the next decision; false on a stall.
     fn advance(&mut self, p: &Problem, rank: &[usize], plan: &Plan) -> bool {
         let m = p.n_execs();
         let now = self.now;
@@ -87,15 +134,7 @@ impl Execution<'_> {
         let mut started_any = false;
         for i in due {
             let k = plan.exec[i] as usize;
-            let idle = !self
-                .started
-                .iter()
-                .any(|w| w.executor as usize == k && self.end[w.task as usize] > now);
-            let ready = p.preds(i).iter().all(|&j| {
-                let j = j as usize;
-                self.begun[j] && self.end[j] <= now
-            });
-            if idle && ready {
+            if self.idle(k) && self.ready(p, i) {
                 let d = self.realized[i * m + k];
                 self.started.push(Started {
                     task: i as u32,
@@ -108,38 +147,14 @@ impl Execution<'_> {
                 started_any = true;
             }
         }
-        if self.done() {
-            return true;
-        }
-        let next_end = self
-            .started
-            .iter()
-            .map(|w| self.end[w.task as usize])
-            .filter(|&e| e > now)
-            .fold(f64::INFINITY, f64::min);
-        let next = if next_end.is_finite() {
-            next_end
-        } else {
-            // Nothing runs: the plan's next start (later than now, or nothing was due).
-            (0..p.n_tasks())
-                .filter(|&i| !self.begun[i] && plan.start[i] > now)
-                .map(|i| plan.start[i])
-                .fold(f64::INFINITY, f64::min)
-        };
-        if next.is_finite() && !started_any {
-            self.now = next;
-            return true;
-        }
-        if started_any {
-            // Starting work is an event too: re-plan at the same time before moving on, unless
-            // nothing else can start now.
-            let more = (0..p.n_tasks()).any(|i| !self.begun[i] && plan.start[i] <= now);
-            if !more && next.is_finite() {
-                self.now = next;
+        if !started_any {
+            let next = self.next_completion();
+            if !next.is_finite() {
+                return false;
             }
-            return true;
+            self.now = next;
         }
-        false
+        self.skip_to_decision(p)
     }
 
     /// The executed schedule (realized times).
@@ -198,8 +213,17 @@ pub fn execute(
         })
         .collect();
     let setup = Setup::new(0.0, mode);
-    // Every round starts a task or reaches a completion or a planned start.
-    let limit = 3 * p.n_tasks() + 3;
+    let stalled = |r: &Execution<'_>| SimError::Stalled {
+        time: r.now,
+        left: p.n_tasks() - r.started.len(),
+    };
+    for r in runs.iter_mut() {
+        if !r.skip_to_decision(p) {
+            return Err(stalled(r).into());
+        }
+    }
+    // Every round starts a task or reaches a completion.
+    let limit = 2 * p.n_tasks() + 2;
     for _ in 0..limit {
         let open: Vec<usize> = (0..runs.len()).filter(|&r| !runs[r].done()).collect();
         if open.is_empty() {
@@ -220,20 +244,12 @@ pub fn execute(
             rollout::run_envs::<ChaCha8Rng>(policy, &envs, &setup, Choice::Greedy, None, device)?;
         for (&r, planned) in open.iter().zip(&plans) {
             if !runs[r].advance(p, &rank, &planned.plan) {
-                return Err(SimError::Stalled {
-                    time: runs[r].now,
-                    left: p.n_tasks() - runs[r].started.len(),
-                }
-                .into());
+                return Err(stalled(&runs[r]).into());
             }
         }
     }
     if let Some(r) = runs.iter().find(|r| !r.done()) {
-        return Err(SimError::Stalled {
-            time: r.now,
-            left: p.n_tasks() - r.started.len(),
-        }
-        .into());
+        return Err(stalled(r).into());
     }
     Ok(runs.iter().map(|r| r.plan(p)).collect())
 }
