@@ -193,7 +193,8 @@ pub struct EvaluateArgs {
     #[arg(long, value_name = "FILE", required_unless_present = "online")]
     pub schedule: Option<PathBuf>,
     /// Dispatch online with the trained policy instead of executing a fixed schedule: at
-    /// each completion the policy picks the next pairs seeing only realized work.
+    /// every event where something can start, the policy re-plans what is left from the work
+    /// done so far (durations revealed only at completion) and what its plan starts now starts.
     #[arg(long)]
     pub online: bool,
     /// The `policies` artifact used by --online.
