@@ -63,6 +63,10 @@ pub struct CompareArgs {
     /// --temperature.
     #[arg(long, value_delimiter = ',', value_name = "T,T,...")]
     pub tune: Option<Vec<f64>>,
+    /// With --tune: this many validation problems instead of the policy's own `validation`
+    /// count (more of the same seeded stream; its first ones are training's).
+    #[arg(long, value_name = "N")]
+    pub validation: Option<usize>,
 }
 
 impl CompareArgs {
@@ -84,6 +88,7 @@ impl CompareArgs {
             seed: self.seed,
             temperature: self.temperature,
             judge: self.judge,
+            validation: self.validation,
         })
     }
 }
@@ -213,9 +218,9 @@ fn tune(
     cfg: &CompareConfig,
     device: &Device,
 ) -> anyhow::Result<()> {
-    let rows = stage::tune_temperature(store, loaded, cfg.samples, cfg.seed, temperatures, device)?;
+    let rows = stage::tune_temperature(store, loaded, cfg, temperatures, device)?;
     let mut human = format!(
-        "policies/{} on its validation set: mean makespan / best rule\n",
+        "policies/{} on its validation set: mean makespan (E[C] where durations are uncertain) / best rule\n",
         loaded.id
     );
     for r in &rows {

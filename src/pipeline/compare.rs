@@ -54,6 +54,8 @@ pub struct CompareConfig {
     pub temperature: f64,
     /// Realizations the judged best of K is chosen under (0: no such row).
     pub judge: usize,
+    /// With --tune: validation problems (default: the policy's own count).
+    pub validation: Option<usize>,
 }
 
 /// One method on one case.
@@ -257,23 +259,29 @@ pub struct TemperatureRow {
     pub makespan: f64,
 }
 
-/// The greedy plan and the best of `samples` at each of `temperatures` on the validation set
-/// of the policy's own `[train]` (instances of its training distribution, seeded apart from
-/// training): how to choose a temperature without looking at a benchmark.
+/// The greedy plan and the best of `settings.samples` (judged under `settings.judge` draws of
+/// their own, 0: by planned makespan) at each of `temperatures` on the validation set of the policy's own
+/// `[train]` (instances of its training distribution, seeded apart from training; rebar plans
+/// scored by E[C] under fixed draws): how to choose decoding settings, or compare training
+/// configs, without looking at a benchmark.
 pub fn tune_temperature(
     store: &Store,
     loaded: &TrainedPolicy,
-    samples: usize,
-    seed: u64,
+    settings: &CompareConfig,
     temperatures: &[f64],
     device: &Device,
 ) -> anyhow::Result<Vec<TemperatureRow>> {
+    let (samples, seed, judge) = (settings.samples, settings.seed, settings.judge);
     let version = store.resolve(train::KIND, &loaded.id, "hrc train")?;
     let path = version.dir.join(train::CONFIG_FILE);
     let text =
         std::fs::read_to_string(&path).with_context(|| format!("reading {}", path.display()))?;
-    let cfg: TrainConfig = serde_json::from_str(&text)
+    let mut cfg: TrainConfig = serde_json::from_str(&text)
         .with_context(|| format!("{}: not a [train] section", path.display()))?;
+    // More problems of the same stream: the first `cfg.validation` are training's own.
+    if let Some(n) = settings.validation {
+        cfg.validation = n;
+    }
     if cfg.validation == 0 {
         bail!(
             "policies/{} was trained with validation = 0: it has no validation set to tune on",
@@ -294,7 +302,9 @@ pub fn tune_temperature(
         table: &table,
         executors: &executors,
     };
-    let set = validation_set(&cfg, &sampler)?;
+    // Rebar plans by their E[C] under fixed draws (the held-out comparison's measure), crisp
+    // job shops by their makespan.
+    let set = validation_set(&cfg, &sampler, true)?;
     let row = |temperature: Option<f64>, decode: Decode| -> anyhow::Result<TemperatureRow> {
         let v = validate_decode(loaded, &set, decode, device)?;
         Ok(TemperatureRow {
@@ -305,7 +315,10 @@ pub fn tune_temperature(
     };
     let mut rows = vec![row(None, Decode::Greedy)?];
     for &t in temperatures {
-        rows.push(row(Some(t), Decode::best_of(samples, seed).at(t))?);
+        rows.push(row(
+            Some(t),
+            Decode::best_of(samples, seed).at(t).judged(judge),
+        )?);
     }
     Ok(rows)
 }

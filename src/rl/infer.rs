@@ -186,9 +186,9 @@ pub fn validate_decode(
     device: &Device,
 ) -> Result<Validation, RlError> {
     let (mut ratio, mut pm, mut bm) = (0.0, 0.0, 0.0);
-    for (p, &best) in set.problems().iter().zip(set.best_rule()) {
+    for (q, (p, &best)) in set.problems().iter().zip(set.best_rule()).enumerate() {
         trained.check(p)?;
-        let mk = trained.plan(p, decode, device)?.makespan();
+        let mk = set.score(q, &trained.plan(p, decode, device)?);
         ratio += mk / best;
         pm += mk;
         bm += best;

@@ -34,13 +34,15 @@ use super::rollout::{self, Choice, Env, Transition};
 use super::tensorboard::EventWriter;
 use super::RlError;
 use crate::sched::dispatch::best_rule;
+use crate::sched::plan::Plan;
 use crate::sched::problem::Problem;
 use crate::sched::sim::{Mode, SimOptions};
 
 /// The validation of one checkpointed policy.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Validation {
-    /// Mean over the validation instances of greedy policy makespan / best rule makespan.
+    /// Mean over the validation instances of greedy policy makespan / best rule makespan
+    /// (both E[C] under the validation draws when the config scores plans by execution).
     pub ratio_to_best_rule: f64,
     /// Mean greedy makespan (s).
     pub policy_makespan: f64,
@@ -130,12 +132,19 @@ pub struct Trained {
     pub selected: Option<Selected>,
 }
 
+/// Draws each validation problem's plans are executed under when the config scores plans by
+/// execution (`realizations` > 0).
+const VALIDATION_DRAWS: usize = 64;
+
 /// A config's fixed validation instances, with what the greedy policy is measured against.
 pub struct ValidationSet {
     problems: Vec<Problem>,
     features: Vec<ProblemFeatures>,
     points: Vec<Vec<f64>>,
-    /// Each problem's best dispatching-rule makespan (point durations).
+    /// Per problem, the draws plans are executed under (none: plans are scored as planned).
+    draws: Vec<Draws>,
+    /// Each problem's best dispatching-rule score: its makespan on point durations, or its
+    /// E[C] under the problem's draws.
     best_rule: Vec<f64>,
 }
 
@@ -145,15 +154,30 @@ impl ValidationSet {
         &self.problems
     }
 
-    /// Each problem's best dispatching-rule makespan.
+    /// Each problem's best dispatching-rule score.
     pub fn best_rule(&self) -> &[f64] {
         &self.best_rule
+    }
+
+    /// The score of `plan` for problem `q`, as training scores plans: its makespan, or its
+    /// mean makespan executed under the problem's draws.
+    pub fn score(&self, q: usize, plan: &Plan) -> f64 {
+        match self.draws[q].is_empty() {
+            true => plan.makespan(),
+            false => executed_makespan(&self.problems[q], plan, &self.draws[q]),
+        }
     }
 }
 
 /// The fixed validation instances of a config: drawn from its training distribution with a
-/// seed of their own.
-pub fn validation_set(cfg: &TrainConfig, sampler: &Sampler<'_>) -> Result<ValidationSet, RlError> {
+/// seed of their own. With `by_execution`, plans of uncertain problems are scored by their
+/// mean makespan under fixed draws, as training scores them when `realizations` > 0 (the
+/// problems are the same either way).
+pub fn validation_set(
+    cfg: &TrainConfig,
+    sampler: &Sampler<'_>,
+    by_execution: bool,
+) -> Result<ValidationSet, RlError> {
     let mut rng = ChaCha8Rng::seed_from_u64(cfg.seed ^ 0x7661_6c69_6461_7465);
     let problems = (0..cfg.validation)
         .map(|v| {
@@ -161,19 +185,34 @@ pub fn validation_set(cfg: &TrainConfig, sampler: &Sampler<'_>) -> Result<Valida
             Ok(Problem::new(&inst).map_err(super::instances::InstanceDrawError::from)?)
         })
         .collect::<Result<Vec<_>, RlError>>()?;
-    let best_rule = problems
-        .iter()
-        .map(|p| Ok(best_rule(p, SimOptions::default())?.1.makespan()))
-        .collect::<Result<Vec<f64>, RlError>>()?;
-    Ok(ValidationSet {
+    // A stream of their own, so the problems are those of configs that score by plan.
+    let draws: Vec<Draws> = (0..problems.len())
+        .map(|q| {
+            let p = &problems[q];
+            if !by_execution || !is_uncertain(p) {
+                return Vec::new();
+            }
+            let mut rng = ChaCha8Rng::seed_from_u64(cfg.seed ^ 0x7661_6c2d_6578_6563);
+            rng.set_stream(q as u64);
+            (0..VALIDATION_DRAWS)
+                .map(|_| realize(p, &mut rng))
+                .collect()
+        })
+        .collect();
+    let mut set = ValidationSet {
         features: problems
             .iter()
             .map(|p| ProblemFeatures::of(p, cfg.inputs()))
             .collect(),
         points: problems.iter().map(points).collect(),
         problems,
-        best_rule,
-    })
+        draws,
+        best_rule: Vec::new(),
+    };
+    set.best_rule = (0..set.problems.len())
+        .map(|q| Ok(set.score(q, &best_rule(&set.problems[q], SimOptions::default())?.1)))
+        .collect::<Result<Vec<f64>, RlError>>()?;
+    Ok(set)
 }
 
 /// Greedy policy vs best dispatching rule on each problem, all planned in one lockstep batch.
@@ -213,9 +252,10 @@ pub fn validate(
         device,
     )?;
     let (mut ratio, mut pm, mut bm) = (0.0, 0.0, 0.0);
-    for (done, &best) in got.iter().zip(&set.best_rule) {
-        ratio += done.makespan / best;
-        pm += done.makespan;
+    for (q, (done, &best)) in got.iter().zip(&set.best_rule).enumerate() {
+        let score = set.score(q, &done.plan);
+        ratio += score / best;
+        pm += score;
         bm += best;
     }
     let n = set.problems.len() as f64;
@@ -584,7 +624,7 @@ pub fn train(
     fs::create_dir_all(run_dir).map_err(RlError::io(run_dir))?;
     let train_device = device.clone().autodiff();
     let net = cfg.policy();
-    let validation = validation_set(cfg, sampler)?;
+    let validation = validation_set(cfg, sampler, cfg.realizations > 0)?;
     let (mut policy, mut best, mut optim, mut state) = if opts.resume && files.checkpoint().exists()
     {
         load_checkpoint(&files, cfg, &net, &train_device)?
@@ -908,7 +948,7 @@ mod tests {
             table: &table,
             executors: &executors,
         };
-        let set = validation_set(&cfg, &sampler).unwrap();
+        let set = validation_set(&cfg, &sampler, false).unwrap();
         let again = validate(&whole.policy, &set, cfg.mode, &Device::flex()).unwrap();
         assert_eq!(again, selected.validation);
         // Killed after iteration 3 and resumed: the same iterate, the same weights.
