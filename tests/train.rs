@@ -204,6 +204,51 @@ fn schedule_and_online_evaluation_with_the_policy() {
     assert!(r["mean"].as_f64().unwrap() > 0.0);
 }
 
+/// A mesh far larger than any in training, split into batches, and a larger team: the policy
+/// still plans it (best of 4 judged by E[C]), and the schedule passes the independent checker.
+#[test]
+fn a_larger_batched_mesh_than_any_trained_on_gets_a_feasible_plan() {
+    let dir = Dir::new();
+    trained(&dir);
+    let big = TINY_PIPELINE
+        .replace("main_bars = 4\ndistribution_bars = 4", "main_bars = 12\ndistribution_bars = 10\ntransport_batches = 3\nmarking_batches = 2\nmain_bar_batches = 2\ndistribution_bar_batches = 2")
+        .replace("spec = \"2W+1P+2T\"", "spec = \"4W+2P+5T\"");
+    assert!(big.contains("transport_batches = 3"));
+    dir.write("big.toml", &big);
+    let schedule = dir
+        .run(&[
+            "--json",
+            "schedule",
+            "--pipeline",
+            "big.toml",
+            "--method",
+            "policy",
+            "--policy",
+            "latest",
+            "--sample",
+            "4",
+            "--judge",
+            "50",
+            "--out",
+            "s.json",
+            "--export-instance",
+            "i.json",
+        ])
+        .json_data();
+    assert!(schedule["makespan"].as_f64().unwrap() > 0.0, "{schedule}");
+    let inst = hrc::sched::instance::Instance::from_json(
+        &std::fs::read_to_string(dir.join("i.json")).unwrap(),
+    )
+    .unwrap();
+    assert!(inst.tasks.iter().any(|t| t.id == "S21.3"));
+    let s = hrc::sched::schedule::Schedule::from_json(
+        &std::fs::read_to_string(dir.join("s.json")).unwrap(),
+    )
+    .unwrap();
+    let violations = hrc::sched::check::check(&inst, &s, Default::default());
+    assert!(violations.is_empty(), "{violations:?}");
+}
+
 #[test]
 fn a_damaged_weights_file_is_refused_with_its_name() {
     let dir = Dir::new();
