@@ -8,20 +8,24 @@
 #   scripts/rebar-scale.sh POLICY_ID [MODELS_DIR] [OUT_DIR]
 #
 # MODELS_DIR holds the policy and the svtnn artifact it trained on (`latest`). GA limits:
-# the policy's own best-of-16 time, then 1, 5, 20 and 60 s; about 12 minutes in all.
+# the policy's own best-of-16 time, then 1, 5, 20 and 60 s; about 10 minutes in all.
+# BATCHES=B splits transport, marking and bar placing into B batches each (`[task]`
+# `*_batches`); without it one transport and one marking task head every critical path.
 set -euo pipefail
 policy=${1:?usage: $0 POLICY_ID [MODELS_DIR] [OUT_DIR]}
 models=${2:-models}
 out=${3:-target/rebar-scale}
 hrc=${HRC:-target/release/hrc}
 realizations=${REALIZATIONS:-2000}
+batches=${BATCHES:-1}
 mkdir -p "$out"
 now() { date +%s.%N; }
 field() { python3 -c 'import json,sys; d=json.load(open(sys.argv[1]))["data"]; print(d[sys.argv[2]])' "$@"; }
 printf '%-6s %-10s %-16s %8s %9s %9s\n' mesh team method seconds planned "E[C]" | tee "$out/table.txt"
 for n in 30 40; do
   pipe="$out/mesh$n.toml"
-  sed -e "s/^main_bars = .*/main_bars = $n/" -e "s/^distribution_bars = .*/distribution_bars = $n/" \
+  sed -e "s/^main_bars = .*/main_bars = $n/" \
+    -e "s/^distribution_bars = .*/distribution_bars = $n\\ntransport_batches = $batches\\nmarking_batches = $batches\\nmain_bar_batches = $batches\\ndistribution_bar_batches = $batches/" \
     pipelines/default.toml > "$pipe"
   for team in 5W+2P+8T 7W+3P+10T 8W+3P+14T; do
     run() { # method-name, then hrc schedule flags

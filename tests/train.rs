@@ -334,6 +334,8 @@ fn compare_reports_every_method_for_every_team() {
             "2",
             "--ga-budget",
             "500",
+            "--judge",
+            "20",
         ])
         .json_data();
     let summary = data["summary"].as_array().unwrap();

@@ -52,8 +52,9 @@ pub struct CompareArgs {
     #[arg(long, default_value_t = 1.0)]
     pub temperature: f64,
     /// Also the best of --samples judged by mean makespan under N realizations of their own
-    /// (not the evaluation's), as `[schedule] judge` plans; 0 leaves the row out.
-    #[arg(long, value_name = "N", default_value_t = 200)]
+    /// (not the evaluation's), as `[schedule] judge` plans (0: no such row); with --tune, the
+    /// best of --samples is judged so.
+    #[arg(long, value_name = "N", default_value_t = 0)]
     pub judge: usize,
     /// Instead: the policy's gaps on mk01.fjs … mk10.fjs in this folder.
     #[arg(long, value_name = "DIR")]
