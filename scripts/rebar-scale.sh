@@ -65,7 +65,7 @@ for r in rows:
 for (mesh, team), ms in cases.items():
     best = dict((m, e) for m, _, e in ms)["policy best16"]
     ga = [(m, t, e) for m, t, e in ms if m.startswith("ga")]
-    match = next((t for m, t, e in ga if e <= best), None)
+    match = min((t for m, t, e in ga if e <= best), default=None)
     when = f"after {match:.1f} s" if match is not None else "not within 60 s"
     print(f"{mesh} {team}: GA matches the policy's best-of-16 E[C] {best:.0f} {when}")
 PY
