@@ -127,17 +127,18 @@ pub fn compare(
     );
     let _ = writeln!(
         human,
-        "  {:<12} {:<26} {:>10} {:>10} {:>8}",
-        "team", "method", "planned", "E[C]", "RD"
+        "  {:<12} {:<26} {:>10} {:>10} {:>8} {:>8}",
+        "team", "method", "planned", "E[C]", "Std", "RD"
     );
     for s in &summary {
         let _ = writeln!(
             human,
-            "  {:<12} {:<26} {:>10.1} {:>10.1} {:>7.2}%",
+            "  {:<12} {:<26} {:>10.1} {:>10.1} {:>8.1} {:>7.2}%",
             s.team,
             s.method,
             s.planned,
             s.expected,
+            s.std,
             100.0 * s.rd
         );
     }

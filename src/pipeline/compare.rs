@@ -25,7 +25,7 @@ use crate::rl::train::validation_set;
 use crate::sched::check::{check, CheckOptions};
 use crate::sched::dispatch::best_rule;
 use crate::sched::durations::DurationTable;
-use crate::sched::evaluate::{monte_carlo, summarize, McConfig, Realizations};
+use crate::sched::evaluate::{monte_carlo, summarize, McConfig, Realizations, Robustness};
 use crate::sched::execute::ExecOptions;
 use crate::sched::executor::ExecutorConfig;
 use crate::sched::fjsp;
@@ -74,6 +74,8 @@ pub struct Row {
     /// E[C] executing the plan's assignment and order under the realizations (s); for `online`,
     /// the mean of the policy's online dispatching.
     pub expected: f64,
+    /// Std[C] under the realizations (s).
+    pub std: f64,
     /// (E[C] − planned) / planned.
     pub rd: f64,
 }
@@ -89,6 +91,8 @@ pub struct Summary {
     pub planned: f64,
     /// Mean E[C].
     pub expected: f64,
+    /// Mean Std[C].
+    pub std: f64,
     /// Mean RD.
     pub rd: f64,
 }
@@ -136,20 +140,21 @@ pub fn rebar(
                 source: Realizations::Svtnn,
                 exec: ExecOptions::default(),
             };
-            let mut push = |method: String, planned: f64, expected: f64| {
+            let mut push = |method: String, r: &Robustness| {
                 rows.push(Row {
                     team: spec.clone(),
                     case,
                     skills: case_skills.clone(),
                     method,
-                    planned,
-                    expected,
-                    rd: (expected - planned) / planned,
+                    planned: r.planned,
+                    expected: r.mean,
+                    std: r.std,
+                    rd: (r.mean - r.planned) / r.planned,
                 });
             };
             let (rule, plan) = best_rule(&p, SimOptions::default())?;
             let r = monte_carlo(&p, &plan, &mc)?;
-            push(format!("best rule ({})", rule.name()), r.planned, r.mean);
+            push(format!("best rule ({})", rule.name()), &r);
             let ga_cfg = ga::GaConfig {
                 seed: cfg.seed,
                 max_evals: cfg.ga_budget,
@@ -157,17 +162,17 @@ pub fn rebar(
             };
             let plan = ga::solve(&p, &ga_cfg).plan;
             let r = monte_carlo(&p, &plan, &mc)?;
-            push("ga".into(), r.planned, r.mean);
+            push("ga".into(), &r);
             let greedy = loaded.plan(&p, Decode::Greedy, device)?;
             let r = monte_carlo(&p, &greedy, &mc)?;
-            push("policy greedy".into(), r.planned, r.mean);
+            push("policy greedy".into(), &r);
             let sampled = loaded.plan(
                 &p,
                 Decode::best_of(cfg.samples, cfg.seed).at(cfg.temperature),
                 device,
             )?;
             let r = monte_carlo(&p, &sampled, &mc)?;
-            push(format!("policy best of {}", cfg.samples), r.planned, r.mean);
+            push(format!("policy best of {}", cfg.samples), &r);
             if cfg.judge > 0 {
                 let judged = loaded.plan(
                     &p,
@@ -177,11 +182,7 @@ pub fn rebar(
                     device,
                 )?;
                 let r = monte_carlo(&p, &judged, &mc)?;
-                push(
-                    format!("policy best of {} by E[C]", cfg.samples),
-                    r.planned,
-                    r.mean,
-                );
+                push(format!("policy best of {} by E[C]", cfg.samples), &r);
             }
             let draws: Vec<Vec<f64>> = (0..cfg.realizations)
                 .map(|i| {
@@ -192,10 +193,10 @@ pub fn rebar(
                 .collect();
             let online = loaded.online(&p, &draws, device)?;
             let r = summarize(greedy.makespan(), online);
-            push("policy online".into(), r.planned, r.mean);
+            push("policy online".into(), &r);
             let online = loaded.online_non_delay(&p, &draws, device)?;
             let r = summarize(greedy.makespan(), online);
-            push("policy online non-delay".into(), r.planned, r.mean);
+            push("policy online non-delay".into(), &r);
         }
     }
     Ok((rows.clone(), summarize_rows(&rows)))
@@ -219,6 +220,7 @@ fn summarize_rows(rows: &[Row]) -> Vec<Summary> {
             Summary {
                 planned: of.iter().map(|r| r.planned).sum::<f64>() / n,
                 expected: of.iter().map(|r| r.expected).sum::<f64>() / n,
+                std: of.iter().map(|r| r.std).sum::<f64>() / n,
                 rd: of.iter().map(|r| r.rd).sum::<f64>() / n,
                 team,
                 method,
