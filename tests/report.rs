@@ -237,7 +237,7 @@ fn the_report_agrees_with_the_artifacts_it_cites() {
         assert!(out.join(f.as_str().unwrap()).is_file(), "{f}");
     }
     for section in [
-        "## 1.", "## 2.", "## 3.", "## 4.", "## 5.", "## 6.", "## 7.",
+        "## 1.", "## 2.", "## 3.", "## 4.", "## 5.", "## 6.", "## 7.", "## 8.",
     ] {
         assert!(md.contains(section), "{section}");
     }

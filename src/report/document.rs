@@ -347,11 +347,101 @@ pub fn render_markdown(d: &ReportData) -> String {
     let _ = writeln!(out, "\n## 7. Online dispatch vs the fixed plan\n");
     let _ = writeln!(
         out,
-        "The policy dispatching at every event with realized durations (non-delay), against \
-         executing its fixed plan; SVTNN realizations of the same seed (the online runs draw \
-         their own durations, so no paired test).\n"
+        "The policy dispatching online, against executing its fixed plan: at every event where \
+         something can start it re-plans what is left from the work done so far (durations \
+         revealed only at completion) and starts what its plan starts now; SVTNN realizations \
+         of the same seed (the online runs draw their own durations, so no paired test).\n"
     );
     robust_table(&mut out, &d.online, "fixed plan");
+    let _ = writeln!(out, "\n## 8. The paper's claims on this data\n");
+    for line in claims(&d.robustness, &d.ablations, &d.online) {
+        let _ = writeln!(out, "- {line}");
+    }
+    out
+}
+
+/// Whether each of the paper's claims holds on the report's data, in words: robustness (RD)
+/// and E[C] against deterministic planning, the λ term, the SVTNN features, adaptivity online.
+pub fn claims(
+    robustness: &[RobustRow],
+    ablations: &[RobustRow],
+    online_rows: &[RobustRow],
+) -> Vec<String> {
+    let svtnn = |rows: &[RobustRow], method: &str| -> Vec<RobustRow> {
+        rows.iter()
+            .filter(|r| r.source == "svtnn" && r.method.starts_with(method))
+            .cloned()
+            .collect()
+    };
+    let mean = |v: &[RobustRow], f: &dyn Fn(&RobustRow) -> f64| -> f64 {
+        v.iter().map(f).sum::<f64>() / v.len().max(1) as f64
+    };
+    let significant = |v: &[RobustRow], sign: f64| {
+        v.iter()
+            .filter(|r| r.p_value.is_some_and(|p| p < 0.05) && r.vs_reference * sign > 0.0)
+            .count()
+    };
+    let word = |holds: bool| {
+        if holds {
+            "**holds**"
+        } else {
+            "**does not hold**"
+        }
+    };
+    let mut out = Vec::new();
+    let (policy, ga) = (svtnn(robustness, "policy"), svtnn(robustness, "ga"));
+    if !policy.is_empty() && !ga.is_empty() {
+        let (rd_p, rd_g) = (mean(&policy, &|r| r.rd), mean(&ga, &|r| r.rd));
+        out.push(format!(
+            "More robust than deterministic scheduling (lower RD): {} — RD {:.2}% for the policy's \
+             plan against {:.2}% for the GA's, mean over {} teams.",
+            word(rd_p < rd_g),
+            100.0 * rd_p,
+            100.0 * rd_g,
+            policy.len()
+        ));
+        let later = mean(&ga, &|r| r.vs_reference);
+        out.push(format!(
+            "A lower expected makespan than deterministic scheduling: {} — the GA's plan's E[C] \
+             is {} relative to the policy's on average; significantly later on {} and \
+             significantly sooner on {} of {} teams (paired t-test, p < 0.05).",
+            word(later > 0.0),
+            pct(later),
+            significant(&ga, 1.0),
+            significant(&ga, -1.0),
+            ga.len()
+        ));
+    }
+    for (role, claim) in [
+        ("λ = 0", "The uncertainty term λ·U of the reward helps"),
+        ("point features", "The SVTNN duration features help"),
+    ] {
+        let rows = svtnn(ablations, role);
+        if rows.is_empty() {
+            continue;
+        }
+        let gap = mean(&rows, &|r| r.vs_reference);
+        out.push(format!(
+            "{claim}: {} — without it the plan's E[C] is {} relative to the policy's on average; \
+             significantly later on {} and significantly sooner on {} of {} teams.",
+            word(gap > 0.0 && significant(&rows, 1.0) > significant(&rows, -1.0)),
+            pct(gap),
+            significant(&rows, 1.0),
+            significant(&rows, -1.0),
+            rows.len()
+        ));
+    }
+    let online = svtnn(online_rows, "online");
+    if !online.is_empty() {
+        let gap = mean(&online, &|r| r.vs_reference);
+        out.push(format!(
+            "Adaptive during execution (online dispatch no worse than the fixed plan): {} — \
+             online E[C] is {} relative to executing the fixed plan, mean over {} teams.",
+            word(gap <= 0.0),
+            pct(gap),
+            online.len()
+        ));
+    }
     out
 }
 
@@ -413,4 +503,52 @@ pub fn headline(rows: &[RobustRow]) -> String {
         100.0 * (rd_policy - rd_rule),
         pct(gain_ec)
     )
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn row(method: &str, rd: f64, vs: f64, p: Option<f64>) -> RobustRow {
+        RobustRow {
+            team: "3W+1P+6T".into(),
+            source: "svtnn".into(),
+            method: method.into(),
+            n: 100,
+            planned: 1000.0,
+            mean: 1000.0 * (1.0 + rd),
+            ci: [0.0, 0.0],
+            std: 10.0,
+            rd,
+            mean_abs_rd: rd,
+            p_on_time: 0.5,
+            vs_reference: vs,
+            p_value: p,
+        }
+    }
+
+    #[test]
+    fn claims_follow_the_numbers() {
+        let robust = [
+            row("policy (best of 16)", 0.10, 0.0, None),
+            row("ga (point estimates)", 0.12, -0.01, Some(0.001)),
+        ];
+        let ablations = [
+            row("policy", 0.10, 0.0, None),
+            row("λ = 0", 0.10, 0.02, Some(0.01)),
+            row("point features", 0.10, -0.03, Some(0.2)),
+        ];
+        let online = [
+            row("fixed plan (policy)", 0.10, 0.0, None),
+            row("online dispatch (policy)", 0.09, -0.004, None),
+        ];
+        let c = claims(&robust, &ablations, &online);
+        assert_eq!(c.len(), 5, "{c:?}");
+        assert!(c[0].contains("**holds**") && c[0].contains("10.00%") && c[0].contains("12.00%"));
+        // The GA's plan finishes sooner, significantly on the one team.
+        assert!(c[1].contains("**does not hold**") && c[1].contains("sooner on 1 of 1"));
+        assert!(c[2].starts_with("The uncertainty term") && c[2].contains("**holds**"));
+        assert!(c[3].contains("**does not hold**"));
+        assert!(c[4].contains("**holds**") && c[4].contains("-0.40%"));
+    }
 }
