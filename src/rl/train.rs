@@ -876,19 +876,23 @@ mod tests {
         cfg.instances.jobs = Range(3, 6);
         cfg.instances.machines = Range(2, 4);
         cfg.ppo.minibatch = 16;
+        run_to_end(&cfg, dir)
+    }
+
+    /// Trains `cfg` on the calibration durations; the run and its weights.
+    fn run_to_end(cfg: &TrainConfig, dir: &Path) -> (Trained, Vec<f32>) {
         let (table, executors) = (calibration_table(), ExecutorConfig::default());
         let sampler = Sampler {
             ranges: &cfg.instances,
             table: &table,
             executors: &executors,
         };
-        let device = Device::flex();
         let out = train(
-            &cfg,
+            cfg,
             &sampler,
             dir,
             RunOptions::default(),
-            &device,
+            &Device::flex(),
             &mut |_| {},
         )
         .unwrap();
@@ -1001,23 +1005,7 @@ mod tests {
         cfg.instances.distribution_bars = Range(3, 4);
         cfg.instances.team_size = Range(3, 5);
         cfg.ppo.minibatch = 16;
-        let (table, executors) = (calibration_table(), ExecutorConfig::default());
-        let sampler = Sampler {
-            ranges: &cfg.instances,
-            table: &table,
-            executors: &executors,
-        };
-        let out = train(
-            &cfg,
-            &sampler,
-            dir,
-            RunOptions::default(),
-            &Device::flex(),
-            &mut |_| {},
-        )
-        .unwrap();
-        let w = weights(&out.policy);
-        (out, w)
+        run_to_end(&cfg, dir)
     }
 
     #[test]
