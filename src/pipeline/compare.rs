@@ -202,21 +202,48 @@ pub fn rebar(
     Ok((rows.clone(), summarize_rows(&rows)))
 }
 
+/// The method a row is averaged under: the best rule of every case together, whichever rule
+/// it was.
+fn family(method: &str) -> &str {
+    if method.starts_with("best rule") {
+        "best rule"
+    } else {
+        method
+    }
+}
+
 fn summarize_rows(rows: &[Row]) -> Vec<Summary> {
     let mut keys: Vec<(String, String)> = Vec::new();
     for r in rows {
-        let k = (r.team.clone(), r.method.clone());
+        let k = (r.team.clone(), family(&r.method).to_string());
         if !keys.contains(&k) {
             keys.push(k);
         }
     }
     keys.into_iter()
-        .map(|(team, method)| {
+        .map(|(team, family_name)| {
             let of: Vec<&Row> = rows
                 .iter()
-                .filter(|r| r.team == team && r.method == method)
+                .filter(|r| r.team == team && family(&r.method) == family_name)
                 .collect();
             let n = of.len().max(1) as f64;
+            // The rules that were best, in case order: "best rule (eft, mor)".
+            let mut names: Vec<&str> = Vec::new();
+            for r in &of {
+                if !names.contains(&r.method.as_str()) {
+                    names.push(&r.method);
+                }
+            }
+            let method = match names.as_slice() {
+                [one] => one.to_string(),
+                many => format!(
+                    "best rule ({})",
+                    many.iter()
+                        .map(|m| m.trim_start_matches("best rule (").trim_end_matches(')'))
+                        .collect::<Vec<_>>()
+                        .join(", ")
+                ),
+            };
             Summary {
                 planned: of.iter().map(|r| r.planned).sum::<f64>() / n,
                 expected: of.iter().map(|r| r.expected).sum::<f64>() / n,
@@ -372,4 +399,37 @@ pub fn fjsp_gaps(
         });
     }
     Ok(rows)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn row(case: usize, method: &str, expected: f64) -> Row {
+        Row {
+            team: "2W+1P+2T".into(),
+            case,
+            skills: Vec::new(),
+            method: method.into(),
+            planned: 100.0,
+            expected,
+            std: 10.0,
+            rd: (expected - 100.0) / 100.0,
+        }
+    }
+
+    #[test]
+    fn the_best_rule_averages_over_every_case_whichever_rule_won() {
+        let rows = [
+            row(0, "best rule (eft)", 120.0),
+            row(0, "ga", 110.0),
+            row(1, "best rule (mor)", 140.0),
+            row(1, "ga", 112.0),
+        ];
+        let s = summarize_rows(&rows);
+        assert_eq!(s.len(), 2);
+        assert_eq!(s[0].method, "best rule (eft, mor)");
+        assert_eq!(s[0].expected, 130.0);
+        assert_eq!((s[1].method.as_str(), s[1].expected), ("ga", 111.0));
+    }
 }
