@@ -132,6 +132,9 @@ fn the_report_agrees_with_the_artifacts_it_cites() {
         serde_json::from_str(&std::fs::read_to_string(out.join("report.json")).unwrap()).unwrap();
     let sources = &report["sources"];
     let models = dir.path().join("models");
+    // The ablations trained after it leave `latest` naming the policy under study.
+    let latest = std::fs::read_to_string(models.join("policies/latest")).unwrap();
+    assert_eq!(latest.trim(), sources["policy"].as_str().unwrap());
     // Every cited artifact exists, is upstream in the manifest and is named in the text.
     let manifest: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(out.join("manifest.json")).unwrap()).unwrap();

@@ -260,6 +260,9 @@ fn train_policies<'r>(
             dir: out.artifact.dir.clone(),
         });
     }
+    // The ablations are found or written after the policy under study, which would leave
+    // `latest` naming one of them; `hrc schedule --method policy` means the main one.
+    store.set_latest(train::KIND, &trained[0].id)?;
     Ok(trained)
 }
 
