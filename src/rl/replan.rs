@@ -39,6 +39,8 @@ struct Execution<'d> {
     begun: Vec<bool>,
     /// Realized end of each started task.
     end: Vec<f64>,
+    /// Realized end of the last task started on each executor (one runs at a time).
+    free: Vec<f64>,
     now: f64,
 }
 
@@ -77,10 +79,7 @@ impl Execution<'_> {
 
     /// Whether executor `k` is idle now.
     fn idle(&self, k: usize) -> bool {
-        !self
-            .started
-            .iter()
-            .any(|w| w.executor as usize == k && self.end[w.task as usize] > self.now)
+        self.free[k] <= self.now
     }
 
     /// Whether task `i` can start now: not started, its predecessors finished.
@@ -144,6 +143,7 @@ impl Execution<'_> {
                 });
                 self.begun[i] = true;
                 self.end[i] = now + d;
+                self.free[k] = now + d;
                 started_any = true;
             }
         }
@@ -209,6 +209,7 @@ pub fn execute(
             started: Vec::with_capacity(p.n_tasks()),
             begun: vec![false; p.n_tasks()],
             end: vec![0.0; p.n_tasks()],
+            free: vec![0.0; p.n_execs()],
             now: 0.0,
         })
         .collect();
