@@ -104,6 +104,13 @@ pub struct PpoConfig {
     pub minibatch: usize,
     /// Gradient norm clip (default 0.5).
     pub max_grad_norm: f32,
+    /// Threads each minibatch is split across (default 1): every shard runs its forward and
+    /// backward pass on its own thread and the gradients are summed, so the update uses both
+    /// cores of a small machine. The gradient is the same function, but its sums are grouped
+    /// by shard, so a run's weights depend on this value (it is part of the config, not taken
+    /// from the machine). Left out of serialized configs at 1, so older ids stay.
+    #[serde(skip_serializing_if = "is_one")]
+    pub shards: usize,
 }
 
 impl Default for PpoConfig {
@@ -118,6 +125,7 @@ impl Default for PpoConfig {
             epochs: 4,
             minibatch: 64,
             max_grad_norm: 0.5,
+            shards: 1,
         }
     }
 }
@@ -334,6 +342,7 @@ impl TrainConfig {
             ("checkpoint_every", self.checkpoint_every),
             ("ppo.epochs", self.ppo.epochs),
             ("ppo.minibatch", self.ppo.minibatch),
+            ("ppo.shards", self.ppo.shards),
             ("net.d_model", self.net.d_model),
             ("net.heads", self.net.heads),
             ("net.layers", self.net.layers),

@@ -2,11 +2,13 @@
 //! then several epochs of shuffled minibatches of the clipped surrogate, value and entropy
 //! terms, with Adam and gradient-norm clipping (Schulman et al. 2017).
 
-use burn::optim::{GradientsParams, ModuleOptimizer};
+use burn::module::Param;
+use burn::optim::{GradientsAccumulator, GradientsParams, ModuleOptimizer};
 use burn::prelude::*;
 use burn::tensor::TensorData;
 use rand::seq::SliceRandom;
 use rand::Rng;
+use rayon::prelude::*;
 
 use super::batch::{graph, graph_mixed, Structure};
 use super::config::PpoConfig;
@@ -98,6 +100,8 @@ pub fn update(
     ))
 }
 
+/// One optimizer step on the minibatch `chunk`: its gradient, from one pass or from
+/// `cfg.shards` passes on threads of their own, then Adam.
 fn step(
     policy: Policy,
     optim: &mut ModuleOptimizer,
@@ -107,13 +111,89 @@ fn step(
     device: &Device,
 ) -> Result<(Policy, UpdateStats), RlError> {
     let b = chunk.len();
-    let first = batch.of_problem[chunk[0]];
-    let g = if chunk.iter().all(|&j| batch.of_problem[j] == first) {
+    // Advantages are normalized over the whole minibatch, whatever its sharding.
+    let mut adv: Vec<f32> = chunk.iter().map(|&j| batch.advantages[j]).collect();
+    let mean = adv.iter().sum::<f32>() / b as f32;
+    let std = (adv.iter().map(|a| (a - mean).powi(2)).sum::<f32>() / b as f32).sqrt();
+    adv.iter_mut().for_each(|a| *a = (*a - mean) / (std + 1e-8));
+    let shards = cfg.shards.clamp(1, b);
+    let (grads, stats) = if shards == 1 {
+        gradient(&policy, batch, chunk, &adv, None, cfg, device)?
+    } else {
+        // Threads over minibatch shards rather than rayon inside burn's kernels: the kernels'
+        // tensors here are too small to split (two kernel threads gave 6% on DAN's shape,
+        // BENCHMARKS.md), while a shard's forward and backward pass is a whole stream of them.
+        // Each shard's loss is weighted by its share, so the summed gradient is the minibatch's.
+        // Every shard records on its own copy of the parameters (the same values and parameter
+        // ids, fresh autodiff leaves): burn keeps the operations that touch one leaf in one
+        // graph behind one lock, which would run the shards' passes one after the other.
+        let size = b.div_ceil(shards);
+        let parts: Vec<(&[usize], &[f32], Policy)> = chunk
+            .chunks(size)
+            .zip(adv.chunks(size))
+            .map(|(part, adv)| (part, adv, policy.clone().map(&mut FreshLeaves)))
+            .collect();
+        // On rayon's pool, so that the kernels' own parallel loops inside a shard run on the
+        // pool's workers instead of queueing behind the other shard.
+        let results: Vec<_> = parts
+            .into_par_iter()
+            .map(|(part, adv, copy)| {
+                let share = part.len() as f32 / b as f32;
+                gradient(&copy, batch, part, adv, Some(share), cfg, device)
+            })
+            .collect();
+        let mut acc = GradientsAccumulator::new();
+        let mut sum = UpdateStats::default();
+        for r in results {
+            let (g, s) = r?;
+            acc.accumulate(&policy, g);
+            sum.add(&s);
+        }
+        (acc.grads(), sum)
+    };
+    let policy = optim.step(cfg.lr, policy, grads);
+    Ok((policy, stats))
+}
+
+/// Maps every parameter to a new autodiff leaf of the same value and id.
+struct FreshLeaves;
+
+impl burn::module::ModuleMapper for FreshLeaves {
+    fn map_float<const D: usize>(&mut self, param: Param<Tensor<D>>) -> Param<Tensor<D>> {
+        param.map(|t| t.detach())
+    }
+}
+
+impl UpdateStats {
+    fn add(&mut self, s: &UpdateStats) {
+        self.policy_loss += s.policy_loss;
+        self.value_loss += s.value_loss;
+        self.entropy += s.entropy;
+        self.approx_kl += s.approx_kl;
+        self.clip_fraction += s.clip_fraction;
+    }
+}
+
+/// The PPO loss's gradient on the transitions `part` with normalized advantages `adv`, and its
+/// statistics; with `share`, the loss and statistics of a shard weighted by its share of the
+/// minibatch.
+fn gradient(
+    policy: &Policy,
+    batch: &Batch<'_>,
+    part: &[usize],
+    adv: &[f32],
+    share: Option<f32>,
+    cfg: &PpoConfig,
+    device: &Device,
+) -> Result<(GradientsParams, UpdateStats), RlError> {
+    let b = part.len();
+    let first = batch.of_problem[part[0]];
+    let g = if part.iter().all(|&j| batch.of_problem[j] == first) {
         let (f, s) = batch.problems[first];
-        let obs: Vec<&Obs> = chunk.iter().map(|&j| &batch.transitions[j].obs).collect();
+        let obs: Vec<&Obs> = part.iter().map(|&j| &batch.transitions[j].obs).collect();
         graph(f, s, &obs, device)
     } else {
-        let items: Vec<(&ProblemFeatures, &Obs)> = chunk
+        let items: Vec<(&ProblemFeatures, &Obs)> = part
             .iter()
             .map(|&j| {
                 (
@@ -125,12 +205,8 @@ fn step(
         graph_mixed(&items, device)?
     };
     let [_, _, m] = g.dims();
-    let mut adv: Vec<f32> = chunk.iter().map(|&j| batch.advantages[j]).collect();
-    let mean = adv.iter().sum::<f32>() / b as f32;
-    let std = (adv.iter().map(|a| (a - mean).powi(2)).sum::<f32>() / b as f32).sqrt();
-    adv.iter_mut().for_each(|a| *a = (*a - mean) / (std + 1e-8));
     // Each action in the padded layout of this minibatch.
-    let actions: Vec<i64> = chunk
+    let actions: Vec<i64> = part
         .iter()
         .map(|&j| {
             let (a, own_m) = (
@@ -140,14 +216,14 @@ fn step(
             ((a / own_m) * m + a % own_m) as i64
         })
         .collect();
-    let old: Vec<f32> = chunk
+    let old: Vec<f32> = part
         .iter()
         .map(|&j| batch.transitions[j].log_prob)
         .collect();
-    let ret: Vec<f32> = chunk.iter().map(|&j| batch.returns[j]).collect();
+    let ret: Vec<f32> = part.iter().map(|&j| batch.returns[j]).collect();
     let actions = Tensor::<2, Int>::from_data(TensorData::new(actions, [b, 1]), device);
     let old = Tensor::<1>::from_data(TensorData::new(old, [b]), device);
-    let adv = Tensor::<1>::from_data(TensorData::new(adv, [b]), device);
+    let adv = Tensor::<1>::from_data(TensorData::new(adv.to_vec(), [b]), device);
     let ret = Tensor::<1>::from_data(TensorData::new(ret, [b]), device);
 
     let out = policy.forward(&g);
@@ -162,6 +238,10 @@ fn step(
     let entropy = (probs * out.log_probs).sum_dim(1).mean().neg();
     let loss = policy_loss.clone() + value_loss.clone() * cfg.value_coef
         - entropy.clone() * cfg.entropy_coef;
+    let loss = match share {
+        Some(w) => loss * w,
+        None => loss,
+    };
 
     let clipped = (ratio.clone().detach() - 1.0)
         .abs()
@@ -169,13 +249,13 @@ fn step(
         .float()
         .mean();
     let kl = log_ratio.detach().neg().mean();
-    let grads = GradientsParams::from_grads(loss.backward(), &policy);
-    let policy = optim.step(cfg.lr, policy, grads);
+    let grads = GradientsParams::from_grads(loss.backward(), policy);
+    let w = share.unwrap_or(1.0) as f64;
     let scalar = |t: Tensor<1>| -> Result<f64, RlError> {
-        Ok(read(t)?.first().copied().unwrap_or(f32::NAN) as f64)
+        Ok(read(t)?.first().copied().unwrap_or(f32::NAN) as f64 * w)
     };
     Ok((
-        policy,
+        grads,
         UpdateStats {
             policy_loss: scalar(policy_loss.detach())?,
             value_loss: scalar(value_loss.detach())?,
@@ -189,6 +269,122 @@ fn step(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::rl::config::TrainConfig;
+    use crate::rl::env::Setup;
+    use crate::rl::instances::realize;
+    use crate::rl::rollout::{self, Choice, Episodes};
+    use crate::sched::fjsp::parse_fjs;
+    use crate::sched::problem::Problem;
+    use crate::sched::sim::Mode;
+    use burn::module::ModuleVisitor;
+    use rand::SeedableRng;
+    use rand_chacha::ChaCha8Rng;
+
+    /// Every parameter's gradient, flattened in module order.
+    struct Flatten<'a>(&'a GradientsParams, Vec<f32>);
+
+    impl ModuleVisitor for Flatten<'_> {
+        fn visit_float<const D: usize>(&mut self, param: &Param<Tensor<D>>) {
+            let g = self
+                .0
+                .get::<D>(param.id)
+                .expect("every parameter has a gradient");
+            self.1.extend(g.into_data().try_to_vec::<f32>().unwrap());
+        }
+    }
+
+    fn flat(policy: &Policy, grads: &GradientsParams) -> Vec<f32> {
+        let mut v = Flatten(grads, Vec::new());
+        policy.visit(&mut v);
+        v.1
+    }
+
+    #[test]
+    fn sharded_gradient_is_the_minibatch_gradient() {
+        // Transitions of two problems (the 15×15 mesh and a small job shop), so that shards
+        // see one problem or a mix.
+        let device = Device::flex();
+        let train = device.clone().autodiff();
+        train.seed(3);
+        let shop = "3 2\n2 1 1 3 2 1 2 2 4\n1 2 1 5 2 6\n2 1 2 2 1 1 4\n";
+        let problems = [
+            crate::rl::twin::benchmark_problem().unwrap(),
+            Problem::new(&parse_fjs("shop", shop).unwrap()).unwrap(),
+        ];
+        let policy = TrainConfig::default().policy().init(&train);
+        let mut rng = ChaCha8Rng::seed_from_u64(5);
+        let features: Vec<ProblemFeatures> = problems.iter().map(ProblemFeatures::new).collect();
+        let structures: Vec<Structure> =
+            features.iter().map(|f| Structure::new(f, &train)).collect();
+        let mut traj: Vec<Vec<Transition>> = Vec::new();
+        let mut of_problem = Vec::new();
+        for (i, p) in problems.iter().enumerate() {
+            let d: Vec<Vec<f64>> = (0..2).map(|_| realize(p, &mut rng)).collect();
+            let mut t = Vec::new();
+            rollout::run(
+                &policy.valid(),
+                p,
+                &features[i],
+                &Structure::new(&features[i], &device),
+                &Episodes {
+                    durations: &d,
+                    setup: Setup::new(0.0, Mode::Active),
+                },
+                Choice::Sample(&mut rng),
+                Some(&mut t),
+                &device,
+            )
+            .unwrap();
+            of_problem.extend(std::iter::repeat_n(i, t.iter().map(Vec::len).sum()));
+            traj.extend(t);
+        }
+        let (mut advantages, mut returns) = (Vec::new(), Vec::new());
+        for t in &traj {
+            let (a, r) = gae(t, 1.0, 0.95);
+            advantages.extend(a);
+            returns.extend(r);
+        }
+        let batch = Batch {
+            problems: features.iter().zip(&structures).collect(),
+            transitions: traj.iter().flatten().collect(),
+            of_problem,
+            advantages,
+            returns,
+        };
+        let cfg = PpoConfig::default();
+        // The last 20 of the mesh's transitions and the shop's: the first shard holds one
+        // problem, the second both.
+        let n = batch.transitions.len();
+        let chunk: Vec<usize> = (n - 30..n).collect();
+        let adv: Vec<f32> = chunk.iter().map(|&j| batch.advantages[j] / 3.0).collect();
+        let (whole, stats) = gradient(&policy, &batch, &chunk, &adv, None, &cfg, &train).unwrap();
+        let whole = flat(&policy, &whole);
+        let mut sum = vec![0.0f32; whole.len()];
+        let mut parts = UpdateStats::default();
+        for (part, a) in chunk.chunks(12).zip(adv.chunks(12)) {
+            let copy = policy.clone().map(&mut FreshLeaves);
+            let share = part.len() as f32 / chunk.len() as f32;
+            let (g, s) = gradient(&copy, &batch, part, a, Some(share), &cfg, &train).unwrap();
+            for (acc, x) in sum.iter_mut().zip(flat(&policy, &g)) {
+                *acc += x;
+            }
+            parts.add(&s);
+        }
+        let scale = whole.iter().fold(0.0f32, |m, x| m.max(x.abs()));
+        assert!(scale > 0.0);
+        for (i, (a, b)) in whole.iter().zip(&sum).enumerate() {
+            assert!(
+                (a - b).abs() <= 1e-5 * scale,
+                "parameter entry {i}: {a} vs {b}"
+            );
+        }
+        assert!(
+            (stats.entropy - parts.entropy).abs() < 1e-5,
+            "{stats:?} {parts:?}"
+        );
+        assert!((stats.value_loss - parts.value_loss).abs() < 1e-5);
+        assert!((stats.policy_loss - parts.policy_loss).abs() < 1e-5);
+    }
 
     fn tr(reward: f32, value: f32) -> Transition {
         Transition {
