@@ -268,6 +268,7 @@ pub fn train(
         mode: cfg.mode,
         features: cfg.features,
         time_unit: cfg.time_unit,
+        pool: cfg.pool,
         svtnn: svtnn_id,
         parent: parent_id.clone(),
         iterations: cfg.iterations,

@@ -15,7 +15,7 @@
 use burn::prelude::*;
 use burn::tensor::TensorData;
 
-use super::features::{Obs, ProblemFeatures, FD, FE, FP, FT};
+use super::features::{Obs, Pool, ProblemFeatures, FD, FE, FINISHED, FP, FT, SCHEDULED};
 use super::model::{Adjacency, Graph, Neighbours, Precedence, MASKED};
 use super::RlError;
 
@@ -145,11 +145,19 @@ pub fn graph(f: &ProblemFeatures, s: &Structure, obs: &[&Obs], device: &Device) 
             }))
         }
     };
+    let pool = (f.pool == Pool::Open).then(|| {
+        let (mut task_w, mut exec_w) = (vec![], vec![]);
+        for (_, o) in &items {
+            task_w.extend(pool_weights(f, o));
+            exec_w.extend(std::iter::repeat_n(1.0 / f.m as f32, f.m));
+        }
+        pool_tensors(task_w, exec_w, obs.len(), n, f.m, device)
+    });
     let relations = Relations {
         prec,
         cap: s.cap.clone(),
         cap_t: s.cap_t.clone(),
-        pool: None,
+        pool,
     };
     stack(&items, n, f.m, relations, device)
 }
@@ -217,13 +225,13 @@ pub fn graph_mixed(items: &[(&ProblemFeatures, &Obs)], device: &Device) -> Resul
     };
     let mut cap = vec![false; b * n * m];
     let (mut task_w, mut exec_w) = (vec![0.0f32; b * n], vec![0.0f32; b * m]);
-    for (j, (f, _)) in items.iter().enumerate() {
+    for (j, (f, o)) in items.iter().enumerate() {
         for i in 0..f.n {
             for k in 0..f.m {
                 cap[(j * n + i) * m + k] = f.cap[i * f.m + k];
             }
-            task_w[j * n + i] = 1.0 / f.n as f32;
         }
+        task_w[j * n..j * n + f.n].copy_from_slice(&pool_weights(f, o));
         for k in 0..f.m {
             exec_w[j * m + k] = 1.0 / f.m as f32;
         }
@@ -233,12 +241,10 @@ pub fn graph_mixed(items: &[(&ProblemFeatures, &Obs)], device: &Device) -> Resul
         let t = transpose(&cap[j * n * m..(j + 1) * n * m], n, m);
         cap_t[j * m * n..(j + 1) * m * n].copy_from_slice(&t);
     }
-    let pool = items.iter().any(|(f, _)| f.n != n || f.m != m).then(|| {
-        (
-            Tensor::from_data(TensorData::new(task_w, [b, n, 1]), device),
-            Tensor::from_data(TensorData::new(exec_w, [b, m, 1]), device),
-        )
-    });
+    let pool = items
+        .iter()
+        .any(|(f, _)| f.n != n || f.m != m || f.pool == Pool::Open)
+        .then(|| pool_tensors(task_w, exec_w, b, n, m, device));
     let relations = Relations {
         prec,
         cap: adjacency(&cap, b, n, m, device),
@@ -246,6 +252,36 @@ pub fn graph_mixed(items: &[(&ProblemFeatures, &Obs)], device: &Device) -> Resul
         pool,
     };
     Ok(stack(items, n, m, relations, device))
+}
+
+/// A state's pooling weights over its own subtasks: 1 / count over the subtasks its policy
+/// pools (all, or the open ones: neither scheduled nor finished; all if none is open).
+fn pool_weights(f: &ProblemFeatures, o: &Obs) -> Vec<f32> {
+    let open = |i: usize| o.task[i * FT + SCHEDULED] == 0.0 && o.task[i * FT + FINISHED] == 0.0;
+    let pooled: Vec<bool> = match f.pool {
+        Pool::All => vec![true; f.n],
+        Pool::Open if (0..f.n).any(open) => (0..f.n).map(open).collect(),
+        Pool::Open => vec![true; f.n],
+    };
+    let count = pooled.iter().filter(|&&p| p).count().max(1) as f32;
+    pooled
+        .into_iter()
+        .map(|p| if p { 1.0 / count } else { 0.0 })
+        .collect()
+}
+
+fn pool_tensors(
+    task_w: Vec<f32>,
+    exec_w: Vec<f32>,
+    b: usize,
+    n: usize,
+    m: usize,
+    device: &Device,
+) -> (Tensor<3>, Tensor<3>) {
+    (
+        Tensor::from_data(TensorData::new(task_w, [b, n, 1]), device),
+        Tensor::from_data(TensorData::new(exec_w, [b, m, 1]), device),
+    )
 }
 
 /// The structure part of a batch graph, built by [`graph`] or [`graph_mixed`].
@@ -384,6 +420,58 @@ mod tests {
         );
         // Job shops of 55 and 58 operations on 6 machines: neighbour lists, padded.
         check_mixed(&[brandimarte(1), brandimarte(2)], true);
+    }
+
+    #[test]
+    fn open_pooling_averages_only_what_is_left_to_decide() {
+        let device = Device::flex();
+        device.seed(5);
+        let policy = PolicyConfig::new().init(&device);
+        let p = testutil::rebar_problem(5, "2W+1P+2T").1;
+        let inputs = |pool| crate::rl::features::Inputs {
+            pool,
+            ..Default::default()
+        };
+        let (all, open) = (
+            ProblemFeatures::of(&p, inputs(Pool::All)),
+            ProblemFeatures::of(&p, inputs(Pool::Open)),
+        );
+        let (d, setup) = (points(&p), Setup::new(0.0, Mode::Active));
+        let mut ep = Episode::new(&p, &open, &d, &setup).unwrap();
+        let (mut first, mut later) = (open.obs(), open.obs());
+        ep.observe(&mut first);
+        ep.observe(&mut later);
+        for _ in 0..3 {
+            let a = later.mask.iter().position(|&ok| ok).unwrap();
+            ep.step(a).unwrap();
+            ep.observe(&mut later);
+        }
+        // Weights: 1 / open count on the open subtasks, 0 on the three scheduled ones.
+        let w = pool_weights(&open, &later);
+        let zero = w.iter().filter(|&&x| x == 0.0).count();
+        assert_eq!(zero, 3);
+        assert!((w.iter().sum::<f32>() - 1.0).abs() < 1e-6);
+        assert!(pool_weights(&all, &later).iter().all(|&x| x > 0.0));
+        let value = |f: &ProblemFeatures, o: &Obs| {
+            floats(
+                policy
+                    .forward(&graph(f, &Structure::new(f, &device), &[o], &device))
+                    .values,
+            )[0]
+        };
+        // Before any decision every subtask is open: the same state embedding as pooling all.
+        assert!((value(&all, &first) - value(&open, &first)).abs() < 1e-6);
+        assert!((value(&all, &later) - value(&open, &later)).abs() > 1e-6);
+        // Padded beside another problem, a state pools as it does alone.
+        let q = testutil::rebar_problem(3, "1W+1P+1T").1;
+        let other = ProblemFeatures::of(&q, inputs(Pool::Open));
+        let mut o = other.obs();
+        Episode::new(&q, &other, &points(&q), &Setup::new(0.0, Mode::Active))
+            .unwrap()
+            .observe(&mut o);
+        let mixed = graph_mixed(&[(&open, &later), (&other, &o)], &device).unwrap();
+        let v = floats(policy.forward(&mixed).values);
+        assert!((v[0] - value(&open, &later)).abs() < 1e-5, "{v:?}");
     }
 
     #[test]

@@ -1,7 +1,7 @@
 //! `[train]`: everything a training run depends on, so the policy artifact's id is a hash of it
 //! (with the SVTNN artifact it trains on and the code's format version).
 
-use super::features::{FeatureView, Inputs, TimeUnit};
+use super::features::{FeatureView, Inputs, Pool, TimeUnit};
 use serde::{Deserialize, Serialize};
 
 use super::env::{Reward, Risk, Setup};
@@ -248,6 +248,10 @@ pub struct TrainConfig {
     /// serialized config when lower_bound.
     #[serde(skip_serializing_if = "TimeUnit::is_lower_bound")]
     pub time_unit: TimeUnit,
+    /// The subtasks the state embedding pools: all (default) or open (neither scheduled nor
+    /// finished). Left out of the serialized config when all.
+    #[serde(skip_serializing_if = "Pool::is_all")]
+    pub pool: Pool,
     /// Start from the weights of the newest stored policy of the same settings trained on
     /// another `svtnn` version (a refit), recorded as the new policy's parent; from scratch
     /// when there is none (default false). Left out of the serialized config when false.
@@ -277,6 +281,7 @@ impl Default for TrainConfig {
             net: NetConfig::default(),
             features: FeatureView::Fuzzy,
             time_unit: TimeUnit::LowerBound,
+            pool: Pool::All,
             warm_start: false,
         }
     }
@@ -288,6 +293,7 @@ impl TrainConfig {
         Inputs {
             view: self.features,
             time_unit: self.time_unit,
+            pool: self.pool,
         }
     }
 
@@ -409,6 +415,7 @@ mod tests {
             "realizations",
             "keep",
             "time_unit",
+            "pool",
             "features",
             "warm_start",
         ] {
@@ -419,7 +426,8 @@ mod tests {
         }
         let set: TrainConfig = toml::from_str(
             "keep = \"best\"\nreward = \"lower_bound\"\nmode = \"giffler_thompson\"\n\
-             time_unit = \"mean_duration\"\nrisk = \"pessimistic\"\nrealizations = 32\n",
+             time_unit = \"mean_duration\"\nrisk = \"pessimistic\"\nrealizations = 32\n\
+             pool = \"open\"\n",
         )
         .unwrap();
         let json = serde_json::to_value(&set).unwrap();
@@ -429,6 +437,7 @@ mod tests {
         assert_eq!(json["reward"], "lower_bound");
         assert_eq!(json["mode"], "giffler_thompson");
         assert_eq!(json["time_unit"], "mean_duration");
+        assert_eq!(json["pool"], "open");
         let c = TrainConfig {
             keep: Keep::Best,
             validation: 0,

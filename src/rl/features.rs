@@ -68,14 +68,40 @@ impl TimeUnit {
     }
 }
 
-/// What the policy reads of a problem: the duration view and the time unit.
+/// Which subtasks the pooled state embedding averages.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Pool {
+    /// Every subtask (the default).
+    #[default]
+    All,
+    /// Only the open ones, neither scheduled nor finished: what is still to decide, so the
+    /// state embedding of a nearly complete plan is not dominated by work already placed.
+    Open,
+}
+
+impl Pool {
+    /// Whether this is the default (so configs that keep it serialize as before).
+    pub fn is_all(&self) -> bool {
+        *self == Pool::All
+    }
+}
+
+/// What the policy reads of a problem: the duration view, the time unit and the pooling.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub struct Inputs {
     /// Fuzzy or point durations.
     pub view: FeatureView,
     /// The unit of feature times.
     pub time_unit: TimeUnit,
+    /// The subtasks the state embedding pools.
+    pub pool: Pool,
 }
+
+/// Status slots of a subtask's features: scheduled and finished.
+pub const SCHEDULED: usize = 2;
+/// See [`SCHEDULED`].
+pub const FINISHED: usize = 3;
 
 /// The per-problem, per-episode-constant part of the graph.
 #[derive(Clone, Debug)]
@@ -100,6 +126,8 @@ pub struct ProblemFeatures {
     pub cap: Vec<bool>,
     /// Executor kinds, by index.
     pub kinds: Vec<ExecutorKind>,
+    /// The subtasks the state embedding pools.
+    pub pool: Pool,
 }
 
 /// The dynamic part of one observation.
@@ -141,8 +169,14 @@ impl ProblemFeatures {
     pub fn of(p: &Problem, inputs: Inputs) -> ProblemFeatures {
         let (n, m) = (p.n_tasks(), p.n_execs());
         let view = inputs.view;
+        // Executors no subtask can use (a job shop's header may name machines no operation
+        // lists: mk06, mk08 and mk10 have 5, 1 and 4) add no capacity, so they count neither
+        // in the load bound nor in a subtask's share of executors.
+        let mut used = vec![false; m];
+        (0..n).for_each(|i| p.capable(i).iter().for_each(|&k| used[k as usize] = true));
+        let usable = used.iter().filter(|&&u| u).count().max(1);
         let total: f64 = (0..n).map(|i| p.min_dur(i)).sum();
-        let lower_bound = (total / m as f64).max(critical_path(p)).max(1e-9);
+        let lower_bound = (total / usable as f64).max(critical_path(p)).max(1e-9);
         let unit = match inputs.time_unit {
             TimeUnit::LowerBound => lower_bound,
             TimeUnit::MeanDuration => (10.0 * total / n.max(1) as f64).max(1e-9),
@@ -185,7 +219,7 @@ impl ProblemFeatures {
             }
             row[12] = (work[i] / unit) as f32;
             row[13] = p.succs(i).len() as f32 / max_succ;
-            row[14] = (c / m as f64) as f32;
+            row[14] = (c / usable as f64) as f32;
         }
         let mut prec = vec![false; n * n];
         for i in 0..n {
@@ -210,6 +244,7 @@ impl ProblemFeatures {
             prec,
             cap,
             kinds: p.exec_kind.clone(),
+            pool: inputs.pool,
         }
     }
 
@@ -252,6 +287,25 @@ mod tests {
         assert_eq!(f.task[12], 1.0);
         assert_eq!(f.exec[3], 1.0);
         assert_eq!(f.time, f.scale);
+    }
+
+    #[test]
+    fn executors_no_subtask_can_use_add_no_capacity() {
+        // A shop whose header names a third machine no subtask lists.
+        let json = r#"{"name":"t","tasks":[{"id":"a"},{"id":"b","predecessors":["a"]},{"id":"c"},
+          {"id":"d"}],
+          "executors":[{"id":"M1","kind":"machine"},{"id":"M2","kind":"machine"},
+                       {"id":"M3","kind":"machine"}],
+          "durations":[{"task":"a","executor":"M1","point":3},{"task":"b","executor":"M1","point":2},
+                       {"task":"b","executor":"M2","point":4},{"task":"c","executor":"M2","point":4},
+                       {"task":"d","executor":"M2","point":4}]}"#;
+        let f = ProblemFeatures::new(&Problem::new(&Instance::from_json(json).unwrap()).unwrap());
+        // Shortest work 3 + 2 + 4 + 4 = 13 over the 2 usable machines is 6.5, above the chain's
+        // 5 (over all 3 machines it would be 4.3, and the chain would set the scale).
+        assert_eq!(f.scale, 6.5);
+        // b can use both usable machines: share 1, not 2 / 3.
+        assert_eq!(f.task[FT + 14], 1.0);
+        assert_eq!(f.task[14], 0.5);
     }
 
     #[test]

@@ -7,7 +7,7 @@ use rand_chacha::ChaCha8Rng;
 
 use super::batch::Structure;
 use super::env::{executed_makespan, is_uncertain, Setup};
-use super::features::{FeatureView, Inputs, ProblemFeatures, TimeUnit};
+use super::features::{FeatureView, Inputs, Pool, ProblemFeatures, TimeUnit};
 use serde::{Deserialize, Serialize};
 
 use super::instances::{points, realize};
@@ -266,6 +266,9 @@ pub struct PolicyMeta {
     /// The unit of its feature times (the makespan lower bound unless trained otherwise).
     #[serde(default, skip_serializing_if = "TimeUnit::is_lower_bound")]
     pub time_unit: TimeUnit,
+    /// The subtasks its state embedding pools (all unless trained otherwise).
+    #[serde(default, skip_serializing_if = "Pool::is_all")]
+    pub pool: Pool,
     /// The `svtnn` version trained on (none for job shops).
     pub svtnn: Option<String>,
     /// The policy whose weights a warm start began from.
@@ -284,6 +287,7 @@ impl PolicyMeta {
         Inputs {
             view: self.features,
             time_unit: self.time_unit,
+            pool: self.pool,
         }
     }
 }
