@@ -142,23 +142,33 @@ fn ppo_update(c: &mut Criterion) {
     };
     let mut g = c.benchmark_group("ppo_update_15x15");
     g.sample_size(10);
-    g.bench_function("216_transitions_4_epochs_minibatch_64", |b| {
-        let mut optim = burn::optim::AdamConfig::new().init();
-        let mut model = Some(policy.clone());
-        b.iter(|| {
-            let (next, stats) = update(
-                model.take().expect("model"),
-                &mut optim,
-                &batch,
-                &cfg.ppo,
-                &mut rng,
-                &train_device,
-            )
-            .expect("update");
-            model = Some(next);
-            black_box(stats)
-        })
-    });
+    // One pass per minibatch, and the minibatch split across 2 shards (`[train.ppo] shards`).
+    for (name, shards) in [
+        ("216_transitions_4_epochs_minibatch_64", 1),
+        ("216_transitions_4_epochs_minibatch_64_shards_2", 2),
+    ] {
+        let ppo = hrc::rl::config::PpoConfig {
+            shards,
+            ..cfg.ppo.clone()
+        };
+        g.bench_function(name, |b| {
+            let mut optim = burn::optim::AdamConfig::new().init();
+            let mut model = Some(policy.clone());
+            b.iter(|| {
+                let (next, stats) = update(
+                    model.take().expect("model"),
+                    &mut optim,
+                    &batch,
+                    &ppo,
+                    &mut rng,
+                    &train_device,
+                )
+                .expect("update");
+                model = Some(next);
+                black_box(stats)
+            })
+        });
+    }
     g.finish();
 }
 

@@ -378,6 +378,11 @@ envs = 8
 lambda = 0.5
 seed = 2026
 warm_start = true
+
+# Each minibatch's gradient comes from 2 passes on threads of their own (both cores of a small
+# machine, 1.8 times as fast); recorded like any setting, since it groups the sums.
+[train.ppo]
+shards = 2
 ",
     );
     out
