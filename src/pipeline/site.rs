@@ -456,6 +456,9 @@ mod tests {
         let mut train = field.train.clone();
         assert!(train.warm_start);
         train.warm_start = false;
+        // On 2 threads; the warm start's parent may have trained on one.
+        assert_eq!(train.ppo.shards, 2);
+        train.ppo.shards = 1;
         assert_eq!(train, default.train);
     }
 

@@ -85,6 +85,20 @@ fn spec(
     })
 }
 
+/// What a policy's config says it is trained for: the config without `warm_start` itself and
+/// without how many threads share a minibatch (`ppo.shards` groups the sums, not what is
+/// learned), so a warm start may begin from a policy that differs only in those.
+fn trained_for(config: &serde_json::Value) -> serde_json::Value {
+    let mut c = config.clone();
+    if let Some(train) = c.get_mut("train").and_then(|t| t.as_object_mut()) {
+        train.remove("warm_start");
+        if let Some(ppo) = train.get_mut("ppo").and_then(|p| p.as_object_mut()) {
+            ppo.remove("shards");
+        }
+    }
+    c
+}
+
 /// The policy a warm start of `config` begins from: the newest stored policy of the same
 /// `[train]` and `[executors]` settings (whether or not it was itself warm-started) that was
 /// trained on another `svtnn` version; `None` when the store has none.
@@ -93,19 +107,11 @@ fn warm_start_parent(
     config: &serde_json::Value,
     svtnn: Option<&str>,
 ) -> anyhow::Result<Option<crate::artifacts::Version>> {
-    // `warm_start` itself does not change what a policy is trained for.
-    let settings = |c: &serde_json::Value| {
-        let mut c = c.clone();
-        if let Some(train) = c.get_mut("train").and_then(|t| t.as_object_mut()) {
-            train.remove("warm_start");
-        }
-        c
-    };
-    let wanted = settings(config);
+    let wanted = trained_for(config);
     let mut candidates: Vec<crate::artifacts::Version> = store
         .list(Some(KIND))?
         .into_iter()
-        .filter(|v| v.manifest.format == FORMAT && settings(&v.manifest.config) == wanted)
+        .filter(|v| v.manifest.format == FORMAT && trained_for(&v.manifest.config) == wanted)
         .filter(|v| v.manifest.upstream_id(super::fit::KIND) != svtnn)
         .collect();
     // Newest last; ties (same second) broken by id so the choice does not depend on listing order.
@@ -269,6 +275,7 @@ pub fn train(
         features: cfg.features,
         time_unit: cfg.time_unit,
         pool: cfg.pool,
+        prune: cfg.prune,
         svtnn: svtnn_id,
         parent: parent_id.clone(),
         iterations: cfg.iterations,
@@ -513,6 +520,19 @@ mod tests {
             wall_time: 0.0,
             validation: None,
         }
+    }
+
+    #[test]
+    fn a_warm_start_parent_may_differ_in_warm_start_and_shards_only() {
+        let config = |cfg: &TrainConfig| serde_json::json!({ "train": cfg, "executors": ExecutorConfig::default() });
+        let base = TrainConfig::default();
+        let mut field = base.clone();
+        field.warm_start = true;
+        field.ppo.shards = 2;
+        assert_eq!(trained_for(&config(&field)), trained_for(&config(&base)));
+        let mut other = field.clone();
+        other.ppo.lr = 1e-3;
+        assert_ne!(trained_for(&config(&other)), trained_for(&config(&base)));
     }
 
     #[test]

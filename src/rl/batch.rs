@@ -15,7 +15,9 @@
 use burn::prelude::*;
 use burn::tensor::TensorData;
 
-use super::features::{Obs, Pool, ProblemFeatures, FD, FE, FINISHED, FP, FT, SCHEDULED};
+use super::features::{
+    Obs, Pool, ProblemFeatures, FD, FE, FINISHED, FP, FT, SCHEDULED, UNASSIGNED,
+};
 use super::model::{Adjacency, Graph, Neighbours, Precedence, MASKED};
 use super::RlError;
 
@@ -153,10 +155,22 @@ pub fn graph(f: &ProblemFeatures, s: &Structure, obs: &[&Obs], device: &Device) 
         }
         pool_tensors(task_w, exec_w, obs.len(), n, f.m, device)
     });
+    let (cap, cap_t) = if f.prune {
+        let m = f.m;
+        let mut cap = Vec::with_capacity(obs.len() * n * m);
+        obs.iter().for_each(|o| cap.extend(pruned(f, o)));
+        let cap_t = transposed(&cap, obs.len(), n, m);
+        (
+            adjacency(&cap, obs.len(), n, m, device),
+            adjacency(&cap_t, obs.len(), m, n, device),
+        )
+    } else {
+        (s.cap.clone(), s.cap_t.clone())
+    };
     let relations = Relations {
         prec,
-        cap: s.cap.clone(),
-        cap_t: s.cap_t.clone(),
+        cap,
+        cap_t,
         pool,
     };
     stack(&items, n, f.m, relations, device)
@@ -226,9 +240,10 @@ pub fn graph_mixed(items: &[(&ProblemFeatures, &Obs)], device: &Device) -> Resul
     let mut cap = vec![false; b * n * m];
     let (mut task_w, mut exec_w) = (vec![0.0f32; b * n], vec![0.0f32; b * m]);
     for (j, (f, o)) in items.iter().enumerate() {
+        let own = pruned(f, o);
         for i in 0..f.n {
             for k in 0..f.m {
-                cap[(j * n + i) * m + k] = f.cap[i * f.m + k];
+                cap[(j * n + i) * m + k] = own[i * f.m + k];
             }
         }
         task_w[j * n..j * n + f.n].copy_from_slice(&pool_weights(f, o));
@@ -236,11 +251,7 @@ pub fn graph_mixed(items: &[(&ProblemFeatures, &Obs)], device: &Device) -> Resul
             exec_w[j * m + k] = 1.0 / f.m as f32;
         }
     }
-    let mut cap_t = vec![false; b * m * n];
-    for j in 0..b {
-        let t = transpose(&cap[j * n * m..(j + 1) * n * m], n, m);
-        cap_t[j * m * n..(j + 1) * m * n].copy_from_slice(&t);
-    }
+    let cap_t = transposed(&cap, b, n, m);
     let pool = items
         .iter()
         .any(|(f, _)| f.n != n || f.m != m || f.pool == Pool::Open)
@@ -252,6 +263,33 @@ pub fn graph_mixed(items: &[(&ProblemFeatures, &Obs)], device: &Device) -> Resul
         pool,
     };
     Ok(stack(items, n, m, relations, device))
+}
+
+/// A state's feasibility edges, n × m: the problem's, or with `prune` a scheduled subtask's
+/// only to its own executor.
+fn pruned(f: &ProblemFeatures, o: &Obs) -> Vec<bool> {
+    let mut cap = f.cap.clone();
+    if f.prune {
+        for (i, &k) in o.assigned.iter().enumerate() {
+            if k != UNASSIGNED {
+                let row = &mut cap[i * f.m..(i + 1) * f.m];
+                row.iter_mut()
+                    .enumerate()
+                    .for_each(|(l, e)| *e &= l == k as usize);
+            }
+        }
+    }
+    cap
+}
+
+/// `b` states' n × m edges, each transposed to m × n.
+fn transposed(cap: &[bool], b: usize, n: usize, m: usize) -> Vec<bool> {
+    let mut cap_t = vec![false; b * m * n];
+    for j in 0..b {
+        let t = transpose(&cap[j * n * m..(j + 1) * n * m], n, m);
+        cap_t[j * m * n..(j + 1) * m * n].copy_from_slice(&t);
+    }
+    cap_t
 }
 
 /// A state's pooling weights over its own subtasks: 1 / count over the subtasks its policy
@@ -472,6 +510,73 @@ mod tests {
         let mixed = graph_mixed(&[(&open, &later), (&other, &o)], &device).unwrap();
         let v = floats(policy.forward(&mixed).values);
         assert!((v[0] - value(&open, &later)).abs() < 1e-5, "{v:?}");
+    }
+
+    #[test]
+    fn pruning_keeps_only_a_scheduled_subtasks_own_executor() {
+        let device = Device::flex();
+        device.seed(6);
+        let policy = PolicyConfig::new().init(&device);
+        let p = testutil::rebar_problem(5, "2W+1P+2T").1;
+        let inputs = |prune| crate::rl::features::Inputs {
+            prune,
+            ..Default::default()
+        };
+        let (full, pruning) = (
+            ProblemFeatures::of(&p, inputs(false)),
+            ProblemFeatures::of(&p, inputs(true)),
+        );
+        let (d, setup) = (points(&p), Setup::new(0.0, Mode::Active));
+        let mut ep = Episode::new(&p, &pruning, &d, &setup).unwrap();
+        let (mut first, mut later) = (pruning.obs(), pruning.obs());
+        ep.observe(&mut first);
+        ep.observe(&mut later);
+        let mut placed = vec![];
+        for _ in 0..4 {
+            let a = later.mask.iter().rposition(|&ok| ok).unwrap();
+            placed.push((a / p.n_execs(), a % p.n_execs()));
+            ep.step(a).unwrap();
+            ep.observe(&mut later);
+        }
+        let m = p.n_execs();
+        let cap = pruned(&pruning, &later);
+        for i in 0..p.n_tasks() {
+            let row = &cap[i * m..(i + 1) * m];
+            match placed.iter().find(|(t, _)| *t == i) {
+                Some(&(_, k)) => {
+                    assert_eq!(later.assigned[i], k as u32);
+                    assert!((0..m).all(|l| row[l] == (l == k)), "subtask {i}: {row:?}");
+                }
+                None => assert_eq!(row, &full.cap[i * m..(i + 1) * m]),
+            }
+        }
+        assert!(placed.iter().any(|&(i, _)| p.capable(i).len() > 1));
+        let value = |f: &ProblemFeatures, o: &Obs| {
+            floats(
+                policy
+                    .forward(&graph(f, &Structure::new(f, &device), &[o], &device))
+                    .values,
+            )[0]
+        };
+        assert!((value(&full, &first) - value(&pruning, &first)).abs() < 1e-6);
+        assert!((value(&full, &later) - value(&pruning, &later)).abs() > 1e-6);
+        // Beside another problem, and beside its own first state, it scores as it does alone.
+        let q = testutil::rebar_problem(3, "1W+1P+1T").1;
+        let other = ProblemFeatures::of(&q, inputs(true));
+        let mut o = other.obs();
+        Episode::new(&q, &other, &points(&q), &Setup::new(0.0, Mode::Active))
+            .unwrap()
+            .observe(&mut o);
+        let mixed = graph_mixed(&[(&pruning, &later), (&other, &o)], &device).unwrap();
+        let v = floats(policy.forward(&mixed).values);
+        assert!((v[0] - value(&pruning, &later)).abs() < 1e-5, "{v:?}");
+        let s = Structure::new(&pruning, &device);
+        let both = floats(
+            policy
+                .forward(&graph(&pruning, &s, &[&first, &later], &device))
+                .values,
+        );
+        assert!((both[1] - value(&pruning, &later)).abs() < 1e-5, "{both:?}");
     }
 
     #[test]

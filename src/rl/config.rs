@@ -252,6 +252,10 @@ pub struct TrainConfig {
     /// finished). Left out of the serialized config when all.
     #[serde(skip_serializing_if = "Pool::is_all")]
     pub pool: Pool,
+    /// A scheduled subtask keeps only its capability edge to its own executor, so attention
+    /// no longer mixes in executors it will not use (default false; left out when false).
+    #[serde(skip_serializing_if = "std::ops::Not::not")]
+    pub prune: bool,
     /// Start from the weights of the newest stored policy of the same settings trained on
     /// another `svtnn` version (a refit), recorded as the new policy's parent; from scratch
     /// when there is none (default false). Left out of the serialized config when false.
@@ -282,6 +286,7 @@ impl Default for TrainConfig {
             features: FeatureView::Fuzzy,
             time_unit: TimeUnit::LowerBound,
             pool: Pool::All,
+            prune: false,
             warm_start: false,
         }
     }
@@ -294,6 +299,7 @@ impl TrainConfig {
             view: self.features,
             time_unit: self.time_unit,
             pool: self.pool,
+            prune: self.prune,
         }
     }
 
@@ -416,6 +422,7 @@ mod tests {
             "keep",
             "time_unit",
             "pool",
+            "prune",
             "features",
             "warm_start",
         ] {
@@ -427,7 +434,7 @@ mod tests {
         let set: TrainConfig = toml::from_str(
             "keep = \"best\"\nreward = \"lower_bound\"\nmode = \"giffler_thompson\"\n\
              time_unit = \"mean_duration\"\nrisk = \"pessimistic\"\nrealizations = 32\n\
-             pool = \"open\"\n",
+             pool = \"open\"\nprune = true\n",
         )
         .unwrap();
         let json = serde_json::to_value(&set).unwrap();
@@ -438,6 +445,7 @@ mod tests {
         assert_eq!(json["mode"], "giffler_thompson");
         assert_eq!(json["time_unit"], "mean_duration");
         assert_eq!(json["pool"], "open");
+        assert_eq!(json["prune"], true);
         let c = TrainConfig {
             keep: Keep::Best,
             validation: 0,

@@ -31,7 +31,7 @@ use crate::sched::problem::Problem;
 use crate::sched::sim::{Mode, Sim, SimError, SimOptions, TaskState};
 use crate::svtnn::Svtnn;
 
-use super::features::{Obs, ProblemFeatures, FD, FE, FT};
+use super::features::{Obs, ProblemFeatures, FD, FE, FT, UNASSIGNED};
 
 /// The first term of the reward.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
@@ -355,7 +355,9 @@ impl<'p> Episode<'p> {
         obs.exec.resize(m * FE, 0.0);
         obs.mask.resize(n * m, false);
         obs.pair.resize(n * m * FD, 0.0);
+        obs.assigned.resize(n, UNASSIGNED);
         for i in 0..n {
+            obs.assigned[i] = self.sim.assignment(i).map_or(UNASSIGNED, |(k, _)| k);
             let row = &mut obs.task[i * FT..(i + 1) * FT];
             row.copy_from_slice(&f.task[i * FT..(i + 1) * FT]);
             let status = match self.sim.state(i) {

@@ -96,6 +96,8 @@ pub struct Inputs {
     pub time_unit: TimeUnit,
     /// The subtasks the state embedding pools.
     pub pool: Pool,
+    /// Whether a scheduled subtask keeps only its capability edge to its own executor.
+    pub prune: bool,
 }
 
 /// Status slots of a subtask's features: scheduled and finished.
@@ -128,6 +130,9 @@ pub struct ProblemFeatures {
     pub kinds: Vec<ExecutorKind>,
     /// The subtasks the state embedding pools.
     pub pool: Pool,
+    /// Whether a scheduled subtask keeps only its capability edge to its own executor (the
+    /// feasibility relations then differ per state).
+    pub prune: bool,
 }
 
 /// The dynamic part of one observation.
@@ -141,7 +146,12 @@ pub struct Obs {
     pub mask: Vec<bool>,
     /// n × m × FD dynamic pair features (set for feasible pairs only).
     pub pair: Vec<f32>,
+    /// Each subtask's executor once it is scheduled, [`UNASSIGNED`] before.
+    pub assigned: Vec<u32>,
 }
+
+/// [`Obs::assigned`] of a subtask not scheduled yet.
+pub const UNASSIGNED: u32 = u32::MAX;
 
 fn kind_slot(kind: ExecutorKind) -> usize {
     match kind {
@@ -245,6 +255,7 @@ impl ProblemFeatures {
             cap,
             kinds: p.exec_kind.clone(),
             pool: inputs.pool,
+            prune: inputs.prune,
         }
     }
 
@@ -255,6 +266,7 @@ impl ProblemFeatures {
             exec: vec![0.0; self.m * FE],
             mask: vec![false; self.n * self.m],
             pair: vec![0.0; self.n * self.m * FD],
+            assigned: vec![UNASSIGNED; self.n],
         }
     }
 }

@@ -269,6 +269,9 @@ pub struct PolicyMeta {
     /// The subtasks its state embedding pools (all unless trained otherwise).
     #[serde(default, skip_serializing_if = "Pool::is_all")]
     pub pool: Pool,
+    /// Whether a scheduled subtask keeps only its own executor's capability edge.
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub prune: bool,
     /// The `svtnn` version trained on (none for job shops).
     pub svtnn: Option<String>,
     /// The policy whose weights a warm start began from.
@@ -288,6 +291,7 @@ impl PolicyMeta {
             view: self.features,
             time_unit: self.time_unit,
             pool: self.pool,
+            prune: self.prune,
         }
     }
 }
