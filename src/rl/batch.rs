@@ -382,20 +382,46 @@ fn stack(
 mod tests {
     use super::*;
     use crate::rl::env::{Episode, Setup};
+    use crate::rl::features::Inputs;
     use crate::rl::instances::points;
-    use crate::rl::model::PolicyConfig;
+    use crate::rl::model::{Policy, PolicyConfig};
     use crate::sched::problem::Problem;
     use crate::sched::sim::Mode;
     use crate::sched::testutil;
 
     /// A problem's features and its first observation.
     fn first_state(p: &Problem) -> (ProblemFeatures, Obs) {
-        let f = ProblemFeatures::new(p);
-        let mut o = f.obs();
-        Episode::new(p, &f, &points(p), &Setup::new(0.0, Mode::Active))
-            .unwrap()
-            .observe(&mut o);
-        (f, o)
+        first_state_of(p, Inputs::default())
+    }
+
+    fn first_state_of(p: &Problem, inputs: Inputs) -> (ProblemFeatures, Obs) {
+        let f = ProblemFeatures::of(p, inputs);
+        let (first, _, _) = states(p, &f, 0);
+        (f, first)
+    }
+
+    /// The first state of an active-mode episode and the state after `steps` decisions (each
+    /// the last pair offered), with the subtask and executor of each decision.
+    fn states(p: &Problem, f: &ProblemFeatures, steps: usize) -> (Obs, Obs, Vec<(usize, usize)>) {
+        let (d, setup) = (points(p), Setup::new(0.0, Mode::Active));
+        let mut ep = Episode::new(p, f, &d, &setup).unwrap();
+        let (mut first, mut later) = (f.obs(), f.obs());
+        ep.observe(&mut first);
+        ep.observe(&mut later);
+        let mut placed = vec![];
+        for _ in 0..steps {
+            let a = later.mask.iter().rposition(|&ok| ok).unwrap();
+            placed.push((a / f.m, a % f.m));
+            ep.step(a).unwrap();
+            ep.observe(&mut later);
+        }
+        (first, later, placed)
+    }
+
+    /// The value of state `o` scored in a batch of its own.
+    fn value_alone(policy: &Policy, f: &ProblemFeatures, o: &Obs, device: &Device) -> f32 {
+        let g = graph(f, &Structure::new(f, device), &[o], device);
+        floats(policy.forward(&g).values)[0]
     }
 
     fn floats<const D: usize>(t: Tensor<D>) -> Vec<f32> {
@@ -466,47 +492,27 @@ mod tests {
         device.seed(5);
         let policy = PolicyConfig::new().init(&device);
         let p = testutil::rebar_problem(5, "2W+1P+2T").1;
-        let inputs = |pool| crate::rl::features::Inputs {
+        let inputs = |pool| Inputs {
             pool,
             ..Default::default()
         };
-        let (all, open) = (
-            ProblemFeatures::of(&p, inputs(Pool::All)),
-            ProblemFeatures::of(&p, inputs(Pool::Open)),
-        );
-        let (d, setup) = (points(&p), Setup::new(0.0, Mode::Active));
-        let mut ep = Episode::new(&p, &open, &d, &setup).unwrap();
-        let (mut first, mut later) = (open.obs(), open.obs());
-        ep.observe(&mut first);
-        ep.observe(&mut later);
-        for _ in 0..3 {
-            let a = later.mask.iter().position(|&ok| ok).unwrap();
-            ep.step(a).unwrap();
-            ep.observe(&mut later);
-        }
+        let all = ProblemFeatures::of(&p, inputs(Pool::All));
+        let open = ProblemFeatures::of(&p, inputs(Pool::Open));
+        let (first, later, _) = states(&p, &open, 3);
         // Weights: 1 / open count on the open subtasks, 0 on the three scheduled ones.
         let w = pool_weights(&open, &later);
-        let zero = w.iter().filter(|&&x| x == 0.0).count();
-        assert_eq!(zero, 3);
+        assert_eq!(w.iter().filter(|&&x| x == 0.0).count(), 3);
         assert!((w.iter().sum::<f32>() - 1.0).abs() < 1e-6);
         assert!(pool_weights(&all, &later).iter().all(|&x| x > 0.0));
-        let value = |f: &ProblemFeatures, o: &Obs| {
-            floats(
-                policy
-                    .forward(&graph(f, &Structure::new(f, &device), &[o], &device))
-                    .values,
-            )[0]
-        };
+        let value = |f: &ProblemFeatures, o: &Obs| value_alone(&policy, f, o, &device);
         // Before any decision every subtask is open: the same state embedding as pooling all.
         assert!((value(&all, &first) - value(&open, &first)).abs() < 1e-6);
         assert!((value(&all, &later) - value(&open, &later)).abs() > 1e-6);
         // Padded beside another problem, a state pools as it does alone.
-        let q = testutil::rebar_problem(3, "1W+1P+1T").1;
-        let other = ProblemFeatures::of(&q, inputs(Pool::Open));
-        let mut o = other.obs();
-        Episode::new(&q, &other, &points(&q), &Setup::new(0.0, Mode::Active))
-            .unwrap()
-            .observe(&mut o);
+        let (other, o) = first_state_of(
+            &testutil::rebar_problem(3, "1W+1P+1T").1,
+            inputs(Pool::Open),
+        );
         let mixed = graph_mixed(&[(&open, &later), (&other, &o)], &device).unwrap();
         let v = floats(policy.forward(&mixed).values);
         assert!((v[0] - value(&open, &later)).abs() < 1e-5, "{v:?}");
@@ -518,26 +524,13 @@ mod tests {
         device.seed(6);
         let policy = PolicyConfig::new().init(&device);
         let p = testutil::rebar_problem(5, "2W+1P+2T").1;
-        let inputs = |prune| crate::rl::features::Inputs {
+        let inputs = |prune| Inputs {
             prune,
             ..Default::default()
         };
-        let (full, pruning) = (
-            ProblemFeatures::of(&p, inputs(false)),
-            ProblemFeatures::of(&p, inputs(true)),
-        );
-        let (d, setup) = (points(&p), Setup::new(0.0, Mode::Active));
-        let mut ep = Episode::new(&p, &pruning, &d, &setup).unwrap();
-        let (mut first, mut later) = (pruning.obs(), pruning.obs());
-        ep.observe(&mut first);
-        ep.observe(&mut later);
-        let mut placed = vec![];
-        for _ in 0..4 {
-            let a = later.mask.iter().rposition(|&ok| ok).unwrap();
-            placed.push((a / p.n_execs(), a % p.n_execs()));
-            ep.step(a).unwrap();
-            ep.observe(&mut later);
-        }
+        let full = ProblemFeatures::of(&p, inputs(false));
+        let pruning = ProblemFeatures::of(&p, inputs(true));
+        let (first, later, placed) = states(&p, &pruning, 4);
         let m = p.n_execs();
         let cap = pruned(&pruning, &later);
         for i in 0..p.n_tasks() {
@@ -551,22 +544,11 @@ mod tests {
             }
         }
         assert!(placed.iter().any(|&(i, _)| p.capable(i).len() > 1));
-        let value = |f: &ProblemFeatures, o: &Obs| {
-            floats(
-                policy
-                    .forward(&graph(f, &Structure::new(f, &device), &[o], &device))
-                    .values,
-            )[0]
-        };
+        let value = |f: &ProblemFeatures, o: &Obs| value_alone(&policy, f, o, &device);
         assert!((value(&full, &first) - value(&pruning, &first)).abs() < 1e-6);
         assert!((value(&full, &later) - value(&pruning, &later)).abs() > 1e-6);
         // Beside another problem, and beside its own first state, it scores as it does alone.
-        let q = testutil::rebar_problem(3, "1W+1P+1T").1;
-        let other = ProblemFeatures::of(&q, inputs(true));
-        let mut o = other.obs();
-        Episode::new(&q, &other, &points(&q), &Setup::new(0.0, Mode::Active))
-            .unwrap()
-            .observe(&mut o);
+        let (other, o) = first_state_of(&testutil::rebar_problem(3, "1W+1P+1T").1, inputs(true));
         let mixed = graph_mixed(&[(&pruning, &later), (&other, &o)], &device).unwrap();
         let v = floats(policy.forward(&mixed).values);
         assert!((v[0] - value(&pruning, &later)).abs() < 1e-5, "{v:?}");
