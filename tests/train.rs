@@ -105,8 +105,10 @@ fn weights(artifact: &std::path::Path) -> Vec<f32> {
         serde_json::from_str(&std::fs::read_to_string(artifact.join("policy.json")).unwrap())
             .unwrap();
     let device = burn::prelude::Device::flex();
+    let width = meta.inputs().task_features();
     let policy =
-        hrc::rl::train::load_policy(&meta.net, &artifact.join("policy.bpk"), &device).unwrap();
+        hrc::rl::train::load_policy(&meta.net, width, &artifact.join("policy.bpk"), &device)
+            .unwrap();
     hrc::rl::train::weights(&policy)
 }
 
@@ -202,6 +204,68 @@ fn schedule_and_online_evaluation_with_the_policy() {
     assert_eq!(r["n"], 50, "{r}");
     assert_eq!(r["planned"], greedy["makespan"]);
     assert!(r["mean"].as_f64().unwrap() > 0.0);
+}
+
+/// The session-9 inputs and the sharded update together: a policy that reads completion
+/// bounds (17 features per subtask), pools over open subtasks and prunes scheduled subtasks'
+/// edges trains on 2 shards, then plans and dispatches online with what its artifact records.
+#[test]
+fn a_policy_with_bounds_open_pooling_and_pruned_edges_trains_and_plans() {
+    let dir = Dir::new();
+    crate::pipeline::small_campaign(&dir);
+    let pipeline = TINY_PIPELINE
+        .replace(
+            "[train]\n",
+            "[train]\nbounds = true\npool = \"open\"\nprune = true\n",
+        )
+        .replace("[train.ppo]\n", "[train.ppo]\nshards = 2\n");
+    dir.write("p.toml", &pipeline);
+    dir.run(&["ingest", "--pipeline", "p.toml", "annotations/campaign.csv"])
+        .ok();
+    dir.run(&["fit", "--pipeline", "p.toml"]).ok();
+    dir.run(&["train", "--pipeline", "p.toml"]).ok();
+    let meta: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(policy_dir(&dir).join("policy.json")).unwrap(),
+    )
+    .unwrap();
+    assert_eq!(
+        (&meta["bounds"], &meta["pool"], &meta["prune"]),
+        (
+            &serde_json::json!(true),
+            &serde_json::json!("open"),
+            &serde_json::json!(true)
+        ),
+        "{meta}"
+    );
+    // Its weights load into a network of the width its policy.json records.
+    assert!(!weights(&policy_dir(&dir)).is_empty());
+    let plan = dir
+        .run(&[
+            "--json",
+            "schedule",
+            "--pipeline",
+            "p.toml",
+            "--method",
+            "policy",
+            "--out",
+            "s.json",
+        ])
+        .json_data();
+    assert!(plan["makespan"].as_f64().unwrap() > 0.0, "{plan}");
+    let r = dir
+        .run(&[
+            "--json",
+            "evaluate",
+            "--pipeline",
+            "p.toml",
+            "--online",
+            "--schedule",
+            "s.json",
+            "--realizations",
+            "8",
+        ])
+        .json_data();
+    assert_eq!(r["n"], 8, "{r}");
 }
 
 /// A mesh far larger than any in training, split into batches, and a larger team: the policy

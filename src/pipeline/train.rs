@@ -276,6 +276,7 @@ pub fn train(
         time_unit: cfg.time_unit,
         pool: cfg.pool,
         prune: cfg.prune,
+        bounds: cfg.bounds,
         svtnn: svtnn_id,
         parent: parent_id.clone(),
         iterations: cfg.iterations,
@@ -466,7 +467,8 @@ fn read_meta(dir: &Path) -> anyhow::Result<PolicyMeta> {
 pub fn load(store: &Store, reference: &str, device: &Device) -> anyhow::Result<TrainedPolicy> {
     let version = store.resolve(KIND, reference, "hrc train")?;
     let meta = read_meta(&version.dir)?;
-    let policy = rl_train::load_policy(&meta.net, &version.dir.join(WEIGHTS_FILE), device)?;
+    let width = meta.inputs().task_features();
+    let policy = rl_train::load_policy(&meta.net, width, &version.dir.join(WEIGHTS_FILE), device)?;
     Ok(TrainedPolicy {
         policy,
         meta,

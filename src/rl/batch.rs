@@ -188,7 +188,7 @@ pub fn graph_mixed(items: &[(&ProblemFeatures, &Obs)], device: &Device) -> Resul
         ));
     }
     for (j, (f, o)) in items.iter().enumerate() {
-        if o.mask.len() != f.n * f.m || o.task.len() != f.n * FT || o.exec.len() != f.m * FE {
+        if o.mask.len() != f.n * f.m || o.task.len() != f.n * f.ft || o.exec.len() != f.m * FE {
             return Err(RlError::Invalid(format!(
                 "state {j} of the batch does not fit its problem ({} subtasks, {} executors)",
                 f.n, f.m
@@ -197,6 +197,13 @@ pub fn graph_mixed(items: &[(&ProblemFeatures, &Obs)], device: &Device) -> Resul
         if !o.mask.iter().any(|&ok| ok) {
             return Err(RlError::Invalid(format!(
                 "state {j} of the batch offers no feasible pair: nothing to decide"
+            )));
+        }
+        if f.ft != items[0].0.ft {
+            return Err(RlError::Invalid(format!(
+                "state {j} of the batch has {} features per subtask, state 0 has {}: one \
+                 policy reads a batch",
+                f.ft, items[0].0.ft
             )));
         }
     }
@@ -295,7 +302,8 @@ fn transposed(cap: &[bool], b: usize, n: usize, m: usize) -> Vec<bool> {
 /// A state's pooling weights over its own subtasks: 1 / count over the subtasks its policy
 /// pools (all, or the open ones: neither scheduled nor finished; all if none is open).
 fn pool_weights(f: &ProblemFeatures, o: &Obs) -> Vec<f32> {
-    let open = |i: usize| o.task[i * FT + SCHEDULED] == 0.0 && o.task[i * FT + FINISHED] == 0.0;
+    let ft = f.ft;
+    let open = |i: usize| o.task[i * ft + SCHEDULED] == 0.0 && o.task[i * ft + FINISHED] == 0.0;
     let pooled: Vec<bool> = match f.pool {
         Pool::All => vec![true; f.n],
         Pool::Open if (0..f.n).any(open) => (0..f.n).map(open).collect(),
@@ -340,13 +348,15 @@ fn stack(
     device: &Device,
 ) -> Graph {
     let b = items.len();
-    let mut task = vec![0.0f32; b * n * FT];
+    // One policy reads the batch, so every state has its feature width.
+    let ft = items.first().map_or(FT, |(f, _)| f.ft);
+    let mut task = vec![0.0f32; b * n * ft];
     let mut exec = vec![0.0f32; b * m * FE];
     let mut mask = vec![false; b * n * m];
     let (mut index, mut of_task, mut of_exec, mut of_state) = (vec![], vec![], vec![], vec![]);
     let mut pair = Vec::new();
     for (j, (f, o)) in items.iter().enumerate() {
-        task[j * n * FT..j * n * FT + f.n * FT].copy_from_slice(&o.task);
+        task[j * n * ft..j * n * ft + f.n * ft].copy_from_slice(&o.task);
         exec[j * m * FE..j * m * FE + f.m * FE].copy_from_slice(&o.exec);
         for (a, _) in o.mask.iter().enumerate().filter(|(_, &ok)| ok) {
             let (i, k) = (a / f.m, a % f.m);
@@ -363,7 +373,7 @@ fn stack(
     let p = index.len();
     let int = |v: Vec<i64>| Tensor::<1, Int>::from_data(TensorData::new(v, [p]), device);
     Graph {
-        task: Tensor::from_data(TensorData::new(task, [b, n, FT]), device),
+        task: Tensor::from_data(TensorData::new(task, [b, n, ft]), device),
         exec: Tensor::from_data(TensorData::new(exec, [b, m, FE]), device),
         pair: Tensor::from_data(TensorData::new(pair, [p, FP + FD]), device),
         pair_index: int(index),

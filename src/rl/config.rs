@@ -256,6 +256,12 @@ pub struct TrainConfig {
     /// no longer mixes in executors it will not use (default false; left out when false).
     #[serde(skip_serializing_if = "std::ops::Not::not")]
     pub prune: bool,
+    /// Each subtask's features end with the lower bound of its completion in the partial
+    /// schedule (its end once scheduled, else after its predecessors' bounds with its shortest
+    /// duration), relative to the decision's reference time (default false; left out when
+    /// false).
+    #[serde(skip_serializing_if = "std::ops::Not::not")]
+    pub bounds: bool,
     /// Start from the weights of the newest stored policy of the same settings trained on
     /// another `svtnn` version (a refit), recorded as the new policy's parent; from scratch
     /// when there is none (default false). Left out of the serialized config when false.
@@ -287,6 +293,7 @@ impl Default for TrainConfig {
             time_unit: TimeUnit::LowerBound,
             pool: Pool::All,
             prune: false,
+            bounds: false,
             warm_start: false,
         }
     }
@@ -300,6 +307,7 @@ impl TrainConfig {
             time_unit: self.time_unit,
             pool: self.pool,
             prune: self.prune,
+            bounds: self.bounds,
         }
     }
 
@@ -423,6 +431,7 @@ mod tests {
             "time_unit",
             "pool",
             "prune",
+            "bounds",
             "features",
             "warm_start",
         ] {
@@ -434,7 +443,7 @@ mod tests {
         let set: TrainConfig = toml::from_str(
             "keep = \"best\"\nreward = \"lower_bound\"\nmode = \"giffler_thompson\"\n\
              time_unit = \"mean_duration\"\nrisk = \"pessimistic\"\nrealizations = 32\n\
-             pool = \"open\"\nprune = true\n",
+             pool = \"open\"\nprune = true\nbounds = true\n",
         )
         .unwrap();
         let json = serde_json::to_value(&set).unwrap();
@@ -446,6 +455,7 @@ mod tests {
         assert_eq!(json["time_unit"], "mean_duration");
         assert_eq!(json["pool"], "open");
         assert_eq!(json["prune"], true);
+        assert_eq!(json["bounds"], true);
         let c = TrainConfig {
             keep: Keep::Best,
             validation: 0,

@@ -205,7 +205,7 @@ impl<'p> Episode<'p> {
             fuzzy_makespan: crisp(0.0),
             cmax: 0.0,
         };
-        if e.reward == Reward::LowerBound {
+        if e.tracks_bounds() {
             e.bound = e.lower_bound();
         }
         Ok(e)
@@ -226,10 +226,16 @@ impl<'p> Episode<'p> {
         }
         self.sim.not_before(revision.now);
         self.cmax = self.sim.partial_makespan();
-        if self.reward == Reward::LowerBound {
+        if self.tracks_bounds() {
             self.bound = self.lower_bound();
         }
         Ok(())
+    }
+
+    /// Whether the per-subtask completion bounds are kept current: for the lower-bound reward,
+    /// or for a policy that reads them.
+    fn tracks_bounds(&self) -> bool {
+        self.reward == Reward::LowerBound || self.feats.ft > FT
     }
 
     /// The lower bound of the completion time of any schedule that extends this partial one
@@ -306,6 +312,9 @@ impl<'p> Episode<'p> {
         let cmax = self.sim.partial_makespan();
         let dc = cmax - self.cmax;
         self.cmax = cmax;
+        if self.reward != Reward::LowerBound && self.tracks_bounds() {
+            self.bound = self.lower_bound();
+        }
         let first = match self.reward {
             Reward::Makespan => dc,
             Reward::LowerBound => {
@@ -351,15 +360,16 @@ impl<'p> Episode<'p> {
         } else {
             self.sim.now()
         };
-        obs.task.resize(n * FT, 0.0);
+        let ft = f.ft;
+        obs.task.resize(n * ft, 0.0);
         obs.exec.resize(m * FE, 0.0);
         obs.mask.resize(n * m, false);
         obs.pair.resize(n * m * FD, 0.0);
         obs.assigned.resize(n, UNASSIGNED);
         for i in 0..n {
             obs.assigned[i] = self.sim.assignment(i).map_or(UNASSIGNED, |(k, _)| k);
-            let row = &mut obs.task[i * FT..(i + 1) * FT];
-            row.copy_from_slice(&f.task[i * FT..(i + 1) * FT]);
+            let row = &mut obs.task[i * ft..(i + 1) * ft];
+            row.copy_from_slice(&f.task[i * ft..(i + 1) * ft]);
             let status = match self.sim.state(i) {
                 TaskState::Waiting => 0,
                 TaskState::Ready => 1,
@@ -369,6 +379,9 @@ impl<'p> Episode<'p> {
             row[status] = 1.0;
             if status == 1 {
                 row[FT - 1] = ((now - self.sim.ready_since(i)) / f.time) as f32;
+            }
+            if ft > FT {
+                row[FT] = ((self.bound_end[i] - now) / f.time) as f32;
             }
         }
         for k in 0..m {
@@ -440,6 +453,38 @@ mod tests {
             assert!(e.uncertainty() > 0.0);
             assert_eq!(e.plan().unwrap().makespan(), e.makespan());
         }
+    }
+
+    #[test]
+    fn a_policy_reading_bounds_sees_each_subtasks_completion_bound() {
+        let p = problem();
+        let inputs = crate::rl::features::Inputs {
+            bounds: true,
+            ..Default::default()
+        };
+        let f = ProblemFeatures::of(&p, inputs);
+        assert_eq!(f.ft, FT + 1);
+        let d = points(&p);
+        let mut ep = Episode::new(&p, &f, &d, &Setup::new(0.0, Mode::Active)).unwrap();
+        let mut obs = f.obs();
+        ep.observe(&mut obs);
+        let bound = |o: &Obs, i: usize| o.task[i * f.ft + FT] as f64 * f.time;
+        // a 3 (W1), then b at least 2 more (W1 2, M2 4); c 5 on M2.
+        assert!((bound(&obs, 0) - 3.0).abs() < 1e-6);
+        assert!((bound(&obs, 1) - 5.0).abs() < 1e-6);
+        assert!((bound(&obs, 2) - 5.0).abs() < 1e-6);
+        // Once c is on M2 and a on W1, the reference time is b's earliest start, 3: b ends no
+        // sooner than 5 (2 after it), a at its end (0 after it), c at its end 5 (2 after it).
+        ep.step(2 * 2 + 1).unwrap(); // c on M2
+        ep.step(0).unwrap(); // a on W1
+        ep.observe(&mut obs);
+        assert!((bound(&obs, 1) - 2.0).abs() < 1e-6, "{:?}", &obs.task);
+        assert!(bound(&obs, 0).abs() < 1e-6);
+        assert!((bound(&obs, 2) - 2.0).abs() < 1e-6);
+        // The features before the bound are the default width's.
+        let plain = ProblemFeatures::new(&p);
+        assert_eq!(plain.ft, FT);
+        assert_eq!(&f.task[..FT], &plain.task[..FT]);
     }
 
     #[test]

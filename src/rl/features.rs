@@ -98,6 +98,16 @@ pub struct Inputs {
     pub pool: Pool,
     /// Whether a scheduled subtask keeps only its capability edge to its own executor.
     pub prune: bool,
+    /// Whether each subtask's features end with the lower bound of its completion in the
+    /// partial schedule (see [`Inputs::task_features`]).
+    pub bounds: bool,
+}
+
+impl Inputs {
+    /// Features per subtask node: [`FT`], plus one with `bounds`.
+    pub fn task_features(&self) -> usize {
+        FT + usize::from(self.bounds)
+    }
 }
 
 /// Status slots of a subtask's features: scheduled and finished.
@@ -116,7 +126,7 @@ pub struct ProblemFeatures {
     pub scale: f64,
     /// The unit of feature times: `scale`, or ten mean shortest durations.
     pub time: f64,
-    /// Static subtask features, n × FT (status and waiting time left zero).
+    /// Static subtask features, n × ft (status, waiting time and bound left zero).
     pub task: Vec<f32>,
     /// Static executor features, m × FE (dynamic entries left zero).
     pub exec: Vec<f32>,
@@ -133,12 +143,15 @@ pub struct ProblemFeatures {
     /// Whether a scheduled subtask keeps only its capability edge to its own executor (the
     /// feasibility relations then differ per state).
     pub prune: bool,
+    /// Features per subtask node, `ft` ≥ [`FT`]: with bounds, column [`FT`] holds the lower
+    /// bound of the subtask's completion, relative to the observation's reference time.
+    pub ft: usize,
 }
 
 /// The dynamic part of one observation.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct Obs {
-    /// n × FT subtask features.
+    /// n × ft subtask features.
     pub task: Vec<f32>,
     /// m × FE executor features.
     pub exec: Vec<f32>,
@@ -193,7 +206,8 @@ impl ProblemFeatures {
         };
         let (_, work) = crate::sched::dispatch::remaining(p);
         let max_succ = (0..n).map(|i| p.succs(i).len()).max().unwrap_or(0).max(1) as f32;
-        let mut task = vec![0.0f32; n * FT];
+        let ft = inputs.task_features();
+        let mut task = vec![0.0f32; n * ft];
         let mut pair = vec![0.0f32; n * m * FP];
         let mut cap = vec![false; n * m];
         for i in 0..n {
@@ -223,7 +237,7 @@ impl ProblemFeatures {
                 cap[i * m + k] = true;
             }
             let c = capable.len() as f64;
-            let row = &mut task[i * FT..(i + 1) * FT];
+            let row = &mut task[i * ft..(i + 1) * ft];
             for v in 0..8 {
                 row[4 + v] = (mean[v] / c) as f32;
             }
@@ -256,13 +270,14 @@ impl ProblemFeatures {
             kinds: p.exec_kind.clone(),
             pool: inputs.pool,
             prune: inputs.prune,
+            ft,
         }
     }
 
     /// An empty observation buffer sized for this problem.
     pub fn obs(&self) -> Obs {
         Obs {
-            task: vec![0.0; self.n * FT],
+            task: vec![0.0; self.n * self.ft],
             exec: vec![0.0; self.m * FE],
             mask: vec![false; self.n * self.m],
             pair: vec![0.0; self.n * self.m * FD],

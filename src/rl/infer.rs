@@ -272,6 +272,9 @@ pub struct PolicyMeta {
     /// Whether a scheduled subtask keeps only its own executor's capability edge.
     #[serde(default, skip_serializing_if = "std::ops::Not::not")]
     pub prune: bool,
+    /// Whether its subtask features end with completion bounds.
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub bounds: bool,
     /// The `svtnn` version trained on (none for job shops).
     pub svtnn: Option<String>,
     /// The policy whose weights a warm start began from.
@@ -292,6 +295,7 @@ impl PolicyMeta {
             time_unit: self.time_unit,
             pool: self.pool,
             prune: self.prune,
+            bounds: self.bounds,
         }
     }
 }

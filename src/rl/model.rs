@@ -220,7 +220,7 @@ pub enum Precedence {
 /// its largest counts N and M, with `pool` weighting only each state's real nodes.
 #[derive(Clone, Debug)]
 pub struct Graph {
-    /// [B, N, FT] subtask features.
+    /// [B, N, ft] subtask features.
     pub task: Tensor<3>,
     /// [B, M, FE] executor features.
     pub exec: Tensor<3>,
@@ -265,11 +265,18 @@ pub struct Policy {
 }
 
 impl PolicyConfig {
-    /// Builds the policy on `device` (weights drawn from the device's seeded generator).
+    /// Builds the policy on `device` (weights drawn from the device's seeded generator) for
+    /// [`FT`] features per subtask.
     pub fn init(&self, device: &Device) -> Policy {
+        self.init_for(FT, device)
+    }
+
+    /// Builds the policy for `task_features` features per subtask (more than [`FT`] for a
+    /// policy that reads completion bounds, `Inputs::task_features`).
+    pub fn init_for(&self, task_features: usize, device: &Device) -> Policy {
         let (d, h) = (self.d_model, self.hidden);
         Policy {
-            task_in: LinearConfig::new(FT, d).init(device),
+            task_in: LinearConfig::new(task_features, d).init(device),
             exec_in: LinearConfig::new(FE, d).init(device),
             layers: (0..self.layers)
                 .map(|_| GatLayer::new(d, self.heads, device))

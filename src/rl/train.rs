@@ -285,15 +285,21 @@ fn record_err(path: &Path, e: impl std::fmt::Debug) -> RlError {
     }
 }
 
-/// Loads weights saved by [`save_policy`] into a network of `net`'s shape.
-pub fn load_policy(net: &PolicyConfig, path: &Path, device: &Device) -> Result<Policy, RlError> {
+/// Loads weights saved by [`save_policy`] into a network of `net`'s shape reading
+/// `task_features` features per subtask.
+pub fn load_policy(
+    net: &PolicyConfig,
+    task_features: usize,
+    path: &Path,
+    device: &Device,
+) -> Result<Policy, RlError> {
     if !path.is_file() {
         return Err(RlError::Record {
             path: path.display().to_string(),
             what: "the weights file is missing".into(),
         });
     }
-    net.init(device)
+    net.init_for(task_features, device)
         .try_load_file(path)
         .map_err(|e| record_err(path, e))
 }
@@ -572,9 +578,10 @@ fn load_checkpoint(
             state_path.display()
         )));
     }
-    let policy = load_policy(net, &dir.join("policy.bpk"), device)?;
+    let width = cfg.inputs().task_features();
+    let policy = load_policy(net, width, &dir.join("policy.bpk"), device)?;
     let best = match state.best {
-        Some(_) => Some(load_policy(net, &dir.join("best.bpk"), device)?.valid()),
+        Some(_) => Some(load_policy(net, width, &dir.join("best.bpk"), device)?.valid()),
         None => None,
     };
     let opt_path = dir.join("optimizer.bpk");
@@ -624,6 +631,7 @@ pub fn train(
     fs::create_dir_all(run_dir).map_err(RlError::io(run_dir))?;
     let train_device = device.clone().autodiff();
     let net = cfg.policy();
+    let width = cfg.inputs().task_features();
     let validation = validation_set(cfg, sampler, cfg.realizations > 0)?;
     let (mut policy, mut best, mut optim, mut state) = if opts.resume && files.checkpoint().exists()
     {
@@ -632,11 +640,11 @@ pub fn train(
         train_device.seed(cfg.seed);
         let (policy, start_validation) = match opts.init {
             Some(weights) => {
-                let p = load_policy(&net, weights, &train_device)?;
+                let p = load_policy(&net, width, weights, &train_device)?;
                 let v = validate(&p.valid(), &validation, cfg.mode, device)?;
                 (p, Some(v))
             }
-            None => (net.init(&train_device), None),
+            None => (net.init_for(width, &train_device), None),
         };
         // A warm start's initial weights are the first candidate of a best-keeping run.
         let (best, selected) = match (&start_validation, cfg.keep) {
