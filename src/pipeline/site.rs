@@ -378,11 +378,6 @@ envs = 8
 lambda = 0.5
 seed = 2026
 warm_start = true
-
-# Each minibatch's gradient comes from 2 passes on threads of their own (both cores of a small
-# machine, 1.8 times as fast); recorded like any setting, since it groups the sums.
-[train.ppo]
-shards = 2
 ",
     );
     out
@@ -456,9 +451,6 @@ mod tests {
         let mut train = field.train.clone();
         assert!(train.warm_start);
         train.warm_start = false;
-        // On 2 threads; the warm start's parent may have trained on one.
-        assert_eq!(train.ppo.shards, 2);
-        train.ppo.shards = 1;
         assert_eq!(train, default.train);
     }
 
