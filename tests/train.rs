@@ -155,6 +155,22 @@ fn a_resumed_run_ends_with_the_weights_of_an_uninterrupted_one() {
     assert_eq!(strip(&resumed_csv), strip(&whole_csv));
 }
 
+/// `hrc evaluate --online` of the plan in s.json under `realizations` draws.
+fn online(dir: &Dir, realizations: &str) -> serde_json::Value {
+    dir.run(&[
+        "--json",
+        "evaluate",
+        "--pipeline",
+        "p.toml",
+        "--online",
+        "--schedule",
+        "s.json",
+        "--realizations",
+        realizations,
+    ])
+    .json_data()
+}
+
 #[test]
 fn schedule_and_online_evaluation_with_the_policy() {
     let dir = Dir::new();
@@ -188,19 +204,7 @@ fn schedule_and_online_evaluation_with_the_policy() {
         .json_data();
     assert!(sampled["makespan"].as_f64().unwrap() > 0.0);
     assert!(dir.join("g.svg").is_file());
-    let r = dir
-        .run(&[
-            "--json",
-            "evaluate",
-            "--pipeline",
-            "p.toml",
-            "--online",
-            "--schedule",
-            "s.json",
-            "--realizations",
-            "50",
-        ])
-        .json_data();
+    let r = online(&dir, "50");
     assert_eq!(r["n"], 50, "{r}");
     assert_eq!(r["planned"], greedy["makespan"]);
     assert!(r["mean"].as_f64().unwrap() > 0.0);
@@ -252,19 +256,7 @@ fn a_policy_with_bounds_open_pooling_and_pruned_edges_trains_and_plans() {
         ])
         .json_data();
     assert!(plan["makespan"].as_f64().unwrap() > 0.0, "{plan}");
-    let r = dir
-        .run(&[
-            "--json",
-            "evaluate",
-            "--pipeline",
-            "p.toml",
-            "--online",
-            "--schedule",
-            "s.json",
-            "--realizations",
-            "8",
-        ])
-        .json_data();
+    let r = online(&dir, "8");
     assert_eq!(r["n"], 8, "{r}");
 }
 
