@@ -12,6 +12,8 @@
 //! dense adjacencies as an additive bias (0 on an edge, [`MASKED`] off it) and a 0/1 keep
 //! factor.
 
+use std::borrow::Cow;
+
 use burn::prelude::*;
 use burn::tensor::TensorData;
 
@@ -147,7 +149,7 @@ pub fn graph(f: &ProblemFeatures, s: &Structure, obs: &[&Obs], device: &Device) 
             }))
         }
     };
-    let pool = (f.pool == Pool::Open).then(|| {
+    let pool = (f.inputs.pool == Pool::Open).then(|| {
         let (mut task_w, mut exec_w) = (vec![], vec![]);
         for (_, o) in &items {
             task_w.extend(pool_weights(f, o));
@@ -155,10 +157,11 @@ pub fn graph(f: &ProblemFeatures, s: &Structure, obs: &[&Obs], device: &Device) 
         }
         pool_tensors(task_w, exec_w, obs.len(), n, f.m, device)
     });
-    let (cap, cap_t) = if f.prune {
+    let (cap, cap_t) = if f.inputs.prune {
         let m = f.m;
         let mut cap = Vec::with_capacity(obs.len() * n * m);
-        obs.iter().for_each(|o| cap.extend(pruned(f, o)));
+        obs.iter()
+            .for_each(|o| cap.extend_from_slice(&pruned(f, o)));
         let cap_t = transposed(&cap, obs.len(), n, m);
         (
             adjacency(&cap, obs.len(), n, m, device),
@@ -188,7 +191,7 @@ pub fn graph_mixed(items: &[(&ProblemFeatures, &Obs)], device: &Device) -> Resul
         ));
     }
     for (j, (f, o)) in items.iter().enumerate() {
-        if o.mask.len() != f.n * f.m || o.task.len() != f.n * f.ft || o.exec.len() != f.m * FE {
+        if o.mask.len() != f.n * f.m || o.task.len() != f.n * f.ft() || o.exec.len() != f.m * FE {
             return Err(RlError::Invalid(format!(
                 "state {j} of the batch does not fit its problem ({} subtasks, {} executors)",
                 f.n, f.m
@@ -199,11 +202,12 @@ pub fn graph_mixed(items: &[(&ProblemFeatures, &Obs)], device: &Device) -> Resul
                 "state {j} of the batch offers no feasible pair: nothing to decide"
             )));
         }
-        if f.ft != items[0].0.ft {
+        if f.ft() != items[0].0.ft() {
             return Err(RlError::Invalid(format!(
                 "state {j} of the batch has {} features per subtask, state 0 has {}: one \
                  policy reads a batch",
-                f.ft, items[0].0.ft
+                f.ft(),
+                items[0].0.ft()
             )));
         }
     }
@@ -261,7 +265,7 @@ pub fn graph_mixed(items: &[(&ProblemFeatures, &Obs)], device: &Device) -> Resul
     let cap_t = transposed(&cap, b, n, m);
     let pool = items
         .iter()
-        .any(|(f, _)| f.n != n || f.m != m || f.pool == Pool::Open)
+        .any(|(f, _)| f.n != n || f.m != m || f.inputs.pool == Pool::Open)
         .then(|| pool_tensors(task_w, exec_w, b, n, m, device));
     let relations = Relations {
         prec,
@@ -272,21 +276,22 @@ pub fn graph_mixed(items: &[(&ProblemFeatures, &Obs)], device: &Device) -> Resul
     Ok(stack(items, n, m, relations, device))
 }
 
-/// A state's feasibility edges, n × m: the problem's, or with `prune` a scheduled subtask's
-/// only to its own executor.
-fn pruned(f: &ProblemFeatures, o: &Obs) -> Vec<bool> {
+/// A state's feasibility edges, n × m: the problem's (borrowed), or with `prune` a scheduled
+/// subtask's only to its own executor.
+fn pruned<'f>(f: &'f ProblemFeatures, o: &Obs) -> Cow<'f, [bool]> {
+    if !f.inputs.prune {
+        return Cow::Borrowed(&f.cap);
+    }
     let mut cap = f.cap.clone();
-    if f.prune {
-        for (i, &k) in o.assigned.iter().enumerate() {
-            if k != UNASSIGNED {
-                let row = &mut cap[i * f.m..(i + 1) * f.m];
-                row.iter_mut()
-                    .enumerate()
-                    .for_each(|(l, e)| *e &= l == k as usize);
-            }
+    for (i, &k) in o.assigned.iter().enumerate() {
+        if k != UNASSIGNED {
+            let row = &mut cap[i * f.m..(i + 1) * f.m];
+            row.iter_mut()
+                .enumerate()
+                .for_each(|(l, e)| *e &= l == k as usize);
         }
     }
-    cap
+    Cow::Owned(cap)
 }
 
 /// `b` states' n × m edges, each transposed to m × n.
@@ -302,17 +307,13 @@ fn transposed(cap: &[bool], b: usize, n: usize, m: usize) -> Vec<bool> {
 /// A state's pooling weights over its own subtasks: 1 / count over the subtasks its policy
 /// pools (all, or the open ones: neither scheduled nor finished; all if none is open).
 fn pool_weights(f: &ProblemFeatures, o: &Obs) -> Vec<f32> {
-    let ft = f.ft;
+    let ft = f.ft();
     let open = |i: usize| o.task[i * ft + SCHEDULED] == 0.0 && o.task[i * ft + FINISHED] == 0.0;
-    let pooled: Vec<bool> = match f.pool {
-        Pool::All => vec![true; f.n],
-        Pool::Open if (0..f.n).any(open) => (0..f.n).map(open).collect(),
-        Pool::Open => vec![true; f.n],
-    };
-    let count = pooled.iter().filter(|&&p| p).count().max(1) as f32;
-    pooled
-        .into_iter()
-        .map(|p| if p { 1.0 / count } else { 0.0 })
+    let only_open = f.inputs.pool == Pool::Open && (0..f.n).any(open);
+    let pooled = |i: usize| !only_open || open(i);
+    let count = (0..f.n).filter(|&i| pooled(i)).count().max(1) as f32;
+    (0..f.n)
+        .map(|i| if pooled(i) { 1.0 / count } else { 0.0 })
         .collect()
 }
 
@@ -349,7 +350,7 @@ fn stack(
 ) -> Graph {
     let b = items.len();
     // One policy reads the batch, so every state has its feature width.
-    let ft = items.first().map_or(FT, |(f, _)| f.ft);
+    let ft = items.first().map_or(FT, |(f, _)| f.ft());
     let mut task = vec![0.0f32; b * n * ft];
     let mut exec = vec![0.0f32; b * m * FE];
     let mut mask = vec![false; b * n * m];

@@ -235,7 +235,7 @@ impl<'p> Episode<'p> {
     /// Whether the per-subtask completion bounds are kept current: for the lower-bound reward,
     /// or for a policy that reads them.
     fn tracks_bounds(&self) -> bool {
-        self.reward == Reward::LowerBound || self.feats.ft > FT
+        self.reward == Reward::LowerBound || self.feats.inputs.bounds
     }
 
     /// The lower bound of the completion time of any schedule that extends this partial one
@@ -312,17 +312,13 @@ impl<'p> Episode<'p> {
         let cmax = self.sim.partial_makespan();
         let dc = cmax - self.cmax;
         self.cmax = cmax;
-        if self.reward != Reward::LowerBound && self.tracks_bounds() {
+        let before = self.bound;
+        if self.tracks_bounds() {
             self.bound = self.lower_bound();
         }
         let first = match self.reward {
             Reward::Makespan => dc,
-            Reward::LowerBound => {
-                let lb = self.lower_bound();
-                let d = lb - self.bound;
-                self.bound = lb;
-                d
-            }
+            Reward::LowerBound => self.bound - before,
         };
         Ok(-(first + self.lambda * du) / self.feats.scale)
     }
@@ -360,7 +356,7 @@ impl<'p> Episode<'p> {
         } else {
             self.sim.now()
         };
-        let ft = f.ft;
+        let ft = f.ft();
         obs.task.resize(n * ft, 0.0);
         obs.exec.resize(m * FE, 0.0);
         obs.mask.resize(n * m, false);
@@ -463,12 +459,12 @@ mod tests {
             ..Default::default()
         };
         let f = ProblemFeatures::of(&p, inputs);
-        assert_eq!(f.ft, FT + 1);
+        assert_eq!(f.ft(), FT + 1);
         let d = points(&p);
         let mut ep = Episode::new(&p, &f, &d, &Setup::new(0.0, Mode::Active)).unwrap();
         let mut obs = f.obs();
         ep.observe(&mut obs);
-        let bound = |o: &Obs, i: usize| o.task[i * f.ft + FT] as f64 * f.time;
+        let bound = |o: &Obs, i: usize| o.task[i * f.ft() + FT] as f64 * f.time;
         // a 3 (W1), then b at least 2 more (W1 2, M2 4); c 5 on M2.
         assert!((bound(&obs, 0) - 3.0).abs() < 1e-6);
         assert!((bound(&obs, 1) - 5.0).abs() < 1e-6);
@@ -483,7 +479,7 @@ mod tests {
         assert!((bound(&obs, 2) - 2.0).abs() < 1e-6);
         // The features before the bound are the default width's.
         let plain = ProblemFeatures::new(&p);
-        assert_eq!(plain.ft, FT);
+        assert_eq!(plain.ft(), FT);
         assert_eq!(&f.task[..FT], &plain.task[..FT]);
     }
 

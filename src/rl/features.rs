@@ -138,14 +138,10 @@ pub struct ProblemFeatures {
     pub cap: Vec<bool>,
     /// Executor kinds, by index.
     pub kinds: Vec<ExecutorKind>,
-    /// The subtasks the state embedding pools.
-    pub pool: Pool,
-    /// Whether a scheduled subtask keeps only its capability edge to its own executor (the
-    /// feasibility relations then differ per state).
-    pub prune: bool,
-    /// Features per subtask node, `ft` ≥ [`FT`]: with bounds, column [`FT`] holds the lower
-    /// bound of the subtask's completion, relative to the observation's reference time.
-    pub ft: usize,
+    /// What the policy reads: besides the duration view and time unit baked into the
+    /// features above, the pooling, pruned feasibility and completion bounds that the batch
+    /// and the episode apply per state.
+    pub inputs: Inputs,
 }
 
 /// The dynamic part of one observation.
@@ -268,16 +264,20 @@ impl ProblemFeatures {
             prec,
             cap,
             kinds: p.exec_kind.clone(),
-            pool: inputs.pool,
-            prune: inputs.prune,
-            ft,
+            inputs,
         }
+    }
+
+    /// Features per subtask node, at least [`FT`]: with bounds, column [`FT`] holds the lower
+    /// bound of the subtask's completion, relative to the observation's reference time.
+    pub fn ft(&self) -> usize {
+        self.inputs.task_features()
     }
 
     /// An empty observation buffer sized for this problem.
     pub fn obs(&self) -> Obs {
         Obs {
-            task: vec![0.0; self.n * self.ft],
+            task: vec![0.0; self.n * self.ft()],
             exec: vec![0.0; self.m * FE],
             mask: vec![false; self.n * self.m],
             pair: vec![0.0; self.n * self.m * FD],

@@ -79,11 +79,7 @@ pub fn update(
         for chunk in order.chunks(cfg.minibatch) {
             let (next, stats) = step(policy, optim, batch, chunk, cfg, device)?;
             policy = next;
-            sum.policy_loss += stats.policy_loss;
-            sum.value_loss += stats.value_loss;
-            sum.entropy += stats.entropy;
-            sum.approx_kl += stats.approx_kl;
-            sum.clip_fraction += stats.clip_fraction;
+            sum.add(&stats);
             steps += 1;
         }
     }
