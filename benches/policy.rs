@@ -15,7 +15,7 @@ use hrc::rl::features::ProblemFeatures;
 use hrc::rl::infer::{plan, Decode};
 use hrc::rl::instances::realize;
 use hrc::rl::ppo::{gae, update, Batch};
-use hrc::rl::rollout::{self, Choice, Episodes, Transition};
+use hrc::rl::rollout::{self, Choice, Episodes, Net, Transition};
 use hrc::sched::sim::Mode;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
@@ -59,6 +59,33 @@ fn inference(c: &mut Criterion) {
     c.bench_function("policy_forward_15x15_batch1_prebuilt", |b| {
         b.iter(|| black_box(policy.forward(&prebuilt)).values.into_data())
     });
+    // The same decision by the actor's host copy (what planning on the CPU runs).
+    let host = hrc::rl::host::HostPolicy::of(&policy).expect("host copy");
+    c.bench_function("policy_host_15x15_first_decision", |b| {
+        b.iter(|| black_box(host.log_probs(&[(&f, &first)]).expect("log-probs")))
+    });
+    // A greedy plan: `plan` on the CPU runs the host copy; burn's network for comparison.
+    c.bench_function("policy_greedy_plan_15x15_burn", |b| {
+        let points = vec![hrc::rl::instances::points(&p)];
+        b.iter(|| {
+            black_box(
+                rollout::run::<ChaCha8Rng>(
+                    Net::Burn(&policy),
+                    &p,
+                    &f,
+                    &s,
+                    &Episodes {
+                        durations: &points,
+                        setup: Setup::new(0.0, Mode::Active),
+                    },
+                    Choice::Greedy,
+                    None,
+                    &device,
+                )
+                .expect("plan"),
+            )
+        })
+    });
     c.bench_function("policy_greedy_plan_15x15", |b| {
         b.iter(|| {
             black_box(
@@ -81,7 +108,7 @@ fn inference(c: &mut Criterion) {
         let d: Vec<Vec<f64>> = (0..8).map(|_| realize(&p, &mut rng)).collect();
         b.iter(|| {
             rollout::run(
-                &policy,
+                Net::Burn(&policy),
                 &p,
                 &f,
                 &s,
@@ -113,7 +140,7 @@ fn ppo_update(c: &mut Criterion) {
     let d: Vec<Vec<f64>> = (0..8).map(|_| realize(&p, &mut rng)).collect();
     let mut traj: Vec<Vec<Transition>> = Vec::new();
     rollout::run(
-        &policy.valid(),
+        Net::Burn(&policy.valid()),
         &p,
         &f,
         &s,

@@ -306,7 +306,7 @@ fn transposed(cap: &[bool], b: usize, n: usize, m: usize) -> Vec<bool> {
 
 /// A state's pooling weights over its own subtasks: 1 / count over the subtasks its policy
 /// pools (all, or the open ones: neither scheduled nor finished; all if none is open).
-fn pool_weights(f: &ProblemFeatures, o: &Obs) -> Vec<f32> {
+pub(super) fn pool_weights(f: &ProblemFeatures, o: &Obs) -> Vec<f32> {
     let ft = f.ft();
     let open = |i: usize| o.task[i * ft + SCHEDULED] == 0.0 && o.task[i * ft + FINISHED] == 0.0;
     let only_open = f.inputs.pool == Pool::Open && (0..f.n).any(open);

@@ -134,6 +134,9 @@ pub struct ProblemFeatures {
     pub pair: Vec<f32>,
     /// Precedence adjacency, n × n, symmetric (a predecessor or a successor).
     pub prec: Vec<bool>,
+    /// Each subtask's precedence neighbours (predecessors and successors), ascending: `prec`
+    /// as lists, for passes that walk edges.
+    pub neighbours: Vec<Vec<u32>>,
     /// Feasibility, n × m: the executor can do the task.
     pub cap: Vec<bool>,
     /// Executor kinds, by index.
@@ -249,6 +252,13 @@ impl ProblemFeatures {
                 prec[j * n + i] = true;
             }
         }
+        let neighbours = (0..n)
+            .map(|i| {
+                (0..n as u32)
+                    .filter(|&j| prec[i * n + j as usize])
+                    .collect()
+            })
+            .collect();
         let mut exec = vec![0.0f32; m * FE];
         for k in 0..m {
             exec[k * FE + kind_slot(p.exec_kind[k])] = 1.0;
@@ -262,6 +272,7 @@ impl ProblemFeatures {
             exec,
             pair,
             prec,
+            neighbours,
             cap,
             kinds: p.exec_kind.clone(),
             inputs,

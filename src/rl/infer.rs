@@ -10,10 +10,11 @@ use super::env::{executed_makespan, is_uncertain, Setup};
 use super::features::{FeatureView, Inputs, Pool, ProblemFeatures, TimeUnit};
 use serde::{Deserialize, Serialize};
 
+use super::host::HostPolicy;
 use super::instances::{points, realize};
 use super::model::{Policy, PolicyConfig};
 use super::replan;
-use super::rollout::{self, Choice, Episodes};
+use super::rollout::{self, Choice, Episodes, Net};
 use super::train::{Selected, Validation, ValidationSet};
 use super::RlError;
 use crate::domain::{ExecutorKind, Subtask};
@@ -104,8 +105,10 @@ pub fn plan(
     let f = ProblemFeatures::of(p, inputs);
     let s = Structure::new(&f, device);
     let setup = Setup::new(0.0, mode);
+    let host = HostPolicy::for_device(policy, device)?;
+    let net = Net::of(policy, &host);
     let mut done = rollout::run::<ChaCha8Rng>(
-        policy,
+        net,
         p,
         &f,
         &s,
@@ -138,7 +141,7 @@ pub fn plan(
         // At temperature 1, exp(log p / 1) is exp(log p): the same draws as `Choice::Sample`.
         let choice = Choice::Tempered(&mut rng, temperature);
         done.extend(rollout::run(
-            policy,
+            net,
             p,
             &f,
             &s,
@@ -231,8 +234,9 @@ pub fn dispatch_non_delay(
     device: &Device,
 ) -> Result<Vec<f64>, RlError> {
     let s = Structure::new(f, device);
+    let host = HostPolicy::for_device(policy, device)?;
     let done = rollout::run::<ChaCha8Rng>(
-        policy,
+        Net::of(policy, &host),
         p,
         f,
         &s,

@@ -20,6 +20,7 @@ pub mod batch;
 pub mod config;
 pub mod env;
 pub mod features;
+pub mod host;
 pub mod infer;
 pub mod instances;
 pub mod model;

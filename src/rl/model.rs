@@ -50,12 +50,12 @@ pub struct PolicyConfig {
 /// One relation's multi-head attention: destination nodes attend over their source neighbours.
 #[derive(Module, Debug)]
 pub struct Relation {
-    value: Linear,
-    score_src: Linear,
-    score_dst: Linear,
-    fuse: Linear,
+    pub(super) value: Linear,
+    pub(super) score_src: Linear,
+    pub(super) score_dst: Linear,
+    pub(super) fuse: Linear,
     #[module(skip)]
-    heads: usize,
+    pub(super) heads: usize,
 }
 
 /// Config of a [`Relation`].
@@ -146,11 +146,11 @@ impl Relation {
 /// One attention round over the three relations.
 #[derive(Module, Debug)]
 pub struct GatLayer {
-    task_self: Linear,
-    exec_self: Linear,
-    precedence: Relation,
-    task_from_exec: Relation,
-    exec_from_task: Relation,
+    pub(super) task_self: Linear,
+    pub(super) exec_self: Linear,
+    pub(super) precedence: Relation,
+    pub(super) task_from_exec: Relation,
+    pub(super) exec_from_task: Relation,
 }
 
 impl GatLayer {
@@ -250,18 +250,18 @@ pub struct Graph {
 /// The whole policy: encoder, actor and critic.
 #[derive(Module, Debug)]
 pub struct Policy {
-    task_in: Linear,
-    exec_in: Linear,
-    layers: Vec<GatLayer>,
-    actor_task: Linear,
-    actor_exec: Linear,
-    actor_global: Linear,
-    actor_pair: Linear,
-    actor_hidden: Linear,
-    actor_out: Linear,
-    critic_in: Linear,
-    critic_hidden: Linear,
-    critic_out: Linear,
+    pub(super) task_in: Linear,
+    pub(super) exec_in: Linear,
+    pub(super) layers: Vec<GatLayer>,
+    pub(super) actor_task: Linear,
+    pub(super) actor_exec: Linear,
+    pub(super) actor_global: Linear,
+    pub(super) actor_pair: Linear,
+    pub(super) actor_hidden: Linear,
+    pub(super) actor_out: Linear,
+    pub(super) critic_in: Linear,
+    pub(super) critic_hidden: Linear,
+    pub(super) critic_out: Linear,
 }
 
 impl PolicyConfig {

@@ -268,7 +268,7 @@ mod tests {
     use crate::rl::config::TrainConfig;
     use crate::rl::env::Setup;
     use crate::rl::instances::realize;
-    use crate::rl::rollout::{self, Choice, Episodes};
+    use crate::rl::rollout::{self, Choice, Episodes, Net};
     use crate::sched::fjsp::parse_fjs;
     use crate::sched::problem::Problem;
     use crate::sched::sim::Mode;
@@ -318,7 +318,7 @@ mod tests {
             let d: Vec<Vec<f64>> = (0..2).map(|_| realize(p, &mut rng)).collect();
             let mut t = Vec::new();
             rollout::run(
-                &policy.valid(),
+                Net::Burn(&policy.valid()),
                 p,
                 &features[i],
                 &Structure::new(&features[i], &device),

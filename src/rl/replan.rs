@@ -20,9 +20,10 @@ use rand_chacha::ChaCha8Rng;
 use super::batch::Structure;
 use super::env::{Revision, Setup, Started};
 use super::features::ProblemFeatures;
+use super::host::HostPolicy;
 use super::instances::points;
 use super::model::Policy;
-use super::rollout::{self, Choice, Env};
+use super::rollout::{self, Choice, Env, Net};
 use super::RlError;
 use crate::sched::plan::Plan;
 use crate::sched::problem::Problem;
@@ -197,6 +198,8 @@ pub fn execute(
     device: &Device,
 ) -> Result<Vec<Plan>, RlError> {
     let s = Structure::new(f, device);
+    let host = HostPolicy::for_device(policy, device)?;
+    let net = Net::of(policy, &host);
     let point = points(p);
     let mut rank = vec![0usize; p.n_tasks()];
     for (r, &i) in p.topo().iter().enumerate() {
@@ -242,7 +245,7 @@ pub fn execute(
             })
             .collect();
         let plans =
-            rollout::run_envs::<ChaCha8Rng>(policy, &envs, &setup, Choice::Greedy, None, device)?;
+            rollout::run_envs::<ChaCha8Rng>(net, &envs, &setup, Choice::Greedy, None, device)?;
         for (&r, planned) in open.iter().zip(&plans) {
             if !runs[r].advance(p, &rank, &planned.plan) {
                 return Err(stalled(&runs[r]).into());

@@ -13,12 +13,31 @@ use rand::Rng;
 use super::batch::{graph, graph_mixed, Structure};
 use super::env::{Episode, Revision, Setup};
 use super::features::{Obs, ProblemFeatures};
+use super::host::HostPolicy;
 use super::model::Policy;
 use crate::sched::plan::Plan;
 use crate::sched::problem::Problem;
 use crate::sched::sim::SimError;
 
 use super::RlError;
+
+/// What scores a decision's pairs.
+#[derive(Clone, Copy)]
+pub enum Net<'a> {
+    /// burn's network on its device: PPO rollouts (the update recomputes their
+    /// log-probabilities with the same arithmetic), validation during training, and inference
+    /// on a GPU.
+    Burn(&'a Policy),
+    /// The actor's host copy: inference on the CPU, state by state ([`HostPolicy`]).
+    Host(&'a HostPolicy),
+}
+
+impl<'a> Net<'a> {
+    /// The host copy when there is one, else the network.
+    pub fn of(policy: &'a Policy, host: &'a Option<HostPolicy>) -> Net<'a> {
+        host.as_ref().map_or(Net::Burn(policy), Net::Host)
+    }
+}
 
 /// How an action is picked from the policy's distribution.
 pub enum Choice<'r, R: Rng> {
@@ -57,6 +76,13 @@ pub struct Finished {
     pub uncertainty: f64,
     /// Sum of rewards.
     pub ret: f64,
+}
+
+/// A decision's log-probabilities: the batch's [B, N·M] grid, padded to its largest problem,
+/// or each state's own n·m row.
+enum Rows {
+    Padded(Vec<f32>),
+    Each(Vec<Vec<f32>>),
 }
 
 /// Reads a tensor back to the host.
@@ -131,7 +157,7 @@ pub struct Env<'a> {
 /// episode's trajectory.
 #[allow(clippy::too_many_arguments)]
 pub fn run<R: Rng>(
-    policy: &Policy,
+    net: Net<'_>,
     p: &Problem,
     f: &ProblemFeatures,
     s: &Structure,
@@ -151,15 +177,16 @@ pub fn run<R: Rng>(
             revision: None,
         })
         .collect();
-    run_envs(policy, &envs, &set.setup, choice, record, device)
+    run_envs(net, &envs, &set.setup, choice, record, device)
 }
 
 /// Runs the episodes of `envs` (each its own problem, or shared) in lockstep to the end: one
 /// forward pass per decision for every episode still running. Episodes of smaller problems
 /// finish first and leave the batch. With `record`, every decision is appended to its
-/// episode's trajectory.
+/// episode's trajectory (which needs burn's network: its critic, and the arithmetic the PPO
+/// update repeats).
 pub fn run_envs<R: Rng>(
-    policy: &Policy,
+    net: Net<'_>,
     envs: &[Env<'_>],
     setup: &Setup,
     mut choice: Choice<'_, R>,
@@ -193,34 +220,57 @@ pub fn run_envs<R: Rng>(
         for &j in &active {
             episodes[j].observe(&mut obs[j]);
         }
-        let first = envs[active[0]].f;
-        let g = if active.iter().all(|&j| std::ptr::eq(envs[j].f, first)) {
-            let refs: Vec<&Obs> = active.iter().map(|&j| &obs[j]).collect();
-            graph(first, envs[active[0]].s, &refs, device)
-        } else {
-            let items: Vec<(&ProblemFeatures, &Obs)> =
-                active.iter().map(|&j| (envs[j].f, &obs[j])).collect();
-            graph_mixed(&items, device)?
-        };
-        let [_, n, m] = g.dims();
-        // The critic is only needed for the transitions PPO learns from.
-        let (log_probs, values) = if record.is_some() {
-            let out = policy.forward(&g);
-            (read(out.log_probs)?, read(out.values)?)
-        } else {
-            (read(policy.log_probs(&g))?, vec![0.0; active.len()])
+        // Each active state's n·m log-probabilities over its own executors (row r of a padded
+        // batch is re-laid below), and the critic's values when recording.
+        let (log_probs, values, [n, m]) = match net {
+            Net::Host(host) => {
+                if record.is_some() {
+                    return Err(RlError::Invalid(
+                        "recording transitions needs the network, not its host copy".into(),
+                    ));
+                }
+                let items: Vec<(&ProblemFeatures, &Obs)> =
+                    active.iter().map(|&j| (envs[j].f, &obs[j])).collect();
+                let rows = host.log_probs(&items)?;
+                (Rows::Each(rows), vec![0.0; active.len()], [0, 0])
+            }
+            Net::Burn(policy) => {
+                let first = envs[active[0]].f;
+                let g = if active.iter().all(|&j| std::ptr::eq(envs[j].f, first)) {
+                    let refs: Vec<&Obs> = active.iter().map(|&j| &obs[j]).collect();
+                    graph(first, envs[active[0]].s, &refs, device)
+                } else {
+                    let items: Vec<(&ProblemFeatures, &Obs)> =
+                        active.iter().map(|&j| (envs[j].f, &obs[j])).collect();
+                    graph_mixed(&items, device)?
+                };
+                let [_, n, m] = g.dims();
+                // The critic is only needed for the transitions PPO learns from.
+                let (lp, values) = if record.is_some() {
+                    let out = policy.forward(&g);
+                    (read(out.log_probs)?, read(out.values)?)
+                } else {
+                    (read(policy.log_probs(&g))?, vec![0.0; active.len()])
+                };
+                (Rows::Padded(lp), values, [n, m])
+            }
         };
         for (r, &j) in active.iter().enumerate() {
             let f = envs[j].f;
-            let row = &log_probs[r * n * m..(r + 1) * n * m];
             // The state's own pairs, task-major over its own executors (a padded row is
             // re-laid; an unpadded one already is).
-            let own: &[f32] = if f.m == m {
-                &row[..f.n * f.m]
-            } else {
-                local.clear();
-                local.extend((0..f.n * f.m).map(|a| row[(a / f.m) * m + a % f.m]));
-                &local
+            let own: &[f32] = match &log_probs {
+                Rows::Each(rows) => &rows[r],
+                Rows::Padded(lp) => {
+                    let row = &lp[r * n * m..(r + 1) * n * m];
+                    if f.m == m {
+                        &row[..f.n * f.m]
+                    } else {
+                        local.clear();
+                        local.extend((0..f.n * f.m).map(|a| row[(a / f.m) * m + a % f.m]));
+                        &local
+                    }
+                }
             };
             let a = pick(own, &obs[j].mask, &mut choice);
             let reward = episodes[j].step(a)?;

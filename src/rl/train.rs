@@ -30,7 +30,7 @@ use super::features::ProblemFeatures;
 use super::instances::{points, realize, Sampler};
 use super::model::{Policy, PolicyConfig};
 use super::ppo::{gae, update, Batch};
-use super::rollout::{self, Choice, Env, Transition};
+use super::rollout::{self, Choice, Env, Net, Transition};
 use super::tensorboard::EventWriter;
 use super::RlError;
 use crate::sched::dispatch::best_rule;
@@ -243,8 +243,9 @@ pub fn validate(
             revision: None,
         })
         .collect();
+    // burn's network, not the host copy: a run's checkpoint choice stays what it was.
     let got = rollout::run_envs::<ChaCha8Rng>(
-        policy,
+        Net::Burn(policy),
         &envs,
         &Setup::new(0.0, mode),
         Choice::Greedy,
@@ -736,7 +737,7 @@ pub fn train(
         }
         let mut traj: Vec<Vec<Transition>> = Vec::new();
         let mut done = rollout::run_envs(
-            &actor,
+            Net::Burn(&actor),
             &envs,
             &cfg.setup(),
             Choice::Sample(&mut rng),

@@ -19,7 +19,7 @@ use super::features::{Obs, ProblemFeatures};
 use super::instances::{points, realize};
 use super::model::{Adjacency, Graph, Policy, Precedence};
 use super::ppo::gae;
-use super::rollout::{self, read, Choice, Episodes, Transition};
+use super::rollout::{self, read, Choice, Episodes, Net, Transition};
 use super::RlError;
 use crate::sched::durations::calibration_table;
 use crate::sched::executor::ExecutorConfig;
@@ -157,7 +157,7 @@ pub fn export(p: &Problem, cfg: &TrainConfig, device: &Device) -> Result<Value, 
     let d: Vec<Vec<f64>> = (0..cfg.envs).map(|_| realize(p, &mut rng)).collect();
     let mut traj: Vec<Vec<Transition>> = Vec::new();
     rollout::run(
-        &policy,
+        Net::Burn(&policy),
         p,
         &f,
         &s,

@@ -1,0 +1,581 @@
+//! The policy's actor as plain Rust on the host, for inference on the CPU.
+//!
+//! Why a second implementation of the network? Planning decides one subtask at a time, so
+//! every decision is a forward pass over a batch of one to a hundred small graphs (a 15×15
+//! mesh: 27 subtasks, 10 executors; mk10: 240 and 15). In burn every one of its ~150 tensor
+//! operations then costs more in dispatch, allocation and thread hand-offs than in arithmetic,
+//! and the dense feasibility attention takes the exponential of every masked entry (libm's
+//! slow underflow path). Here each state is a handful of loops over its own edge lists: the
+//! feasibility relations touch only feasible pairs, the actor's subtask and executor
+//! projections only the rows a feasible pair reads.
+//!
+//! Invariant: the same function as [`Policy::log_probs`] (tested to 1e-5 on dense and sparse
+//! precedence, pruned edges, open pooling and completion bounds); only the rounding differs,
+//! so a greedy choice can differ where two pairs' log-probabilities tie to the last bits.
+//! Training never runs it: rollouts record burn's log-probabilities, which the PPO update
+//! recomputes with the same arithmetic, and validation during training plans with burn so a
+//! run's checkpoint choice is what it always was.
+
+use burn::nn::Linear;
+use burn::prelude::*;
+use rayon::prelude::*;
+
+use super::batch::pool_weights;
+use super::features::{Obs, Pool, ProblemFeatures, FD, FE, FP, UNASSIGNED};
+use super::model::{Policy, Relation, MASKED};
+use super::RlError;
+
+/// One linear map `y = x W + b`, weights row-major [d_in, d_out] as burn stores them.
+#[derive(Clone, Debug)]
+struct Dense {
+    w: Vec<f32>,
+    b: Option<Vec<f32>>,
+    d_in: usize,
+    d_out: usize,
+}
+
+fn values<const D: usize>(t: Tensor<D>) -> Result<Vec<f32>, RlError> {
+    t.into_data()
+        .try_to_vec::<f32>()
+        .map_err(|e| RlError::Tensor(format!("{e:?}")))
+}
+
+impl Dense {
+    /// The host copy of `l`.
+    fn of(l: &Linear) -> Result<Dense, RlError> {
+        let w = l.weight.val();
+        let [d_in, d_out] = w.dims();
+        Ok(Dense {
+            w: values(w)?,
+            b: l.bias.as_ref().map(|b| values(b.val())).transpose()?,
+            d_in,
+            d_out,
+        })
+    }
+
+    /// `y` (rows × d_out) = `x` (rows × d_in) W + b.
+    fn apply(&self, x: &[f32], y: &mut Vec<f32>) {
+        let rows = x.len() / self.d_in;
+        y.clear();
+        match &self.b {
+            Some(b) => (0..rows).for_each(|_| y.extend_from_slice(b)),
+            None => y.resize(rows * self.d_out, 0.0),
+        }
+        self.add(x, y);
+    }
+
+    /// `y` (rows × d_out) += `x` (rows × d_in) W, without the bias.
+    fn add(&self, x: &[f32], y: &mut [f32]) {
+        let rows = x.len() / self.d_in;
+        assert!(
+            x.len() == rows * self.d_in && y.len() == rows * self.d_out,
+            "host linear map: {} inputs and {} outputs for {} × {} weights",
+            x.len(),
+            y.len(),
+            self.d_in,
+            self.d_out
+        );
+        if rows == 0 {
+            return;
+        }
+        // SAFETY: x is rows × d_in, w is d_in × d_out and y is rows × d_out, all row-major and
+        // in bounds (checked above); y does not alias x or w (a &mut borrow).
+        // gemm: dst := alpha·dst + beta·lhs·rhs.
+        unsafe {
+            gemm::gemm(
+                rows,
+                self.d_out,
+                self.d_in,
+                y.as_mut_ptr(),
+                1,
+                self.d_out as isize,
+                true,
+                x.as_ptr(),
+                1,
+                self.d_in as isize,
+                self.w.as_ptr(),
+                1,
+                self.d_out as isize,
+                1.0f32,
+                1.0f32,
+                false,
+                false,
+                false,
+                gemm::Parallelism::None,
+            );
+        }
+    }
+}
+
+/// One relation's attention (see `model::Relation`).
+#[derive(Clone, Debug)]
+struct Attention {
+    value: Dense,
+    score_src: Dense,
+    score_dst: Dense,
+    fuse: Dense,
+    heads: usize,
+}
+
+/// Edge lists of one relation: `edges[start[i]..start[i + 1]]` are destination i's sources.
+struct Lists {
+    start: Vec<usize>,
+    edges: Vec<usize>,
+}
+
+impl Lists {
+    fn build(dst: usize, mut has: impl FnMut(usize, usize) -> bool, src: usize) -> Lists {
+        let mut start = Vec::with_capacity(dst + 1);
+        let mut edges = Vec::new();
+        start.push(0);
+        for i in 0..dst {
+            edges.extend((0..src).filter(|&j| has(i, j)));
+            start.push(edges.len());
+        }
+        Lists { start, edges }
+    }
+
+    fn sources(&self, i: usize) -> &[usize] {
+        &self.edges[self.start[i]..self.start[i + 1]]
+    }
+}
+
+/// Scratch buffers of one relation's pass.
+#[derive(Default)]
+struct Scratch {
+    values: Vec<f32>,
+    s_src: Vec<f32>,
+    s_dst: Vec<f32>,
+    mixed: Vec<f32>,
+    fused: Vec<f32>,
+    weights: Vec<f32>,
+}
+
+impl Attention {
+    /// Adds the relation's output for every destination row of `dst` (rows × D) over the
+    /// sources `src` along `lists` to `out` (rows × D): the heads' weighted means of the
+    /// sources' values, fused; a destination with no source receives the fuse bias alone.
+    fn add(&self, dst: &[f32], src: &[f32], lists: &Lists, sc: &mut Scratch, out: &mut [f32]) {
+        let d = self.value.d_out;
+        let (h, dh) = (self.heads, d / self.heads);
+        self.value.apply(src, &mut sc.values);
+        self.score_src.apply(src, &mut sc.s_src);
+        self.score_dst.apply(dst, &mut sc.s_dst);
+        let rows = dst.len() / d;
+        sc.mixed.clear();
+        sc.mixed.resize(rows * d, 0.0);
+        for i in 0..rows {
+            let nb = lists.sources(i);
+            for head in 0..h {
+                let sd = sc.s_dst[i * h + head];
+                sc.weights.clear();
+                sc.weights.extend(nb.iter().map(|&j| {
+                    let x = sd + sc.s_src[j * h + head];
+                    if x >= 0.0 {
+                        x
+                    } else {
+                        0.2 * x
+                    }
+                }));
+                let max = sc.weights.iter().copied().fold(f32::NEG_INFINITY, f32::max);
+                let mut sum = 0.0f32;
+                for w in sc.weights.iter_mut() {
+                    *w = (*w - max).exp();
+                    sum += *w;
+                }
+                let mixed = &mut sc.mixed[i * d + head * dh..i * d + (head + 1) * dh];
+                for (&j, &w) in nb.iter().zip(&sc.weights) {
+                    let a = w / sum;
+                    let v = &sc.values[j * d + head * dh..j * d + (head + 1) * dh];
+                    for (o, &x) in mixed.iter_mut().zip(v) {
+                        *o += a * x;
+                    }
+                }
+            }
+        }
+        // Fused: a destination with no source gets the bias alone, as in burn.
+        self.fuse.apply(&sc.mixed, &mut sc.fused);
+        for (o, &x) in out.iter_mut().zip(&sc.fused) {
+            *o += x;
+        }
+    }
+}
+
+/// One attention round (see `model::GatLayer`).
+#[derive(Clone, Debug)]
+struct Round {
+    task_self: Dense,
+    exec_self: Dense,
+    precedence: Attention,
+    task_from_exec: Attention,
+    exec_from_task: Attention,
+}
+
+/// The actor of a [`Policy`], copied to the host ([`HostPolicy::of`]).
+#[derive(Clone, Debug)]
+pub struct HostPolicy {
+    task_in: Dense,
+    exec_in: Dense,
+    rounds: Vec<Round>,
+    actor_task: Dense,
+    actor_exec: Dense,
+    actor_global: Dense,
+    actor_pair: Dense,
+    actor_hidden: Dense,
+    actor_out: Dense,
+}
+
+/// ELU (α = 1). exp(x) − 1 rather than libm's expm1, which costs more: below zero the two
+/// differ by at most 1e-7 absolute (tested), the rounding of exp near 1.
+fn elu(x: &mut [f32]) {
+    for v in x.iter_mut() {
+        if *v <= 0.0 {
+            *v = v.exp() - 1.0;
+        }
+    }
+}
+
+/// tanh as 1 − 2 / (e^{2x} + 1), on libm's exp, which is cheaper than tanhf; within 2e-7
+/// absolute of tanhf (tested), and exactly ±1 where e^{2x} overflows or vanishes.
+fn tanh(x: &mut [f32]) {
+    for v in x.iter_mut() {
+        *v = 1.0 - 2.0 / ((2.0 * *v).exp() + 1.0);
+    }
+}
+
+impl HostPolicy {
+    /// The actor of `policy`, its weights copied to the host.
+    pub fn of(policy: &Policy) -> Result<HostPolicy, RlError> {
+        let attention = |r: &Relation| -> Result<Attention, RlError> {
+            Ok(Attention {
+                value: Dense::of(&r.value)?,
+                score_src: Dense::of(&r.score_src)?,
+                score_dst: Dense::of(&r.score_dst)?,
+                fuse: Dense::of(&r.fuse)?,
+                heads: r.heads,
+            })
+        };
+        let rounds = policy
+            .layers
+            .iter()
+            .map(|l| {
+                Ok(Round {
+                    task_self: Dense::of(&l.task_self)?,
+                    exec_self: Dense::of(&l.exec_self)?,
+                    precedence: attention(&l.precedence)?,
+                    task_from_exec: attention(&l.task_from_exec)?,
+                    exec_from_task: attention(&l.exec_from_task)?,
+                })
+            })
+            .collect::<Result<Vec<_>, RlError>>()?;
+        Ok(HostPolicy {
+            task_in: Dense::of(&policy.task_in)?,
+            exec_in: Dense::of(&policy.exec_in)?,
+            rounds,
+            actor_task: Dense::of(&policy.actor_task)?,
+            actor_exec: Dense::of(&policy.actor_exec)?,
+            actor_global: Dense::of(&policy.actor_global)?,
+            actor_pair: Dense::of(&policy.actor_pair)?,
+            actor_hidden: Dense::of(&policy.actor_hidden)?,
+            actor_out: Dense::of(&policy.actor_out)?,
+        })
+    }
+
+    /// The host copy of `policy` when inference runs on the CPU; `None` on another device,
+    /// where burn's batched forward pass runs there.
+    pub fn for_device(policy: &Policy, device: &Device) -> Result<Option<HostPolicy>, RlError> {
+        if *device == Device::flex() {
+            HostPolicy::of(policy).map(Some)
+        } else {
+            Ok(None)
+        }
+    }
+
+    /// Log-probabilities of every pair of each state (n·m each, task-major over the state's
+    /// own executors, [`MASKED`] − log Σ at infeasible pairs), as [`Policy::log_probs`] gives
+    /// them; the states in parallel.
+    pub fn log_probs(&self, states: &[(&ProblemFeatures, &Obs)]) -> Result<Vec<Vec<f32>>, RlError> {
+        for (j, (f, o)) in states.iter().enumerate() {
+            if o.mask.len() != f.n * f.m || o.task.len() != f.n * f.ft() || o.exec.len() != f.m * FE
+            {
+                return Err(RlError::Invalid(format!(
+                    "state {j} does not fit its problem ({} subtasks, {} executors)",
+                    f.n, f.m
+                )));
+            }
+            if f.ft() != self.task_in.d_in {
+                return Err(RlError::Invalid(format!(
+                    "state {j} has {} features per subtask, the policy reads {}",
+                    f.ft(),
+                    self.task_in.d_in
+                )));
+            }
+            if !o.mask.iter().any(|&ok| ok) {
+                return Err(RlError::Invalid(format!(
+                    "state {j} offers no feasible pair: nothing to decide"
+                )));
+            }
+        }
+        Ok(if states.len() == 1 {
+            vec![self.state(states[0].0, states[0].1)]
+        } else {
+            states.par_iter().map(|(f, o)| self.state(f, o)).collect()
+        })
+    }
+
+    /// One state's log-probabilities.
+    fn state(&self, f: &ProblemFeatures, o: &Obs) -> Vec<f32> {
+        let (n, m) = (f.n, f.m);
+        let d = self.task_in.d_out;
+        let prec = Lists {
+            start: std::iter::once(0)
+                .chain(f.neighbours.iter().scan(0, |end, l| {
+                    *end += l.len();
+                    Some(*end)
+                }))
+                .collect(),
+            edges: f.neighbours.iter().flatten().map(|&j| j as usize).collect(),
+        };
+        let edge = |i: usize, k: usize| {
+            f.cap[i * m + k]
+                && (!f.inputs.prune || o.assigned[i] == UNASSIGNED || o.assigned[i] as usize == k)
+        };
+        let cap = Lists::build(n, edge, m);
+        let cap_t = Lists::build(m, |k, i| edge(i, k), n);
+        let (mut t, mut e) = (Vec::new(), Vec::new());
+        self.task_in.apply(&o.task, &mut t);
+        self.exec_in.apply(&o.exec, &mut e);
+        let mut sc = Scratch::default();
+        let (mut t2, mut e2) = (Vec::new(), Vec::new());
+        for r in &self.rounds {
+            r.task_self.apply(&t, &mut t2);
+            r.precedence.add(&t, &t, &prec, &mut sc, &mut t2);
+            r.task_from_exec.add(&t, &e, &cap, &mut sc, &mut t2);
+            r.exec_self.apply(&e, &mut e2);
+            r.exec_from_task.add(&e, &t, &cap_t, &mut sc, &mut e2);
+            elu(&mut t2);
+            elu(&mut e2);
+            std::mem::swap(&mut t, &mut t2);
+            std::mem::swap(&mut e, &mut e2);
+        }
+        // The state embedding [pooled subtasks, mean executor].
+        let mut global = vec![0.0f32; 2 * d];
+        let tw: Vec<f32> = if f.inputs.pool == Pool::Open {
+            pool_weights(f, o)
+        } else {
+            vec![]
+        };
+        for i in 0..n {
+            let row = &t[i * d..(i + 1) * d];
+            match tw.get(i) {
+                Some(&w) => global[..d]
+                    .iter_mut()
+                    .zip(row)
+                    .for_each(|(g, &x)| *g += x * w),
+                None => global[..d].iter_mut().zip(row).for_each(|(g, &x)| *g += x),
+            }
+        }
+        if tw.is_empty() {
+            global[..d].iter_mut().for_each(|g| *g /= n as f32);
+        }
+        for k in 0..m {
+            global[d..]
+                .iter_mut()
+                .zip(&e[k * d..(k + 1) * d])
+                .for_each(|(g, &x)| *g += x);
+        }
+        global[d..].iter_mut().for_each(|g| *g /= m as f32);
+        // The actor, over feasible pairs only: the subtask and executor projections of the
+        // rows a pair reads, gathered per pair with the state's and the pair's own.
+        let h = self.actor_hidden.d_out;
+        let pairs: Vec<usize> = (0..n * m).filter(|&a| o.mask[a]).collect();
+        let mut row_of = vec![usize::MAX; n];
+        let mut rows = Vec::new();
+        for &a in &pairs {
+            let i = a / m;
+            if row_of[i] == usize::MAX {
+                row_of[i] = rows.len() / d;
+                rows.extend_from_slice(&t[i * d..(i + 1) * d]);
+            }
+        }
+        let (mut pt, mut pe, mut base) = (Vec::new(), Vec::new(), Vec::new());
+        self.actor_task.apply(&rows, &mut pt);
+        self.actor_exec.apply(&e, &mut pe);
+        self.actor_global.apply(&global, &mut base);
+        let mut x = Vec::with_capacity(pairs.len() * (FP + FD));
+        let mut hid = Vec::with_capacity(pairs.len() * h);
+        for &a in &pairs {
+            let (r, k) = (row_of[a / m], a % m);
+            x.extend_from_slice(&f.pair[a * FP..(a + 1) * FP]);
+            x.extend_from_slice(&o.pair[a * FD..(a + 1) * FD]);
+            hid.extend(
+                pt[r * h..(r + 1) * h]
+                    .iter()
+                    .zip(&pe[k * h..(k + 1) * h])
+                    .zip(&base)
+                    .map(|((&u, &v), &w)| u + v + w),
+            );
+        }
+        self.actor_pair.add(&x, &mut hid);
+        tanh(&mut hid);
+        let mut hid2 = Vec::new();
+        self.actor_hidden.apply(&hid, &mut hid2);
+        tanh(&mut hid2);
+        let mut out = Vec::new();
+        self.actor_out.apply(&hid2, &mut out);
+        let scores: Vec<(usize, f32)> = pairs.into_iter().zip(out).collect();
+        // Log-softmax over the feasible pairs (infeasible ones sit at MASKED, as in burn).
+        let max = scores
+            .iter()
+            .map(|&(_, s)| s)
+            .fold(f32::NEG_INFINITY, f32::max);
+        let sum: f32 = scores.iter().map(|&(_, s)| (s - max).exp()).sum();
+        let lse = max + sum.ln();
+        let mut lp = vec![MASKED - lse; n * m];
+        for (a, s) in scores {
+            lp[a] = s - lse;
+        }
+        lp
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::rl::batch::{graph, Structure};
+    use crate::rl::env::{Episode, Setup};
+    use crate::rl::features::{Inputs, FT};
+    use crate::rl::instances::points;
+    use crate::rl::model::PolicyConfig;
+    use crate::sched::fjsp::parse_fjs;
+    use crate::sched::problem::Problem;
+    use crate::sched::sim::Mode;
+    use crate::sched::testutil;
+
+    /// States along a greedy-by-index episode (the last pair offered at each decision).
+    fn states(p: &Problem, f: &ProblemFeatures, every: usize) -> Vec<Obs> {
+        let (d, setup) = (points(p), Setup::new(0.0, Mode::Active));
+        let mut ep = Episode::new(p, f, &d, &setup).unwrap();
+        let mut out = Vec::new();
+        let mut step = 0;
+        while !ep.is_done() {
+            let mut o = f.obs();
+            ep.observe(&mut o);
+            let a = (0..o.mask.len()).rev().find(|&a| o.mask[a]).unwrap();
+            if step % every == 0 {
+                out.push(o);
+            }
+            ep.step(a).unwrap();
+            step += 1;
+        }
+        out
+    }
+
+    /// The host copy's log-probabilities equal burn's at feasible pairs (relative to
+    /// max(1, |log p|)), states of one problem batched; a freshly drawn network, to 1e-6 (the
+    /// differences are 1e-7–5e-7; a LeakyReLU slope of 0.25 for 0.2 makes them 2e-6).
+    fn agrees(p: &Problem, inputs: Inputs) {
+        let device = Device::flex();
+        device.seed(3);
+        let policy = PolicyConfig::new().init_for(inputs.task_features(), &device);
+        agrees_with(&policy, p, inputs, 1e-6);
+    }
+
+    fn agrees_with(policy: &Policy, p: &Problem, inputs: Inputs, tolerance: f32) {
+        let device = Device::flex();
+        let host = HostPolicy::of(policy).unwrap();
+        let f = ProblemFeatures::of(p, inputs);
+        let obs = states(p, &f, 3);
+        let s = Structure::new(&f, &device);
+        let refs: Vec<&Obs> = obs.iter().collect();
+        let g = graph(&f, &s, &refs, &device);
+        let burn: Vec<f32> = policy
+            .log_probs(&g)
+            .into_data()
+            .try_to_vec::<f32>()
+            .unwrap();
+        let items: Vec<(&ProblemFeatures, &Obs)> = obs.iter().map(|o| (&f, o)).collect();
+        let ours = host.log_probs(&items).unwrap();
+        let nm = f.n * f.m;
+        let mut worst = 0.0f32;
+        for (j, o) in obs.iter().enumerate() {
+            for a in (0..nm).filter(|&a| o.mask[a]) {
+                let (x, y) = (burn[j * nm + a], ours[j][a]);
+                worst = worst.max((x - y).abs() / x.abs().max(1.0));
+            }
+        }
+        assert!(worst < tolerance, "largest relative difference {worst}");
+    }
+
+    #[test]
+    fn the_host_actor_is_the_networks_function() {
+        // A 15×15 mesh (dense precedence) and a job shop (neighbour lists).
+        let (_, mesh) = testutil::rebar_problem(15, "3W+1P+6T");
+        let text = testutil::brandimarte(1).unwrap();
+        let shop = Problem::new(&parse_fjs("mk01", &text).unwrap()).unwrap();
+        for p in [&mesh, &shop] {
+            agrees(p, Inputs::default());
+            agrees(
+                p,
+                Inputs {
+                    pool: Pool::Open,
+                    prune: true,
+                    bounds: true,
+                    ..Inputs::default()
+                },
+            );
+        }
+    }
+
+    #[test]
+    fn the_host_actor_is_the_shipped_policies_function() {
+        // Trained weights give sharper distributions than a fresh draw: the committed rebar
+        // and job-shop policies on the mesh and on mk01, to 1e-5 (the job-shop policy's
+        // largest difference is 7e-6, its log-probabilities' rounding).
+        let device = Device::flex();
+        let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("models/policies");
+        let (_, mesh) = testutil::rebar_problem(15, "3W+1P+6T");
+        let text = testutil::brandimarte(1).unwrap();
+        let shop = Problem::new(&parse_fjs("mk01", &text).unwrap()).unwrap();
+        for (id, p) in [("682755b3059d0983", &mesh), ("887730dd5ecd5e47", &shop)] {
+            let path = dir.join(id).join("policy.bpk");
+            let policy = crate::rl::train::load_policy(&PolicyConfig::new(), FT, &path, &device)
+                .unwrap_or_else(|e| panic!("the committed policy {id}: {e}"));
+            agrees_with(&policy, p, Inputs::default(), 1e-5);
+        }
+    }
+
+    #[test]
+    fn the_cheaper_activations_stay_within_1e_7_of_libm() {
+        let xs: Vec<f32> = (-200_000..=200_000).map(|i| i as f32 * 1e-4).collect();
+        let (mut e, mut t) = (xs.clone(), xs.clone());
+        elu(&mut e);
+        tanh(&mut t);
+        for ((&x, &e), &t) in xs.iter().zip(&e).zip(&t) {
+            let want = if x <= 0.0 { x.exp_m1() } else { x };
+            assert!(
+                (e - want).abs() <= 1e-7,
+                "elu({x}) = {e}, expm1 gives {want}"
+            );
+            assert!(
+                (t - x.tanh()).abs() <= 2e-7,
+                "tanh({x}) = {t}, tanhf gives {}",
+                x.tanh()
+            );
+        }
+        let mut far = [-100.0f32, 100.0];
+        tanh(&mut far);
+        assert_eq!(far, [-1.0, 1.0]);
+    }
+
+    #[test]
+    fn a_state_without_a_feasible_pair_is_an_error() {
+        let device = Device::flex();
+        let (_, p) = testutil::rebar_problem(3, "1W+1T");
+        let f = ProblemFeatures::new(&p);
+        let host = HostPolicy::of(&PolicyConfig::new().init(&device)).unwrap();
+        let o = f.obs();
+        let err = host.log_probs(&[(&f, &o)]).unwrap_err().to_string();
+        assert!(err.contains("no feasible pair"), "{err}");
+    }
+}
