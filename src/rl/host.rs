@@ -447,10 +447,12 @@ mod tests {
     use crate::rl::features::{Inputs, FT};
     use crate::rl::instances::points;
     use crate::rl::model::PolicyConfig;
+    use crate::rl::rollout::{self, Choice, Episodes, Net};
     use crate::sched::fjsp::parse_fjs;
     use crate::sched::problem::Problem;
     use crate::sched::sim::Mode;
     use crate::sched::testutil;
+    use rand_chacha::ChaCha8Rng;
 
     /// States along a greedy-by-index episode (the last pair offered at each decision).
     fn states(p: &Problem, f: &ProblemFeatures, every: usize) -> Vec<Obs> {
@@ -542,6 +544,53 @@ mod tests {
             let policy = crate::rl::train::load_policy(&PolicyConfig::new(), FT, &path, &device)
                 .unwrap_or_else(|e| panic!("the committed policy {id}: {e}"));
             agrees_with(&policy, p, Inputs::default(), 1e-5);
+        }
+    }
+
+    #[test]
+    fn greedy_plans_by_the_host_copy_are_burns() {
+        // The committed job-shop policy on mk01–mk10 and the rebar policy on the 15×15 mesh:
+        // every decision of the greedy plan the same, so the same plan.
+        let device = Device::flex();
+        let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("models/policies");
+        let load = |id: &str| {
+            crate::rl::train::load_policy(
+                &PolicyConfig::new(),
+                FT,
+                &dir.join(id).join("policy.bpk"),
+                &device,
+            )
+            .unwrap_or_else(|e| panic!("the committed policy {id}: {e}"))
+        };
+        let (shop_policy, mesh_policy) = (load("887730dd5ecd5e47"), load("682755b3059d0983"));
+        let mut cases: Vec<(&Policy, Problem)> = (1..=10)
+            .map(|k| {
+                let text = testutil::brandimarte(k).unwrap();
+                (
+                    &shop_policy,
+                    Problem::new(&parse_fjs("mk", &text).unwrap()).unwrap(),
+                )
+            })
+            .collect();
+        cases.push((&mesh_policy, testutil::rebar_problem(15, "3W+1P+6T").1));
+        for (policy, p) in &cases {
+            let f = ProblemFeatures::new(p);
+            let s = Structure::new(&f, &device);
+            let host = HostPolicy::of(policy).unwrap();
+            let point = vec![points(p)];
+            let plan = |net| {
+                let set = Episodes {
+                    durations: &point,
+                    setup: Setup::new(0.0, Mode::Active),
+                };
+                rollout::run::<ChaCha8Rng>(net, p, &f, &s, &set, Choice::Greedy, None, &device)
+                    .unwrap()
+                    .remove(0)
+                    .plan
+            };
+            let (burn, ours) = (plan(Net::Burn(policy)), plan(Net::Host(&host)));
+            assert_eq!(burn.exec, ours.exec, "{} subtasks", p.n_tasks());
+            assert_eq!(burn.start, ours.start, "{} subtasks", p.n_tasks());
         }
     }
 

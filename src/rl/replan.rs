@@ -11,11 +11,11 @@
 //! ([`Svtnn::mean_beyond`]; a robot's crisp duration is known); nothing new starts before now.
 //! Realized durations are revealed only at completion.
 //!
-//! All realizations advance in lockstep, one batched re-plan per round, so a round costs one
-//! plan of the batch, not one per realization.
+//! All realizations advance in lockstep, one batched re-plan per round, and a re-plan stops
+//! deciding once every pair it offers starts later than now ([`rollout::plan_until`]): an
+//! event costs the decisions up to the pairs due now, not a whole plan of what is left.
 
 use burn::prelude::*;
-use rand_chacha::ChaCha8Rng;
 
 use super::batch::Structure;
 use super::env::{Revision, Setup, Started};
@@ -23,7 +23,7 @@ use super::features::ProblemFeatures;
 use super::host::HostPolicy;
 use super::instances::points;
 use super::model::Policy;
-use super::rollout::{self, Choice, Env, Net};
+use super::rollout::{self, Env, Net};
 use super::RlError;
 use crate::sched::plan::Plan;
 use crate::sched::problem::Problem;
@@ -121,19 +121,23 @@ impl Execution<'_> {
         true
     }
 
-    /// Starts the planned pairs due now whose predecessors have finished and whose executor
-    /// is idle; when the plan starts nothing now (it waits for running work), moves to the
-    /// next completion. Then on to the next decision; false on a stall.
-    fn advance(&mut self, p: &Problem, rank: &[usize], plan: &Plan) -> bool {
+    /// Starts the planned pairs due now (`planned`: each subtask's executor and start, where
+    /// the re-plan decided them) whose predecessors have finished and whose executor is idle;
+    /// when the plan starts nothing now (it waits for running work), moves to the next
+    /// completion. Then on to the next decision; false on a stall.
+    fn advance(&mut self, p: &Problem, rank: &[usize], planned: &[Option<(u32, f64)>]) -> bool {
         let m = p.n_execs();
         let now = self.now;
-        let mut due: Vec<usize> = (0..p.n_tasks())
-            .filter(|&i| !self.begun[i] && plan.start[i] <= now)
+        let mut due: Vec<(usize, usize)> = (0..p.n_tasks())
+            .filter(|&i| !self.begun[i])
+            .filter_map(|i| match planned[i] {
+                Some((k, start)) if start <= now => Some((i, k as usize)),
+                _ => None,
+            })
             .collect();
-        due.sort_by_key(|&i| rank[i]);
+        due.sort_by_key(|&(i, _)| rank[i]);
         let mut started_any = false;
-        for i in due {
-            let k = plan.exec[i] as usize;
+        for (i, k) in due {
             if self.idle(k) && self.ready(p, i) {
                 let d = self.realized[i * m + k];
                 self.started.push(Started {
@@ -197,6 +201,20 @@ pub fn execute(
     realizations: &[Vec<f64>],
     device: &Device,
 ) -> Result<Vec<Plan>, RlError> {
+    execute_planning_until(policy, p, f, mode, realizations, |now| now, device)
+}
+
+/// [`execute`], each re-plan deciding the pairs that start by `horizon(now)` (now: all that
+/// is needed; infinity: the whole plan of what is left, as a test compares).
+fn execute_planning_until(
+    policy: &Policy,
+    p: &Problem,
+    f: &ProblemFeatures,
+    mode: Mode,
+    realizations: &[Vec<f64>],
+    horizon: impl Fn(f64) -> f64,
+    device: &Device,
+) -> Result<Vec<Plan>, RlError> {
     let s = Structure::new(f, device);
     let host = HostPolicy::for_device(policy, device)?;
     let net = Net::of(policy, &host);
@@ -244,10 +262,11 @@ pub fn execute(
                 revision: Some(rev),
             })
             .collect();
-        let plans =
-            rollout::run_envs::<ChaCha8Rng>(net, &envs, &setup, Choice::Greedy, None, device)?;
+        // Only the pairs each re-plan starts now are needed: its decisions stop there.
+        let until: Vec<f64> = open.iter().map(|&r| horizon(runs[r].now)).collect();
+        let plans = rollout::plan_until(net, &envs, &setup, &until, device)?;
         for (&r, planned) in open.iter().zip(&plans) {
-            if !runs[r].advance(p, &rank, &planned.plan) {
+            if !runs[r].advance(p, &rank, planned) {
                 return Err(stalled(&runs[r]).into());
             }
         }
@@ -271,6 +290,25 @@ mod tests {
     use crate::sched::task_model::MeshConfig;
     use crate::sched::team::Team;
     use rand::SeedableRng;
+    use rand_chacha::ChaCha8Rng;
+
+    #[test]
+    fn re_plans_that_stop_at_the_pairs_due_now_execute_as_whole_re_plans() {
+        let (_, p) = crate::sched::testutil::rebar_problem(6, "2W+1P+2T");
+        let f = ProblemFeatures::new(&p);
+        let device = Device::flex();
+        device.seed(2);
+        let policy = PolicyConfig::new().init(&device);
+        let mut rng = ChaCha8Rng::seed_from_u64(4);
+        let draws: Vec<Vec<f64>> = (0..16).map(|_| realize(&p, &mut rng)).collect();
+        let run = |h: fn(f64) -> f64| {
+            execute_planning_until(&policy, &p, &f, Mode::Active, &draws, h, &device).unwrap()
+        };
+        let (short, whole) = (run(|now| now), run(|_| f64::INFINITY));
+        for (a, b) in short.iter().zip(&whole) {
+            assert_eq!((&a.exec, &a.start), (&b.exec, &b.start));
+        }
+    }
 
     #[test]
     fn every_executed_schedule_is_feasible_under_its_realized_durations() {

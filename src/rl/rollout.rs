@@ -189,10 +189,77 @@ pub fn run_envs<R: Rng>(
     net: Net<'_>,
     envs: &[Env<'_>],
     setup: &Setup,
-    mut choice: Choice<'_, R>,
-    mut record: Option<&mut Vec<Vec<Transition>>>,
+    choice: Choice<'_, R>,
+    record: Option<&mut Vec<Vec<Transition>>>,
     device: &Device,
 ) -> Result<Vec<Finished>, RlError> {
+    let (episodes, returns) = drive(net, envs, setup, choice, record, None, device)?;
+    episodes
+        .iter()
+        .zip(returns)
+        .zip(envs)
+        .map(|((e, ret), env)| {
+            let plan = e.plan().ok_or(SimError::Stalled {
+                time: e.sim().now(),
+                left: env.p.n_tasks() - e.sim().n_scheduled(),
+            })?;
+            Ok::<_, RlError>(Finished {
+                makespan: e.makespan(),
+                uncertainty: e.uncertainty(),
+                plan,
+                ret,
+            })
+        })
+        .collect()
+}
+
+/// Each subtask's executor and start where a partial plan decided them.
+pub type Decided = Vec<Option<(u32, f64)>>;
+
+/// The greedy plan of each env as far as it starts work by `until[j]`: each subtask's
+/// (executor, start) where decided. Decisions stop once every pair an episode offers starts
+/// after its `until`; a later decision cannot start earlier (a pair's earliest start only
+/// grows as the plan fills, and a subtask not yet offered starts after a predecessor that is),
+/// so every pair of the whole greedy plan starting by `until` is among these. Online
+/// re-planning needs only those: the pairs due now.
+pub fn plan_until(
+    net: Net<'_>,
+    envs: &[Env<'_>],
+    setup: &Setup,
+    until: &[f64],
+    device: &Device,
+) -> Result<Vec<Decided>, RlError> {
+    if until.len() != envs.len() {
+        return Err(RlError::Invalid(format!(
+            "{} horizons for {} environments",
+            until.len(),
+            envs.len()
+        )));
+    }
+    let choice = Choice::<rand_chacha::ChaCha8Rng>::Greedy;
+    let (episodes, _) = drive(net, envs, setup, choice, None, Some(until), device)?;
+    Ok(episodes
+        .iter()
+        .zip(envs)
+        .map(|(e, env)| {
+            (0..env.p.n_tasks())
+                .map(|i| e.sim().assignment(i))
+                .collect()
+        })
+        .collect())
+}
+
+/// Steps the episodes of `envs` in lockstep until each is done or, with `until`, offers only
+/// pairs starting after its horizon; returns them with their returns.
+fn drive<'e, R: Rng>(
+    net: Net<'_>,
+    envs: &[Env<'e>],
+    setup: &Setup,
+    mut choice: Choice<'_, R>,
+    mut record: Option<&mut Vec<Vec<Transition>>>,
+    until: Option<&[f64]>,
+    device: &Device,
+) -> Result<(Vec<Episode<'e>>, Vec<f64>), RlError> {
     let b = envs.len();
     let mut episodes = envs
         .iter()
@@ -213,7 +280,11 @@ pub fn run_envs<R: Rng>(
     let steps = envs.iter().map(|e| e.f.n).max().unwrap_or(0);
     let mut local = Vec::new();
     for _ in 0..steps {
-        let active: Vec<usize> = (0..b).filter(|&j| !episodes[j].is_done()).collect();
+        let open = |j: usize| {
+            let e: &Episode<'_> = &episodes[j];
+            !e.is_done() && until.is_none_or(|u| e.sim().pairs().iter().any(|q| q.start <= u[j]))
+        };
+        let active: Vec<usize> = (0..b).filter(|&j| open(j)).collect();
         if active.is_empty() {
             break;
         }
@@ -286,23 +357,7 @@ pub fn run_envs<R: Rng>(
             }
         }
     }
-    episodes
-        .iter()
-        .zip(returns)
-        .zip(envs)
-        .map(|((e, ret), env)| {
-            let plan = e.plan().ok_or(SimError::Stalled {
-                time: e.sim().now(),
-                left: env.p.n_tasks() - e.sim().n_scheduled(),
-            })?;
-            Ok::<_, RlError>(Finished {
-                makespan: e.makespan(),
-                uncertainty: e.uncertainty(),
-                plan,
-                ret,
-            })
-        })
-        .collect()
+    Ok((episodes, returns))
 }
 
 #[cfg(test)]
