@@ -22,7 +22,7 @@ use rayon::prelude::*;
 
 use super::batch::pool_weights;
 use super::features::{Obs, Pool, ProblemFeatures, FD, FE, FP, UNASSIGNED};
-use super::model::{Policy, Relation, MASKED};
+use super::model::{Policy, MASKED};
 use super::RlError;
 
 /// One linear map `y = x W + b`, weights row-major [d_in, d_out] as burn stores them.
@@ -51,6 +51,46 @@ impl Dense {
             d_in,
             d_out,
         })
+    }
+
+    /// The maps of `parts` side by side: one input, their outputs concatenated.
+    fn beside(parts: &[&Dense]) -> Dense {
+        let d_in = parts[0].d_in;
+        let d_out = parts.iter().map(|p| p.d_out).sum();
+        let mut w = Vec::with_capacity(d_in * d_out);
+        for i in 0..d_in {
+            for p in parts {
+                w.extend_from_slice(&p.w[i * p.d_out..(i + 1) * p.d_out]);
+            }
+        }
+        let any_bias = parts.iter().any(|p| p.b.is_some());
+        let b = any_bias.then(|| {
+            parts
+                .iter()
+                .flat_map(|p| p.b.clone().unwrap_or_else(|| vec![0.0; p.d_out]))
+                .collect()
+        });
+        Dense { w, b, d_in, d_out }
+    }
+
+    /// The maps of `parts` stacked: their inputs concatenated, their outputs (and biases)
+    /// summed.
+    fn stacked(parts: &[&Dense]) -> Dense {
+        let d_out = parts[0].d_out;
+        let d_in = parts.iter().map(|p| p.d_in).sum();
+        let w = parts.iter().flat_map(|p| p.w.iter().copied()).collect();
+        let mut b = vec![0.0f32; d_out];
+        for p in parts {
+            if let Some(pb) = &p.b {
+                b.iter_mut().zip(pb).for_each(|(x, &y)| *x += y);
+            }
+        }
+        Dense {
+            w,
+            b: Some(b),
+            d_in,
+            d_out,
+        }
     }
 
     /// `y` (rows × d_out) = `x` (rows × d_in) W + b.
@@ -107,16 +147,6 @@ impl Dense {
     }
 }
 
-/// One relation's attention (see `model::Relation`).
-#[derive(Clone, Debug)]
-struct Attention {
-    value: Dense,
-    score_src: Dense,
-    score_dst: Dense,
-    fuse: Dense,
-    heads: usize,
-}
-
 /// Edge lists of one relation: `edges[start[i]..start[i + 1]]` are destination i's sources.
 struct Lists {
     start: Vec<usize>,
@@ -140,75 +170,232 @@ impl Lists {
     }
 }
 
-/// Scratch buffers of one relation's pass.
-#[derive(Default)]
-struct Scratch {
-    values: Vec<f32>,
-    s_src: Vec<f32>,
-    s_dst: Vec<f32>,
-    mixed: Vec<f32>,
-    fused: Vec<f32>,
-    weights: Vec<f32>,
+/// Columns `off..off + width` of a row-major matrix with `stride` columns.
+#[derive(Clone, Copy)]
+struct Cols<'a> {
+    data: &'a [f32],
+    stride: usize,
+    off: usize,
 }
 
-impl Attention {
-    /// Adds the relation's output for every destination row of `dst` (rows × D) over the
-    /// sources `src` along `lists` to `out` (rows × D): the heads' weighted means of the
-    /// sources' values, fused; a destination with no source receives the fuse bias alone.
-    fn add(&self, dst: &[f32], src: &[f32], lists: &Lists, sc: &mut Scratch, out: &mut [f32]) {
-        let d = self.value.d_out;
-        let (h, dh) = (self.heads, d / self.heads);
-        self.value.apply(src, &mut sc.values);
-        self.score_src.apply(src, &mut sc.s_src);
-        self.score_dst.apply(dst, &mut sc.s_dst);
-        let rows = dst.len() / d;
-        sc.mixed.clear();
-        sc.mixed.resize(rows * d, 0.0);
-        for i in 0..rows {
-            let nb = lists.sources(i);
-            for head in 0..h {
-                let sd = sc.s_dst[i * h + head];
-                sc.weights.clear();
-                sc.weights.extend(nb.iter().map(|&j| {
-                    let x = sd + sc.s_src[j * h + head];
-                    if x >= 0.0 {
-                        x
-                    } else {
-                        0.2 * x
-                    }
-                }));
-                let max = sc.weights.iter().copied().fold(f32::NEG_INFINITY, f32::max);
-                let mut sum = 0.0f32;
-                for w in sc.weights.iter_mut() {
-                    *w = (*w - max).exp();
-                    sum += *w;
+impl<'a> Cols<'a> {
+    fn at(data: &'a [f32], stride: usize, off: usize) -> Cols<'a> {
+        Cols { data, stride, off }
+    }
+
+    fn get(&self, row: usize, col: usize) -> f32 {
+        self.data[row * self.stride + self.off + col]
+    }
+
+    fn slice(&self, row: usize, col: usize, len: usize) -> &'a [f32] {
+        let at = row * self.stride + self.off + col;
+        &self.data[at..at + len]
+    }
+}
+
+/// One relation's attention (see `model::Relation`), from projections already made: writes,
+/// for every destination row, the heads' weighted means of its sources' values into `mixed`
+/// (rows × `mixed_stride`, at column `mixed_off`); a destination with no source gets zeros,
+/// so the fuse map gives it its bias alone, as in burn.
+#[allow(clippy::too_many_arguments)]
+fn attend(
+    lists: &Lists,
+    s_dst: Cols<'_>,
+    s_src: Cols<'_>,
+    values: Cols<'_>,
+    heads: usize,
+    d: usize,
+    weights: &mut Vec<f32>,
+    mixed: &mut [f32],
+    mixed_stride: usize,
+    mixed_off: usize,
+) {
+    let dh = d / heads;
+    for i in 0..lists.start.len() - 1 {
+        let nb = lists.sources(i);
+        let row = &mut mixed[i * mixed_stride + mixed_off..i * mixed_stride + mixed_off + d];
+        row.fill(0.0);
+        if nb.is_empty() {
+            continue;
+        }
+        for head in 0..heads {
+            let sd = s_dst.get(i, head);
+            weights.clear();
+            weights.extend(nb.iter().map(|&j| {
+                let x = sd + s_src.get(j, head);
+                if x >= 0.0 {
+                    x
+                } else {
+                    0.2 * x
                 }
-                let mixed = &mut sc.mixed[i * d + head * dh..i * d + (head + 1) * dh];
-                for (&j, &w) in nb.iter().zip(&sc.weights) {
-                    let a = w / sum;
-                    let v = &sc.values[j * d + head * dh..j * d + (head + 1) * dh];
-                    for (o, &x) in mixed.iter_mut().zip(v) {
-                        *o += a * x;
-                    }
+            }));
+            let max = weights.iter().copied().fold(f32::NEG_INFINITY, f32::max);
+            let mut sum = 0.0f32;
+            for w in weights.iter_mut() {
+                *w = (*w - max).exp();
+                sum += *w;
+            }
+            let out = &mut row[head * dh..(head + 1) * dh];
+            for (&j, &w) in nb.iter().zip(weights.iter()) {
+                let a = w / sum;
+                for (o, &x) in out.iter_mut().zip(values.slice(j, head * dh, dh)) {
+                    *o += a * x;
                 }
             }
-        }
-        // Fused: a destination with no source gets the bias alone, as in burn.
-        self.fuse.apply(&sc.mixed, &mut sc.fused);
-        for (o, &x) in out.iter_mut().zip(&sc.fused) {
-            *o += x;
         }
     }
 }
 
-/// One attention round (see `model::GatLayer`).
+/// One attention round (see `model::GatLayer`) with its projections fused: every map that
+/// reads the subtask embeddings is one matrix product, and so is every map that reads the
+/// executor embeddings; the two fuse maps into the subtasks are one product over both
+/// relations' mixed values side by side.
 #[derive(Clone, Debug)]
 struct Round {
-    task_self: Dense,
-    exec_self: Dense,
-    precedence: Attention,
-    task_from_exec: Attention,
-    exec_from_task: Attention,
+    /// Subtask rows → [self (with its bias) | precedence values | precedence source scores |
+    /// precedence destination scores | executor-relation destination scores | values and
+    /// source scores for the executors' relation over subtasks].
+    task_proj: Dense,
+    /// Executor rows → [self (with its bias) | values and source scores for the subtasks'
+    /// relation over executors | destination scores of the executors' relation].
+    exec_proj: Dense,
+    /// [precedence mixed | executor-relation mixed] → the subtasks' two fused outputs, summed.
+    task_fuse: Dense,
+    /// The executors' mixed values over subtasks → their fused output.
+    exec_fuse: Dense,
+    heads: usize,
+}
+
+/// Scratch buffers of one state's pass, kept per thread: a decision on a large shop would
+/// otherwise allocate (and the allocator return to the system) a few hundred kilobytes.
+#[derive(Default)]
+struct Scratch {
+    t: Vec<f32>,
+    e: Vec<f32>,
+    t2: Vec<f32>,
+    e2: Vec<f32>,
+    tp: Vec<f32>,
+    ep: Vec<f32>,
+    mixed_t: Vec<f32>,
+    mixed_e: Vec<f32>,
+    weights: Vec<f32>,
+}
+
+thread_local! {
+    static SCRATCH: std::cell::RefCell<Scratch> = std::cell::RefCell::new(Scratch::default());
+}
+
+impl Round {
+    fn new(l: &crate::rl::model::GatLayer) -> Result<Round, RlError> {
+        let (p, te, et) = (&l.precedence, &l.task_from_exec, &l.exec_from_task);
+        let d = |x: &Linear| Dense::of(x);
+        Ok(Round {
+            task_proj: Dense::beside(&[
+                &d(&l.task_self)?,
+                &d(&p.value)?,
+                &d(&p.score_src)?,
+                &d(&p.score_dst)?,
+                &d(&te.score_dst)?,
+                &d(&et.value)?,
+                &d(&et.score_src)?,
+            ]),
+            exec_proj: Dense::beside(&[
+                &d(&l.exec_self)?,
+                &d(&te.value)?,
+                &d(&te.score_src)?,
+                &d(&et.score_dst)?,
+            ]),
+            task_fuse: Dense::stacked(&[&d(&p.fuse)?, &d(&te.fuse)?]),
+            exec_fuse: d(&et.fuse)?,
+            heads: p.heads,
+        })
+    }
+
+    /// The round's new subtask and executor embeddings from `t` (n × D) and `e` (m × D).
+    #[allow(clippy::too_many_arguments)]
+    fn forward(
+        &self,
+        t: &[f32],
+        e: &[f32],
+        prec: &Lists,
+        cap: &Lists,
+        cap_t: &Lists,
+        sc: &mut Scratch,
+        t2: &mut Vec<f32>,
+        e2: &mut Vec<f32>,
+    ) {
+        let (d, h) = (self.exec_fuse.d_out, self.heads);
+        let (n, m) = (t.len() / d, e.len() / d);
+        self.task_proj.apply(t, &mut sc.tp);
+        self.exec_proj.apply(e, &mut sc.ep);
+        let (tw, ew) = (self.task_proj.d_out, self.exec_proj.d_out);
+        let tc = |off| Cols::at(&sc.tp, tw, off);
+        let ec = |off| Cols::at(&sc.ep, ew, off);
+        // Column offsets, in the order of `new`.
+        let (t_self, p_val, p_src, p_dst, te_dst, et_val, et_src) = (
+            0,
+            d,
+            2 * d,
+            2 * d + h,
+            2 * d + 2 * h,
+            2 * d + 3 * h,
+            3 * d + 3 * h,
+        );
+        let (e_self, te_val, te_src, et_dst) = (0, d, 2 * d, 2 * d + h);
+        sc.mixed_t.resize(n * 2 * d, 0.0);
+        sc.mixed_e.resize(m * d, 0.0);
+        let w = &mut sc.weights;
+        attend(
+            prec,
+            tc(p_dst),
+            tc(p_src),
+            tc(p_val),
+            h,
+            d,
+            w,
+            &mut sc.mixed_t,
+            2 * d,
+            0,
+        );
+        attend(
+            cap,
+            tc(te_dst),
+            ec(te_src),
+            ec(te_val),
+            h,
+            d,
+            w,
+            &mut sc.mixed_t,
+            2 * d,
+            d,
+        );
+        attend(
+            cap_t,
+            ec(et_dst),
+            tc(et_src),
+            tc(et_val),
+            h,
+            d,
+            w,
+            &mut sc.mixed_e,
+            d,
+            0,
+        );
+        self.task_fuse.apply(&sc.mixed_t, t2);
+        self.exec_fuse.apply(&sc.mixed_e, e2);
+        for (i, row) in t2.chunks_exact_mut(d).enumerate() {
+            row.iter_mut()
+                .zip(tc(t_self).slice(i, 0, d))
+                .for_each(|(x, &y)| *x += y);
+        }
+        for (k, row) in e2.chunks_exact_mut(d).enumerate() {
+            row.iter_mut()
+                .zip(ec(e_self).slice(k, 0, d))
+                .for_each(|(x, &y)| *x += y);
+        }
+        elu(t2);
+        elu(e2);
+    }
 }
 
 /// The actor of a [`Policy`], copied to the host ([`HostPolicy::of`]).
@@ -246,27 +433,10 @@ fn tanh(x: &mut [f32]) {
 impl HostPolicy {
     /// The actor of `policy`, its weights copied to the host.
     pub fn of(policy: &Policy) -> Result<HostPolicy, RlError> {
-        let attention = |r: &Relation| -> Result<Attention, RlError> {
-            Ok(Attention {
-                value: Dense::of(&r.value)?,
-                score_src: Dense::of(&r.score_src)?,
-                score_dst: Dense::of(&r.score_dst)?,
-                fuse: Dense::of(&r.fuse)?,
-                heads: r.heads,
-            })
-        };
         let rounds = policy
             .layers
             .iter()
-            .map(|l| {
-                Ok(Round {
-                    task_self: Dense::of(&l.task_self)?,
-                    exec_self: Dense::of(&l.exec_self)?,
-                    precedence: attention(&l.precedence)?,
-                    task_from_exec: attention(&l.task_from_exec)?,
-                    exec_from_task: attention(&l.exec_from_task)?,
-                })
-            })
+            .map(Round::new)
             .collect::<Result<Vec<_>, RlError>>()?;
         Ok(HostPolicy {
             task_in: Dense::of(&policy.task_in)?,
@@ -316,15 +486,17 @@ impl HostPolicy {
                 )));
             }
         }
+        let one =
+            |(f, o): &(&ProblemFeatures, &Obs)| SCRATCH.with_borrow_mut(|sc| self.state(f, o, sc));
         Ok(if states.len() == 1 {
-            vec![self.state(states[0].0, states[0].1)]
+            vec![one(&states[0])]
         } else {
-            states.par_iter().map(|(f, o)| self.state(f, o)).collect()
+            states.par_iter().map(one).collect()
         })
     }
 
     /// One state's log-probabilities.
-    fn state(&self, f: &ProblemFeatures, o: &Obs) -> Vec<f32> {
+    fn state(&self, f: &ProblemFeatures, o: &Obs, sc: &mut Scratch) -> Vec<f32> {
         let (n, m) = (f.n, f.m);
         let d = self.task_in.d_out;
         let prec = Lists {
@@ -342,19 +514,12 @@ impl HostPolicy {
         };
         let cap = Lists::build(n, edge, m);
         let cap_t = Lists::build(m, |k, i| edge(i, k), n);
-        let (mut t, mut e) = (Vec::new(), Vec::new());
+        let (mut t, mut e) = (std::mem::take(&mut sc.t), std::mem::take(&mut sc.e));
+        let (mut t2, mut e2) = (std::mem::take(&mut sc.t2), std::mem::take(&mut sc.e2));
         self.task_in.apply(&o.task, &mut t);
         self.exec_in.apply(&o.exec, &mut e);
-        let mut sc = Scratch::default();
-        let (mut t2, mut e2) = (Vec::new(), Vec::new());
         for r in &self.rounds {
-            r.task_self.apply(&t, &mut t2);
-            r.precedence.add(&t, &t, &prec, &mut sc, &mut t2);
-            r.task_from_exec.add(&t, &e, &cap, &mut sc, &mut t2);
-            r.exec_self.apply(&e, &mut e2);
-            r.exec_from_task.add(&e, &t, &cap_t, &mut sc, &mut e2);
-            elu(&mut t2);
-            elu(&mut e2);
+            r.forward(&t, &e, &prec, &cap, &cap_t, sc, &mut t2, &mut e2);
             std::mem::swap(&mut t, &mut t2);
             std::mem::swap(&mut e, &mut e2);
         }
@@ -424,6 +589,7 @@ impl HostPolicy {
         let mut out = Vec::new();
         self.actor_out.apply(&hid2, &mut out);
         let scores: Vec<(usize, f32)> = pairs.into_iter().zip(out).collect();
+        (sc.t, sc.e, sc.t2, sc.e2) = (t, e, t2, e2);
         // Log-softmax over the feasible pairs (infeasible ones sit at MASKED, as in burn).
         let max = scores
             .iter()
