@@ -115,7 +115,11 @@ pub fn compare(
         "compare",
         &format!("{} teams x {} cases", config.teams.len(), config.cases),
     );
-    let (rows, summary) = stage::rebar(&pipeline, &table, &loaded, &config, device)?;
+    let stage::Compared {
+        rows,
+        summary,
+        paired,
+    } = stage::rebar(&pipeline, &table, &loaded, &config, device)?;
     spinner.finish_and_clear();
     let mut human = format!(
         "policies/{} vs baselines on {}x{} meshes, {} realizations per plan (means over {} cases)\n",
@@ -142,12 +146,36 @@ pub fn compare(
             100.0 * s.rd
         );
     }
+    let _ = writeln!(
+        human,
+        "paired tests over cases × realizations (method − reference; p: two-sided paired t-test)"
+    );
+    let _ = writeln!(
+        human,
+        "  {:<12} {:<26} {:<18} {:>8} {:>9} {:>12} {:>9}",
+        "team", "method", "against", "E[C]", "p", "RD (rel.)", "p"
+    );
+    for t in &paired {
+        let _ = writeln!(
+            human,
+            "  {:<12} {:<26} {:<18} {:>+7.2}% {:>9.2e} {:>+6.2} ({:>+4.0}%) {:>9.2e}",
+            t.team,
+            t.method,
+            t.against,
+            100.0 * t.expected_change,
+            t.expected_p,
+            100.0 * t.rd_change,
+            100.0 * t.rd_relative,
+            t.rd_p
+        );
+    }
     printer.result(
         "compare",
         &Compared {
             policy: &loaded.id,
             config: &config,
             summary: &summary,
+            paired: &paired,
             rows: &rows,
         },
         &human,
@@ -257,6 +285,7 @@ struct Compared<'a> {
     policy: &'a str,
     config: &'a CompareConfig,
     summary: &'a [stage::Summary],
+    paired: &'a [stage::Paired],
     rows: &'a [stage::Row],
 }
 

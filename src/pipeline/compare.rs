@@ -25,11 +25,12 @@ use crate::rl::train::validation_set;
 use crate::sched::check::{check, CheckOptions};
 use crate::sched::dispatch::best_rule;
 use crate::sched::durations::DurationTable;
-use crate::sched::evaluate::{monte_carlo, summarize, McConfig, Realizations, Robustness};
+use crate::sched::evaluate::{makespans, paired_p, summarize, McConfig, Realizations};
 use crate::sched::execute::ExecOptions;
 use crate::sched::executor::ExecutorConfig;
 use crate::sched::fjsp;
 use crate::sched::ga;
+use crate::sched::plan::Plan;
 use crate::sched::problem::Problem;
 use crate::sched::schedule::Schedule;
 use crate::sched::sim::SimOptions;
@@ -97,6 +98,121 @@ pub struct Summary {
     pub rd: f64,
 }
 
+/// A paired comparison of a policy's method with a reference on one team: every case's two
+/// plans executed under the same numbered realizations, the differences over all cases and
+/// realizations (each realization index an independent pair, so the paired t-test holds
+/// however the two makespans of a pair are coupled).
+#[derive(Clone, Debug, Serialize)]
+pub struct Paired {
+    /// Team spec.
+    pub team: String,
+    /// The method.
+    pub method: String,
+    /// The reference it is compared with.
+    pub against: String,
+    /// Pairs (cases × realizations).
+    pub n: usize,
+    /// Mean makespan difference (method − reference) over the reference's mean E[C].
+    pub expected_change: f64,
+    /// Two-sided p-value of the paired t-test on the makespans.
+    pub expected_p: f64,
+    /// RD(method) − RD(reference), each realization's relative deviation from its own plan's
+    /// planned makespan.
+    pub rd_change: f64,
+    /// `rd_change` over the reference's RD (−0.10: 10% below).
+    pub rd_relative: f64,
+    /// Two-sided p-value of the paired t-test on the relative deviations.
+    pub rd_p: f64,
+}
+
+/// One method's realized makespans on one case, kept for the paired tests.
+struct Sample {
+    team: String,
+    case: usize,
+    method: String,
+    planned: f64,
+    makespans: Vec<f64>,
+}
+
+/// The pairs `hrc compare` tests, (method, reference) by family name: the targets of the
+/// learned scheduler (greedy against the best rule; the sampled plans against the GA;
+/// online dispatch against the policy's own best fixed plan and against the GA).
+fn pairs(samples: usize, judged: bool) -> Vec<(String, String)> {
+    let best = format!("policy best of {samples}");
+    let mut out = vec![
+        ("policy greedy".to_string(), "best rule".to_string()),
+        (best.clone(), "ga".to_string()),
+    ];
+    if judged {
+        out.push((format!("{best} by E[C]"), "ga".to_string()));
+    }
+    out.push(("policy online".to_string(), best));
+    out.push(("policy online".to_string(), "ga".to_string()));
+    out
+}
+
+/// Paired tests of `pairs` per team over `samples`.
+fn paired_tests(samples: &[Sample], pairs: &[(String, String)]) -> Vec<Paired> {
+    let mut teams: Vec<&str> = Vec::new();
+    for s in samples {
+        if !teams.contains(&s.team.as_str()) {
+            teams.push(&s.team);
+        }
+    }
+    let mut out = Vec::new();
+    for team in teams {
+        for (method, against) in pairs {
+            let of = |name: &str| -> Vec<&Sample> {
+                samples
+                    .iter()
+                    .filter(|s| s.team == team && family(&s.method) == name)
+                    .collect()
+            };
+            let (a, b) = (of(method), of(against));
+            let (mut ca, mut cb, mut ra, mut rb) = (vec![], vec![], vec![], vec![]);
+            for x in &a {
+                let Some(y) = b.iter().find(|y| y.case == x.case) else {
+                    continue;
+                };
+                for (&u, &v) in x.makespans.iter().zip(&y.makespans) {
+                    ca.push(u);
+                    cb.push(v);
+                    ra.push((u - x.planned) / x.planned);
+                    rb.push((v - y.planned) / y.planned);
+                }
+            }
+            if ca.is_empty() {
+                continue;
+            }
+            let mean = |v: &[f64]| v.iter().sum::<f64>() / v.len() as f64;
+            let rd_against = mean(&rb);
+            out.push(Paired {
+                team: team.to_string(),
+                method: method.clone(),
+                against: against.clone(),
+                n: ca.len(),
+                expected_change: (mean(&ca) - mean(&cb)) / mean(&cb),
+                expected_p: paired_p(&ca, &cb),
+                rd_change: mean(&ra) - rd_against,
+                rd_relative: (mean(&ra) - rd_against) / rd_against,
+                rd_p: paired_p(&ra, &rb),
+            });
+        }
+    }
+    out
+}
+
+/// What a rebar comparison gives: every method on every case, means per team and method, and
+/// the paired tests.
+pub struct Compared {
+    /// Per case and method.
+    pub rows: Vec<Row>,
+    /// Means per team and method.
+    pub summary: Vec<Summary>,
+    /// Paired tests of the policy's methods against their references.
+    pub paired: Vec<Paired>,
+}
+
 /// Runs the comparison on held-out cases of `pipeline`'s mesh.
 pub fn rebar(
     pipeline: &Pipeline,
@@ -104,7 +220,7 @@ pub fn rebar(
     loaded: &TrainedPolicy,
     cfg: &CompareConfig,
     device: &Device,
-) -> anyhow::Result<(Vec<Row>, Vec<Summary>)> {
+) -> anyhow::Result<Compared> {
     let sampler = Sampler {
         ranges: &pipeline.train.instances,
         table,
@@ -120,6 +236,7 @@ pub fn rebar(
     // A stream of its own, apart from training's (seed, iteration) and validation streams.
     let mut rng = ChaCha8Rng::seed_from_u64(cfg.seed ^ 0x0068_656c_646f_7574);
     let mut rows = Vec::new();
+    let mut samples = Vec::new();
     for spec in &cfg.teams {
         let team: Team = spec.parse()?;
         for case in 0..cfg.cases {
@@ -140,39 +257,50 @@ pub fn rebar(
                 source: Realizations::Svtnn,
                 exec: ExecOptions::default(),
             };
-            let mut push = |method: String, r: &Robustness| {
+            let mut push = |method: String, planned: f64, makespans: Vec<f64>| {
+                let r = summarize(planned, makespans.clone());
                 rows.push(Row {
                     team: spec.clone(),
                     case,
                     skills: case_skills.clone(),
-                    method,
+                    method: method.clone(),
                     planned: r.planned,
                     expected: r.mean,
                     std: r.std,
                     rd: (r.mean - r.planned) / r.planned,
                 });
+                samples.push(Sample {
+                    team: spec.clone(),
+                    case,
+                    method,
+                    planned,
+                    makespans,
+                });
+            };
+            let fixed = |plan: &Plan| -> anyhow::Result<(f64, Vec<f64>)> {
+                Ok((plan.makespan(), makespans(&p, plan, &mc)?))
             };
             let (rule, plan) = best_rule(&p, SimOptions::default())?;
-            let r = monte_carlo(&p, &plan, &mc)?;
-            push(format!("best rule ({})", rule.name()), &r);
+            let (planned, c) = fixed(&plan)?;
+            push(format!("best rule ({})", rule.name()), planned, c);
             let ga_cfg = ga::GaConfig {
                 seed: cfg.seed,
                 max_evals: cfg.ga_budget,
                 ..Default::default()
             };
             let plan = ga::solve(&p, &ga_cfg).plan;
-            let r = monte_carlo(&p, &plan, &mc)?;
-            push("ga".into(), &r);
+            let (planned, c) = fixed(&plan)?;
+            push("ga".into(), planned, c);
             let greedy = loaded.plan(&p, Decode::Greedy, device)?;
-            let r = monte_carlo(&p, &greedy, &mc)?;
-            push("policy greedy".into(), &r);
+            let (planned, c) = fixed(&greedy)?;
+            push("policy greedy".into(), planned, c);
             let sampled = loaded.plan(
                 &p,
                 Decode::best_of(cfg.samples, cfg.seed).at(cfg.temperature),
                 device,
             )?;
-            let r = monte_carlo(&p, &sampled, &mc)?;
-            push(format!("policy best of {}", cfg.samples), &r);
+            let (planned, c) = fixed(&sampled)?;
+            push(format!("policy best of {}", cfg.samples), planned, c);
             if cfg.judge > 0 {
                 let judged = loaded.plan(
                     &p,
@@ -181,8 +309,12 @@ pub fn rebar(
                         .judged(cfg.judge),
                     device,
                 )?;
-                let r = monte_carlo(&p, &judged, &mc)?;
-                push(format!("policy best of {} by E[C]", cfg.samples), &r);
+                let (planned, c) = fixed(&judged)?;
+                push(
+                    format!("policy best of {} by E[C]", cfg.samples),
+                    planned,
+                    c,
+                );
             }
             let draws: Vec<Vec<f64>> = (0..cfg.realizations)
                 .map(|i| {
@@ -192,14 +324,18 @@ pub fn rebar(
                 })
                 .collect();
             let online = loaded.online(&p, &draws, device)?;
-            let r = summarize(greedy.makespan(), online);
-            push("policy online".into(), &r);
+            push("policy online".into(), greedy.makespan(), online);
             let online = loaded.online_non_delay(&p, &draws, device)?;
-            let r = summarize(greedy.makespan(), online);
-            push("policy online non-delay".into(), &r);
+            push("policy online non-delay".into(), greedy.makespan(), online);
         }
     }
-    Ok((rows.clone(), summarize_rows(&rows)))
+    let summary = summarize_rows(&rows);
+    let paired = paired_tests(&samples, &pairs(cfg.samples, cfg.judge > 0));
+    Ok(Compared {
+        rows,
+        summary,
+        paired,
+    })
 }
 
 /// The method a row is averaged under: the best rule of every case together, whichever rule
@@ -431,5 +567,56 @@ mod tests {
         assert_eq!(s[0].method, "best rule (eft, mor)");
         assert_eq!(s[0].expected, 130.0);
         assert_eq!((s[1].method.as_str(), s[1].expected), ("ga", 111.0));
+    }
+
+    fn sample(case: usize, method: &str, planned: f64, makespans: Vec<f64>) -> Sample {
+        Sample {
+            team: "2W+1P+2T".into(),
+            case,
+            method: method.into(),
+            planned,
+            makespans,
+        }
+    }
+
+    #[test]
+    fn paired_tests_pair_each_case_and_realization_with_the_reference() {
+        // Two cases; the GA's plans realize at 100 + noise, the policy's 4% lower on every
+        // realization of case 0 and 6% lower on case 1; planned 90 against 95.
+        let noise = |r: usize| (r % 5) as f64 * 3.0;
+        let ga = |case: usize, base: f64| {
+            sample(case, "ga", 95.0, (0..50).map(|r| base + noise(r)).collect())
+        };
+        let policy = |case: usize, base: f64, f: f64| {
+            let c = (0..50).map(|r| (base + noise(r)) * f).collect();
+            sample(case, "policy best of 16", 90.0, c)
+        };
+        let samples = vec![
+            ga(0, 100.0),
+            policy(0, 100.0, 0.96),
+            ga(1, 100.0),
+            policy(1, 100.0, 0.94),
+            // A rule row of case 0 only: the greedy pair has no reference there and is left out.
+            sample(0, "policy greedy", 90.0, vec![100.0; 50]),
+        ];
+        let tests = paired_tests(&samples, &pairs(16, false));
+        assert_eq!(tests.len(), 1, "{tests:?}");
+        let t = &tests[0];
+        assert_eq!(
+            (t.method.as_str(), t.against.as_str(), t.n),
+            ("policy best of 16", "ga", 100)
+        );
+        assert!(
+            (t.expected_change + 0.05).abs() < 1e-9,
+            "{}",
+            t.expected_change
+        );
+        assert!(t.expected_p < 1e-6);
+        // RD: the GA's mean deviation from 95 against the policy's from 90.
+        let mean_c = 100.0 + 6.0;
+        let rd_ga = (mean_c - 95.0) / 95.0;
+        let rd_policy = (0.95 * mean_c - 90.0) / 90.0;
+        assert!((t.rd_change - (rd_policy - rd_ga)).abs() < 1e-9);
+        assert!((t.rd_relative - (rd_policy - rd_ga) / rd_ga).abs() < 1e-9);
     }
 }

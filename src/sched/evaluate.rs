@@ -15,6 +15,7 @@ use crate::domain::{Skill, Subtask};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use rayon::prelude::*;
+use statrs::distribution::{ContinuousCDF, StudentsT};
 
 /// Where realized durations come from.
 #[derive(Clone, Copy, Debug)]
@@ -211,9 +212,47 @@ pub fn monte_carlo(p: &Problem, plan: &Plan, cfg: &McConfig<'_>) -> Result<Robus
     Ok(summarize(plan.makespan(), makespans(p, plan, cfg)?))
 }
 
+/// Two-sided p-value of the paired t-test of `a − b` (1 when every difference is zero).
+pub fn paired_p(a: &[f64], b: &[f64]) -> f64 {
+    let d: Vec<f64> = a.iter().zip(b).map(|(x, y)| x - y).collect();
+    let n = d.len() as f64;
+    if d.len() < 2 {
+        return 1.0;
+    }
+    let mean = d.iter().sum::<f64>() / n;
+    let var = d.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / (n - 1.0);
+    if var <= 0.0 {
+        return if mean == 0.0 { 1.0 } else { 0.0 };
+    }
+    let t = mean / (var / n).sqrt();
+    match StudentsT::new(0.0, 1.0, n - 1.0) {
+        Ok(dist) => (2.0 * (1.0 - dist.cdf(t.abs()))).clamp(0.0, 1.0),
+        Err(_) => 1.0,
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn paired_test_tells_a_shift_from_noise() {
+        let b: Vec<f64> = (0..200).map(|i| 100.0 + (i % 7) as f64).collect();
+        let shifted: Vec<f64> = b
+            .iter()
+            .enumerate()
+            .map(|(i, x)| x + 1.0 + 0.1 * (i % 3) as f64)
+            .collect();
+        assert!(paired_p(&shifted, &b) < 1e-6);
+        let noise: Vec<f64> = b
+            .iter()
+            .enumerate()
+            .map(|(i, x)| x + if i % 2 == 0 { 0.5 } else { -0.5 })
+            .collect();
+        assert!(paired_p(&noise, &b) > 0.5);
+        assert_eq!(paired_p(&b, &b), 1.0);
+    }
+
     use crate::sched::dispatch::{plan_with_rule, DispatchRule};
     use crate::sched::testutil::rebar_problem;
 
