@@ -155,18 +155,26 @@ pub fn compare(
         "  {:<12} {:<26} {:<18} {:>8} {:>9} {:>12} {:>9}",
         "team", "method", "against", "E[C]", "p", "RD (rel.)", "p"
     );
+    // A p-value below f64's resolution of 1 − CDF prints as a bound, not as 0.
+    let p = |x: f64| {
+        if x < 1e-15 {
+            "<1e-15".to_string()
+        } else {
+            format!("{x:.2e}")
+        }
+    };
     for t in &paired {
         let _ = writeln!(
             human,
-            "  {:<12} {:<26} {:<18} {:>+7.2}% {:>9.2e} {:>+6.2} ({:>+4.0}%) {:>9.2e}",
+            "  {:<12} {:<26} {:<18} {:>+7.2}% {:>9} {:>+6.2} ({:>+4.0}%) {:>9}",
             t.team,
             t.method,
             t.against,
             100.0 * t.expected_change,
-            t.expected_p,
+            p(t.expected_p),
             100.0 * t.rd_change,
             100.0 * t.rd_relative,
-            t.rd_p
+            p(t.rd_p)
         );
     }
     printer.result(
