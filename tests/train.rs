@@ -416,6 +416,34 @@ fn compare_reports_every_method_for_every_team() {
     ] {
         assert!(methods.contains(&m), "{m} missing from {methods:?}");
     }
+    // Paired tests per team: greedy vs best rule, best of 2 (and judged) vs GA, online vs the
+    // best fixed plan and vs GA, each over cases × realizations.
+    let paired = data["paired"].as_array().unwrap();
+    assert_eq!(paired.len(), 2 * 5, "{data}");
+    for t in paired {
+        assert_eq!(t["n"], 20, "{t}");
+        for p in ["expected_p", "rd_p"] {
+            let p = t[p].as_f64().unwrap();
+            assert!((0.0..=1.0).contains(&p), "{t}");
+        }
+    }
+    let pairs: Vec<(&str, &str)> = paired
+        .iter()
+        .map(|t| {
+            (
+                t["method"].as_str().unwrap(),
+                t["against"].as_str().unwrap(),
+            )
+        })
+        .collect();
+    assert!(
+        pairs.contains(&("policy online", "policy best of 2")),
+        "{pairs:?}"
+    );
+    assert!(
+        pairs.contains(&("policy best of 2 by E[C]", "ga")),
+        "{pairs:?}"
+    );
 }
 
 #[test]

@@ -146,6 +146,22 @@ pub fn compare(
             100.0 * s.rd
         );
     }
+    paired_table(&mut human, &paired);
+    printer.result(
+        "compare",
+        &Compared {
+            policy: &loaded.id,
+            config: &config,
+            summary: &summary,
+            paired: &paired,
+            rows: &rows,
+        },
+        &human,
+    )
+}
+
+/// The paired tests as a text table.
+fn paired_table(human: &mut String, paired: &[stage::Paired]) {
     let _ = writeln!(
         human,
         "paired tests over cases × realizations (method − reference; p: two-sided paired t-test)"
@@ -163,31 +179,21 @@ pub fn compare(
             format!("{x:.2e}")
         }
     };
-    for t in &paired {
+    for t in paired {
         let _ = writeln!(
             human,
-            "  {:<12} {:<26} {:<18} {:>+7.2}% {:>9} {:>+6.2} ({:>+4.0}%) {:>9}",
+            "  {:<12} {:<26} {:<18} {:>+7.2}% {:>9} {:>+6.2} ({:>5}) {:>9}",
             t.team,
             t.method,
             t.against,
             100.0 * t.expected_change,
             p(t.expected_p),
             100.0 * t.rd_change,
-            100.0 * t.rd_relative,
+            t.rd_relative
+                .map_or("n/a".into(), |r| format!("{:+.0}%", 100.0 * r)),
             p(t.rd_p)
         );
     }
-    printer.result(
-        "compare",
-        &Compared {
-            policy: &loaded.id,
-            config: &config,
-            summary: &summary,
-            paired: &paired,
-            rows: &rows,
-        },
-        &human,
-    )
 }
 
 fn fjsp(

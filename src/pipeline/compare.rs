@@ -119,8 +119,9 @@ pub struct Paired {
     /// RD(method) − RD(reference), each realization's relative deviation from its own plan's
     /// planned makespan.
     pub rd_change: f64,
-    /// `rd_change` over the reference's RD (−0.10: 10% below).
-    pub rd_relative: f64,
+    /// `rd_change` over the reference's RD (−0.10: 10% below); none when the reference's RD
+    /// is 0 (crisp durations).
+    pub rd_relative: Option<f64>,
     /// Two-sided p-value of the paired t-test on the relative deviations.
     pub rd_p: f64,
 }
@@ -194,7 +195,7 @@ fn paired_tests(samples: &[Sample], pairs: &[(String, String)]) -> Vec<Paired> {
                 expected_change: (mean(&ca) - mean(&cb)) / mean(&cb),
                 expected_p: paired_p(&ca, &cb),
                 rd_change: mean(&ra) - rd_against,
-                rd_relative: (mean(&ra) - rd_against) / rd_against,
+                rd_relative: (rd_against != 0.0).then(|| (mean(&ra) - rd_against) / rd_against),
                 rd_p: paired_p(&ra, &rb),
             });
         }
@@ -617,6 +618,7 @@ mod tests {
         let rd_ga = (mean_c - 95.0) / 95.0;
         let rd_policy = (0.95 * mean_c - 90.0) / 90.0;
         assert!((t.rd_change - (rd_policy - rd_ga)).abs() < 1e-9);
-        assert!((t.rd_relative - (rd_policy - rd_ga) / rd_ga).abs() < 1e-9);
+        let relative = t.rd_relative.unwrap();
+        assert!((relative - (rd_policy - rd_ga) / rd_ga).abs() < 1e-9);
     }
 }

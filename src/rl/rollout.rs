@@ -5,7 +5,9 @@
 //! smaller problems leave it as they finish.
 //!
 //! Used for PPO rollouts (sampling, transitions recorded), greedy and best-of-K planning, and
-//! online execution against realized durations.
+//! online execution against realized durations. A decision is scored by burn's network or by
+//! its host copy ([`Net`]); [`plan_until`] stops each episode once it only offers pairs
+//! starting after a horizon.
 
 use burn::prelude::*;
 use rand::Rng;
@@ -81,7 +83,7 @@ pub struct Finished {
 /// A decision's log-probabilities: the batch's [B, N·M] grid, padded to its largest problem,
 /// or each state's own n·m row.
 enum Rows {
-    Padded(Vec<f32>),
+    Padded { lp: Vec<f32>, n: usize, m: usize },
     Each(Vec<Vec<f32>>),
 }
 
@@ -293,7 +295,7 @@ fn drive<'e, R: Rng>(
         }
         // Each active state's n·m log-probabilities over its own executors (row r of a padded
         // batch is re-laid below), and the critic's values when recording.
-        let (log_probs, values, [n, m]) = match net {
+        let (log_probs, values) = match net {
             Net::Host(host) => {
                 if record.is_some() {
                     return Err(RlError::Invalid(
@@ -303,7 +305,7 @@ fn drive<'e, R: Rng>(
                 let items: Vec<(&ProblemFeatures, &Obs)> =
                     active.iter().map(|&j| (envs[j].f, &obs[j])).collect();
                 let rows = host.log_probs(&items)?;
-                (Rows::Each(rows), vec![0.0; active.len()], [0, 0])
+                (Rows::Each(rows), vec![0.0; active.len()])
             }
             Net::Burn(policy) => {
                 let first = envs[active[0]].f;
@@ -323,7 +325,7 @@ fn drive<'e, R: Rng>(
                 } else {
                     (read(policy.log_probs(&g))?, vec![0.0; active.len()])
                 };
-                (Rows::Padded(lp), values, [n, m])
+                (Rows::Padded { lp, n, m }, values)
             }
         };
         for (r, &j) in active.iter().enumerate() {
@@ -332,7 +334,7 @@ fn drive<'e, R: Rng>(
             // re-laid; an unpadded one already is).
             let own: &[f32] = match &log_probs {
                 Rows::Each(rows) => &rows[r],
-                Rows::Padded(lp) => {
+                &Rows::Padded { ref lp, n, m } => {
                     let row = &lp[r * n * m..(r + 1) * n * m];
                     if f.m == m {
                         &row[..f.n * f.m]
