@@ -465,6 +465,11 @@ impl HostPolicy {
     /// own executors, [`MASKED`] − log Σ at infeasible pairs), as [`Policy::log_probs`] gives
     /// them; the states in parallel.
     pub fn log_probs(&self, states: &[(&ProblemFeatures, &Obs)]) -> Result<Vec<Vec<f32>>, RlError> {
+        if states.is_empty() {
+            return Err(RlError::Invalid(
+                "an empty batch has no state to score".into(),
+            ));
+        }
         for (j, (f, o)) in states.iter().enumerate() {
             if o.mask.len() != f.n * f.m || o.task.len() != f.n * f.ft() || o.exec.len() != f.m * FE
             {
@@ -781,6 +786,25 @@ mod tests {
         let mut far = [-100.0f32, 100.0];
         tanh(&mut far);
         assert_eq!(far, [-1.0, 1.0]);
+    }
+
+    #[test]
+    fn a_batch_of_different_problems_scores_each_state_as_alone() {
+        // The 15×15 mesh beside mk01 (27 subtasks and 10 executors beside 55 and 6), and an
+        // empty batch refused.
+        let device = Device::flex();
+        device.seed(4);
+        let host = HostPolicy::of(&PolicyConfig::new().init(&device)).unwrap();
+        let (_, mesh) = testutil::rebar_problem(15, "3W+1P+6T");
+        let text = testutil::brandimarte(1).unwrap();
+        let shop = Problem::new(&parse_fjs("mk01", &text).unwrap()).unwrap();
+        let (fm, fs) = (ProblemFeatures::new(&mesh), ProblemFeatures::new(&shop));
+        let (om, os) = (&states(&mesh, &fm, 5)[2], &states(&shop, &fs, 7)[3]);
+        let both = host.log_probs(&[(&fm, om), (&fs, os)]).unwrap();
+        assert_eq!(both[0], host.log_probs(&[(&fm, om)]).unwrap()[0]);
+        assert_eq!(both[1], host.log_probs(&[(&fs, os)]).unwrap()[0]);
+        let err = host.log_probs(&[]).unwrap_err().to_string();
+        assert!(err.contains("empty batch"), "{err}");
     }
 
     #[test]
