@@ -61,10 +61,9 @@ impl Structure {
     /// Uploads a problem's static graph to `device`.
     pub fn new(f: &ProblemFeatures, device: &Device) -> Structure {
         let (n, m) = (f.n, f.m);
-        let lists = neighbour_lists(&f.prec, n);
-        let k = degree(&lists);
+        let k = degree(&f.neighbours);
         let prec = if sparse(k, n) {
-            let (local, bias, keep) = slots(&lists, k, 0);
+            let (local, bias, keep) = slots(&f.neighbours, k, 0);
             StructurePrec::Sparse {
                 local,
                 bias: Tensor::from_data(TensorData::new(bias, [1, n, k, 1]), device),
@@ -88,25 +87,18 @@ fn sparse(k: usize, n: usize) -> bool {
     3 * k <= n
 }
 
-/// Each node's neighbours in a symmetric n × n adjacency, ascending.
-fn neighbour_lists(adj: &[bool], n: usize) -> Vec<Vec<usize>> {
-    (0..n)
-        .map(|i| (0..n).filter(|&l| adj[i * n + l]).collect())
-        .collect()
-}
-
 /// Slots per node: the largest degree, at least 1.
-fn degree(lists: &[Vec<usize>]) -> usize {
+fn degree(lists: &[Vec<u32>]) -> usize {
     lists.iter().map(Vec::len).max().unwrap_or(0).max(1)
 }
 
 /// `k` slots per node: source rows (offset by `base`; a padding slot points at the node
 /// itself), biases and keep factors.
-fn slots(lists: &[Vec<usize>], k: usize, base: usize) -> (Vec<i64>, Vec<f32>, Vec<f32>) {
+fn slots(lists: &[Vec<u32>], k: usize, base: usize) -> (Vec<i64>, Vec<f32>, Vec<f32>) {
     let (mut index, mut bias, mut keep) = (vec![], vec![], vec![]);
     for (i, list) in lists.iter().enumerate() {
         for slot in 0..k {
-            let (row, real) = list.get(slot).map_or((i, false), |&l| (l, true));
+            let (row, real) = list.get(slot).map_or((i, false), |&l| (l as usize, true));
             index.push((base + row) as i64);
             bias.push(if real { 0.0 } else { MASKED });
             keep.push(f32::from(u8::from(real)));
@@ -214,10 +206,10 @@ pub fn graph_mixed(items: &[(&ProblemFeatures, &Obs)], device: &Device) -> Resul
     let n = items.iter().map(|(f, _)| f.n).max().unwrap_or(0);
     let m = items.iter().map(|(f, _)| f.m).max().unwrap_or(0);
     let b = items.len();
-    let lists: Vec<Vec<Vec<usize>>> = items
+    let lists: Vec<Vec<Vec<u32>>> = items
         .iter()
         .map(|(f, _)| {
-            let mut l = neighbour_lists(&f.prec, f.n);
+            let mut l = f.neighbours.clone();
             l.resize(n, Vec::new()); // padded nodes: no neighbours
             l
         })
@@ -278,7 +270,7 @@ pub fn graph_mixed(items: &[(&ProblemFeatures, &Obs)], device: &Device) -> Resul
 
 /// A state's feasibility edges, n × m: the problem's (borrowed), or with `prune` a scheduled
 /// subtask's only to its own executor.
-fn pruned<'f>(f: &'f ProblemFeatures, o: &Obs) -> Cow<'f, [bool]> {
+pub(super) fn pruned<'f>(f: &'f ProblemFeatures, o: &Obs) -> Cow<'f, [bool]> {
     if !f.inputs.prune {
         return Cow::Borrowed(&f.cap);
     }

@@ -20,8 +20,8 @@ use burn::nn::Linear;
 use burn::prelude::*;
 use rayon::prelude::*;
 
-use super::batch::pool_weights;
-use super::features::{Obs, Pool, ProblemFeatures, FD, FE, FP, UNASSIGNED};
+use super::batch::{pool_weights, pruned};
+use super::features::{Obs, Pool, ProblemFeatures, FD, FE, FP};
 use super::model::{Policy, MASKED};
 use super::RlError;
 
@@ -147,10 +147,11 @@ impl Dense {
     }
 }
 
-/// Edge lists of one relation: `edges[start[i]..start[i + 1]]` are destination i's sources.
+/// Edge lists of one relation built per state: `edges[start[i]..start[i + 1]]` are
+/// destination i's sources.
 struct Lists {
     start: Vec<usize>,
-    edges: Vec<usize>,
+    edges: Vec<u32>,
 }
 
 impl Lists {
@@ -159,13 +160,17 @@ impl Lists {
         let mut edges = Vec::new();
         start.push(0);
         for i in 0..dst {
-            edges.extend((0..src).filter(|&j| has(i, j)));
+            edges.extend((0..src as u32).filter(|&j| has(i, j as usize)));
             start.push(edges.len());
         }
         Lists { start, edges }
     }
 
-    fn sources(&self, i: usize) -> &[usize] {
+    fn rows(&self) -> usize {
+        self.start.len() - 1
+    }
+
+    fn sources(&self, i: usize) -> &[u32] {
         &self.edges[self.start[i]..self.start[i + 1]]
     }
 }
@@ -194,12 +199,13 @@ impl<'a> Cols<'a> {
 }
 
 /// One relation's attention (see `model::Relation`), from projections already made: writes,
-/// for every destination row, the heads' weighted means of its sources' values into `mixed`
+/// for each of `rows` destinations, the heads' weighted means of its `sources` values into `mixed`
 /// (rows × `mixed_stride`, at column `mixed_off`); a destination with no source gets zeros,
 /// so the fuse map gives it its bias alone, as in burn.
 #[allow(clippy::too_many_arguments)]
-fn attend(
-    lists: &Lists,
+fn attend<'s>(
+    rows: usize,
+    sources: impl Fn(usize) -> &'s [u32],
     s_dst: Cols<'_>,
     s_src: Cols<'_>,
     values: Cols<'_>,
@@ -211,8 +217,8 @@ fn attend(
     mixed_off: usize,
 ) {
     let dh = d / heads;
-    for i in 0..lists.start.len() - 1 {
-        let nb = lists.sources(i);
+    for i in 0..rows {
+        let nb = sources(i);
         let row = &mut mixed[i * mixed_stride + mixed_off..i * mixed_stride + mixed_off + d];
         row.fill(0.0);
         if nb.is_empty() {
@@ -222,7 +228,7 @@ fn attend(
             let sd = s_dst.get(i, head);
             weights.clear();
             weights.extend(nb.iter().map(|&j| {
-                let x = sd + s_src.get(j, head);
+                let x = sd + s_src.get(j as usize, head);
                 if x >= 0.0 {
                     x
                 } else {
@@ -238,7 +244,7 @@ fn attend(
             let out = &mut row[head * dh..(head + 1) * dh];
             for (&j, &w) in nb.iter().zip(weights.iter()) {
                 let a = w / sum;
-                for (o, &x) in out.iter_mut().zip(values.slice(j, head * dh, dh)) {
+                for (o, &x) in out.iter_mut().zip(values.slice(j as usize, head * dh, dh)) {
                     *o += a * x;
                 }
             }
@@ -317,7 +323,7 @@ impl Round {
         &self,
         t: &[f32],
         e: &[f32],
-        prec: &Lists,
+        prec: &[Vec<u32>],
         cap: &Lists,
         cap_t: &Lists,
         sc: &mut Scratch,
@@ -346,7 +352,8 @@ impl Round {
         sc.mixed_e.resize(m * d, 0.0);
         let w = &mut sc.weights;
         attend(
-            prec,
+            n,
+            |i| &prec[i][..],
             tc(p_dst),
             tc(p_src),
             tc(p_val),
@@ -358,7 +365,8 @@ impl Round {
             0,
         );
         attend(
-            cap,
+            cap.rows(),
+            |i| cap.sources(i),
             tc(te_dst),
             ec(te_src),
             ec(te_val),
@@ -370,7 +378,8 @@ impl Round {
             d,
         );
         attend(
-            cap_t,
+            cap_t.rows(),
+            |k| cap_t.sources(k),
             ec(et_dst),
             tc(et_src),
             tc(et_val),
@@ -504,27 +513,15 @@ impl HostPolicy {
     fn state(&self, f: &ProblemFeatures, o: &Obs, sc: &mut Scratch) -> Vec<f32> {
         let (n, m) = (f.n, f.m);
         let d = self.task_in.d_out;
-        let prec = Lists {
-            start: std::iter::once(0)
-                .chain(f.neighbours.iter().scan(0, |end, l| {
-                    *end += l.len();
-                    Some(*end)
-                }))
-                .collect(),
-            edges: f.neighbours.iter().flatten().map(|&j| j as usize).collect(),
-        };
-        let edge = |i: usize, k: usize| {
-            f.cap[i * m + k]
-                && (!f.inputs.prune || o.assigned[i] == UNASSIGNED || o.assigned[i] as usize == k)
-        };
-        let cap = Lists::build(n, edge, m);
-        let cap_t = Lists::build(m, |k, i| edge(i, k), n);
+        let edges = pruned(f, o);
+        let cap = Lists::build(n, |i, k| edges[i * m + k], m);
+        let cap_t = Lists::build(m, |k, i| edges[i * m + k], n);
         let (mut t, mut e) = (std::mem::take(&mut sc.t), std::mem::take(&mut sc.e));
         let (mut t2, mut e2) = (std::mem::take(&mut sc.t2), std::mem::take(&mut sc.e2));
         self.task_in.apply(&o.task, &mut t);
         self.exec_in.apply(&o.exec, &mut e);
         for r in &self.rounds {
-            r.forward(&t, &e, &prec, &cap, &cap_t, sc, &mut t2, &mut e2);
+            r.forward(&t, &e, &f.neighbours, &cap, &cap_t, sc, &mut t2, &mut e2);
             std::mem::swap(&mut t, &mut t2);
             std::mem::swap(&mut e, &mut e2);
         }
