@@ -447,6 +447,62 @@ fn compare_reports_every_method_for_every_team() {
 }
 
 #[test]
+fn tune_scores_policies_of_different_trainings_on_one_validation_set() {
+    let dir = Dir::new();
+    trained(&dir);
+    let first = std::fs::read_to_string(dir.join("models/policies/latest")).unwrap();
+    dir.write(
+        "other.toml",
+        TINY_PIPELINE
+            .replace("seed = 5", "seed = 6")
+            .replace("validation = 2", "validation = 3"),
+    );
+    dir.run(&["train", "--pipeline", "other.toml"]).ok();
+    let second = std::fs::read_to_string(dir.join("models/policies/latest")).unwrap();
+    assert_ne!(first, second);
+    let tune = |policy: &str, of: Option<&str>| {
+        let mut args = vec![
+            "--json",
+            "compare",
+            "--policy",
+            policy.trim(),
+            "--tune",
+            "1",
+            "--samples",
+            "2",
+        ];
+        if let Some(of) = of {
+            args.extend(["--validation-of", of.trim()]);
+        }
+        dir.run(&args).json_data()
+    };
+    let own = tune(&first, None);
+    let common = tune(&first, Some(&second));
+    assert_eq!(common["validation_of"], second.trim(), "{common}");
+    assert!(own["validation_of"].is_null(), "{own}");
+    // The second training's own set, scored by the first policy: other problems (another
+    // seed, three of them), so other scores.
+    assert_ne!(own["rows"], common["rows"], "{own} {common}");
+    // Naming the policy's own training gives its own set.
+    assert_eq!(tune(&first, Some(&first))["rows"], own["rows"]);
+    for r in own["rows"].as_array().unwrap() {
+        // Rebar plans are scored by execution, so each row has the plans' RD.
+        let rd = r["rd"].as_f64().unwrap();
+        assert!(rd.is_finite() && rd > -1.0, "{r}");
+    }
+    let err = dir
+        .run(&[
+            "compare",
+            "--tune",
+            "1",
+            "--validation-of",
+            "0000000000000000",
+        ])
+        .user_error();
+    assert!(err.contains("0000000000000000"), "{err}");
+}
+
+#[test]
 fn a_rebar_policy_refuses_a_job_shop() {
     let dir = Dir::new();
     trained(&dir);

@@ -68,6 +68,10 @@ pub struct CompareArgs {
     /// count (more of the same seeded stream; its first ones are training's).
     #[arg(long, value_name = "N")]
     pub validation: Option<usize>,
+    /// With --tune: the validation set of this policy's training distribution instead of the
+    /// tuned policy's own (to score policies of different trainings on one common set).
+    #[arg(long, value_name = "POLICY", requires = "tune")]
+    pub validation_of: Option<String>,
 }
 
 impl CompareArgs {
@@ -90,6 +94,7 @@ impl CompareArgs {
             temperature: self.temperature,
             judge: self.judge,
             validation: self.validation,
+            validation_of: self.validation_of.clone(),
         })
     }
 }
@@ -263,8 +268,12 @@ fn tune(
     device: &Device,
 ) -> anyhow::Result<()> {
     let rows = stage::tune_temperature(store, loaded, cfg, temperatures, device)?;
+    let set = match &cfg.validation_of {
+        Some(of) => format!("the validation set of policies/{of}'s training"),
+        None => "its validation set".to_string(),
+    };
     let mut human = format!(
-        "policies/{} on its validation set: mean makespan (E[C] where durations are uncertain) / best rule\n",
+        "policies/{} on {set}: mean makespan (E[C] where durations are uncertain) / best rule, and mean RD of the plans\n",
         loaded.id
     );
     for r in &rows {
@@ -272,12 +281,15 @@ fn tune(
             None => "greedy".to_string(),
             Some(t) => format!("best of {} at temperature {t}", cfg.samples),
         };
-        let _ = writeln!(human, "  {what:<34} {:.4}", r.ratio_to_best_rule);
+        let rd =
+            r.rd.map_or(String::new(), |rd| format!("  RD {:.2}%", 100.0 * rd));
+        let _ = writeln!(human, "  {what:<34} {:.4}{rd}", r.ratio_to_best_rule);
     }
     printer.result(
         "compare",
         &Tuned {
             policy: &loaded.id,
+            validation_of: cfg.validation_of.as_deref(),
             samples: cfg.samples,
             rows: &rows,
         },
@@ -289,6 +301,8 @@ fn tune(
 #[derive(serde::Serialize)]
 struct Tuned<'a> {
     policy: &'a str,
+    /// The policy whose validation stream drew the problems (none: the policy's own).
+    validation_of: Option<&'a str>,
     samples: usize,
     rows: &'a [stage::TemperatureRow],
 }

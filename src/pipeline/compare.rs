@@ -57,6 +57,10 @@ pub struct CompareConfig {
     pub judge: usize,
     /// With --tune: validation problems (default: the policy's own count).
     pub validation: Option<usize>,
+    /// With --tune: the policy whose training distribution and validation stream draw the
+    /// problems (default: the tuned policy's own), so that policies trained on different
+    /// distributions or seeds are scored on one common set.
+    pub validation_of: Option<String>,
 }
 
 /// One method on one case.
@@ -423,6 +427,9 @@ pub struct TemperatureRow {
     pub ratio_to_best_rule: f64,
     /// Mean plan makespan.
     pub makespan: f64,
+    /// Mean relative deviation (E[C] − planned) / planned of the plans (none: no problem is
+    /// scored by execution).
+    pub rd: Option<f64>,
 }
 
 /// The greedy plan and the best of `settings.samples` (judged under `settings.judge` draws of
@@ -438,29 +445,32 @@ pub fn tune_temperature(
     device: &Device,
 ) -> anyhow::Result<Vec<TemperatureRow>> {
     let (samples, seed, judge) = (settings.samples, settings.seed, settings.judge);
-    let version = store.resolve(train::KIND, &loaded.id, "hrc train")?;
-    let path = version.dir.join(train::CONFIG_FILE);
-    let text =
-        std::fs::read_to_string(&path).with_context(|| format!("reading {}", path.display()))?;
-    let mut cfg: TrainConfig = serde_json::from_str(&text)
-        .with_context(|| format!("{}: not a [train] section", path.display()))?;
-    // More problems of the same stream: the first `cfg.validation` are training's own.
-    if let Some(n) = settings.validation {
-        cfg.validation = n;
-    }
+    let mut cfg = train_config(store, &loaded.id)?;
+    // The problems (and the svtnn and executors that time them) come from the reference's
+    // training distribution and validation stream; the features from the tuned policy's own
+    // inputs, which it was trained on.
+    let reference = settings.validation_of.as_deref().unwrap_or(&loaded.id);
+    let version = store.resolve(train::KIND, reference, "hrc train")?;
+    let of = train_config(store, &version.manifest.id)?;
+    cfg.instances = of.instances;
+    cfg.seed = of.seed;
+    // More problems of the same stream: the first `of.validation` are its training's own.
+    cfg.validation = settings.validation.unwrap_or(of.validation);
     if cfg.validation == 0 {
         bail!(
-            "policies/{} was trained with validation = 0: it has no validation set to tune on",
-            loaded.id
+            "policies/{} was trained with validation = 0: it has no validation set to tune on \
+             (pass --validation N)",
+            version.manifest.id
         );
     }
-    let table = match &loaded.meta.svtnn {
+    let table = match &train::load(store, &version.manifest.id, device)?.meta.svtnn {
         Some(id) => train::duration_table(store, id)?.0,
         None => DurationTable::new(),
     };
     let executors: ExecutorConfig = match version.manifest.config.get("executors") {
-        Some(v) => serde_json::from_value(v.clone())
-            .with_context(|| format!("policies/{}: the manifest's executors", loaded.id))?,
+        Some(v) => serde_json::from_value(v.clone()).with_context(|| {
+            format!("policies/{}: the manifest's executors", version.manifest.id)
+        })?,
         None => ExecutorConfig::default(),
     };
     let sampler = Sampler {
@@ -475,8 +485,9 @@ pub fn tune_temperature(
         let v = validate_decode(loaded, &set, decode, device)?;
         Ok(TemperatureRow {
             temperature,
-            ratio_to_best_rule: v.ratio_to_best_rule,
-            makespan: v.policy_makespan,
+            ratio_to_best_rule: v.validation.ratio_to_best_rule,
+            makespan: v.validation.policy_makespan,
+            rd: v.rd,
         })
     };
     let mut rows = vec![row(None, Decode::Greedy)?];
@@ -487,6 +498,16 @@ pub fn tune_temperature(
         )?);
     }
     Ok(rows)
+}
+
+/// The `[train]` section policy `id` was trained with.
+fn train_config(store: &Store, id: &str) -> anyhow::Result<TrainConfig> {
+    let version = store.resolve(train::KIND, id, "hrc train")?;
+    let path = version.dir.join(train::CONFIG_FILE);
+    let text =
+        std::fs::read_to_string(&path).with_context(|| format!("reading {}", path.display()))?;
+    serde_json::from_str(&text)
+        .with_context(|| format!("{}: not a [train] section", path.display()))
 }
 
 /// Greedy and best-of-`samples` gaps of the policy on `mk01.fjs` … `mk10.fjs` in `dir`.

@@ -187,21 +187,40 @@ pub fn validate_decode(
     set: &ValidationSet,
     decode: Decode,
     device: &Device,
-) -> Result<Validation, RlError> {
+) -> Result<DecodeValidation, RlError> {
     let (mut ratio, mut pm, mut bm) = (0.0, 0.0, 0.0);
+    let (mut rd, mut scored) = (0.0, 0usize);
     for (q, (p, &best)) in set.problems().iter().zip(set.best_rule()).enumerate() {
         trained.check(p)?;
-        let mk = set.score(q, &trained.plan(p, decode, device)?);
+        let plan = trained.plan(p, decode, device)?;
+        let mk = set.score(q, &plan);
         ratio += mk / best;
         pm += mk;
         bm += best;
+        if let Some(r) = set.rd(q, &plan, mk) {
+            rd += r;
+            scored += 1;
+        }
     }
     let n = set.problems().len().max(1) as f64;
-    Ok(Validation {
-        ratio_to_best_rule: ratio / n,
-        policy_makespan: pm / n,
-        best_rule_makespan: bm / n,
+    Ok(DecodeValidation {
+        validation: Validation {
+            ratio_to_best_rule: ratio / n,
+            policy_makespan: pm / n,
+            best_rule_makespan: bm / n,
+        },
+        rd: (scored > 0).then(|| rd / scored as f64),
     })
+}
+
+/// A decoding scored on a validation set.
+#[derive(Clone, Debug)]
+pub struct DecodeValidation {
+    /// Makespans (E[C] where plans are scored by execution) against the best rule's.
+    pub validation: Validation,
+    /// Mean relative deviation (E[C] − planned) / planned of the plans over the problems
+    /// scored by execution (none if no problem is).
+    pub rd: Option<f64>,
 }
 
 /// Online execution: for each realization (task-major base durations), the greedy policy

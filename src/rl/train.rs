@@ -167,6 +167,13 @@ impl ValidationSet {
             false => executed_makespan(&self.problems[q], plan, &self.draws[q]),
         }
     }
+
+    /// The relative deviation (E[C] − planned) / planned of `plan` for problem `q`, given its
+    /// `score`, as `hrc compare` reports it; none where the problem is scored as planned.
+    pub fn rd(&self, q: usize, plan: &Plan, score: f64) -> Option<f64> {
+        let planned = plan.makespan();
+        (!self.draws[q].is_empty() && planned > 0.0).then(|| (score - planned) / planned)
+    }
 }
 
 /// The fixed validation instances of a config: drawn from its training distribution with a
