@@ -378,6 +378,10 @@ envs = 8
 lambda = 0.5
 seed = 2026
 warm_start = true
+
+# Training meshes of both task models: Table 1's and one split into batches.
+[train.instances]
+batches = [1, 3]
 ",
     );
     out
