@@ -503,6 +503,73 @@ fn tune_scores_policies_of_different_trainings_on_one_validation_set() {
 }
 
 #[test]
+fn compare_pairs_a_second_policy_with_the_first_on_the_same_cases() {
+    let dir = Dir::new();
+    trained(&dir);
+    let first = std::fs::read_to_string(dir.join("models/policies/latest")).unwrap();
+    dir.write("other.toml", TINY_PIPELINE.replace("seed = 5", "seed = 6"));
+    dir.run(&["train", "--pipeline", "other.toml"]).ok();
+    let second = std::fs::read_to_string(dir.join("models/policies/latest")).unwrap();
+    let compare = |against: &str| {
+        dir.run(&[
+            "--json",
+            "compare",
+            "--pipeline",
+            "p.toml",
+            "--policy",
+            first.trim(),
+            "--against",
+            against.trim(),
+            "--teams",
+            "2W+1P+2T",
+            "--cases",
+            "2",
+            "--realizations",
+            "10",
+            "--samples",
+            "2",
+            "--ga-budget",
+            "300",
+        ])
+        .json_data()
+    };
+    let pair = |data: &serde_json::Value, method: &str, against: &str| {
+        data["paired"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .find(|t| t["method"] == method && t["against"] == against)
+            .unwrap_or_else(|| panic!("no {method} against {against}: {data}"))
+            .clone()
+    };
+    let data = compare(&second);
+    let methods: Vec<&str> = data["summary"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|s| s["method"].as_str().unwrap())
+        .collect();
+    assert!(methods.contains(&"other policy greedy"), "{methods:?}");
+    assert!(methods.contains(&"other policy best of 2"), "{methods:?}");
+    for (m, a) in [
+        ("policy greedy", "other policy greedy"),
+        ("policy best of 2", "other policy best of 2"),
+    ] {
+        let t = pair(&data, m, a);
+        assert_eq!(t["n"], 20, "{t}");
+    }
+    // Against itself, every pair is the same plan under the same realizations.
+    let same = compare(&first);
+    let t = pair(&same, "policy greedy", "other policy greedy");
+    assert_eq!(t["expected_change"], 0.0, "{t}");
+    assert_eq!(t["expected_p"], 1.0, "{t}");
+    // --against plans held-out cases only.
+    let run = dir.run(&["compare", "--tune", "1", "--against", second.trim()]);
+    assert_eq!(run.code(), 2, "a usage error");
+    assert!(run.stderr().contains("--against"), "{}", run.stderr());
+}
+
+#[test]
 fn a_rebar_policy_refuses_a_job_shop() {
     let dir = Dir::new();
     trained(&dir);

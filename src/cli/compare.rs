@@ -72,6 +72,10 @@ pub struct CompareArgs {
     /// tuned policy's own (to score policies of different trainings on one common set).
     #[arg(long, value_name = "POLICY", requires = "tune")]
     pub validation_of: Option<String>,
+    /// Also this policy's greedy and best-of --samples plans on the same cases, each paired
+    /// with --policy's (a training change, such as λ or the seed, measured on held-out cases).
+    #[arg(long, value_name = "POLICY", conflicts_with_all = ["tune", "fjsp"])]
+    pub against: Option<String>,
 }
 
 impl CompareArgs {
@@ -95,6 +99,7 @@ impl CompareArgs {
             judge: self.judge,
             validation: self.validation,
             validation_of: self.validation_of.clone(),
+            against: self.against.clone(),
         })
     }
 }
@@ -120,11 +125,15 @@ pub fn compare(
         "compare",
         &format!("{} teams x {} cases", config.teams.len(), config.cases),
     );
+    let other = match &args.against {
+        Some(id) => Some(train::load(store, id, device)?),
+        None => None,
+    };
     let stage::Compared {
         rows,
         summary,
         paired,
-    } = stage::rebar(&pipeline, &table, &loaded, &config, device)?;
+    } = stage::rebar(&pipeline, &table, &loaded, other.as_ref(), &config, device)?;
     spinner.finish_and_clear();
     let mut human = format!(
         "policies/{} vs baselines on {}x{} meshes, {} realizations per plan (means over {} cases)\n",
@@ -134,6 +143,9 @@ pub fn compare(
         config.realizations,
         config.cases
     );
+    if let Some(o) = &other {
+        let _ = writeln!(human, "  {}: policies/{}", stage::OTHER, o.id);
+    }
     let _ = writeln!(
         human,
         "  {:<12} {:<26} {:>10} {:>10} {:>8} {:>8}",
@@ -173,7 +185,7 @@ fn paired_table(human: &mut String, paired: &[stage::Paired]) {
     );
     let _ = writeln!(
         human,
-        "  {:<12} {:<26} {:<18} {:>8} {:>9} {:>12} {:>9}",
+        "  {:<12} {:<26} {:<24} {:>8} {:>9} {:>12} {:>9}",
         "team", "method", "against", "E[C]", "p", "RD (rel.)", "p"
     );
     // A p-value below f64's resolution of 1 − CDF prints as a bound, not as 0.
@@ -187,7 +199,7 @@ fn paired_table(human: &mut String, paired: &[stage::Paired]) {
     for t in paired {
         let _ = writeln!(
             human,
-            "  {:<12} {:<26} {:<18} {:>+7.2}% {:>9} {:>+6.2} ({:>5}) {:>9}",
+            "  {:<12} {:<26} {:<24} {:>+7.2}% {:>9} {:>+6.2} ({:>5}) {:>9}",
             t.team,
             t.method,
             t.against,

@@ -61,6 +61,9 @@ pub struct CompareConfig {
     /// problems (default: the tuned policy's own), so that policies trained on different
     /// distributions or seeds are scored on one common set.
     pub validation_of: Option<String>,
+    /// Another policy planned beside this one (greedy and best of K), each paired with this
+    /// one's: a training change measured on the same held-out cases.
+    pub against: Option<String>,
 }
 
 /// One method on one case.
@@ -139,10 +142,14 @@ struct Sample {
     makespans: Vec<f64>,
 }
 
+/// The method names of the other policy's plans (`CompareConfig::against`).
+pub const OTHER: &str = "other policy";
+
 /// The pairs `hrc compare` tests, (method, reference) by family name: the targets of the
 /// learned scheduler (greedy against the best rule; the sampled plans against the GA;
-/// online dispatch against the policy's own best fixed plan and against the GA).
-fn pairs(samples: usize, judged: bool) -> Vec<(String, String)> {
+/// online dispatch against the policy's own best fixed plan and against the GA), and with
+/// `other`, the policy's greedy and best-of-K plans against the other policy's.
+fn pairs(samples: usize, judged: bool, other: bool) -> Vec<(String, String)> {
     let best = format!("policy best of {samples}");
     let mut out = vec![
         ("policy greedy".to_string(), "best rule".to_string()),
@@ -151,8 +158,12 @@ fn pairs(samples: usize, judged: bool) -> Vec<(String, String)> {
     if judged {
         out.push((format!("{best} by E[C]"), "ga".to_string()));
     }
-    out.push(("policy online".to_string(), best));
+    out.push(("policy online".to_string(), best.clone()));
     out.push(("policy online".to_string(), "ga".to_string()));
+    if other {
+        out.push(("policy greedy".to_string(), format!("{OTHER} greedy")));
+        out.push((best, format!("{OTHER} best of {samples}")));
+    }
     out
 }
 
@@ -218,11 +229,13 @@ pub struct Compared {
     pub paired: Vec<Paired>,
 }
 
-/// Runs the comparison on held-out cases of `pipeline`'s mesh.
+/// Runs the comparison on held-out cases of `pipeline`'s mesh; `other` (the policy
+/// `cfg.against` names) plans each case beside `loaded`.
 pub fn rebar(
     pipeline: &Pipeline,
     table: &DurationTable,
     loaded: &TrainedPolicy,
+    other: Option<&TrainedPolicy>,
     cfg: &CompareConfig,
     device: &Device,
 ) -> anyhow::Result<Compared> {
@@ -256,6 +269,9 @@ pub fn rebar(
             )?;
             let p = Problem::new(&inst)?;
             loaded.check(&p)?;
+            if let Some(o) = other {
+                o.check(&p)?;
+            }
             let mc = McConfig {
                 realizations: cfg.realizations,
                 seed: cfg.seed.wrapping_add(case as u64),
@@ -321,6 +337,18 @@ pub fn rebar(
                     c,
                 );
             }
+            if let Some(o) = other {
+                let plan = o.plan(&p, Decode::Greedy, device)?;
+                let (planned, c) = fixed(&plan)?;
+                push(format!("{OTHER} greedy"), planned, c);
+                let plan = o.plan(
+                    &p,
+                    Decode::best_of(cfg.samples, cfg.seed).at(cfg.temperature),
+                    device,
+                )?;
+                let (planned, c) = fixed(&plan)?;
+                push(format!("{OTHER} best of {}", cfg.samples), planned, c);
+            }
             let draws: Vec<Vec<f64>> = (0..cfg.realizations)
                 .map(|i| {
                     let mut d = ChaCha8Rng::seed_from_u64(mc.seed);
@@ -335,7 +363,10 @@ pub fn rebar(
         }
     }
     let summary = summarize_rows(&rows);
-    let paired = paired_tests(&samples, &pairs(cfg.samples, cfg.judge > 0));
+    let paired = paired_tests(
+        &samples,
+        &pairs(cfg.samples, cfg.judge > 0, other.is_some()),
+    );
     Ok(Compared {
         rows,
         summary,
@@ -621,7 +652,7 @@ mod tests {
             // A rule row of case 0 only: the greedy pair has no reference there and is left out.
             sample(0, "policy greedy", 90.0, vec![100.0; 50]),
         ];
-        let tests = paired_tests(&samples, &pairs(16, false));
+        let tests = paired_tests(&samples, &pairs(16, false, false));
         assert_eq!(tests.len(), 1, "{tests:?}");
         let t = &tests[0];
         assert_eq!(
