@@ -494,7 +494,11 @@ pub fn tune_temperature(
             version.manifest.id
         );
     }
-    let table = match &train::load(store, &version.manifest.id, device)?.meta.svtnn {
+    let svtnn = match version.manifest.id == loaded.id {
+        true => loaded.meta.svtnn.clone(),
+        false => train::load(store, &version.manifest.id, device)?.meta.svtnn,
+    };
+    let table = match &svtnn {
         Some(id) => train::duration_table(store, id)?.0,
         None => DurationTable::new(),
     };
