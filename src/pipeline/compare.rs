@@ -312,24 +312,14 @@ pub fn rebar(
             let plan = ga::solve(&p, &ga_cfg).plan;
             let (planned, c) = fixed(&plan)?;
             push("ga".into(), planned, c);
+            let sampling = Decode::best_of(cfg.samples, cfg.seed).at(cfg.temperature);
             let greedy = loaded.plan(&p, Decode::Greedy, device)?;
             let (planned, c) = fixed(&greedy)?;
             push("policy greedy".into(), planned, c);
-            let sampled = loaded.plan(
-                &p,
-                Decode::best_of(cfg.samples, cfg.seed).at(cfg.temperature),
-                device,
-            )?;
-            let (planned, c) = fixed(&sampled)?;
+            let (planned, c) = fixed(&loaded.plan(&p, sampling, device)?)?;
             push(format!("policy best of {}", cfg.samples), planned, c);
             if cfg.judge > 0 {
-                let judged = loaded.plan(
-                    &p,
-                    Decode::best_of(cfg.samples, cfg.seed)
-                        .at(cfg.temperature)
-                        .judged(cfg.judge),
-                    device,
-                )?;
+                let judged = loaded.plan(&p, sampling.judged(cfg.judge), device)?;
                 let (planned, c) = fixed(&judged)?;
                 push(
                     format!("policy best of {} by E[C]", cfg.samples),
@@ -338,15 +328,9 @@ pub fn rebar(
                 );
             }
             if let Some(o) = other {
-                let plan = o.plan(&p, Decode::Greedy, device)?;
-                let (planned, c) = fixed(&plan)?;
+                let (planned, c) = fixed(&o.plan(&p, Decode::Greedy, device)?)?;
                 push(format!("{OTHER} greedy"), planned, c);
-                let plan = o.plan(
-                    &p,
-                    Decode::best_of(cfg.samples, cfg.seed).at(cfg.temperature),
-                    device,
-                )?;
-                let (planned, c) = fixed(&plan)?;
+                let (planned, c) = fixed(&o.plan(&p, sampling, device)?)?;
                 push(format!("{OTHER} best of {}", cfg.samples), planned, c);
             }
             let draws: Vec<Vec<f64>> = (0..cfg.realizations)
