@@ -558,6 +558,16 @@ fn compare_pairs_a_second_policy_with_the_first_on_the_same_cases() {
         let t = pair(&data, m, a);
         assert_eq!(t["n"], 20, "{t}");
     }
+    // Another training plans otherwise (seeded, so this holds run after run).
+    let changes: Vec<f64> = ["greedy", "best of 2"]
+        .iter()
+        .map(|m| {
+            pair(&data, &format!("policy {m}"), &format!("other policy {m}"))["expected_change"]
+                .as_f64()
+                .unwrap()
+        })
+        .collect();
+    assert!(changes.iter().any(|c| *c != 0.0), "{changes:?}");
     // Against itself, every pair is the same plan under the same realizations.
     let same = compare(&first);
     let t = pair(&same, "policy greedy", "other policy greedy");
