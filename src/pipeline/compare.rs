@@ -15,7 +15,7 @@ use rand_chacha::ChaCha8Rng;
 use serde::Serialize;
 
 use super::train;
-use crate::artifacts::Store;
+use crate::artifacts::{Store, Version};
 use crate::config::Pipeline;
 use crate::domain::Skill;
 use crate::rl::config::TrainConfig;
@@ -460,13 +460,13 @@ pub fn tune_temperature(
     device: &Device,
 ) -> anyhow::Result<Vec<TemperatureRow>> {
     let (samples, seed, judge) = (settings.samples, settings.seed, settings.judge);
-    let mut cfg = train_config(store, &loaded.id)?;
+    let mut cfg = train_config(&store.resolve(train::KIND, &loaded.id, "hrc train")?)?;
     // The problems (and the svtnn and executors that time them) come from the reference's
     // training distribution and validation stream; the features from the tuned policy's own
     // inputs, which it was trained on.
     let reference = settings.validation_of.as_deref().unwrap_or(&loaded.id);
     let version = store.resolve(train::KIND, reference, "hrc train")?;
-    let of = train_config(store, &version.manifest.id)?;
+    let of = train_config(&version)?;
     cfg.instances = of.instances;
     cfg.seed = of.seed;
     // More problems of the same stream: the first `of.validation` are its training's own.
@@ -519,9 +519,8 @@ pub fn tune_temperature(
     Ok(rows)
 }
 
-/// The `[train]` section policy `id` was trained with.
-fn train_config(store: &Store, id: &str) -> anyhow::Result<TrainConfig> {
-    let version = store.resolve(train::KIND, id, "hrc train")?;
+/// The `[train]` section a `policies` version was trained with.
+fn train_config(version: &Version) -> anyhow::Result<TrainConfig> {
     let path = version.dir.join(train::CONFIG_FILE);
     let text =
         std::fs::read_to_string(&path).with_context(|| format!("reading {}", path.display()))?;

@@ -23,7 +23,7 @@ use rayon::prelude::*;
 use super::batch::{pool_weights, pruned};
 use super::features::{Obs, Pool, ProblemFeatures, FD, FE, FP};
 use super::model::{Policy, MASKED};
-use super::RlError;
+use super::{read, RlError};
 
 /// One linear map `y = x W + b`, weights row-major [d_in, d_out] as burn stores them.
 #[derive(Clone, Debug)]
@@ -34,20 +34,14 @@ struct Dense {
     d_out: usize,
 }
 
-fn values<const D: usize>(t: Tensor<D>) -> Result<Vec<f32>, RlError> {
-    t.into_data()
-        .try_to_vec::<f32>()
-        .map_err(|e| RlError::Tensor(format!("{e:?}")))
-}
-
 impl Dense {
     /// The host copy of `l`.
     fn of(l: &Linear) -> Result<Dense, RlError> {
         let w = l.weight.val();
         let [d_in, d_out] = w.dims();
         Ok(Dense {
-            w: values(w)?,
-            b: l.bias.as_ref().map(|b| values(b.val())).transpose()?,
+            w: read(w)?,
+            b: l.bias.as_ref().map(|b| read(b.val())).transpose()?,
             d_in,
             d_out,
         })

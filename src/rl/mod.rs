@@ -4,7 +4,8 @@
 //! * [`features`] turns a problem and a simulator state into the graph the policy reads;
 //! * [`env`] is one episode: actions, the reward −ΔCmax − λ·ΔU, observations;
 //! * [`model`] is the burn network, [`batch`] stacks observations (of one problem or of
-//!   several, padded) into its tensors;
+//!   several, padded) into its tensors; [`host`] is its actor copied to plain Rust, which
+//!   inference on the CPU runs;
 //! * [`rollout`] runs the policy over a batch of episodes in lockstep, each on its own problem;
 //! * [`ppo`] is the update, [`train`] the loop with validation, checkpoints and logs;
 //! * [`instances`] draws training instances and duration realizations;
@@ -65,6 +66,13 @@ pub enum RlError {
     /// Settings or files that do not fit together.
     #[error("{0}")]
     Invalid(String),
+}
+
+/// Reads a tensor back to the host.
+pub fn read<const D: usize>(t: burn::prelude::Tensor<D>) -> Result<Vec<f32>, RlError> {
+    t.into_data()
+        .try_to_vec::<f32>()
+        .map_err(|e| RlError::Tensor(format!("{e:?}")))
 }
 
 impl RlError {

@@ -14,7 +14,8 @@ use super::batch::{graph, graph_mixed, Structure};
 use super::config::PpoConfig;
 use super::features::{Obs, ProblemFeatures};
 use super::model::Policy;
-use super::rollout::{read, Transition};
+use super::read;
+use super::rollout::Transition;
 use super::RlError;
 
 /// Advantages and returns of one trajectory (the episode ends after its last transition).

@@ -21,7 +21,7 @@ use crate::sched::plan::Plan;
 use crate::sched::problem::Problem;
 use crate::sched::sim::SimError;
 
-use super::RlError;
+use super::{read, RlError};
 
 /// What scores a decision's pairs.
 #[derive(Clone, Copy)]
@@ -85,13 +85,6 @@ pub struct Finished {
 enum Rows {
     Padded { lp: Vec<f32>, n: usize, m: usize },
     Each(Vec<Vec<f32>>),
-}
-
-/// Reads a tensor back to the host.
-pub fn read<const D: usize>(t: Tensor<D>) -> Result<Vec<f32>, RlError> {
-    t.into_data()
-        .try_to_vec::<f32>()
-        .map_err(|e| RlError::Tensor(format!("{e:?}")))
 }
 
 /// Index of the pair picked from one row of log-probabilities (only feasible pairs count).

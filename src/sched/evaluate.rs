@@ -234,6 +234,8 @@ pub fn paired_p(a: &[f64], b: &[f64]) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::sched::dispatch::{plan_with_rule, DispatchRule};
+    use crate::sched::testutil::rebar_problem;
 
     #[test]
     fn paired_test_tells_a_shift_from_noise() {
@@ -252,9 +254,6 @@ mod tests {
         assert!(paired_p(&noise, &b) > 0.5);
         assert_eq!(paired_p(&b, &b), 1.0);
     }
-
-    use crate::sched::dispatch::{plan_with_rule, DispatchRule};
-    use crate::sched::testutil::rebar_problem;
 
     fn cfg(source: Realizations<'_>) -> McConfig<'_> {
         McConfig {
