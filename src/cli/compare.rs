@@ -76,6 +76,12 @@ pub struct CompareArgs {
     /// with --policy's (a training change, such as λ or the seed, measured on held-out cases).
     #[arg(long, value_name = "POLICY", conflicts_with_all = ["tune", "fjsp"])]
     pub against: Option<String>,
+    /// The anchored online dispatching (`policy online anchored`: it follows the best of
+    /// --samples plan and takes a whole re-plan at an event only where that looks better)
+    /// judges each re-plan by the mean makespan of both continuations under N draws of what
+    /// is not yet known (0: at expected durations).
+    #[arg(long, value_name = "N", default_value_t = 32)]
+    pub anchor_draws: usize,
 }
 
 impl CompareArgs {
@@ -100,6 +106,7 @@ impl CompareArgs {
             validation: self.validation,
             validation_of: self.validation_of.clone(),
             against: self.against.clone(),
+            anchor_draws: self.anchor_draws,
         })
     }
 }
@@ -133,6 +140,7 @@ pub fn compare(
         rows,
         summary,
         paired,
+        anchored_switches: (taken, judged, events),
     } = stage::rebar(&pipeline, &table, &loaded, other.as_ref(), &config, device)?;
     spinner.finish_and_clear();
     let mut human = format!(
@@ -163,6 +171,11 @@ pub fn compare(
             100.0 * s.rd
         );
     }
+    let _ = writeln!(
+        human,
+        "  {}: of {events} events, {judged} judged a deviation, {taken} took it",
+        stage::ANCHORED
+    );
     paired_table(&mut human, &paired);
     printer.result(
         "compare",
@@ -172,6 +185,11 @@ pub fn compare(
             summary: &summary,
             paired: &paired,
             rows: &rows,
+            anchored: Switches {
+                taken,
+                judged,
+                events,
+            },
         },
         &human,
     )
@@ -327,6 +345,15 @@ struct Compared<'a> {
     summary: &'a [stage::Summary],
     paired: &'a [stage::Paired],
     rows: &'a [stage::Row],
+    anchored: Switches,
+}
+
+/// How often the anchored online dispatching took a re-plan, over every case and realization.
+#[derive(serde::Serialize)]
+struct Switches {
+    taken: usize,
+    judged: usize,
+    events: usize,
 }
 
 /// `--json` data of `compare --fjsp DIR`.

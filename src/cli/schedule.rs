@@ -197,6 +197,15 @@ pub struct EvaluateArgs {
     /// done so far (durations revealed only at completion) and what its plan starts now starts.
     #[arg(long)]
     pub online: bool,
+    /// With --online: follow --schedule (its assignment and per-executor order) and take the
+    /// policy's whole re-plan at an event only where it is judged better than going on with
+    /// the plan followed (by the mean makespan of both under --anchor-draws draws of what is
+    /// not yet known); never taking one executes the schedule as it is.
+    #[arg(long, requires_all = ["online", "schedule"])]
+    pub anchor: bool,
+    /// With --anchor: draws each re-plan is judged under (0: at expected durations).
+    #[arg(long, value_name = "N", default_value_t = 32, requires = "anchor")]
+    pub anchor_draws: usize,
     /// The `policies` artifact used by --online.
     #[arg(long, default_value = "latest")]
     pub policy: String,
@@ -254,14 +263,36 @@ pub fn evaluate(
         }
         let device = device()?;
         let loaded = train::load(store, &args.policy, &device)?;
-        let r = loaded.online_robustness(
-            &crate::sched::problem::Problem::new(&instance)?,
-            schedule.as_ref().map(|s| s.makespan),
-            args.realizations,
-            args.seed,
-            &device,
-        )?;
-        (r, format!("online policy {}", loaded.id))
+        let p = crate::sched::problem::Problem::new(&instance)?;
+        match schedule.as_ref().filter(|_| args.anchor) {
+            Some(s) => {
+                let anchor = solve::to_plan(&p, s)?;
+                let (r, (taken, judged, events)) = loaded.anchored_robustness(
+                    &p,
+                    &anchor,
+                    args.realizations,
+                    args.seed,
+                    args.anchor_draws,
+                    &device,
+                )?;
+                let what = format!(
+                    "online policy {} anchored on the {} schedule (of {events} events, \
+                     {judged} judged a deviation, {taken} took it)",
+                    loaded.id, s.method
+                );
+                (r, what)
+            }
+            None => {
+                let r = loaded.online_robustness(
+                    &p,
+                    schedule.as_ref().map(|s| s.makespan),
+                    args.realizations,
+                    args.seed,
+                    &device,
+                )?;
+                (r, format!("online policy {}", loaded.id))
+            }
+        }
     } else {
         let Some(schedule) = &schedule else {
             anyhow::bail!("--schedule FILE is required unless --online is given");

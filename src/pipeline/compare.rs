@@ -21,12 +21,12 @@ use crate::domain::Skill;
 use crate::rl::config::TrainConfig;
 use crate::rl::infer::{validate_decode, Decode, TrainedPolicy};
 use crate::rl::instances::{realize, Sampler};
+use crate::rl::replan::Judge;
 use crate::rl::train::validation_set;
 use crate::sched::check::{check, CheckOptions};
 use crate::sched::dispatch::best_rule;
 use crate::sched::durations::DurationTable;
-use crate::sched::evaluate::{makespans, paired_p, summarize, McConfig, Realizations};
-use crate::sched::execute::ExecOptions;
+use crate::sched::evaluate::{makespans_under, paired_p, summarize};
 use crate::sched::executor::ExecutorConfig;
 use crate::sched::fjsp;
 use crate::sched::ga;
@@ -64,6 +64,9 @@ pub struct CompareConfig {
     /// Another policy planned beside this one (greedy and best of K), each paired with this
     /// one's: a training change measured on the same held-out cases.
     pub against: Option<String>,
+    /// Draws of what is not yet known that the anchored online dispatching judges a re-plan
+    /// under against its best fixed plan (`replan::Judge::draws`; 0: at expected durations).
+    pub anchor_draws: usize,
 }
 
 /// One method on one case.
@@ -145,6 +148,13 @@ struct Sample {
 /// The method names of the other policy's plans (`CompareConfig::against`).
 pub const OTHER: &str = "other policy";
 
+/// The method name of online dispatching anchored on the policy's best fixed plan.
+pub const ANCHORED: &str = "policy online anchored";
+
+/// Mixed into the seed of the anchored dispatching's judging draws ("anchor"), apart from the
+/// evaluation's realizations.
+const ANCHOR_SEED: u64 = 0x616e_6368_6f72;
+
 /// The pairs `hrc compare` tests, (method, reference) by family name: the targets of the
 /// learned scheduler (greedy against the best rule; the sampled plans against the GA;
 /// online dispatch against the policy's own best fixed plan and against the GA), and with
@@ -158,8 +168,10 @@ fn pairs(samples: usize, judged: bool, other: bool) -> Vec<(String, String)> {
     if judged {
         out.push((format!("{best} by E[C]"), "ga".to_string()));
     }
-    out.push(("policy online".to_string(), best.clone()));
-    out.push(("policy online".to_string(), "ga".to_string()));
+    for online in ["policy online", ANCHORED] {
+        out.push((online.to_string(), best.clone()));
+        out.push((online.to_string(), "ga".to_string()));
+    }
     if other {
         out.push(("policy greedy".to_string(), format!("{OTHER} greedy")));
         out.push((best, format!("{OTHER} best of {samples}")));
@@ -227,6 +239,9 @@ pub struct Compared {
     pub summary: Vec<Summary>,
     /// Paired tests of the policy's methods against their references.
     pub paired: Vec<Paired>,
+    /// The anchored online dispatching's re-plans over every case and realization: (taken,
+    /// judged, events at which something could start).
+    pub anchored_switches: (usize, usize, usize),
 }
 
 /// Runs the comparison on held-out cases of `pipeline`'s mesh; `other` (the policy
@@ -255,6 +270,7 @@ pub fn rebar(
     let mut rng = ChaCha8Rng::seed_from_u64(cfg.seed ^ 0x0068_656c_646f_7574);
     let mut rows = Vec::new();
     let mut samples = Vec::new();
+    let mut switches = (0, 0, 0);
     for spec in &cfg.teams {
         let team: Team = spec.parse()?;
         for case in 0..cfg.cases {
@@ -272,12 +288,16 @@ pub fn rebar(
             if let Some(o) = other {
                 o.check(&p)?;
             }
-            let mc = McConfig {
-                realizations: cfg.realizations,
-                seed: cfg.seed.wrapping_add(case as u64),
-                source: Realizations::Svtnn,
-                exec: ExecOptions::default(),
-            };
+            // Every plan, fixed or dispatched online, meets the same realizations: each the
+            // durations of every (task, executor) pair, so paired differences are the
+            // methods' own.
+            let draws: Vec<Vec<f64>> = (0..cfg.realizations)
+                .map(|i| {
+                    let mut d = ChaCha8Rng::seed_from_u64(cfg.seed.wrapping_add(case as u64));
+                    d.set_stream(i as u64);
+                    realize(&p, &mut d)
+                })
+                .collect();
             let mut push = |method: String, planned: f64, makespans: Vec<f64>| {
                 let r = summarize(planned, makespans.clone());
                 rows.push(Row {
@@ -299,7 +319,7 @@ pub fn rebar(
                 });
             };
             let fixed = |plan: &Plan| -> anyhow::Result<(f64, Vec<f64>)> {
-                Ok((plan.makespan(), makespans(&p, plan, &mc)?))
+                Ok((plan.makespan(), makespans_under(&p, plan, &draws)?))
             };
             let (rule, plan) = best_rule(&p, SimOptions::default())?;
             let (planned, c) = fixed(&plan)?;
@@ -316,7 +336,8 @@ pub fn rebar(
             let greedy = loaded.plan(&p, Decode::Greedy, device)?;
             let (planned, c) = fixed(&greedy)?;
             push("policy greedy".into(), planned, c);
-            let (planned, c) = fixed(&loaded.plan(&p, sampling, device)?)?;
+            let best = loaded.plan(&p, sampling, device)?;
+            let (planned, c) = fixed(&best)?;
             push(format!("policy best of {}", cfg.samples), planned, c);
             if cfg.judge > 0 {
                 let judged = loaded.plan(&p, sampling.judged(cfg.judge), device)?;
@@ -333,15 +354,19 @@ pub fn rebar(
                 let (planned, c) = fixed(&o.plan(&p, sampling, device)?)?;
                 push(format!("{OTHER} best of {}", cfg.samples), planned, c);
             }
-            let draws: Vec<Vec<f64>> = (0..cfg.realizations)
-                .map(|i| {
-                    let mut d = ChaCha8Rng::seed_from_u64(mc.seed);
-                    d.set_stream(i as u64);
-                    realize(&p, &mut d)
-                })
-                .collect();
             let online = loaded.online(&p, &draws, device)?;
             push("policy online".into(), greedy.makespan(), online);
+            let judge = Judge {
+                draws: cfg.anchor_draws,
+                seed: cfg.seed ^ ANCHOR_SEED,
+                stream: 0,
+            };
+            let anchored = loaded.online_anchored(&p, &draws, &best, judge, device)?;
+            let online = anchored.plans.iter().map(Plan::makespan).collect();
+            push(ANCHORED.into(), best.makespan(), online);
+            switches.0 += anchored.switches;
+            switches.1 += anchored.judged;
+            switches.2 += anchored.events;
             let online = loaded.online_non_delay(&p, &draws, device)?;
             push("policy online non-delay".into(), greedy.makespan(), online);
         }
@@ -355,6 +380,7 @@ pub fn rebar(
         rows,
         summary,
         paired,
+        anchored_switches: switches,
     })
 }
 

@@ -364,6 +364,37 @@ impl TrainedPolicy {
         )
     }
 
+    /// Dispatches `p` online under each realization following `anchor` and taking a whole
+    /// re-plan at an event only where `judge` finds it better than going on with the plan
+    /// followed (`replan::execute_anchored`); for a policy trained to plan.
+    pub fn online_anchored(
+        &self,
+        p: &Problem,
+        realizations: &[Vec<f64>],
+        anchor: &Plan,
+        judge: replan::Judge,
+        device: &Device,
+    ) -> Result<replan::Anchored, RlError> {
+        if !self.meta.mode.plans_ahead() {
+            return Err(RlError::Invalid(format!(
+                "policies/{} dispatches in {:?} mode and makes no plans to judge; anchored \
+                 dispatching needs a policy trained to plan",
+                self.id, self.meta.mode
+            )));
+        }
+        let f = ProblemFeatures::of(p, self.meta.inputs());
+        replan::execute_anchored(
+            &self.policy,
+            p,
+            &f,
+            self.meta.mode,
+            realizations,
+            anchor,
+            judge,
+            device,
+        )
+    }
+
     /// Dispatches `p` online in non-delay mode whatever the policy's training mode (the
     /// dispatching of earlier versions, kept to compare with re-planning).
     pub fn online_non_delay(
@@ -401,30 +432,78 @@ impl TrainedPolicy {
         seed: u64,
         device: &Device,
     ) -> Result<Robustness, RlError> {
-        if n == 0 {
-            return Err(RlError::Invalid("--realizations must be at least 1".into()));
-        }
         self.check(p)?;
         let planned = match planned {
             Some(x) => x,
             None => self.plan(p, Decode::Greedy, device)?.makespan(),
         };
-        // Realizations run in batches: one forward pass per decision for the whole batch.
-        let mut makespans = Vec::with_capacity(n);
-        for chunk in (0..n).collect::<Vec<_>>().chunks(256) {
-            let draws: Vec<Vec<f64>> = chunk
-                .iter()
-                .map(|&r| {
-                    let mut rng = ChaCha8Rng::seed_from_u64(seed);
-                    rng.set_stream(r as u64);
-                    realize(p, &mut rng)
-                })
-                .collect();
-            makespans.extend(self.online(p, &draws, device)?);
-        }
+        let makespans = in_chunks(p, n, seed, |_, draws| self.online(p, draws, device))?;
         Ok(summarize(planned, makespans))
     }
+
+    /// Anchored online dispatching (`online_anchored`) following `anchor` under `n` SVTNN
+    /// realizations drawn as [`TrainedPolicy::online_robustness`] draws them, each re-plan
+    /// judged under `judge_draws` draws of its own; the robustness against the anchor's
+    /// planned makespan, and (re-plans taken, judged, events where something could start).
+    pub fn anchored_robustness(
+        &self,
+        p: &Problem,
+        anchor: &Plan,
+        n: usize,
+        seed: u64,
+        judge_draws: usize,
+        device: &Device,
+    ) -> Result<(Robustness, (usize, usize, usize)), RlError> {
+        self.check(p)?;
+        let mut switches = (0, 0, 0);
+        let makespans = in_chunks(p, n, seed, |first, draws| {
+            let judge = replan::Judge {
+                draws: judge_draws,
+                seed: seed ^ JUDGE_SEED,
+                stream: first as u64,
+            };
+            let a = self.online_anchored(p, draws, anchor, judge, device)?;
+            switches.0 += a.switches;
+            switches.1 += a.judged;
+            switches.2 += a.events;
+            Ok(a.plans.iter().map(Plan::makespan).collect())
+        })?;
+        Ok((summarize(anchor.makespan(), makespans), switches))
+    }
 }
+
+/// Mixed into the seed of anchored dispatching's judging draws ("judge"), apart from the
+/// realizations'.
+const JUDGE_SEED: u64 = 0x006a_7564_6765;
+
+/// Runs `n` SVTNN realizations of `p` (realization r: ChaCha8 seeded with `seed`, stream r)
+/// through `run` in chunks (the index of the chunk's first realization, its draws): one
+/// forward pass per decision for a whole chunk.
+fn in_chunks(
+    p: &Problem,
+    n: usize,
+    seed: u64,
+    mut run: impl FnMut(usize, &[Vec<f64>]) -> Result<Vec<f64>, RlError>,
+) -> Result<Vec<f64>, RlError> {
+    if n == 0 {
+        return Err(RlError::Invalid("--realizations must be at least 1".into()));
+    }
+    let mut makespans = Vec::with_capacity(n);
+    for first in (0..n).step_by(CHUNK) {
+        let draws: Vec<Vec<f64>> = (first..n.min(first + CHUNK))
+            .map(|r| {
+                let mut rng = ChaCha8Rng::seed_from_u64(seed);
+                rng.set_stream(r as u64);
+                realize(p, &mut rng)
+            })
+            .collect();
+        makespans.extend(run(first, &draws)?);
+    }
+    Ok(makespans)
+}
+
+/// Realizations dispatched online in one batch.
+const CHUNK: usize = 256;
 
 /// A trained policy with its decoding and device: the [`Planner`] that
 /// `sched::solve::solve` calls for `Method::Policy`.

@@ -14,8 +14,21 @@
 //! All realizations advance in lockstep, one batched re-plan per round, and a re-plan stops
 //! deciding once every pair it offers starts later than now ([`rollout::plan_until`]): an
 //! event costs the decisions up to the pairs due now, not a whole plan of what is left.
+//!
+//! Anchored on a plan ([`execute_anchored`]), execution follows that plan (its assignment and
+//! per-executor order, timed from the state as it is), and the policy's re-plan up to now only
+//! proposes a deviation: where it starts other pairs now, those pairs now and then the followed
+//! plan's order for the rest, taken only where it is judged better than going on as planned,
+//! by the mean makespan of both continuations under the same draws of what is not yet known
+//! (running work given how long it has lasted, work not started). This is the rollout scheme
+//! with the followed plan as base policy: a plan improved where execution shows it can be, and
+//! never taking a deviation executes the anchor as a fixed plan, so what adapting gains is
+//! measured against it. It costs what plain re-planning costs, plus judging (two continuations
+//! per draw, O(subtasks + edges) each).
 
 use burn::prelude::*;
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
 
 use super::batch::Structure;
 use super::env::{Revision, Setup, Started};
@@ -23,7 +36,7 @@ use super::features::ProblemFeatures;
 use super::host::HostPolicy;
 use super::instances::points;
 use super::model::Policy;
-use super::rollout::{self, Env, Net};
+use super::rollout::{self, Decided, Env, Net};
 use super::RlError;
 use crate::sched::plan::Plan;
 use crate::sched::problem::Problem;
@@ -57,16 +70,11 @@ impl Execution<'_> {
             .started
             .iter()
             .map(|w| {
-                let (i, k) = (w.task as usize, w.executor as usize);
-                if self.end[i] <= self.now {
+                if self.end[w.task as usize] <= self.now {
                     *w
                 } else {
-                    let expected = match p.fuzzy(i, k) {
-                        Some(x) => Svtnn::mean_beyond(x, self.now - w.start),
-                        None => p.dur(i, k),
-                    };
                     Started {
-                        duration: expected.max(self.now - w.start),
+                        duration: self.expected_duration(p, w),
                         ..*w
                     }
                 }
@@ -76,6 +84,17 @@ impl Execution<'_> {
             started,
             now: self.now,
         }
+    }
+
+    /// The expected whole duration of running work `w` given how long it has lasted (a
+    /// robot's crisp duration is known).
+    fn expected_duration(&self, p: &Problem, w: &Started) -> f64 {
+        let (i, k) = (w.task as usize, w.executor as usize);
+        let expected = match p.fuzzy(i, k) {
+            Some(x) => Svtnn::mean_beyond(x, self.now - w.start),
+            None => p.dur(i, k),
+        };
+        expected.max(self.now - w.start)
     }
 
     /// Whether executor `k` is idle now.
@@ -162,6 +181,52 @@ impl Execution<'_> {
         self.skip_to_decision(p)
     }
 
+    /// Times going on from now with assignment `exec` and the not-started tasks in `order`
+    /// (a plan as [`Followed`] keeps it)
+    /// (each semi-actively: after its predecessors, its executor's previous task and now);
+    /// `running(w)` is the end assumed for started work not finished, `dur(i, k)` the duration
+    /// assumed for a task not started. Fills `start` for the tasks not started; returns the
+    /// makespan.
+    fn continuation(
+        &self,
+        p: &Problem,
+        (exec, order): (&[u32], &[u32]),
+        running: impl Fn(&Started) -> f64,
+        dur: impl Fn(usize, usize) -> f64,
+        (start, end): (&mut [f64], &mut [f64]),
+    ) -> f64 {
+        let mut free = vec![self.now; p.n_execs()];
+        let mut makespan: f64 = 0.0;
+        for w in &self.started {
+            let i = w.task as usize;
+            end[i] = if self.end[i] <= self.now {
+                self.end[i]
+            } else {
+                running(w)
+            };
+            let k = w.executor as usize;
+            free[k] = free[k].max(end[i]);
+            makespan = makespan.max(end[i]);
+        }
+        for &i in order {
+            let i = i as usize;
+            if self.begun[i] {
+                continue;
+            }
+            let k = exec[i] as usize;
+            let s = p
+                .preds(i)
+                .iter()
+                .map(|&j| end[j as usize])
+                .fold(free[k], f64::max);
+            start[i] = s;
+            end[i] = s + dur(i, k);
+            free[k] = end[i];
+            makespan = makespan.max(end[i]);
+        }
+        makespan
+    }
+
     /// The executed schedule (realized times).
     fn plan(&self, p: &Problem) -> Plan {
         let n = p.n_tasks();
@@ -215,14 +280,269 @@ fn execute_planning_until(
     horizon: impl Fn(f64) -> f64,
     device: &Device,
 ) -> Result<Vec<Plan>, RlError> {
-    let s = Structure::new(f, device);
-    let host = HostPolicy::for_device(policy, device)?;
-    let net = Net::of(policy, &host);
-    let point = points(p);
+    let take = |_: usize, _: &Execution<'_>, planned: Decided| planned;
+    execute_with(policy, p, f, mode, realizations, horizon, take, device)
+}
+
+/// What [`execute_anchored`] did.
+#[derive(Clone, Debug)]
+pub struct Anchored {
+    /// The executed schedule of each realization.
+    pub plans: Vec<Plan>,
+    /// Events at which something could start, over all realizations.
+    pub events: usize,
+    /// Of them, those where the policy's re-plan starts other pairs now than the plan
+    /// followed, so that its deviation was judged.
+    pub judged: usize,
+    /// Of them, those where the deviation was taken.
+    pub switches: usize,
+}
+
+/// How [`execute_anchored`] judges a deviation against the plan it follows.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Judge {
+    /// Draws of what is not yet known that both continuations run under (0: each
+    /// continuation's makespan at expected durations of running work and point durations of
+    /// the rest).
+    pub draws: usize,
+    /// Seed of the draws: realization r draws from ChaCha8 stream `stream + r`.
+    pub seed: u64,
+    /// The stream of the first realization (the index of the first when realizations come in
+    /// chunks, so the draws do not depend on the chunking).
+    pub stream: u64,
+}
+
+/// Executes `p` under each realization following `anchor` (its assignment and per-executor
+/// order). At every event the greedy planning policy re-plans up to now; where its re-plan
+/// starts other pairs now than the followed plan, the deviation (those pairs now, then the
+/// followed plan's order for the rest) is taken when `judge` finds its mean makespan lower,
+/// and is followed from then on. Module doc: never taking one executes `anchor` as a fixed
+/// plan.
+#[allow(clippy::too_many_arguments)]
+pub fn execute_anchored(
+    policy: &Policy,
+    p: &Problem,
+    f: &ProblemFeatures,
+    mode: Mode,
+    realizations: &[Vec<f64>],
+    anchor: &Plan,
+    judge: Judge,
+    device: &Device,
+) -> Result<Anchored, RlError> {
+    follow(
+        policy,
+        p,
+        f,
+        mode,
+        realizations,
+        anchor,
+        Some(judge),
+        device,
+    )
+}
+
+/// [`execute_anchored`]; without a judge no deviation is taken (the fixed plan, as a test
+/// compares).
+#[allow(clippy::too_many_arguments)]
+fn follow(
+    policy: &Policy,
+    p: &Problem,
+    f: &ProblemFeatures,
+    mode: Mode,
+    realizations: &[Vec<f64>],
+    anchor: &Plan,
+    judge: Option<Judge>,
+    device: &Device,
+) -> Result<Anchored, RlError> {
+    if anchor.exec.len() != p.n_tasks() {
+        return Err(RlError::Invalid(format!(
+            "the plan to follow has {} subtasks, the problem {}",
+            anchor.exec.len(),
+            p.n_tasks()
+        )));
+    }
+    let rank = topological_rank(p);
+    let n = p.n_tasks();
+    let mut followed: Vec<Followed> = (0..realizations.len())
+        .map(|r| {
+            let (seed, stream) = judge.map_or((0, 0), |j| (j.seed, j.stream));
+            let mut rng = ChaCha8Rng::seed_from_u64(seed);
+            rng.set_stream(stream + r as u64);
+            Followed {
+                exec: anchor.exec.clone(),
+                order: ordered(&anchor.start, &rank),
+                rng,
+            }
+        })
+        .collect();
+    let (mut events, mut judged, mut switches) = (0, 0, 0);
+    let mut scratch = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
+    let choose = |r: usize, run: &Execution<'_>, replan: Decided| {
+        let fol = &mut followed[r];
+        events += 1;
+        let kept = fol.timed(p, run, &mut scratch);
+        let Some(judge) = judge else {
+            return kept;
+        };
+        let now = |d: &Decided, i: usize| match d[i] {
+            Some((k, s)) if !run.begun[i] && s <= run.now => Some(k),
+            _ => None,
+        };
+        if (0..n).all(|i| now(&kept, i) == now(&replan, i)) {
+            return kept;
+        }
+        // The deviation: the re-plan's pairs due now first, then the followed order.
+        let mut first: Vec<usize> = (0..n).filter(|&i| now(&replan, i).is_some()).collect();
+        first.sort_by_key(|&i| rank[i]);
+        let mut exec = fol.exec.clone();
+        for &i in &first {
+            exec[i] = replan[i].map_or(exec[i], |(k, _)| k);
+        }
+        let mut order: Vec<u32> = first.iter().map(|&i| i as u32).collect();
+        order.extend(
+            fol.order
+                .iter()
+                .filter(|&&i| now(&replan, i as usize).is_none()),
+        );
+        judged += 1;
+        let (challenger, incumbent) = ((&exec[..], &order[..]), (&fol.exec[..], &fol.order[..]));
+        if !judge.better(p, run, challenger, incumbent, &mut fol.rng, &mut scratch) {
+            return kept;
+        }
+        switches += 1;
+        fol.exec = exec;
+        fol.order = order;
+        fol.timed(p, run, &mut scratch)
+    };
+    let plans = execute_with(policy, p, f, mode, realizations, |now| now, choose, device)?;
+    Ok(Anchored {
+        plans,
+        events,
+        judged,
+        switches,
+    })
+}
+
+/// The plan a realization follows in [`execute_anchored`]: an assignment and the order of all
+/// subtasks (by planned start, ties by topological rank), and the realization's judging draws.
+struct Followed {
+    exec: Vec<u32>,
+    order: Vec<u32>,
+    rng: ChaCha8Rng,
+}
+
+impl Followed {
+    /// The plan's pairs of the subtasks not started, timed from now at expected durations.
+    fn timed(
+        &self,
+        p: &Problem,
+        run: &Execution<'_>,
+        (start, end, _): &mut (Vec<f64>, Vec<f64>, Vec<f64>),
+    ) -> Decided {
+        run.continuation(
+            p,
+            (&self.exec, &self.order),
+            |w| w.start + run.expected_duration(p, w),
+            |i, k| p.dur(i, k),
+            (start, end),
+        );
+        (0..start.len())
+            .map(|i| (!run.begun[i]).then(|| (self.exec[i], start[i])))
+            .collect()
+    }
+}
+
+/// Subtasks by `key`, ties by topological rank: an order in which every subtask comes after
+/// its predecessors when `key` is a feasible plan's starts.
+fn ordered(key: &[f64], rank: &[usize]) -> Vec<u32> {
+    let mut order: Vec<u32> = (0..key.len() as u32).collect();
+    order.sort_by(|&a, &b| {
+        let (a, b) = (a as usize, b as usize);
+        key[a].total_cmp(&key[b]).then(rank[a].cmp(&rank[b]))
+    });
+    order
+}
+
+/// Each subtask's position in the problem's topological order.
+fn topological_rank(p: &Problem) -> Vec<usize> {
     let mut rank = vec![0usize; p.n_tasks()];
     for (r, &i) in p.topo().iter().enumerate() {
         rank[i as usize] = r;
     }
+    rank
+}
+
+impl Judge {
+    /// Whether continuing with `challenger` (assignment, order) has a lower mean makespan than
+    /// with `incumbent`, under the same draws.
+    fn better(
+        &self,
+        p: &Problem,
+        run: &Execution<'_>,
+        challenger: (&[u32], &[u32]),
+        incumbent: (&[u32], &[u32]),
+        rng: &mut ChaCha8Rng,
+        (start, end, u): &mut (Vec<f64>, Vec<f64>, Vec<f64>),
+    ) -> bool {
+        if self.draws == 0 {
+            let mut planned = |plan| {
+                run.continuation(
+                    p,
+                    plan,
+                    |w| w.start + run.expected_duration(p, w),
+                    |i, k| p.dur(i, k),
+                    (start, end),
+                )
+            };
+            return planned(challenger) < planned(incumbent);
+        }
+        let mut score = |plan, u: &[f64]| {
+            run.continuation(
+                p,
+                plan,
+                |w| {
+                    let (i, k) = (w.task as usize, w.executor as usize);
+                    match p.fuzzy(i, k) {
+                        Some(x) => w.start + x.quantile_beyond(run.now - w.start, u[i]),
+                        None => w.start + p.dur(i, k),
+                    }
+                },
+                |i, k| match p.fuzzy(i, k) {
+                    Some(x) => x.inverse_cdf(u[i]),
+                    None => p.dur(i, k),
+                },
+                (start, end),
+            )
+        };
+        let (mut c, mut f) = (0.0, 0.0);
+        for _ in 0..self.draws {
+            u.iter_mut().for_each(|x| *x = rng.random());
+            c += score(challenger, u);
+            f += score(incumbent, u);
+        }
+        c < f
+    }
+}
+
+/// The rounds of rolling re-planning: each open realization's re-plan (deciding the pairs that
+/// start by `horizon(now)`) passes through `choose` (realization index, its state, the re-plan)
+/// for the pairs to start.
+#[allow(clippy::too_many_arguments)]
+fn execute_with(
+    policy: &Policy,
+    p: &Problem,
+    f: &ProblemFeatures,
+    mode: Mode,
+    realizations: &[Vec<f64>],
+    horizon: impl Fn(f64) -> f64,
+    mut choose: impl FnMut(usize, &Execution<'_>, Decided) -> Decided,
+    device: &Device,
+) -> Result<Vec<Plan>, RlError> {
+    let s = Structure::new(f, device);
+    let host = HostPolicy::for_device(policy, device)?;
+    let net = Net::of(policy, &host);
+    let point = points(p);
+    let rank = topological_rank(p);
     let mut runs: Vec<Execution<'_>> = realizations
         .iter()
         .map(|r| Execution {
@@ -265,8 +585,9 @@ fn execute_planning_until(
         // Only the pairs each re-plan starts now are needed: its decisions stop there.
         let until: Vec<f64> = open.iter().map(|&r| horizon(runs[r].now)).collect();
         let plans = rollout::plan_until(net, &envs, &setup, &until, device)?;
-        for (&r, planned) in open.iter().zip(&plans) {
-            if !runs[r].advance(p, &rank, planned) {
+        for (&r, planned) in open.iter().zip(plans) {
+            let planned = choose(r, &runs[r], planned);
+            if !runs[r].advance(p, &rank, &planned) {
                 return Err(stalled(&runs[r]).into());
             }
         }
@@ -308,6 +629,87 @@ mod tests {
         for (a, b) in short.iter().zip(&whole) {
             assert_eq!((&a.exec, &a.start), (&b.exec, &b.start));
         }
+    }
+
+    #[test]
+    fn following_the_anchor_at_every_event_executes_it_as_a_fixed_plan() {
+        use crate::sched::execute::PlanRunner;
+        let (_, p) = crate::sched::testutil::rebar_problem(6, "2W+1P+2T");
+        let f = ProblemFeatures::new(&p);
+        let device = Device::flex();
+        device.seed(3);
+        let policy = PolicyConfig::new().init(&device);
+        let (_, anchor) = crate::sched::dispatch::best_rule(&p, Default::default()).unwrap();
+        let mut rng = ChaCha8Rng::seed_from_u64(6);
+        let draws: Vec<Vec<f64>> = (0..16).map(|_| realize(&p, &mut rng)).collect();
+        let kept = follow(
+            &policy,
+            &p,
+            &f,
+            Mode::Active,
+            &draws,
+            &anchor,
+            None,
+            &device,
+        )
+        .unwrap();
+        assert_eq!(kept.switches, 0);
+        let runner = PlanRunner::new(&p, &anchor, Default::default());
+        let mut buf = runner.buffers(&p);
+        let m = p.n_execs();
+        for (d, executed) in draws.iter().zip(&kept.plans) {
+            let durs: Vec<f64> = (0..p.n_tasks())
+                .map(|i| d[i * m + anchor.exec[i] as usize])
+                .collect();
+            runner.run(&p, &durs, &mut buf);
+            assert_eq!(executed.exec, anchor.exec);
+            for i in 0..p.n_tasks() {
+                assert!((executed.start[i] - buf.start[i]).abs() < 1e-9, "{i}");
+            }
+        }
+        // Judged, it re-plans only where a re-plan looks better; what it runs stays feasible.
+        let judge = Judge {
+            draws: 8,
+            seed: 1,
+            stream: 0,
+        };
+        let judged = execute_anchored(
+            &policy,
+            &p,
+            &f,
+            Mode::Active,
+            &draws,
+            &anchor,
+            judge,
+            &device,
+        )
+        .unwrap();
+        assert!(judged.switches <= judged.judged && judged.judged < judged.events);
+        for (d, plan) in draws.iter().zip(&judged.plans) {
+            for i in 0..p.n_tasks() {
+                let k = plan.exec[i] as usize;
+                assert!((plan.end[i] - plan.start[i] - d[i * m + k]).abs() < 1e-9);
+                for &j in p.preds(i) {
+                    assert!(plan.start[i] >= plan.end[j as usize] - 1e-9);
+                }
+            }
+        }
+        let short = Plan {
+            exec: vec![0],
+            start: vec![0.0],
+            end: vec![1.0],
+        };
+        let err = execute_anchored(
+            &policy,
+            &p,
+            &f,
+            Mode::Active,
+            &draws,
+            &short,
+            judge,
+            &device,
+        );
+        assert!(err.is_err());
     }
 
     #[test]

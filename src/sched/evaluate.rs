@@ -64,6 +64,14 @@ pub enum EvalError {
         /// Tasks in the plan.
         found: usize,
     },
+    /// A realization does not give a duration for every (task, executor) pair.
+    #[error("a realization has {found} durations, the problem {expected} (task, executor) pairs")]
+    RealizationSize {
+        /// Pairs in the problem.
+        expected: usize,
+        /// Durations in the realization.
+        found: usize,
+    },
 }
 
 /// Makespan statistics over realizations (C = realized, C_plan = planned makespan).
@@ -148,6 +156,47 @@ fn realize(d: &[Draw<'_>], rng: &mut ChaCha8Rng, out: &mut [f64]) {
             Draw::Resample(v, units) => v[rng.random_range(0..v.len())] * units,
         };
     }
+}
+
+/// Realized makespans of `plan` under given realizations, each the base duration of every
+/// (task, executor) pair, task-major (as online dispatching is run under): plans of different
+/// assignments meet the same durations of the same pairs, so their paired differences carry
+/// no noise of separate draws.
+pub fn makespans_under(
+    p: &Problem,
+    plan: &Plan,
+    realizations: &[Vec<f64>],
+) -> Result<Vec<f64>, EvalError> {
+    if realizations.is_empty() {
+        return Err(EvalError::NoRealizations);
+    }
+    if plan.exec.len() != p.n_tasks() {
+        return Err(EvalError::PlanSize {
+            expected: p.n_tasks(),
+            found: plan.exec.len(),
+        });
+    }
+    let (n, m) = (p.n_tasks(), p.n_execs());
+    if let Some(r) = realizations.iter().find(|r| r.len() != n * m) {
+        return Err(EvalError::RealizationSize {
+            expected: n * m,
+            found: r.len(),
+        });
+    }
+    let runner = PlanRunner::new(p, plan, ExecOptions::default());
+    let out = realizations
+        .par_iter()
+        .map_init(
+            || (runner.buffers(p), vec![0.0; n]),
+            |(buf, durs), r| {
+                for (i, d) in durs.iter_mut().enumerate() {
+                    *d = r[i * m + plan.exec[i] as usize];
+                }
+                runner.run(p, durs, buf)
+            },
+        )
+        .collect();
+    Ok(out)
 }
 
 /// Realized makespans, in realization order.

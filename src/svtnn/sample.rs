@@ -160,6 +160,20 @@ impl Svtnn {
         (sum / POINTS as f64).max(x)
     }
 
+    /// The `u`-quantile of X given X > x under the sampling rule: a draw of the whole duration
+    /// of work that has already lasted `x`, from one uniform `u` (as [`Svtnn::inverse_cdf`]
+    /// draws from the whole rule; the same `u` at `x` below every draw gives the same value).
+    /// `x` itself once no draw can exceed it.
+    pub fn quantile_beyond(&self, x: f64, u: f64) -> f64 {
+        let r = Rule::of(self);
+        let from = r.cdf(x);
+        if from >= 1.0 {
+            return x;
+        }
+        let u = if u.is_nan() { 0.0 } else { u.clamp(0.0, 1.0) };
+        r.inverse(from + u * (1.0 - from)).max(x)
+    }
+
     /// The closed range every draw lies in: [max(0, a1 − s), a4 + s] with s = a4 − a1
     /// (the lower end is a1 itself when a1 ≤ 0).
     pub fn sample_bounds(&self) -> [f64; 2] {
@@ -200,7 +214,7 @@ pub fn ks_distance(sorted: &[f64], model: &Svtnn) -> f64 {
 mod tests {
     use super::*;
     use proptest::prelude::*;
-    use rand::SeedableRng;
+    use rand::{Rng, SeedableRng};
     use rand_chacha::ChaCha8Rng;
 
     #[test]
@@ -219,6 +233,26 @@ mod tests {
         assert_eq!(x.mean_beyond(1e6), 1e6);
         let c = Svtnn::new([50.0; 4], 1.0, 0.0, 0.0).unwrap();
         assert_eq!(c.mean_beyond(10.0), 50.0);
+    }
+
+    #[test]
+    fn draws_beyond_the_elapsed_time_follow_the_rule_given_they_exceed_it() {
+        let x = Svtnn::new([100.0, 140.0, 160.0, 260.0], 0.8, 0.1, 0.2).unwrap();
+        let mut rng = ChaCha8Rng::seed_from_u64(9);
+        for elapsed in [0.0, 120.0, 150.0, 250.0, 300.0] {
+            let draws: Vec<f64> = (0..200_000)
+                .map(|_| x.quantile_beyond(elapsed, rng.random()))
+                .collect();
+            assert!(draws.iter().all(|&d| d >= elapsed));
+            let mc = draws.iter().sum::<f64>() / draws.len() as f64;
+            let mean = x.mean_beyond(elapsed);
+            assert!((mc - mean).abs() < 0.01 * mean, "{elapsed}: {mc} vs {mean}");
+        }
+        // Below every draw it is the rule's own quantile; past every draw it ends now.
+        for u in [0.0, 0.3, 0.9, 1.0] {
+            assert_eq!(x.quantile_beyond(0.0, u), x.inverse_cdf(u));
+        }
+        assert_eq!(x.quantile_beyond(1e6, 0.5), 1e6);
     }
 
     fn million_draws_match(x: Svtnn, seed: u64) {
