@@ -208,6 +208,29 @@ fn schedule_and_online_evaluation_with_the_policy() {
     assert_eq!(r["n"], 50, "{r}");
     assert_eq!(r["planned"], greedy["makespan"]);
     assert!(r["mean"].as_f64().unwrap() > 0.0);
+    // Anchored on the schedule: its planned makespan is the schedule's, and the run says how
+    // often it deviated.
+    let anchored = dir.run(&[
+        "evaluate",
+        "--pipeline",
+        "p.toml",
+        "--online",
+        "--anchor",
+        "--anchor-draws",
+        "4",
+        "--schedule",
+        "s.json",
+        "--realizations",
+        "30",
+    ]);
+    let text = anchored.ok();
+    assert!(text.contains("anchored on the policy schedule"), "{text}");
+    assert!(text.contains("30 realizations"), "{text}");
+    let planned = format!("planned {:.1}", greedy["makespan"].as_f64().unwrap());
+    assert!(text.contains(&planned), "{text}");
+    let usage = dir.run(&["evaluate", "--pipeline", "p.toml", "--online", "--anchor"]);
+    assert_eq!(usage.code(), 2, "a usage error");
+    assert!(usage.stderr().contains("--schedule"), "{}", usage.stderr());
 }
 
 /// The session-9 inputs and the sharded update together: a policy that reads completion
@@ -395,8 +418,9 @@ fn compare_reports_every_method_for_every_team() {
         ])
         .json_data();
     let summary = data["summary"].as_array().unwrap();
-    // best rule, ga, greedy, best of 2, best of 2 by E[C], online (re-plan), online non-delay.
-    assert_eq!(summary.len(), 2 * 7, "{data}");
+    // best rule, ga, greedy, best of 2, best of 2 by E[C], online (re-plan), online anchored
+    // on the best of 2, online non-delay.
+    assert_eq!(summary.len(), 2 * 8, "{data}");
     for s in summary {
         let (planned, expected) = (
             s["planned"].as_f64().unwrap(),
@@ -412,14 +436,33 @@ fn compare_reports_every_method_for_every_team() {
         "ga",
         "policy online",
         "policy online non-delay",
+        "policy online anchored",
         "policy best of 2 by E[C]",
     ] {
         assert!(methods.contains(&m), "{m} missing from {methods:?}");
     }
-    // Paired tests per team: greedy vs best rule, best of 2 (and judged) vs GA, online vs the
-    // best fixed plan and vs GA, each over cases × realizations.
+    let planned = |method: &str| -> Vec<f64> {
+        summary
+            .iter()
+            .filter(|s| s["method"] == method)
+            .map(|s| s["planned"].as_f64().unwrap())
+            .collect()
+    };
+    assert_eq!(
+        planned("policy online anchored"),
+        planned("policy best of 2")
+    );
+    let a = &data["anchored"];
+    let count = |k: &str| a[k].as_u64().unwrap();
+    assert!(
+        count("events") > 0 && count("judged") <= count("events"),
+        "{a}"
+    );
+    assert!(count("taken") <= count("judged"), "{a}");
+    // Paired tests per team: greedy vs best rule, best of 2 (and judged) vs GA, online and
+    // anchored online vs the best fixed plan and vs GA, each over cases × realizations.
     let paired = data["paired"].as_array().unwrap();
-    assert_eq!(paired.len(), 2 * 5, "{data}");
+    assert_eq!(paired.len(), 2 * 7, "{data}");
     for t in paired {
         assert_eq!(t["n"], 20, "{t}");
         for p in ["expected_p", "rd_p"] {
@@ -442,6 +485,10 @@ fn compare_reports_every_method_for_every_team() {
     );
     assert!(
         pairs.contains(&("policy best of 2 by E[C]", "ga")),
+        "{pairs:?}"
+    );
+    assert!(
+        pairs.contains(&("policy online anchored", "policy best of 2")),
         "{pairs:?}"
     );
 }

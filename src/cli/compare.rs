@@ -77,9 +77,9 @@ pub struct CompareArgs {
     #[arg(long, value_name = "POLICY", conflicts_with_all = ["tune", "fjsp"])]
     pub against: Option<String>,
     /// The anchored online dispatching (`policy online anchored`: it follows the best of
-    /// --samples plan and takes a whole re-plan at an event only where that looks better)
-    /// judges each re-plan by the mean makespan of both continuations under N draws of what
-    /// is not yet known (0: at expected durations).
+    /// --samples plan and starts what the policy's re-plan starts now only where that looks
+    /// better) judges each deviation by the mean makespan of both continuations under N draws
+    /// of what is not yet known (0: at expected durations).
     #[arg(long, value_name = "N", default_value_t = 32)]
     pub anchor_draws: usize,
 }

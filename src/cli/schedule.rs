@@ -197,13 +197,14 @@ pub struct EvaluateArgs {
     /// done so far (durations revealed only at completion) and what its plan starts now starts.
     #[arg(long)]
     pub online: bool,
-    /// With --online: follow --schedule (its assignment and per-executor order) and take the
-    /// policy's whole re-plan at an event only where it is judged better than going on with
-    /// the plan followed (by the mean makespan of both under --anchor-draws draws of what is
-    /// not yet known); never taking one executes the schedule as it is.
+    /// With --online: follow --schedule (its assignment and per-executor order); where the
+    /// policy's re-plan at an event starts other pairs now, start those instead only if that
+    /// (then the followed order) is judged better than going on as planned, by the mean
+    /// makespan of both under --anchor-draws draws of what is not yet known. Never deviating
+    /// executes the schedule as it is.
     #[arg(long, requires_all = ["online", "schedule"])]
     pub anchor: bool,
-    /// With --anchor: draws each re-plan is judged under (0: at expected durations).
+    /// With --anchor: draws each deviation is judged under (0: at expected durations).
     #[arg(long, value_name = "N", default_value_t = 32, requires = "anchor")]
     pub anchor_draws: usize,
     /// The `policies` artifact used by --online.

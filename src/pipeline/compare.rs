@@ -64,8 +64,8 @@ pub struct CompareConfig {
     /// Another policy planned beside this one (greedy and best of K), each paired with this
     /// one's: a training change measured on the same held-out cases.
     pub against: Option<String>,
-    /// Draws of what is not yet known that the anchored online dispatching judges a re-plan
-    /// under against its best fixed plan (`replan::Judge::draws`; 0: at expected durations).
+    /// Draws of what is not yet known that the anchored online dispatching judges a deviation
+    /// from its best fixed plan under (`replan::Judge::draws`; 0: at expected durations).
     pub anchor_draws: usize,
 }
 
@@ -239,7 +239,7 @@ pub struct Compared {
     pub summary: Vec<Summary>,
     /// Paired tests of the policy's methods against their references.
     pub paired: Vec<Paired>,
-    /// The anchored online dispatching's re-plans over every case and realization: (taken,
+    /// The anchored online dispatching's deviations over every case and realization: (taken,
     /// judged, events at which something could start).
     pub anchored_switches: (usize, usize, usize),
 }

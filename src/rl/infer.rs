@@ -364,9 +364,9 @@ impl TrainedPolicy {
         )
     }
 
-    /// Dispatches `p` online under each realization following `anchor` and taking a whole
-    /// re-plan at an event only where `judge` finds it better than going on with the plan
-    /// followed (`replan::execute_anchored`); for a policy trained to plan.
+    /// Dispatches `p` online under each realization following `anchor`, deviating to what the
+    /// policy's re-plan starts now only where `judge` finds that better than going on with the
+    /// plan followed (`replan::execute_anchored`); for a policy trained to plan.
     pub fn online_anchored(
         &self,
         p: &Problem,
@@ -442,9 +442,9 @@ impl TrainedPolicy {
     }
 
     /// Anchored online dispatching (`online_anchored`) following `anchor` under `n` SVTNN
-    /// realizations drawn as [`TrainedPolicy::online_robustness`] draws them, each re-plan
+    /// realizations drawn as [`TrainedPolicy::online_robustness`] draws them, each deviation
     /// judged under `judge_draws` draws of its own; the robustness against the anchor's
-    /// planned makespan, and (re-plans taken, judged, events where something could start).
+    /// planned makespan, and (deviations taken, judged, events where something could start).
     pub fn anchored_robustness(
         &self,
         p: &Problem,
