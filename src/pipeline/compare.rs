@@ -20,7 +20,7 @@ use crate::config::Pipeline;
 use crate::domain::Skill;
 use crate::rl::config::TrainConfig;
 use crate::rl::infer::{validate_decode, Decode, TrainedPolicy};
-use crate::rl::instances::{realize, Sampler};
+use crate::rl::instances::{realize_by_subtask, Sampler};
 use crate::rl::replan::Judge;
 use crate::rl::train::validation_set;
 use crate::sched::check::{check, CheckOptions};
@@ -288,14 +288,13 @@ pub fn rebar(
             if let Some(o) = other {
                 o.check(&p)?;
             }
-            // Every plan, fixed or dispatched online, meets the same realizations: each the
-            // durations of every (task, executor) pair, so paired differences are the
-            // methods' own.
+            // Every plan, fixed or dispatched online, meets the same realizations, each drawn
+            // per subtask (`realize_by_subtask`), so paired differences are the methods' own.
             let draws: Vec<Vec<f64>> = (0..cfg.realizations)
                 .map(|i| {
                     let mut d = ChaCha8Rng::seed_from_u64(cfg.seed.wrapping_add(case as u64));
                     d.set_stream(i as u64);
-                    realize(&p, &mut d)
+                    realize_by_subtask(&p, &mut d)
                 })
                 .collect();
             let mut push = |method: String, planned: f64, makespans: Vec<f64>| {

@@ -208,6 +208,27 @@ pub fn realize(p: &Problem, rng: &mut impl Rng) -> Vec<f64> {
     d
 }
 
+/// One realization drawn from one uniform per subtask, each capable pair's duration that
+/// pair's quantile at the subtask's uniform (task-major, as [`realize`]): every pair keeps its
+/// SVTNN's distribution, and the pairs of one subtask move together, so plans that give it to
+/// different executors meet the same luck of the subtask and their paired differences are the
+/// plans' own. One `f64` per subtask, crisp or not.
+pub fn realize_by_subtask(p: &Problem, rng: &mut impl Rng) -> Vec<f64> {
+    let (n, m) = (p.n_tasks(), p.n_execs());
+    let mut d = vec![f64::INFINITY; n * m];
+    for i in 0..n {
+        let u: f64 = rng.random();
+        for &k in p.capable(i) {
+            let k = k as usize;
+            d[i * m + k] = match p.fuzzy(i, k) {
+                Some(x) => x.inverse_cdf(u),
+                None => p.dur(i, k),
+            };
+        }
+    }
+    d
+}
+
 /// The point durations (what planning uses).
 pub fn points(p: &Problem) -> Vec<f64> {
     let (n, m) = (p.n_tasks(), p.n_execs());
