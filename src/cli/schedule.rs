@@ -268,7 +268,7 @@ pub fn evaluate(
         match schedule.as_ref().filter(|_| args.anchor) {
             Some(s) => {
                 let anchor = solve::to_plan(&p, s)?;
-                let (r, (taken, judged, events)) = loaded.anchored_robustness(
+                let (r, a) = loaded.anchored_robustness(
                     &p,
                     &anchor,
                     args.realizations,
@@ -277,9 +277,9 @@ pub fn evaluate(
                     &device,
                 )?;
                 let what = format!(
-                    "online policy {} anchored on the {} schedule (of {events} events, \
-                     {judged} judged a deviation, {taken} took it)",
-                    loaded.id, s.method
+                    "online policy {} anchored on the {} schedule (of {} events, {} judged a \
+                     deviation, {} took it)",
+                    loaded.id, s.method, a.events, a.judged, a.switches
                 );
                 (r, what)
             }

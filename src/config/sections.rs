@@ -88,6 +88,9 @@ pub struct ReportConfig {
     pub ga_budget: u64,
     /// The teams the robustness, ablation and online sections are run on.
     pub cases: Vec<String>,
+    /// Draws of what is not yet known that the anchored online dispatching judges each
+    /// deviation from the fixed plan under (0: at expected durations).
+    pub anchor_draws: usize,
 }
 
 impl Default for ReportConfig {
@@ -101,6 +104,7 @@ impl Default for ReportConfig {
                 .iter()
                 .map(|(_, t)| t.to_string())
                 .collect(),
+            anchor_draws: 32,
         }
     }
 }

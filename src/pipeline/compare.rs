@@ -21,7 +21,6 @@ use crate::domain::Skill;
 use crate::rl::config::TrainConfig;
 use crate::rl::infer::{validate_decode, Decode, TrainedPolicy};
 use crate::rl::instances::{realize_by_subtask, Sampler};
-use crate::rl::replan::Judge;
 use crate::rl::train::validation_set;
 use crate::sched::check::{check, CheckOptions};
 use crate::sched::dispatch::best_rule;
@@ -150,10 +149,6 @@ pub const OTHER: &str = "other policy";
 
 /// The method name of online dispatching anchored on the policy's best fixed plan.
 pub const ANCHORED: &str = "policy online anchored";
-
-/// Mixed into the seed of the anchored dispatching's judging draws ("anchor"), apart from the
-/// evaluation's realizations.
-const ANCHOR_SEED: u64 = 0x616e_6368_6f72;
 
 /// The pairs `hrc compare` tests, (method, reference) by family name: the targets of the
 /// learned scheduler (greedy against the best rule; the sampled plans against the GA;
@@ -353,14 +348,10 @@ pub fn rebar(
                 let (planned, c) = fixed(&o.plan(&p, sampling, device)?)?;
                 push(format!("{OTHER} best of {}", cfg.samples), planned, c);
             }
-            let online = loaded.online(&p, &draws, device)?;
+            let online = loaded.online_under(&p, &draws, device)?;
             push("policy online".into(), greedy.makespan(), online);
-            let judge = Judge {
-                draws: cfg.anchor_draws,
-                seed: cfg.seed ^ ANCHOR_SEED,
-                stream: 0,
-            };
-            let anchored = loaded.online_anchored(&p, &draws, &best, judge, device)?;
+            let anchored =
+                loaded.anchored_under(&p, &draws, &best, cfg.anchor_draws, cfg.seed, device)?;
             let online = anchored.plans.iter().map(Plan::makespan).collect();
             push(ANCHORED.into(), best.makespan(), online);
             switches.0 += anchored.switches;

@@ -5,6 +5,8 @@
 
 use anyhow::{bail, Context};
 use burn::prelude::Device;
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
 
 use super::schedule::{self, Budget};
 use super::teams::{self, StudyInputs};
@@ -15,14 +17,17 @@ use crate::durations;
 use crate::progress::Progress;
 use crate::report::{
     line_chart, render_markdown, CountRow, PolicyRow, ReportData, RobustRow, Series, Sources,
-    SvtnnRow, TeamFinding,
+    SvtnnRow, TeamFinding, ANCHORED, ONLINE,
 };
 use crate::rl::features::FeatureView;
 use crate::rl::infer::Decode;
 use crate::rl::infer::{PolicyPlanner, TrainedPolicy};
+use crate::rl::instances::realize_by_subtask;
 use crate::sched::dispatch::best_rule;
 use crate::sched::durations::ObservedTable;
-use crate::sched::evaluate::{makespans, paired_p, summarize, McConfig, Realizations, Robustness};
+use crate::sched::evaluate::{
+    makespans, makespans_under, paired_p, summarize, McConfig, Realizations, Robustness,
+};
 use crate::sched::execute::ExecOptions;
 use crate::sched::instance::Instance;
 use crate::sched::problem::Problem;
@@ -197,6 +202,7 @@ pub fn report(
         ablations: compared.ablations,
         online: compared.online,
         samples: cfg.samples,
+        anchor_draws: cfg.anchor_draws,
     };
     let written = write(store, &spec, &data, &svtnn_version.dir, &trained, &studied)?;
     Ok(Reported {
@@ -385,24 +391,35 @@ fn compare_case(
         runs.push(run_plan(&instance, &plan, role, &mc)?);
     }
     out.ablations.extend(rows(case, "svtnn", &runs));
-    let fixed = run_plan(&instance, &main_plan, "fixed plan (policy)", &mc)?;
-    let online_r = main.online_robustness(
-        &p,
-        Some(main_plan.makespan),
-        cfg.realizations,
-        cfg.seed,
-        device,
-    )?;
-    let mut o = rows(case, "svtnn", &[fixed]);
-    o.push(robust_row(
-        case,
-        "svtnn",
-        "online dispatch (policy)",
-        &online_r,
-        &o[0],
-        None,
-    ));
-    out.online = o;
+    // The fixed plan and both online dispatchings under the same realizations, drawn per
+    // subtask, so the online rows' p-values are paired.
+    let plan = solve::to_plan(&p, &main_plan)?;
+    let draws: Vec<Vec<f64>> = (0..cfg.realizations)
+        .map(|r| {
+            let mut rng = ChaCha8Rng::seed_from_u64(cfg.seed);
+            rng.set_stream(r as u64);
+            realize_by_subtask(&p, &mut rng)
+        })
+        .collect();
+    let anchored = main.anchored_under(&p, &draws, &plan, cfg.anchor_draws, cfg.seed, device)?;
+    let runs = [
+        Run {
+            method: "fixed plan (policy)".into(),
+            planned: main_plan.makespan,
+            c: makespans_under(&p, &plan, &draws)?,
+        },
+        Run {
+            method: ONLINE.into(),
+            planned: main_plan.makespan,
+            c: main.online_under(&p, &draws, device)?,
+        },
+        Run {
+            method: ANCHORED.into(),
+            planned: main_plan.makespan,
+            c: anchored.plans.iter().map(|x| x.makespan()).collect(),
+        },
+    ];
+    out.online = rows(case, "svtnn", &runs);
     Ok(out)
 }
 

@@ -152,6 +152,9 @@ pub struct ReportData {
     pub online: Vec<RobustRow>,
     /// Best-of-K sampled plans per policy.
     pub samples: usize,
+    /// Draws each anchored online deviation was judged under.
+    #[serde(default)]
+    pub anchor_draws: usize,
 }
 
 fn pct(x: f64) -> String {
@@ -347,10 +350,14 @@ pub fn render_markdown(d: &ReportData) -> String {
     let _ = writeln!(out, "\n## 7. Online dispatch vs the fixed plan\n");
     let _ = writeln!(
         out,
-        "The policy dispatching online, against executing its fixed plan: at every event where \
-         something can start it re-plans what is left from the work done so far (durations \
-         revealed only at completion) and starts what its plan starts now; SVTNN realizations \
-         of the same seed (the online runs draw their own durations, so no paired test).\n"
+        "The policy dispatching online, against executing its fixed plan, all three under the \
+         same SVTNN realizations (one uniform per subtask, so the p-values are paired): at \
+         every event where something can start it re-plans what is left from the work done so \
+         far (durations revealed only at completion) and starts what its plan starts now; \
+         anchored, it follows the fixed plan and starts what the re-plan starts now instead \
+         only where that is judged better by the mean makespan under {} draws of what is not \
+         yet known.\n",
+        d.anchor_draws
     );
     robust_table(&mut out, &d.online, "fixed plan");
     let _ = writeln!(out, "\n## 8. The paper's claims on this data\n");
@@ -431,19 +438,40 @@ pub fn claims(
             rows.len()
         ));
     }
-    let online = svtnn(online_rows, "online");
-    if !online.is_empty() {
+    for (method, how) in [
+        (ONLINE, "re-planning at every event"),
+        (ANCHORED, "anchored on the fixed plan"),
+    ] {
+        let online: Vec<RobustRow> = online_rows
+            .iter()
+            .filter(|r| r.source == "svtnn" && r.method == method)
+            .cloned()
+            .collect();
+        if online.is_empty() {
+            continue;
+        }
         let gap = mean(&online, &|r| r.vs_reference);
         out.push(format!(
-            "Adaptive during execution (online dispatch no worse than the fixed plan): {} — \
-             online E[C] is {} relative to executing the fixed plan, mean over {} teams.",
+            "Adaptive during execution, {how} (online dispatch no worse than the fixed plan): \
+             {} — online E[C] is {} relative to executing the fixed plan under the same \
+             realizations, mean over {} teams; significantly later on {} and significantly \
+             sooner on {}.",
             word(gap <= 0.0),
             pct(gap),
-            online.len()
+            online.len(),
+            significant(&online, 1.0),
+            significant(&online, -1.0),
         ));
     }
     out
 }
+
+/// The method of the online section's re-planning row.
+pub const ONLINE: &str = "online dispatch (policy)";
+
+/// The method of the online section's anchored row: the fixed plan followed, deviating where
+/// the policy's re-plan is judged better.
+pub const ANCHORED: &str = "online dispatch anchored on the fixed plan (policy)";
 
 /// What a team finding says, in words.
 fn verdict(t: &TeamFinding) -> String {
@@ -541,14 +569,17 @@ mod tests {
         let online = [
             row("fixed plan (policy)", 0.10, 0.0, None),
             row("online dispatch (policy)", 0.09, -0.004, None),
+            row(ANCHORED, 0.09, 0.002, Some(0.01)),
         ];
         let c = claims(&robust, &ablations, &online);
-        assert_eq!(c.len(), 5, "{c:?}");
+        assert_eq!(c.len(), 6, "{c:?}");
         assert!(c[0].contains("**holds**") && c[0].contains("10.00%") && c[0].contains("12.00%"));
         // The GA's plan finishes sooner, significantly on the one team.
         assert!(c[1].contains("**does not hold**") && c[1].contains("sooner on 1 of 1"));
         assert!(c[2].starts_with("The uncertainty term") && c[2].contains("**holds**"));
         assert!(c[3].contains("**does not hold**"));
         assert!(c[4].contains("**holds**") && c[4].contains("-0.40%"));
+        assert!(c[5].contains("anchored") && c[5].contains("**does not hold**"));
+        assert!(c[5].contains("significantly later on 1"), "{}", c[5]);
     }
 }

@@ -8,7 +8,7 @@ mod svtnn_plot;
 pub use curves::{line_chart, Series};
 pub use document::{
     headline, render_markdown, CountRow, PolicyRow, ReportData, RobustRow, Sources, SvtnnRow,
-    TeamFinding,
+    TeamFinding, ANCHORED, ONLINE,
 };
 pub use svtnn_plot::{svtnn_histograms, Panel};
 

@@ -437,14 +437,13 @@ impl TrainedPolicy {
             Some(x) => x,
             None => self.plan(p, Decode::Greedy, device)?.makespan(),
         };
-        let makespans = in_chunks(p, n, seed, |_, draws| self.online(p, draws, device))?;
+        let makespans = self.online_under(p, &drawn(p, n, seed)?, device)?;
         Ok(summarize(planned, makespans))
     }
 
-    /// Anchored online dispatching (`online_anchored`) following `anchor` under `n` SVTNN
-    /// realizations drawn as [`TrainedPolicy::online_robustness`] draws them, each deviation
-    /// judged under `judge_draws` draws of its own; the robustness against the anchor's
-    /// planned makespan, and (deviations taken, judged, events where something could start).
+    /// Anchored online dispatching following `anchor` under `n` SVTNN realizations drawn as
+    /// [`TrainedPolicy::online_robustness`] draws them ([`TrainedPolicy::anchored_under`]);
+    /// the robustness against the anchor's planned makespan, and what was judged.
     pub fn anchored_robustness(
         &self,
         p: &Problem,
@@ -453,22 +452,60 @@ impl TrainedPolicy {
         seed: u64,
         judge_draws: usize,
         device: &Device,
-    ) -> Result<(Robustness, (usize, usize, usize)), RlError> {
+    ) -> Result<(Robustness, replan::Anchored), RlError> {
         self.check(p)?;
-        let mut switches = (0, 0, 0);
-        let makespans = in_chunks(p, n, seed, |first, draws| {
+        let a = self.anchored_under(p, &drawn(p, n, seed)?, anchor, judge_draws, seed, device)?;
+        let makespans = a.plans.iter().map(Plan::makespan).collect();
+        Ok((summarize(anchor.makespan(), makespans), a))
+    }
+
+    /// Online dispatching (re-planning) under the given realizations, in batches: one forward
+    /// pass per decision for a whole batch.
+    pub fn online_under(
+        &self,
+        p: &Problem,
+        realizations: &[Vec<f64>],
+        device: &Device,
+    ) -> Result<Vec<f64>, RlError> {
+        let mut makespans = Vec::with_capacity(realizations.len());
+        for chunk in realizations.chunks(CHUNK) {
+            makespans.extend(self.online(p, chunk, device)?);
+        }
+        Ok(makespans)
+    }
+
+    /// Anchored online dispatching following `anchor` under the given realizations, in
+    /// batches, each deviation judged under `judge_draws` draws (realization r's from ChaCha8
+    /// seeded with `seed` mixed with a constant of its own, stream r, so they do not depend on
+    /// the batching).
+    pub fn anchored_under(
+        &self,
+        p: &Problem,
+        realizations: &[Vec<f64>],
+        anchor: &Plan,
+        judge_draws: usize,
+        seed: u64,
+        device: &Device,
+    ) -> Result<replan::Anchored, RlError> {
+        let mut all = replan::Anchored {
+            plans: Vec::with_capacity(realizations.len()),
+            events: 0,
+            judged: 0,
+            switches: 0,
+        };
+        for (j, chunk) in realizations.chunks(CHUNK).enumerate() {
             let judge = replan::Judge {
                 draws: judge_draws,
                 seed: seed ^ JUDGE_SEED,
-                stream: first as u64,
+                stream: (j * CHUNK) as u64,
             };
-            let a = self.online_anchored(p, draws, anchor, judge, device)?;
-            switches.0 += a.switches;
-            switches.1 += a.judged;
-            switches.2 += a.events;
-            Ok(a.plans.iter().map(Plan::makespan).collect())
-        })?;
-        Ok((summarize(anchor.makespan(), makespans), switches))
+            let a = self.online_anchored(p, chunk, anchor, judge, device)?;
+            all.plans.extend(a.plans);
+            all.events += a.events;
+            all.judged += a.judged;
+            all.switches += a.switches;
+        }
+        Ok(all)
     }
 }
 
@@ -476,34 +513,22 @@ impl TrainedPolicy {
 /// realizations'.
 const JUDGE_SEED: u64 = 0x006a_7564_6765;
 
-/// Runs `n` SVTNN realizations of `p` (realization r: ChaCha8 seeded with `seed`, stream r)
-/// through `run` in chunks (the index of the chunk's first realization, its draws): one
-/// forward pass per decision for a whole chunk.
-fn in_chunks(
-    p: &Problem,
-    n: usize,
-    seed: u64,
-    mut run: impl FnMut(usize, &[Vec<f64>]) -> Result<Vec<f64>, RlError>,
-) -> Result<Vec<f64>, RlError> {
+/// Realizations dispatched online in one batch.
+const CHUNK: usize = 256;
+
+/// `n` SVTNN realizations of `p` (realization r: ChaCha8 seeded with `seed`, stream r).
+fn drawn(p: &Problem, n: usize, seed: u64) -> Result<Vec<Vec<f64>>, RlError> {
     if n == 0 {
         return Err(RlError::Invalid("--realizations must be at least 1".into()));
     }
-    let mut makespans = Vec::with_capacity(n);
-    for first in (0..n).step_by(CHUNK) {
-        let draws: Vec<Vec<f64>> = (first..n.min(first + CHUNK))
-            .map(|r| {
-                let mut rng = ChaCha8Rng::seed_from_u64(seed);
-                rng.set_stream(r as u64);
-                realize(p, &mut rng)
-            })
-            .collect();
-        makespans.extend(run(first, &draws)?);
-    }
-    Ok(makespans)
+    Ok((0..n)
+        .map(|r| {
+            let mut rng = ChaCha8Rng::seed_from_u64(seed);
+            rng.set_stream(r as u64);
+            realize(p, &mut rng)
+        })
+        .collect())
 }
-
-/// Realizations dispatched online in one batch.
-const CHUNK: usize = 256;
 
 /// A trained policy with its decoding and device: the [`Planner`] that
 /// `sched::solve::solve` calls for `Method::Policy`.

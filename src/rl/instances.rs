@@ -244,7 +244,59 @@ pub fn points(p: &Problem) -> Vec<f64> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use rand::SeedableRng;
+    use rand::{Rng, SeedableRng};
+
+    #[test]
+    fn draws_by_subtask_keep_each_pairs_distribution_and_move_a_subtasks_pairs_together() {
+        let (_, p) = crate::sched::testutil::rebar_problem(4, "2W+1P+2T");
+        let (n, m) = (p.n_tasks(), p.n_execs());
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(3);
+        let draws: Vec<Vec<f64>> = (0..4000)
+            .map(|_| realize_by_subtask(&p, &mut rng))
+            .collect();
+        let mut shared = 0;
+        for i in 0..n {
+            let fuzzy: Vec<usize> = p
+                .capable(i)
+                .iter()
+                .map(|&k| k as usize)
+                .filter(|&k| p.fuzzy(i, k).is_some())
+                .collect();
+            for &k in p.capable(i) {
+                let k = k as usize;
+                let Some(x) = p.fuzzy(i, k) else {
+                    assert!(draws.iter().all(|d| d[i * m + k] == p.dur(i, k)));
+                    continue;
+                };
+                // The marginal: the share below the median is one half.
+                let median = x.inverse_cdf(0.5);
+                let below = draws.iter().filter(|d| d[i * m + k] <= median).count();
+                assert!(
+                    (below as f64 / 4000.0 - 0.5).abs() < 0.03,
+                    "{i} {k}: {below}"
+                );
+            }
+            // Two workers' durations of one subtask rank the realizations alike.
+            if let [a, b, ..] = fuzzy[..] {
+                shared += 1;
+                for (d, e) in draws.iter().zip(&draws[1..]) {
+                    let (x, y) = (d[i * m + a] - e[i * m + a], d[i * m + b] - e[i * m + b]);
+                    assert!(x * y >= 0.0, "{i}: {x} vs {y}");
+                }
+            }
+        }
+        assert!(shared > 0, "no subtask with two workers");
+        // One uniform per subtask: the stream after a draw is where n uniforms leave it.
+        let (mut a, mut b) = (
+            rand_chacha::ChaCha8Rng::seed_from_u64(9),
+            rand_chacha::ChaCha8Rng::seed_from_u64(9),
+        );
+        realize_by_subtask(&p, &mut a);
+        for _ in 0..n {
+            let _: f64 = b.random();
+        }
+        assert_eq!(a.random::<u64>(), b.random::<u64>());
+    }
 
     #[test]
     fn batched_meshes_are_drawn_only_when_asked() {
