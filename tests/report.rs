@@ -222,10 +222,17 @@ fn the_report_agrees_with_the_artifacts_it_cites() {
         assert_eq!(t["ours"], best["team"]);
         assert!(out.join(t["gantt"].as_str().unwrap()).is_file());
     }
-    // Robustness: 2 cases x 2 sources x 3 methods; ablations 2 x 3; online 2 x 2.
+    // Robustness: 2 cases x 2 sources x 3 methods; ablations 2 x 3; online 2 x 3 (the fixed
+    // plan, re-planning, anchored), both online rows paired with the fixed plan.
     assert_eq!(report["robustness"].as_array().unwrap().len(), 12);
     assert_eq!(report["ablations"].as_array().unwrap().len(), 6);
-    assert_eq!(report["online"].as_array().unwrap().len(), 4);
+    let online = report["online"].as_array().unwrap();
+    assert_eq!(online.len(), 6);
+    for r in online.iter().filter(|r| r["method"] != "fixed plan (policy)") {
+        let p = r["p_value"].as_f64().unwrap();
+        assert!((0.0..=1.0).contains(&p), "{r}");
+    }
+    assert!(md.contains("anchored on the fixed plan"), "no anchored row or claim");
     for r in report["robustness"].as_array().unwrap() {
         assert_eq!(r["n"], 80);
         let line = format!("| {:.1} | {:.1} |", num(&r["planned"]), num(&r["mean"]));
