@@ -228,11 +228,17 @@ fn the_report_agrees_with_the_artifacts_it_cites() {
     assert_eq!(report["ablations"].as_array().unwrap().len(), 6);
     let online = report["online"].as_array().unwrap();
     assert_eq!(online.len(), 6);
-    for r in online.iter().filter(|r| r["method"] != "fixed plan (policy)") {
+    for r in online
+        .iter()
+        .filter(|r| r["method"] != "fixed plan (policy)")
+    {
         let p = r["p_value"].as_f64().unwrap();
         assert!((0.0..=1.0).contains(&p), "{r}");
     }
-    assert!(md.contains("anchored on the fixed plan"), "no anchored row or claim");
+    assert!(
+        md.contains("anchored on the fixed plan"),
+        "no anchored row or claim"
+    );
     for r in report["robustness"].as_array().unwrap() {
         assert_eq!(r["n"], 80);
         let line = format!("| {:.1} | {:.1} |", num(&r["planned"]), num(&r["mean"]));

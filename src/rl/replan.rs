@@ -613,15 +613,22 @@ mod tests {
     use rand::SeedableRng;
     use rand_chacha::ChaCha8Rng;
 
-    #[test]
-    fn re_plans_that_stop_at_the_pairs_due_now_execute_as_whole_re_plans() {
+    /// A 6×6 mesh with 2W+1P+2T, its features, an untrained policy (weights from `seed`) and
+    /// 16 realizations.
+    fn setup(seed: u64) -> (Problem, ProblemFeatures, Device, Policy, Vec<Vec<f64>>) {
         let (_, p) = crate::sched::testutil::rebar_problem(6, "2W+1P+2T");
         let f = ProblemFeatures::new(&p);
         let device = Device::flex();
-        device.seed(2);
+        device.seed(seed);
         let policy = PolicyConfig::new().init(&device);
-        let mut rng = ChaCha8Rng::seed_from_u64(4);
+        let mut rng = ChaCha8Rng::seed_from_u64(seed + 2);
         let draws: Vec<Vec<f64>> = (0..16).map(|_| realize(&p, &mut rng)).collect();
+        (p, f, device, policy, draws)
+    }
+
+    #[test]
+    fn re_plans_that_stop_at_the_pairs_due_now_execute_as_whole_re_plans() {
+        let (p, f, device, policy, draws) = setup(2);
         let run = |h: fn(f64) -> f64| {
             execute_planning_until(&policy, &p, &f, Mode::Active, &draws, h, &device).unwrap()
         };
@@ -634,14 +641,8 @@ mod tests {
     #[test]
     fn following_the_anchor_at_every_event_executes_it_as_a_fixed_plan() {
         use crate::sched::execute::PlanRunner;
-        let (_, p) = crate::sched::testutil::rebar_problem(6, "2W+1P+2T");
-        let f = ProblemFeatures::new(&p);
-        let device = Device::flex();
-        device.seed(3);
-        let policy = PolicyConfig::new().init(&device);
+        let (p, f, device, policy, draws) = setup(3);
         let (_, anchor) = crate::sched::dispatch::best_rule(&p, Default::default()).unwrap();
-        let mut rng = ChaCha8Rng::seed_from_u64(6);
-        let draws: Vec<Vec<f64>> = (0..16).map(|_| realize(&p, &mut rng)).collect();
         let kept = follow(
             &policy,
             &p,
