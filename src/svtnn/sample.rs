@@ -337,6 +337,18 @@ mod tests {
         }
 
         #[test]
+        fn draws_beyond_stay_beyond_and_in_the_support(
+            x in arb_svtnn(), z in -0.5..2.5f64, u in 0.0..1.0f64, w in 0.0..1.0f64,
+        ) {
+            let [_, hi] = x.sample_bounds();
+            let elapsed = (x.a[0] + z * (x.a[3] - x.a[0])).max(0.0);
+            let (p, q) = if u <= w { (u, w) } else { (w, u) };
+            let (a, b) = (x.quantile_beyond(elapsed, p), x.quantile_beyond(elapsed, q));
+            prop_assert!(a >= elapsed && a <= hi.max(elapsed), "{} beyond {}", a, elapsed);
+            prop_assert!(a <= b + 1e-9 * (1.0 + hi), "not monotone: {} > {}", a, b);
+        }
+
+        #[test]
         fn cdf_is_monotone(x in arb_svtnn(), u in -0.5..1.5f64, w in -0.5..1.5f64) {
             let at = |z: f64| x.cdf(x.a[0] + z * (x.a[3] - x.a[0]));
             let (p, q) = if u <= w { (u, w) } else { (w, u) };
