@@ -437,7 +437,10 @@ impl TrainedPolicy {
             Some(x) => x,
             None => self.plan(p, Decode::Greedy, device)?.makespan(),
         };
-        let makespans = self.online_under(p, &drawn(p, n, seed)?, device)?;
+        let mut makespans = Vec::with_capacity(n);
+        for first in chunk_starts(n)? {
+            makespans.extend(self.online(p, &drawn(p, first, n, seed), device)?);
+        }
         Ok(summarize(planned, makespans))
     }
 
@@ -454,9 +457,13 @@ impl TrainedPolicy {
         device: &Device,
     ) -> Result<(Robustness, replan::Anchored), RlError> {
         self.check(p)?;
-        let a = self.anchored_under(p, &drawn(p, n, seed)?, anchor, judge_draws, seed, device)?;
-        let makespans = a.plans.iter().map(Plan::makespan).collect();
-        Ok((summarize(anchor.makespan(), makespans), a))
+        let mut all = replan::Anchored::default();
+        for first in chunk_starts(n)? {
+            let draws = drawn(p, first, n, seed);
+            all.extend(self.anchored_chunk(p, &draws, first, anchor, judge_draws, seed, device)?);
+        }
+        let makespans = all.plans.iter().map(Plan::makespan).collect();
+        Ok((summarize(anchor.makespan(), makespans), all))
     }
 
     /// Online dispatching (re-planning) under the given realizations, in batches: one forward
@@ -487,25 +494,33 @@ impl TrainedPolicy {
         seed: u64,
         device: &Device,
     ) -> Result<replan::Anchored, RlError> {
-        let mut all = replan::Anchored {
-            plans: Vec::with_capacity(realizations.len()),
-            events: 0,
-            judged: 0,
-            switches: 0,
-        };
+        let mut all = replan::Anchored::default();
         for (j, chunk) in realizations.chunks(CHUNK).enumerate() {
-            let judge = replan::Judge {
-                draws: judge_draws,
-                seed: seed ^ JUDGE_SEED,
-                stream: (j * CHUNK) as u64,
-            };
-            let a = self.online_anchored(p, chunk, anchor, judge, device)?;
-            all.plans.extend(a.plans);
-            all.events += a.events;
-            all.judged += a.judged;
-            all.switches += a.switches;
+            let a = self.anchored_chunk(p, chunk, j * CHUNK, anchor, judge_draws, seed, device)?;
+            all.extend(a);
         }
         Ok(all)
+    }
+
+    /// [`TrainedPolicy::anchored_under`] of one batch whose first realization is number
+    /// `first`.
+    #[allow(clippy::too_many_arguments)]
+    fn anchored_chunk(
+        &self,
+        p: &Problem,
+        realizations: &[Vec<f64>],
+        first: usize,
+        anchor: &Plan,
+        judge_draws: usize,
+        seed: u64,
+        device: &Device,
+    ) -> Result<replan::Anchored, RlError> {
+        let judge = replan::Judge {
+            draws: judge_draws,
+            seed: seed ^ JUDGE_SEED,
+            stream: first as u64,
+        };
+        self.online_anchored(p, realizations, anchor, judge, device)
     }
 }
 
@@ -516,18 +531,24 @@ const JUDGE_SEED: u64 = 0x006a_7564_6765;
 /// Realizations dispatched online in one batch.
 const CHUNK: usize = 256;
 
-/// `n` SVTNN realizations of `p` (realization r: ChaCha8 seeded with `seed`, stream r).
-fn drawn(p: &Problem, n: usize, seed: u64) -> Result<Vec<Vec<f64>>, RlError> {
+/// The first realization of each batch of `n` (at least 1).
+fn chunk_starts(n: usize) -> Result<impl Iterator<Item = usize>, RlError> {
     if n == 0 {
         return Err(RlError::Invalid("--realizations must be at least 1".into()));
     }
-    Ok((0..n)
+    Ok((0..n).step_by(CHUNK))
+}
+
+/// SVTNN realizations `first` up to a batch's end (before `n`) of `p`: realization r from
+/// ChaCha8 seeded with `seed`, stream r.
+fn drawn(p: &Problem, first: usize, n: usize, seed: u64) -> Vec<Vec<f64>> {
+    (first..n.min(first + CHUNK))
         .map(|r| {
             let mut rng = ChaCha8Rng::seed_from_u64(seed);
             rng.set_stream(r as u64);
             realize(p, &mut rng)
         })
-        .collect())
+        .collect()
 }
 
 /// A trained policy with its decoding and device: the [`Planner`] that

@@ -285,7 +285,7 @@ fn execute_planning_until(
 }
 
 /// What [`execute_anchored`] did.
-#[derive(Clone, Debug)]
+#[derive(Clone, Debug, Default)]
 pub struct Anchored {
     /// The executed schedule of each realization.
     pub plans: Vec<Plan>,
@@ -296,6 +296,16 @@ pub struct Anchored {
     pub judged: usize,
     /// Of them, those where the deviation was taken.
     pub switches: usize,
+}
+
+impl Anchored {
+    /// Appends the realizations of `other` (a later batch).
+    pub fn extend(&mut self, other: Anchored) {
+        self.plans.extend(other.plans);
+        self.events += other.events;
+        self.judged += other.judged;
+        self.switches += other.switches;
+    }
 }
 
 /// How [`execute_anchored`] judges a deviation against the plan it follows.
@@ -392,13 +402,15 @@ fn follow(
             return kept;
         }
         // The deviation: the re-plan's pairs due now first, then the followed order.
-        let mut first: Vec<usize> = (0..n).filter(|&i| now(&replan, i).is_some()).collect();
-        first.sort_by_key(|&i| rank[i]);
+        let mut first: Vec<(usize, u32)> = (0..n)
+            .filter_map(|i| now(&replan, i).map(|k| (i, k)))
+            .collect();
+        first.sort_by_key(|&(i, _)| rank[i]);
         let mut exec = fol.exec.clone();
-        for &i in &first {
-            exec[i] = replan[i].map_or(exec[i], |(k, _)| k);
+        for &(i, k) in &first {
+            exec[i] = k;
         }
-        let mut order: Vec<u32> = first.iter().map(|&i| i as u32).collect();
+        let mut order: Vec<u32> = first.iter().map(|&(i, _)| i as u32).collect();
         order.extend(
             fol.order
                 .iter()
