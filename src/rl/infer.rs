@@ -11,7 +11,7 @@ use super::features::{FeatureView, Inputs, Pool, ProblemFeatures, TimeUnit};
 use serde::{Deserialize, Serialize};
 
 use super::host::HostPolicy;
-use super::instances::{points, realize};
+use super::instances::{points, realize, realize_by_subtask};
 use super::model::{Policy, PolicyConfig};
 use super::replan;
 use super::rollout::{self, Choice, Episodes, Net};
@@ -154,13 +154,16 @@ pub fn plan(
             device,
         )?);
     }
-    // Judged by execution: every candidate under the same draws, ties to the shorter plan.
+    // Judged by execution: every candidate under the same draws, drawn per subtask so that
+    // candidates giving a subtask to different executors meet the same luck of it (drawn per
+    // pair, the differences between candidates drown in the noise of separate draws); ties to
+    // the shorter plan.
     let mut scored: Vec<(f64, f64, Plan)> = if judge > 0 && is_uncertain(p) {
         let draws: Vec<Vec<f64>> = (0..judge)
             .map(|r| {
                 let mut rng = ChaCha8Rng::seed_from_u64(judge_seed);
                 rng.set_stream(r as u64);
-                realize(p, &mut rng)
+                realize_by_subtask(p, &mut rng)
             })
             .collect();
         done.into_iter()
