@@ -159,9 +159,8 @@ fn realize(d: &[Draw<'_>], rng: &mut ChaCha8Rng, out: &mut [f64]) {
 }
 
 /// Realized makespans of `plan` under given realizations, each the base duration of every
-/// (task, executor) pair, task-major (as online dispatching is run under): plans of different
-/// assignments meet the same durations of the same pairs, so their paired differences carry
-/// no noise of separate draws.
+/// (task, executor) pair, task-major (as online dispatching is run under), so that fixed plans
+/// and online dispatching can meet the very same realizations.
 pub fn makespans_under(
     p: &Problem,
     plan: &Plan,
@@ -285,6 +284,31 @@ mod tests {
     use super::*;
     use crate::sched::dispatch::{plan_with_rule, DispatchRule};
     use crate::sched::testutil::rebar_problem;
+
+    #[test]
+    fn makespans_under_given_realizations_run_each_subtask_on_its_executor() {
+        let (_, p) = rebar_problem(4, "2W+1P+2T");
+        let plan = plan_with_rule(&p, DispatchRule::Eft, Default::default()).unwrap();
+        let (n, m) = (p.n_tasks(), p.n_execs());
+        // Points everywhere but twice the point on each subtask's own executor: the plan's
+        // own tasks all take twice as long, so its makespan doubles.
+        let mut r = vec![1.0; n * m];
+        for i in 0..n {
+            r[i * m + plan.exec[i] as usize] = 2.0 * p.dur(i, plan.exec[i] as usize);
+        }
+        let got = makespans_under(&p, &plan, &[r.clone(), r]).unwrap();
+        assert_eq!(got.len(), 2);
+        assert!((got[0] - 2.0 * plan.makespan()).abs() < 1e-6, "{got:?}");
+        let short = makespans_under(&p, &plan, &[vec![1.0; n]]);
+        assert!(
+            matches!(short, Err(EvalError::RealizationSize { .. })),
+            "{short:?}"
+        );
+        assert!(matches!(
+            makespans_under(&p, &plan, &[]),
+            Err(EvalError::NoRealizations)
+        ));
+    }
 
     #[test]
     fn paired_test_tells_a_shift_from_noise() {
