@@ -12,6 +12,7 @@ use crate::config::Pipeline;
 use crate::pipeline::compare::{self as stage, CompareConfig};
 use crate::pipeline::train;
 use crate::rl::infer::Decode;
+use crate::rl::replan::Deviations;
 
 /// The flags of `hrc compare`.
 #[derive(Debug, Clone, clap::Args)]
@@ -140,7 +141,7 @@ pub fn compare(
         rows,
         summary,
         paired,
-        anchored_switches: (taken, judged, events),
+        anchored,
     } = stage::rebar(&pipeline, &table, &loaded, other.as_ref(), &config, device)?;
     spinner.finish_and_clear();
     let mut human = format!(
@@ -173,8 +174,11 @@ pub fn compare(
     }
     let _ = writeln!(
         human,
-        "  {}: of {events} events, {judged} judged a deviation, {taken} took it",
-        stage::ANCHORED
+        "  {}: of {} events, {} judged a deviation, {} took it",
+        stage::ANCHORED,
+        anchored.events,
+        anchored.judged,
+        anchored.taken
     );
     paired_table(&mut human, &paired);
     printer.result(
@@ -185,11 +189,7 @@ pub fn compare(
             summary: &summary,
             paired: &paired,
             rows: &rows,
-            anchored: Switches {
-                taken,
-                judged,
-                events,
-            },
+            anchored,
         },
         &human,
     )
@@ -345,15 +345,8 @@ struct Compared<'a> {
     summary: &'a [stage::Summary],
     paired: &'a [stage::Paired],
     rows: &'a [stage::Row],
-    anchored: Switches,
-}
-
-/// How often the anchored online dispatching took a re-plan, over every case and realization.
-#[derive(serde::Serialize)]
-struct Switches {
-    taken: usize,
-    judged: usize,
-    events: usize,
+    /// How often the anchored online dispatching deviated, over every case and realization.
+    anchored: Deviations,
 }
 
 /// `--json` data of `compare --fjsp DIR`.

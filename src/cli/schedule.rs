@@ -279,7 +279,11 @@ pub fn evaluate(
                 let what = format!(
                     "online policy {} anchored on the {} schedule (of {} events, {} judged a \
                      deviation, {} took it)",
-                    loaded.id, s.method, a.events, a.judged, a.switches
+                    loaded.id,
+                    s.method,
+                    a.deviations.events,
+                    a.deviations.judged,
+                    a.deviations.taken
                 );
                 (r, what)
             }

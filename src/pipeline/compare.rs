@@ -20,7 +20,8 @@ use crate::config::Pipeline;
 use crate::domain::Skill;
 use crate::rl::config::TrainConfig;
 use crate::rl::infer::{validate_decode, Decode, TrainedPolicy};
-use crate::rl::instances::{realize_by_subtask, Sampler};
+use crate::rl::instances::{draws_by_subtask, Sampler};
+use crate::rl::replan::Deviations;
 use crate::rl::train::validation_set;
 use crate::sched::check::{check, CheckOptions};
 use crate::sched::dispatch::best_rule;
@@ -234,9 +235,8 @@ pub struct Compared {
     pub summary: Vec<Summary>,
     /// Paired tests of the policy's methods against their references.
     pub paired: Vec<Paired>,
-    /// The anchored online dispatching's deviations over every case and realization: (taken,
-    /// judged, events at which something could start).
-    pub anchored_switches: (usize, usize, usize),
+    /// The anchored online dispatching's deviations over every case and realization.
+    pub anchored: Deviations,
 }
 
 /// Runs the comparison on held-out cases of `pipeline`'s mesh; `other` (the policy
@@ -265,7 +265,7 @@ pub fn rebar(
     let mut rng = ChaCha8Rng::seed_from_u64(cfg.seed ^ 0x0068_656c_646f_7574);
     let mut rows = Vec::new();
     let mut samples = Vec::new();
-    let mut switches = (0, 0, 0);
+    let mut deviations = Deviations::default();
     for spec in &cfg.teams {
         let team: Team = spec.parse()?;
         for case in 0..cfg.cases {
@@ -285,13 +285,8 @@ pub fn rebar(
             }
             // Every plan, fixed or dispatched online, meets the same realizations, each drawn
             // per subtask (`realize_by_subtask`), so paired differences are the methods' own.
-            let draws: Vec<Vec<f64>> = (0..cfg.realizations)
-                .map(|i| {
-                    let mut d = ChaCha8Rng::seed_from_u64(cfg.seed.wrapping_add(case as u64));
-                    d.set_stream(i as u64);
-                    realize_by_subtask(&p, &mut d)
-                })
-                .collect();
+            let seed = cfg.seed.wrapping_add(case as u64);
+            let draws = draws_by_subtask(&p, cfg.realizations, seed);
             let mut push = |method: String, planned: f64, makespans: Vec<f64>| {
                 let r = summarize(planned, makespans.clone());
                 rows.push(Row {
@@ -354,9 +349,7 @@ pub fn rebar(
                 loaded.anchored_under(&p, &draws, &best, cfg.anchor_draws, cfg.seed, device)?;
             let online = anchored.plans.iter().map(Plan::makespan).collect();
             push(ANCHORED.into(), best.makespan(), online);
-            switches.0 += anchored.switches;
-            switches.1 += anchored.judged;
-            switches.2 += anchored.events;
+            deviations.add(anchored.deviations);
             let online = loaded.online_non_delay(&p, &draws, device)?;
             push("policy online non-delay".into(), greedy.makespan(), online);
         }
@@ -370,7 +363,7 @@ pub fn rebar(
         rows,
         summary,
         paired,
-        anchored_switches: switches,
+        anchored: deviations,
     })
 }
 
@@ -494,9 +487,10 @@ pub fn tune_temperature(
             version.manifest.id
         );
     }
-    let svtnn = match version.manifest.id == loaded.id {
-        true => loaded.meta.svtnn.clone(),
-        false => train::load(store, &version.manifest.id, device)?.meta.svtnn,
+    let svtnn = if version.manifest.id == loaded.id {
+        loaded.meta.svtnn.clone()
+    } else {
+        train::load(store, &version.manifest.id, device)?.meta.svtnn
     };
     let table = match &svtnn {
         Some(id) => train::duration_table(store, id)?.0,

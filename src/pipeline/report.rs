@@ -5,8 +5,6 @@
 
 use anyhow::{bail, Context};
 use burn::prelude::Device;
-use rand::SeedableRng;
-use rand_chacha::ChaCha8Rng;
 
 use super::schedule::{self, Budget};
 use super::teams::{self, StudyInputs};
@@ -22,7 +20,7 @@ use crate::report::{
 use crate::rl::features::FeatureView;
 use crate::rl::infer::Decode;
 use crate::rl::infer::{PolicyPlanner, TrainedPolicy};
-use crate::rl::instances::realize_by_subtask;
+use crate::rl::instances::draws_by_subtask;
 use crate::sched::dispatch::best_rule;
 use crate::sched::durations::ObservedTable;
 use crate::sched::evaluate::{
@@ -394,13 +392,7 @@ fn compare_case(
     // The fixed plan and both online dispatchings under the same realizations, drawn per
     // subtask, so the online rows' p-values are paired.
     let plan = solve::to_plan(&p, &main_plan)?;
-    let draws: Vec<Vec<f64>> = (0..cfg.realizations)
-        .map(|r| {
-            let mut rng = ChaCha8Rng::seed_from_u64(cfg.seed);
-            rng.set_stream(r as u64);
-            realize_by_subtask(&p, &mut rng)
-        })
-        .collect();
+    let draws = draws_by_subtask(&p, cfg.realizations, cfg.seed);
     let anchored = main.anchored_under(&p, &draws, &plan, cfg.anchor_draws, cfg.seed, device)?;
     let runs = [
         Run {

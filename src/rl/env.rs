@@ -118,14 +118,9 @@ pub fn is_uncertain(p: &Problem) -> bool {
 pub fn executed_makespan(p: &Problem, plan: &Plan, draws: &[Vec<f64>]) -> f64 {
     let runner = PlanRunner::new(p, plan, ExecOptions::default());
     let mut buf = runner.buffers(p);
-    let m = p.n_execs();
-    let mut d = vec![0.0; p.n_tasks()];
     let mut total = 0.0;
     for draw in draws {
-        for (i, x) in d.iter_mut().enumerate() {
-            *x = draw[i * m + plan.exec[i] as usize];
-        }
-        total += runner.run(p, &d, &mut buf);
+        total += runner.run_realization(p, draw, &mut buf);
     }
     total / draws.len().max(1) as f64
 }

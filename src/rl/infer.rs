@@ -393,7 +393,7 @@ impl TrainedPolicy {
             self.meta.mode,
             realizations,
             anchor,
-            judge,
+            Some(judge),
             device,
         )
     }
@@ -463,7 +463,8 @@ impl TrainedPolicy {
         let mut all = replan::Anchored::default();
         for first in chunk_starts(n)? {
             let draws = drawn(p, first, n, seed);
-            all.extend(self.anchored_chunk(p, &draws, first, anchor, judge_draws, seed, device)?);
+            let judge = judge_from(judge_draws, seed, first);
+            all.extend(self.online_anchored(p, &draws, anchor, judge, device)?);
         }
         let makespans = all.plans.iter().map(Plan::makespan).collect();
         Ok((summarize(anchor.makespan(), makespans), all))
@@ -499,31 +500,21 @@ impl TrainedPolicy {
     ) -> Result<replan::Anchored, RlError> {
         let mut all = replan::Anchored::default();
         for (j, chunk) in realizations.chunks(CHUNK).enumerate() {
-            let a = self.anchored_chunk(p, chunk, j * CHUNK, anchor, judge_draws, seed, device)?;
-            all.extend(a);
+            let judge = judge_from(judge_draws, seed, j * CHUNK);
+            all.extend(self.online_anchored(p, chunk, anchor, judge, device)?);
         }
         Ok(all)
     }
+}
 
-    /// [`TrainedPolicy::anchored_under`] of one batch whose first realization is number
-    /// `first`.
-    #[allow(clippy::too_many_arguments)]
-    fn anchored_chunk(
-        &self,
-        p: &Problem,
-        realizations: &[Vec<f64>],
-        first: usize,
-        anchor: &Plan,
-        judge_draws: usize,
-        seed: u64,
-        device: &Device,
-    ) -> Result<replan::Anchored, RlError> {
-        let judge = replan::Judge {
-            draws: judge_draws,
-            seed: seed ^ JUDGE_SEED,
-            stream: first as u64,
-        };
-        self.online_anchored(p, realizations, anchor, judge, device)
+/// The judge of a batch of anchored dispatching whose first realization is number `first`:
+/// `judge_draws` draws, realization r's from ChaCha8 seeded with `seed` mixed with a constant
+/// of its own, stream r.
+fn judge_from(judge_draws: usize, seed: u64, first: usize) -> replan::Judge {
+    replan::Judge {
+        draws: judge_draws,
+        seed: seed ^ JUDGE_SEED,
+        stream: first as u64,
     }
 }
 

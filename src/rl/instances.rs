@@ -1,7 +1,7 @@
 //! Training and validation instances: a random mesh and team timed by the fitted SVTNNs, and
 //! per-environment realizations of its durations.
 
-use rand::Rng;
+use rand::{Rng, SeedableRng};
 
 use super::config::{Family, InstanceRanges, Range};
 use crate::domain::Skill;
@@ -227,6 +227,18 @@ pub fn realize_by_subtask(p: &Problem, rng: &mut impl Rng) -> Vec<f64> {
         }
     }
     d
+}
+
+/// `n` realizations of `p` by [`realize_by_subtask`], realization r from ChaCha8 seeded with
+/// `seed`, stream r: what every method of a comparison is run under.
+pub fn draws_by_subtask(p: &Problem, n: usize, seed: u64) -> Vec<Vec<f64>> {
+    (0..n)
+        .map(|r| {
+            let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
+            rng.set_stream(r as u64);
+            realize_by_subtask(p, &mut rng)
+        })
+        .collect()
 }
 
 /// The point durations (what planning uses).

@@ -182,31 +182,30 @@ impl Execution<'_> {
     }
 
     /// Times going on from now with assignment `exec` and the not-started tasks in `order`
-    /// (a plan as [`Followed`] keeps it)
-    /// (each semi-actively: after its predecessors, its executor's previous task and now);
-    /// `running(w)` is the end assumed for started work not finished, `dur(i, k)` the duration
-    /// assumed for a task not started. Fills `start` for the tasks not started; returns the
-    /// makespan.
+    /// (a plan as [`Followed`] keeps it), each semi-actively: after its predecessors, its
+    /// executor's previous task and now. `running(w)` is the end assumed for started work not
+    /// finished, `dur(i, k)` the duration assumed for a task not started. Fills `t.start` for
+    /// the tasks not started; returns the makespan.
     fn continuation(
         &self,
         p: &Problem,
         (exec, order): (&[u32], &[u32]),
         running: impl Fn(&Started) -> f64,
         dur: impl Fn(usize, usize) -> f64,
-        (start, end): (&mut [f64], &mut [f64]),
+        t: &mut Times,
     ) -> f64 {
-        let mut free = vec![self.now; p.n_execs()];
+        t.free.fill(self.now);
         let mut makespan: f64 = 0.0;
         for w in &self.started {
             let i = w.task as usize;
-            end[i] = if self.end[i] <= self.now {
+            t.end[i] = if self.end[i] <= self.now {
                 self.end[i]
             } else {
                 running(w)
             };
             let k = w.executor as usize;
-            free[k] = free[k].max(end[i]);
-            makespan = makespan.max(end[i]);
+            t.free[k] = t.free[k].max(t.end[i]);
+            makespan = makespan.max(t.end[i]);
         }
         for &i in order {
             let i = i as usize;
@@ -217,14 +216,26 @@ impl Execution<'_> {
             let s = p
                 .preds(i)
                 .iter()
-                .map(|&j| end[j as usize])
-                .fold(free[k], f64::max);
-            start[i] = s;
-            end[i] = s + dur(i, k);
-            free[k] = end[i];
-            makespan = makespan.max(end[i]);
+                .map(|&j| t.end[j as usize])
+                .fold(t.free[k], f64::max);
+            t.start[i] = s;
+            t.end[i] = s + dur(i, k);
+            t.free[k] = t.end[i];
+            makespan = makespan.max(t.end[i]);
         }
         makespan
+    }
+
+    /// [`Execution::continuation`] as planned: running work at its expected duration given
+    /// its elapsed time, the rest at point durations.
+    fn expected_continuation(&self, p: &Problem, plan: (&[u32], &[u32]), t: &mut Times) -> f64 {
+        self.continuation(
+            p,
+            plan,
+            |w| w.start + self.expected_duration(p, w),
+            |i, k| p.dur(i, k),
+            t,
+        )
     }
 
     /// The executed schedule (realized times).
@@ -289,22 +300,36 @@ fn execute_planning_until(
 pub struct Anchored {
     /// The executed schedule of each realization.
     pub plans: Vec<Plan>,
-    /// Events at which something could start, over all realizations.
-    pub events: usize,
-    /// Of them, those where the policy's re-plan starts other pairs now than the plan
-    /// followed, so that its deviation was judged.
-    pub judged: usize,
-    /// Of them, those where the deviation was taken.
-    pub switches: usize,
+    /// How often it deviated.
+    pub deviations: Deviations,
 }
 
 impl Anchored {
     /// Appends the realizations of `other` (a later batch).
     pub fn extend(&mut self, other: Anchored) {
         self.plans.extend(other.plans);
+        self.deviations.add(other.deviations);
+    }
+}
+
+/// Counts of [`execute_anchored`]'s deviations, over all realizations.
+#[derive(Clone, Copy, Debug, Default, PartialEq, serde::Serialize)]
+pub struct Deviations {
+    /// Events at which something could start.
+    pub events: usize,
+    /// Of them, those where the policy's re-plan starts other pairs now than the plan
+    /// followed, so that its deviation was judged.
+    pub judged: usize,
+    /// Of them, those where the deviation was taken.
+    pub taken: usize,
+}
+
+impl Deviations {
+    /// Adds the counts of `other` (more realizations).
+    pub fn add(&mut self, other: Deviations) {
         self.events += other.events;
         self.judged += other.judged;
-        self.switches += other.switches;
+        self.taken += other.taken;
     }
 }
 
@@ -326,35 +351,10 @@ pub struct Judge {
 /// order). At every event the greedy planning policy re-plans up to now; where its re-plan
 /// starts other pairs now than the followed plan, the deviation (those pairs now, then the
 /// followed plan's order for the rest) is taken when `judge` finds its mean makespan lower,
-/// and is followed from then on. Module doc: never taking one executes `anchor` as a fixed
-/// plan.
+/// and is followed from then on. Without a judge none is taken: `anchor` executed as a fixed
+/// plan (module doc).
 #[allow(clippy::too_many_arguments)]
 pub fn execute_anchored(
-    policy: &Policy,
-    p: &Problem,
-    f: &ProblemFeatures,
-    mode: Mode,
-    realizations: &[Vec<f64>],
-    anchor: &Plan,
-    judge: Judge,
-    device: &Device,
-) -> Result<Anchored, RlError> {
-    follow(
-        policy,
-        p,
-        f,
-        mode,
-        realizations,
-        anchor,
-        Some(judge),
-        device,
-    )
-}
-
-/// [`execute_anchored`]; without a judge no deviation is taken (the fixed plan, as a test
-/// compares).
-#[allow(clippy::too_many_arguments)]
-fn follow(
     policy: &Policy,
     p: &Problem,
     f: &ProblemFeatures,
@@ -373,24 +373,25 @@ fn follow(
     }
     let rank = topological_rank(p);
     let n = p.n_tasks();
+    let (seed, stream) = judge.map_or((0, 0), |j| (j.seed, j.stream));
+    let order = ordered(&anchor.start, &rank);
     let mut followed: Vec<Followed> = (0..realizations.len())
         .map(|r| {
-            let (seed, stream) = judge.map_or((0, 0), |j| (j.seed, j.stream));
             let mut rng = ChaCha8Rng::seed_from_u64(seed);
             rng.set_stream(stream + r as u64);
             Followed {
                 exec: anchor.exec.clone(),
-                order: ordered(&anchor.start, &rank),
+                order: order.clone(),
                 rng,
             }
         })
         .collect();
-    let (mut events, mut judged, mut switches) = (0, 0, 0);
-    let mut scratch = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
+    let mut counts = Deviations::default();
+    let (mut times, mut u) = (Times::new(p), vec![0.0; n]);
     let choose = |r: usize, run: &Execution<'_>, replan: Decided| {
         let fol = &mut followed[r];
-        events += 1;
-        let kept = fol.timed(p, run, &mut scratch);
+        counts.events += 1;
+        let kept = fol.timed(p, run, &mut times);
         let Some(judge) = judge else {
             return kept;
         };
@@ -416,23 +417,46 @@ fn follow(
                 .iter()
                 .filter(|&&i| now(&replan, i as usize).is_none()),
         );
-        judged += 1;
+        counts.judged += 1;
         let (challenger, incumbent) = ((&exec[..], &order[..]), (&fol.exec[..], &fol.order[..]));
-        if !judge.better(p, run, challenger, incumbent, &mut fol.rng, &mut scratch) {
+        if !judge.better(
+            p,
+            run,
+            challenger,
+            incumbent,
+            &mut fol.rng,
+            &mut times,
+            &mut u,
+        ) {
             return kept;
         }
-        switches += 1;
+        counts.taken += 1;
         fol.exec = exec;
         fol.order = order;
-        fol.timed(p, run, &mut scratch)
+        fol.timed(p, run, &mut times)
     };
     let plans = execute_with(policy, p, f, mode, realizations, |now| now, choose, device)?;
     Ok(Anchored {
         plans,
-        events,
-        judged,
-        switches,
+        deviations: counts,
     })
+}
+
+/// Scratch times of one continuation: each subtask's start and end, each executor's free time.
+struct Times {
+    start: Vec<f64>,
+    end: Vec<f64>,
+    free: Vec<f64>,
+}
+
+impl Times {
+    fn new(p: &Problem) -> Times {
+        Times {
+            start: vec![0.0; p.n_tasks()],
+            end: vec![0.0; p.n_tasks()],
+            free: vec![0.0; p.n_execs()],
+        }
+    }
 }
 
 /// The plan a realization follows in [`execute_anchored`]: an assignment and the order of all
@@ -445,21 +469,10 @@ struct Followed {
 
 impl Followed {
     /// The plan's pairs of the subtasks not started, timed from now at expected durations.
-    fn timed(
-        &self,
-        p: &Problem,
-        run: &Execution<'_>,
-        (start, end, _): &mut (Vec<f64>, Vec<f64>, Vec<f64>),
-    ) -> Decided {
-        run.continuation(
-            p,
-            (&self.exec, &self.order),
-            |w| w.start + run.expected_duration(p, w),
-            |i, k| p.dur(i, k),
-            (start, end),
-        );
-        (0..start.len())
-            .map(|i| (!run.begun[i]).then(|| (self.exec[i], start[i])))
+    fn timed(&self, p: &Problem, run: &Execution<'_>, t: &mut Times) -> Decided {
+        run.expected_continuation(p, (&self.exec, &self.order), t);
+        (0..t.start.len())
+            .map(|i| (!run.begun[i]).then(|| (self.exec[i], t.start[i])))
             .collect()
     }
 }
@@ -486,7 +499,8 @@ fn topological_rank(p: &Problem) -> Vec<usize> {
 
 impl Judge {
     /// Whether continuing with `challenger` (assignment, order) has a lower mean makespan than
-    /// with `incumbent`, under the same draws.
+    /// with `incumbent`, under the same draws (`u`: one uniform per subtask of a draw).
+    #[allow(clippy::too_many_arguments)]
     fn better(
         &self,
         p: &Problem,
@@ -494,19 +508,12 @@ impl Judge {
         challenger: (&[u32], &[u32]),
         incumbent: (&[u32], &[u32]),
         rng: &mut ChaCha8Rng,
-        (start, end, u): &mut (Vec<f64>, Vec<f64>, Vec<f64>),
+        t: &mut Times,
+        u: &mut [f64],
     ) -> bool {
         if self.draws == 0 {
-            let mut planned = |plan| {
-                run.continuation(
-                    p,
-                    plan,
-                    |w| w.start + run.expected_duration(p, w),
-                    |i, k| p.dur(i, k),
-                    (start, end),
-                )
-            };
-            return planned(challenger) < planned(incumbent);
+            return run.expected_continuation(p, challenger, t)
+                < run.expected_continuation(p, incumbent, t);
         }
         let mut score = |plan, u: &[f64]| {
             run.continuation(
@@ -523,7 +530,7 @@ impl Judge {
                     Some(x) => x.inverse_cdf(u[i]),
                     None => p.dur(i, k),
                 },
-                (start, end),
+                t,
             )
         };
         let (mut c, mut f) = (0.0, 0.0);
@@ -655,7 +662,7 @@ mod tests {
         use crate::sched::execute::PlanRunner;
         let (p, f, device, policy, draws) = setup(3);
         let (_, anchor) = crate::sched::dispatch::best_rule(&p, Default::default()).unwrap();
-        let kept = follow(
+        let kept = execute_anchored(
             &policy,
             &p,
             &f,
@@ -666,7 +673,7 @@ mod tests {
             &device,
         )
         .unwrap();
-        assert_eq!(kept.switches, 0);
+        assert_eq!(kept.deviations.taken, 0);
         let runner = PlanRunner::new(&p, &anchor, Default::default());
         let mut buf = runner.buffers(&p);
         let m = p.n_execs();
@@ -681,11 +688,11 @@ mod tests {
             }
         }
         // Judged, it re-plans only where a re-plan looks better; what it runs stays feasible.
-        let judge = Judge {
+        let judge = Some(Judge {
             draws: 8,
             seed: 1,
             stream: 0,
-        };
+        });
         let judged = execute_anchored(
             &policy,
             &p,
@@ -697,7 +704,8 @@ mod tests {
             &device,
         )
         .unwrap();
-        assert!(judged.switches <= judged.judged && judged.judged < judged.events);
+        let d = judged.deviations;
+        assert!(d.taken <= d.judged && d.judged < d.events);
         for (d, plan) in draws.iter().zip(&judged.plans) {
             for i in 0..p.n_tasks() {
                 let k = plan.exec[i] as usize;

@@ -186,13 +186,8 @@ pub fn makespans_under(
     let out = realizations
         .par_iter()
         .map_init(
-            || (runner.buffers(p), vec![0.0; n]),
-            |(buf, durs), r| {
-                for (i, d) in durs.iter_mut().enumerate() {
-                    *d = r[i * m + plan.exec[i] as usize];
-                }
-                runner.run(p, durs, buf)
-            },
+            || runner.buffers(p),
+            |buf, r| runner.run_realization(p, r, buf),
         )
         .collect();
     Ok(out)

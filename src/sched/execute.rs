@@ -92,6 +92,18 @@ impl PlanRunner {
 
     /// Runs with `durations[i]` for task `i` on its assigned executor; returns the makespan.
     pub fn run(&self, p: &Problem, durations: &[f64], buf: &mut ExecBuffers) -> f64 {
+        self.run_with(p, |i| durations[i], buf)
+    }
+
+    /// Runs under a realization of every (task, executor) pair's base duration, task-major
+    /// (as online dispatching and the simulator take them): each task at its assigned
+    /// executor's duration.
+    pub fn run_realization(&self, p: &Problem, realization: &[f64], buf: &mut ExecBuffers) -> f64 {
+        let m = p.n_execs();
+        self.run_with(p, |i| realization[i * m + self.exec[i] as usize], buf)
+    }
+
+    fn run_with(&self, p: &Problem, duration: impl Fn(usize) -> f64, buf: &mut ExecBuffers) -> f64 {
         buf.worked.fill(0.0);
         buf.zone_last.fill([0.0; 2]);
         let mut makespan: f64 = 0.0;
@@ -112,8 +124,8 @@ impl PlanRunner {
                 s = s.max(buf.zone_last[z as usize][usize::from(human)]);
             }
             let d = match self.opt.fatigue {
-                Some(f) if human => durations[i] * f.factor(buf.worked[k]),
-                _ => durations[i],
+                Some(f) if human => duration(i) * f.factor(buf.worked[k]),
+                _ => duration(i),
             };
             buf.worked[k] += d;
             buf.start[i] = s;
