@@ -87,19 +87,21 @@ impl Dense {
         }
     }
 
-    /// `y` (rows × d_out) = `x` (rows × d_in) W + b.
-    fn apply(&self, x: &[f32], y: &mut Vec<f32>) {
+    /// `y` (rows × d_out) = `x` (rows × d_in) W + b; with `par`, split across rayon's
+    /// threads where gemm finds the product large enough.
+    fn apply(&self, x: &[f32], y: &mut Vec<f32>, par: bool) {
         let rows = x.len() / self.d_in;
         y.clear();
         match &self.b {
             Some(b) => (0..rows).for_each(|_| y.extend_from_slice(b)),
             None => y.resize(rows * self.d_out, 0.0),
         }
-        self.add(x, y);
+        self.add(x, y, par);
     }
 
-    /// `y` (rows × d_out) += `x` (rows × d_in) W, without the bias.
-    fn add(&self, x: &[f32], y: &mut [f32]) {
+    /// `y` (rows × d_out) += `x` (rows × d_in) W, without the bias. Threads split the output
+    /// rows and columns, never a dot product, so `par` changes no result.
+    fn add(&self, x: &[f32], y: &mut [f32], par: bool) {
         let rows = x.len() / self.d_in;
         assert!(
             x.len() == rows * self.d_in && y.len() == rows * self.d_out,
@@ -135,7 +137,11 @@ impl Dense {
                 false,
                 false,
                 false,
-                gemm::Parallelism::None,
+                if par {
+                    gemm::Parallelism::Rayon(0)
+                } else {
+                    gemm::Parallelism::None
+                },
             );
         }
     }
@@ -195,11 +201,14 @@ impl<'a> Cols<'a> {
 /// One relation's attention (see `model::Relation`), from projections already made: writes,
 /// for each of `rows` destinations, the heads' weighted means of its `sources` values into `mixed`
 /// (rows × `mixed_stride`, at column `mixed_off`); a destination with no source gets zeros,
-/// so the fuse map gives it its bias alone, as in burn.
+/// so the fuse map gives it its bias alone, as in burn. With `par` and at least [`PAR_ROWS`]
+/// destinations, chunks of them run on rayon's threads (each destination's sums are the same
+/// either way).
 #[allow(clippy::too_many_arguments)]
 fn attend<'s>(
+    par: bool,
     rows: usize,
-    sources: impl Fn(usize) -> &'s [u32],
+    sources: impl Fn(usize) -> &'s [u32] + Sync,
     s_dst: Cols<'_>,
     s_src: Cols<'_>,
     values: Cols<'_>,
@@ -210,41 +219,72 @@ fn attend<'s>(
     mixed_stride: usize,
     mixed_off: usize,
 ) {
-    let dh = d / heads;
-    for i in 0..rows {
-        let nb = sources(i);
-        let row = &mut mixed[i * mixed_stride + mixed_off..i * mixed_stride + mixed_off + d];
-        row.fill(0.0);
-        if nb.is_empty() {
-            continue;
+    let one = |i: usize, row: &mut [f32], weights: &mut Vec<f32>| {
+        attend_one(&sources, i, s_dst, s_src, values, heads, weights, row);
+    };
+    let mixed = &mut mixed[..rows * mixed_stride];
+    if par && rows >= PAR_ROWS {
+        let chunk = rows.div_ceil(4 * rayon::current_num_threads()).max(16);
+        mixed
+            .par_chunks_mut(chunk * mixed_stride)
+            .enumerate()
+            .for_each_init(Vec::new, |w, (c, part)| {
+                for (r, row) in part.chunks_exact_mut(mixed_stride).enumerate() {
+                    one(c * chunk + r, &mut row[mixed_off..mixed_off + d], w);
+                }
+            });
+    } else {
+        for (i, row) in mixed.chunks_exact_mut(mixed_stride).enumerate() {
+            one(i, &mut row[mixed_off..mixed_off + d], weights);
         }
-        for head in 0..heads {
-            let sd = s_dst.get(i, head);
-            weights.clear();
-            weights.extend(nb.iter().map(|&j| {
-                let x = sd + s_src.get(j as usize, head);
-                if x >= 0.0 {
-                    x
-                } else {
-                    0.2 * x
-                }
-            }));
-            let max = weights.iter().copied().fold(f32::NEG_INFINITY, f32::max);
-            let mut sum = 0.0f32;
-            for w in weights.iter_mut() {
-                *w = (*w - max).exp();
-                sum += *w;
+    }
+}
+
+/// Destination `i`'s heads' weighted means of its sources' values, into `row` (D columns).
+#[allow(clippy::too_many_arguments)]
+fn attend_one<'s>(
+    sources: &impl Fn(usize) -> &'s [u32],
+    i: usize,
+    s_dst: Cols<'_>,
+    s_src: Cols<'_>,
+    values: Cols<'_>,
+    heads: usize,
+    weights: &mut Vec<f32>,
+    row: &mut [f32],
+) {
+    let dh = row.len() / heads;
+    let nb = sources(i);
+    row.fill(0.0);
+    if nb.is_empty() {
+        return;
+    }
+    for head in 0..heads {
+        let sd = s_dst.get(i, head);
+        weights.clear();
+        weights.extend(nb.iter().map(|&j| {
+            let x = sd + s_src.get(j as usize, head);
+            if x >= 0.0 {
+                x
+            } else {
+                0.2 * x
             }
-            let out = &mut row[head * dh..(head + 1) * dh];
-            for (&j, &w) in nb.iter().zip(weights.iter()) {
-                let a = w / sum;
-                for (o, &x) in out.iter_mut().zip(values.slice(j as usize, head * dh, dh)) {
-                    *o += a * x;
-                }
+        }));
+        let max = weights.iter().copied().fold(f32::NEG_INFINITY, f32::max);
+        weights.iter_mut().for_each(|w| *w = exp(*w - max));
+        let sum: f32 = weights.iter().sum();
+        let out = &mut row[head * dh..(head + 1) * dh];
+        for (&j, &w) in nb.iter().zip(weights.iter()) {
+            let a = w / sum;
+            for (o, &x) in out.iter_mut().zip(values.slice(j as usize, head * dh, dh)) {
+                *o += a * x;
             }
         }
     }
 }
+
+/// Destinations from which one state's attention splits across threads (a decision on mk10:
+/// 240 subtasks; a 15×15 mesh's 27 stay on one, where a hand-off costs more than it saves).
+const PAR_ROWS: usize = 64;
 
 /// One attention round (see `model::GatLayer`) with its projections fused: every map that
 /// reads the subtask embeddings is one matrix product, and so is every map that reads the
@@ -323,11 +363,12 @@ impl Round {
         sc: &mut Scratch,
         t2: &mut Vec<f32>,
         e2: &mut Vec<f32>,
+        par: bool,
     ) {
         let (d, h) = (self.exec_fuse.d_out, self.heads);
         let (n, m) = (t.len() / d, e.len() / d);
-        self.task_proj.apply(t, &mut sc.tp);
-        self.exec_proj.apply(e, &mut sc.ep);
+        self.task_proj.apply(t, &mut sc.tp, par);
+        self.exec_proj.apply(e, &mut sc.ep, par);
         let (tw, ew) = (self.task_proj.d_out, self.exec_proj.d_out);
         let tc = |off| Cols::at(&sc.tp, tw, off);
         let ec = |off| Cols::at(&sc.ep, ew, off);
@@ -346,6 +387,7 @@ impl Round {
         sc.mixed_e.resize(m * d, 0.0);
         let w = &mut sc.weights;
         attend(
+            par,
             n,
             |i| &prec[i][..],
             tc(p_dst),
@@ -359,6 +401,7 @@ impl Round {
             0,
         );
         attend(
+            par,
             cap.rows(),
             |i| cap.sources(i),
             tc(te_dst),
@@ -372,6 +415,7 @@ impl Round {
             d,
         );
         attend(
+            par,
             cap_t.rows(),
             |k| cap_t.sources(k),
             ec(et_dst),
@@ -384,20 +428,27 @@ impl Round {
             d,
             0,
         );
-        self.task_fuse.apply(&sc.mixed_t, t2);
-        self.exec_fuse.apply(&sc.mixed_e, e2);
-        for (i, row) in t2.chunks_exact_mut(d).enumerate() {
+        self.task_fuse.apply(&sc.mixed_t, t2, par);
+        self.exec_fuse.apply(&sc.mixed_e, e2, par);
+        // The self terms, then ELU, row by row.
+        let finish = |(i, row): (usize, &mut [f32]), own: Cols<'_>| {
             row.iter_mut()
-                .zip(tc(t_self).slice(i, 0, d))
+                .zip(own.slice(i, 0, d))
                 .for_each(|(x, &y)| *x += y);
+            elu(row);
+        };
+        if par && n >= PAR_ROWS {
+            t2.par_chunks_mut(d)
+                .enumerate()
+                .for_each(|r| finish(r, tc(t_self)));
+        } else {
+            t2.chunks_exact_mut(d)
+                .enumerate()
+                .for_each(|r| finish(r, tc(t_self)));
         }
-        for (k, row) in e2.chunks_exact_mut(d).enumerate() {
-            row.iter_mut()
-                .zip(ec(e_self).slice(k, 0, d))
-                .for_each(|(x, &y)| *x += y);
-        }
-        elu(t2);
-        elu(e2);
+        e2.chunks_exact_mut(d)
+            .enumerate()
+            .for_each(|r| finish(r, ec(e_self)));
     }
 }
 
@@ -415,21 +466,38 @@ pub struct HostPolicy {
     actor_out: Dense,
 }
 
+/// e^x for |x| ≤ 87, within 2 ulp of libm's `expf` (tested), branch-free so that loops over
+/// it vectorize: x = n ln 2 + r with |r| ≤ ln 2 / 2, e^r by Cephes' degree-6 polynomial, 2^n
+/// from the exponent bits. Below −87 it returns about 1e-38 rather than a subnormal or 0 (a
+/// weight of that size next to others of order 1 changes no sum); above 88 it saturates.
+#[inline(always)]
+fn exp(x: f32) -> f32 {
+    // 1.5 · 2^23: adding and subtracting it rounds to the nearest integer.
+    const ROUND: f32 = 12_582_912.0;
+    let x = x.clamp(-87.0, 88.0);
+    let n = (x * std::f32::consts::LOG2_E + ROUND) - ROUND;
+    // ln 2 in two parts, so that r carries no rounding of n ln 2.
+    let r = x - n * 0.693_359_4 + n * 2.121_944_4e-4;
+    let p = 1.987_569_1e-4_f32;
+    let p = p * r + 1.398_199_9e-3;
+    let p = p * r + 8.333_452e-3;
+    let p = p * r + 4.166_579_6e-2;
+    let p = p * r + 1.666_666_5e-1;
+    let p = p * r + 0.5;
+    let er = p * r * r + r + 1.0;
+    er * f32::from_bits(((n as i32 + 127) as u32) << 23)
+}
+
 /// ELU (α = 1). exp(x) − 1 rather than libm's expm1, which costs more: below zero the two
 /// differ by at most 1e-7 absolute (tested), the rounding of exp near 1.
 fn elu(x: &mut [f32]) {
     for v in x.iter_mut() {
-        if *v <= 0.0 {
-            *v = v.exp() - 1.0;
-        }
+        *v = if *v <= 0.0 { exp(*v) - 1.0 } else { *v };
     }
 }
-
-/// tanh as 1 − 2 / (e^{2x} + 1), on libm's exp, which is cheaper than tanhf; within 2e-7
-/// absolute of tanhf (tested), and exactly ±1 where e^{2x} overflows or vanishes.
 fn tanh(x: &mut [f32]) {
     for v in x.iter_mut() {
-        *v = 1.0 - 2.0 / ((2.0 * *v).exp() + 1.0);
+        *v = 1.0 - 2.0 / (exp(2.0 * *v) + 1.0);
     }
 }
 
@@ -494,17 +562,21 @@ impl HostPolicy {
                 )));
             }
         }
-        let one =
-            |(f, o): &(&ProblemFeatures, &Obs)| SCRATCH.with_borrow_mut(|sc| self.state(f, o, sc));
+        // One state alone, called from outside rayon's pool (a greedy plan): its large
+        // products and loops split across the threads. Several: the states in parallel, each
+        // on one thread.
+        let one = |(f, o): &(&ProblemFeatures, &Obs), par: bool| {
+            SCRATCH.with_borrow_mut(|sc| self.state(f, o, sc, par))
+        };
         Ok(if states.len() == 1 {
-            vec![one(&states[0])]
+            vec![one(&states[0], rayon::current_thread_index().is_none())]
         } else {
-            states.par_iter().map(one).collect()
+            states.par_iter().map(|s| one(s, false)).collect()
         })
     }
 
     /// One state's log-probabilities.
-    fn state(&self, f: &ProblemFeatures, o: &Obs, sc: &mut Scratch) -> Vec<f32> {
+    fn state(&self, f: &ProblemFeatures, o: &Obs, sc: &mut Scratch, par: bool) -> Vec<f32> {
         let (n, m) = (f.n, f.m);
         let d = self.task_in.d_out;
         let edges = pruned(f, o);
@@ -512,10 +584,20 @@ impl HostPolicy {
         let cap_t = Lists::build(m, |k, i| edges[i * m + k], n);
         let (mut t, mut e) = (std::mem::take(&mut sc.t), std::mem::take(&mut sc.e));
         let (mut t2, mut e2) = (std::mem::take(&mut sc.t2), std::mem::take(&mut sc.e2));
-        self.task_in.apply(&o.task, &mut t);
-        self.exec_in.apply(&o.exec, &mut e);
+        self.task_in.apply(&o.task, &mut t, par);
+        self.exec_in.apply(&o.exec, &mut e, par);
         for r in &self.rounds {
-            r.forward(&t, &e, &f.neighbours, &cap, &cap_t, sc, &mut t2, &mut e2);
+            r.forward(
+                &t,
+                &e,
+                &f.neighbours,
+                &cap,
+                &cap_t,
+                sc,
+                &mut t2,
+                &mut e2,
+                par,
+            );
             std::mem::swap(&mut t, &mut t2);
             std::mem::swap(&mut e, &mut e2);
         }
@@ -560,9 +642,9 @@ impl HostPolicy {
             }
         }
         let (mut pt, mut pe, mut base) = (Vec::new(), Vec::new(), Vec::new());
-        self.actor_task.apply(&rows, &mut pt);
-        self.actor_exec.apply(&e, &mut pe);
-        self.actor_global.apply(&global, &mut base);
+        self.actor_task.apply(&rows, &mut pt, false);
+        self.actor_exec.apply(&e, &mut pe, false);
+        self.actor_global.apply(&global, &mut base, false);
         let mut x = Vec::with_capacity(pairs.len() * (FP + FD));
         let mut hid = Vec::with_capacity(pairs.len() * h);
         for &a in &pairs {
@@ -577,13 +659,13 @@ impl HostPolicy {
                     .map(|((&u, &v), &w)| u + v + w),
             );
         }
-        self.actor_pair.add(&x, &mut hid);
+        self.actor_pair.add(&x, &mut hid, false);
         tanh(&mut hid);
         let mut hid2 = Vec::new();
-        self.actor_hidden.apply(&hid, &mut hid2);
+        self.actor_hidden.apply(&hid, &mut hid2, false);
         tanh(&mut hid2);
         let mut out = Vec::new();
-        self.actor_out.apply(&hid2, &mut out);
+        self.actor_out.apply(&hid2, &mut out, false);
         let scores: Vec<(usize, f32)> = pairs.into_iter().zip(out).collect();
         (sc.t, sc.e, sc.t2, sc.e2) = (t, e, t2, e2);
         // Log-softmax over the feasible pairs (infeasible ones sit at MASKED, as in burn).
@@ -780,6 +862,22 @@ mod tests {
     }
 
     #[test]
+    fn the_branch_free_exp_is_within_2_ulp_of_libm() {
+        // Every 97th f32 bit pattern between −87 and 88 (about 22 million points), and the
+        // ends: beyond them it saturates instead of underflowing.
+        let ulp = |a: f32, b: f32| (a.to_bits() as i64 - b.to_bits() as i64).abs();
+        let (lo, hi) = (87.0f32.to_bits(), 88.0f32.to_bits());
+        let negative = (0u32..=lo).step_by(97).map(f32::from_bits);
+        let positive = (0u32..=hi).step_by(97).map(f32::from_bits);
+        for x in negative.map(|x| -x).chain(positive) {
+            let (ours, libm) = (exp(x), x.exp());
+            assert!(ulp(ours, libm) <= 2, "exp({x}) = {ours}, expf gives {libm}");
+        }
+        assert!(exp(-200.0) < 1e-37 && exp(-200.0) >= 0.0);
+        assert_eq!(exp(0.0), 1.0);
+    }
+
+    #[test]
     fn a_batch_of_different_problems_scores_each_state_as_alone() {
         // The 15×15 mesh beside mk01 (27 subtasks and 10 executors beside 55 and 6), and an
         // empty batch refused.
@@ -796,6 +894,29 @@ mod tests {
         assert_eq!(both[1], host.log_probs(&[(&fs, os)]).unwrap()[0]);
         let err = host.log_probs(&[]).unwrap_err().to_string();
         assert!(err.contains("empty batch"), "{err}");
+    }
+
+    #[test]
+    fn one_state_split_across_threads_scores_as_on_one() {
+        // mk10 (240 subtasks, past PAR_ROWS): the threads split rows and columns of products
+        // and attention, never a sum, so every log-probability is the same to the bit.
+        let device = Device::flex();
+        device.seed(6);
+        let host = HostPolicy::of(&PolicyConfig::new().init(&device)).unwrap();
+        let text = testutil::brandimarte(10).unwrap();
+        let p = Problem::new(&parse_fjs("mk10", &text).unwrap()).unwrap();
+        let f = ProblemFeatures::new(&p);
+        assert!(f.n >= PAR_ROWS);
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(2)
+            .build()
+            .unwrap();
+        for o in states(&p, &f, 60) {
+            let mut sc = Scratch::default();
+            let alone = host.state(&f, &o, &mut sc, false);
+            let split = pool.install(|| host.state(&f, &o, &mut sc, true));
+            assert_eq!(alone, split);
+        }
     }
 
     #[test]
