@@ -270,8 +270,11 @@ fn attend_one<'s>(
             }
         }));
         let max = weights.iter().copied().fold(f32::NEG_INFINITY, f32::max);
-        weights.iter_mut().for_each(|w| *w = exp(*w - max));
-        let sum: f32 = weights.iter().sum();
+        let mut sum = 0.0f32;
+        for w in weights.iter_mut() {
+            *w = (*w - max).exp();
+            sum += *w;
+        }
         let out = &mut row[head * dh..(head + 1) * dh];
         for (&j, &w) in nb.iter().zip(weights.iter()) {
             let a = w / sum;
@@ -466,38 +469,21 @@ pub struct HostPolicy {
     actor_out: Dense,
 }
 
-/// e^x for |x| ≤ 87, within 2 ulp of libm's `expf` (tested), branch-free so that loops over
-/// it vectorize: x = n ln 2 + r with |r| ≤ ln 2 / 2, e^r by Cephes' degree-6 polynomial, 2^n
-/// from the exponent bits. Below −87 it returns about 1e-38 rather than a subnormal or 0 (a
-/// weight of that size next to others of order 1 changes no sum); above 88 it saturates.
-#[inline(always)]
-fn exp(x: f32) -> f32 {
-    // 1.5 · 2^23: adding and subtracting it rounds to the nearest integer.
-    const ROUND: f32 = 12_582_912.0;
-    let x = x.clamp(-87.0, 88.0);
-    let n = (x * std::f32::consts::LOG2_E + ROUND) - ROUND;
-    // ln 2 in two parts, so that r carries no rounding of n ln 2.
-    let r = x - n * 0.693_359_4 + n * 2.121_944_4e-4;
-    let p = 1.987_569_1e-4_f32;
-    let p = p * r + 1.398_199_9e-3;
-    let p = p * r + 8.333_452e-3;
-    let p = p * r + 4.166_579_6e-2;
-    let p = p * r + 1.666_666_5e-1;
-    let p = p * r + 0.5;
-    let er = p * r * r + r + 1.0;
-    er * f32::from_bits(((n as i32 + 127) as u32) << 23)
-}
-
 /// ELU (α = 1). exp(x) − 1 rather than libm's expm1, which costs more: below zero the two
 /// differ by at most 1e-7 absolute (tested), the rounding of exp near 1.
 fn elu(x: &mut [f32]) {
     for v in x.iter_mut() {
-        *v = if *v <= 0.0 { exp(*v) - 1.0 } else { *v };
+        if *v <= 0.0 {
+            *v = v.exp() - 1.0;
+        }
     }
 }
+
+/// tanh as 1 − 2 / (e^{2x} + 1), on libm's exp, which is cheaper than tanhf; within 2e-7
+/// absolute of tanhf (tested), and exactly ±1 where e^{2x} overflows or vanishes.
 fn tanh(x: &mut [f32]) {
     for v in x.iter_mut() {
-        *v = 1.0 - 2.0 / (exp(2.0 * *v) + 1.0);
+        *v = 1.0 - 2.0 / ((2.0 * *v).exp() + 1.0);
     }
 }
 
@@ -569,7 +555,10 @@ impl HostPolicy {
             SCRATCH.with_borrow_mut(|sc| self.state(f, o, sc, par))
         };
         Ok(if states.len() == 1 {
-            vec![one(&states[0], rayon::current_thread_index().is_none())]
+            vec![one(
+                &states[0],
+                rayon::current_thread_index().is_none() && rayon::current_num_threads() > 1,
+            )]
         } else {
             states.par_iter().map(|s| one(s, false)).collect()
         })
@@ -859,22 +848,6 @@ mod tests {
         let mut far = [-100.0f32, 100.0];
         tanh(&mut far);
         assert_eq!(far, [-1.0, 1.0]);
-    }
-
-    #[test]
-    fn the_branch_free_exp_is_within_2_ulp_of_libm() {
-        // Every 97th f32 bit pattern between −87 and 88 (about 22 million points), and the
-        // ends: beyond them it saturates instead of underflowing.
-        let ulp = |a: f32, b: f32| (a.to_bits() as i64 - b.to_bits() as i64).abs();
-        let (lo, hi) = (87.0f32.to_bits(), 88.0f32.to_bits());
-        let negative = (0u32..=lo).step_by(97).map(f32::from_bits);
-        let positive = (0u32..=hi).step_by(97).map(f32::from_bits);
-        for x in negative.map(|x| -x).chain(positive) {
-            let (ours, libm) = (exp(x), x.exp());
-            assert!(ulp(ours, libm) <= 2, "exp({x}) = {ours}, expf gives {libm}");
-        }
-        assert!(exp(-200.0) < 1e-37 && exp(-200.0) >= 0.0);
-        assert_eq!(exp(0.0), 1.0);
     }
 
     #[test]
