@@ -9,6 +9,13 @@
 //! feasibility relations touch only feasible pairs, the actor's subtask and executor
 //! projections only the rows a feasible pair reads.
 //!
+//! Threads: a batch of states (best of K, online dispatching) runs its states in parallel,
+//! each on one thread; a state alone (a greedy plan, called from outside rayon's pool) splits
+//! its large products, attention loops and activations across the pool instead, from
+//! [`PAR_ROWS`] subtasks on (mk10's 240; a 15×15 mesh's 27 stay on one thread, where the
+//! hand-offs cost more than they save). Threads split rows and columns, never a sum, so both
+//! give the same bits (tested).
+//!
 //! Invariant: the same function as [`Policy::log_probs`] (tested to 1e-5 on dense and sparse
 //! precedence, pruned edges, open pooling and completion bounds); only the rounding differs,
 //! so a greedy choice can differ where two pairs' log-probabilities tie to the last bits.
