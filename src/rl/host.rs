@@ -9,13 +9,6 @@
 //! feasibility relations touch only feasible pairs, the actor's subtask and executor
 //! projections only the rows a feasible pair reads.
 //!
-//! Threads: a batch of states (best of K, online dispatching) runs its states in parallel,
-//! each on one thread; a state alone (a greedy plan, called from outside rayon's pool) splits
-//! its large products, attention loops and activations across the pool instead, from
-//! [`PAR_ROWS`] subtasks on (mk10's 240; a 15×15 mesh's 27 stay on one thread, where the
-//! hand-offs cost more than they save). Threads split rows and columns, never a sum, so both
-//! give the same bits (tested).
-//!
 //! Invariant: the same function as [`Policy::log_probs`] (tested to 1e-5 on dense and sparse
 //! precedence, pruned edges, open pooling and completion bounds); only the rounding differs,
 //! so a greedy choice can differ where two pairs' log-probabilities tie to the last bits.
@@ -94,21 +87,19 @@ impl Dense {
         }
     }
 
-    /// `y` (rows × d_out) = `x` (rows × d_in) W + b; with `par`, split across rayon's
-    /// threads where gemm finds the product large enough.
-    fn apply(&self, x: &[f32], y: &mut Vec<f32>, par: bool) {
+    /// `y` (rows × d_out) = `x` (rows × d_in) W + b.
+    fn apply(&self, x: &[f32], y: &mut Vec<f32>) {
         let rows = x.len() / self.d_in;
         y.clear();
         match &self.b {
             Some(b) => (0..rows).for_each(|_| y.extend_from_slice(b)),
             None => y.resize(rows * self.d_out, 0.0),
         }
-        self.add(x, y, par);
+        self.add(x, y);
     }
 
-    /// `y` (rows × d_out) += `x` (rows × d_in) W, without the bias. Threads split the output
-    /// rows and columns, never a dot product, so `par` changes no result.
-    fn add(&self, x: &[f32], y: &mut [f32], par: bool) {
+    /// `y` (rows × d_out) += `x` (rows × d_in) W, without the bias.
+    fn add(&self, x: &[f32], y: &mut [f32]) {
         let rows = x.len() / self.d_in;
         assert!(
             x.len() == rows * self.d_in && y.len() == rows * self.d_out,
@@ -144,11 +135,7 @@ impl Dense {
                 false,
                 false,
                 false,
-                if par {
-                    gemm::Parallelism::Rayon(0)
-                } else {
-                    gemm::Parallelism::None
-                },
+                gemm::Parallelism::None,
             );
         }
     }
@@ -208,14 +195,11 @@ impl<'a> Cols<'a> {
 /// One relation's attention (see `model::Relation`), from projections already made: writes,
 /// for each of `rows` destinations, the heads' weighted means of its `sources` values into `mixed`
 /// (rows × `mixed_stride`, at column `mixed_off`); a destination with no source gets zeros,
-/// so the fuse map gives it its bias alone, as in burn. With `par` and at least [`PAR_ROWS`]
-/// destinations, chunks of them run on rayon's threads (each destination's sums are the same
-/// either way).
+/// so the fuse map gives it its bias alone, as in burn.
 #[allow(clippy::too_many_arguments)]
 fn attend<'s>(
-    par: bool,
     rows: usize,
-    sources: impl Fn(usize) -> &'s [u32] + Sync,
+    sources: impl Fn(usize) -> &'s [u32],
     s_dst: Cols<'_>,
     s_src: Cols<'_>,
     values: Cols<'_>,
@@ -226,75 +210,41 @@ fn attend<'s>(
     mixed_stride: usize,
     mixed_off: usize,
 ) {
-    let one = |i: usize, row: &mut [f32], weights: &mut Vec<f32>| {
-        attend_one(&sources, i, s_dst, s_src, values, heads, weights, row);
-    };
-    let mixed = &mut mixed[..rows * mixed_stride];
-    if par && rows >= PAR_ROWS {
-        let chunk = rows.div_ceil(4 * rayon::current_num_threads()).max(16);
-        mixed
-            .par_chunks_mut(chunk * mixed_stride)
-            .enumerate()
-            .for_each_init(Vec::new, |w, (c, part)| {
-                for (r, row) in part.chunks_exact_mut(mixed_stride).enumerate() {
-                    one(c * chunk + r, &mut row[mixed_off..mixed_off + d], w);
+    let dh = d / heads;
+    for i in 0..rows {
+        let nb = sources(i);
+        let row = &mut mixed[i * mixed_stride + mixed_off..i * mixed_stride + mixed_off + d];
+        row.fill(0.0);
+        if nb.is_empty() {
+            continue;
+        }
+        for head in 0..heads {
+            let sd = s_dst.get(i, head);
+            weights.clear();
+            weights.extend(nb.iter().map(|&j| {
+                let x = sd + s_src.get(j as usize, head);
+                if x >= 0.0 {
+                    x
+                } else {
+                    0.2 * x
                 }
-            });
-    } else {
-        for (i, row) in mixed.chunks_exact_mut(mixed_stride).enumerate() {
-            one(i, &mut row[mixed_off..mixed_off + d], weights);
-        }
-    }
-}
-
-/// Destination `i`'s heads' weighted means of its sources' values, into `row` (D columns).
-#[allow(clippy::too_many_arguments)]
-fn attend_one<'s>(
-    sources: &impl Fn(usize) -> &'s [u32],
-    i: usize,
-    s_dst: Cols<'_>,
-    s_src: Cols<'_>,
-    values: Cols<'_>,
-    heads: usize,
-    weights: &mut Vec<f32>,
-    row: &mut [f32],
-) {
-    let dh = row.len() / heads;
-    let nb = sources(i);
-    row.fill(0.0);
-    if nb.is_empty() {
-        return;
-    }
-    for head in 0..heads {
-        let sd = s_dst.get(i, head);
-        weights.clear();
-        weights.extend(nb.iter().map(|&j| {
-            let x = sd + s_src.get(j as usize, head);
-            if x >= 0.0 {
-                x
-            } else {
-                0.2 * x
+            }));
+            let max = weights.iter().copied().fold(f32::NEG_INFINITY, f32::max);
+            let mut sum = 0.0f32;
+            for w in weights.iter_mut() {
+                *w = (*w - max).exp();
+                sum += *w;
             }
-        }));
-        let max = weights.iter().copied().fold(f32::NEG_INFINITY, f32::max);
-        let mut sum = 0.0f32;
-        for w in weights.iter_mut() {
-            *w = (*w - max).exp();
-            sum += *w;
-        }
-        let out = &mut row[head * dh..(head + 1) * dh];
-        for (&j, &w) in nb.iter().zip(weights.iter()) {
-            let a = w / sum;
-            for (o, &x) in out.iter_mut().zip(values.slice(j as usize, head * dh, dh)) {
-                *o += a * x;
+            let out = &mut row[head * dh..(head + 1) * dh];
+            for (&j, &w) in nb.iter().zip(weights.iter()) {
+                let a = w / sum;
+                for (o, &x) in out.iter_mut().zip(values.slice(j as usize, head * dh, dh)) {
+                    *o += a * x;
+                }
             }
         }
     }
 }
-
-/// Destinations from which one state's attention splits across threads (a decision on mk10:
-/// 240 subtasks; a 15×15 mesh's 27 stay on one, where a hand-off costs more than it saves).
-const PAR_ROWS: usize = 64;
 
 /// One attention round (see `model::GatLayer`) with its projections fused: every map that
 /// reads the subtask embeddings is one matrix product, and so is every map that reads the
@@ -373,12 +323,11 @@ impl Round {
         sc: &mut Scratch,
         t2: &mut Vec<f32>,
         e2: &mut Vec<f32>,
-        par: bool,
     ) {
         let (d, h) = (self.exec_fuse.d_out, self.heads);
         let (n, m) = (t.len() / d, e.len() / d);
-        self.task_proj.apply(t, &mut sc.tp, par);
-        self.exec_proj.apply(e, &mut sc.ep, par);
+        self.task_proj.apply(t, &mut sc.tp);
+        self.exec_proj.apply(e, &mut sc.ep);
         let (tw, ew) = (self.task_proj.d_out, self.exec_proj.d_out);
         let tc = |off| Cols::at(&sc.tp, tw, off);
         let ec = |off| Cols::at(&sc.ep, ew, off);
@@ -397,7 +346,6 @@ impl Round {
         sc.mixed_e.resize(m * d, 0.0);
         let w = &mut sc.weights;
         attend(
-            par,
             n,
             |i| &prec[i][..],
             tc(p_dst),
@@ -411,7 +359,6 @@ impl Round {
             0,
         );
         attend(
-            par,
             cap.rows(),
             |i| cap.sources(i),
             tc(te_dst),
@@ -425,7 +372,6 @@ impl Round {
             d,
         );
         attend(
-            par,
             cap_t.rows(),
             |k| cap_t.sources(k),
             ec(et_dst),
@@ -438,27 +384,20 @@ impl Round {
             d,
             0,
         );
-        self.task_fuse.apply(&sc.mixed_t, t2, par);
-        self.exec_fuse.apply(&sc.mixed_e, e2, par);
-        // The self terms, then ELU, row by row.
-        let finish = |(i, row): (usize, &mut [f32]), own: Cols<'_>| {
+        self.task_fuse.apply(&sc.mixed_t, t2);
+        self.exec_fuse.apply(&sc.mixed_e, e2);
+        for (i, row) in t2.chunks_exact_mut(d).enumerate() {
             row.iter_mut()
-                .zip(own.slice(i, 0, d))
+                .zip(tc(t_self).slice(i, 0, d))
                 .for_each(|(x, &y)| *x += y);
-            elu(row);
-        };
-        if par && n >= PAR_ROWS {
-            t2.par_chunks_mut(d)
-                .enumerate()
-                .for_each(|r| finish(r, tc(t_self)));
-        } else {
-            t2.chunks_exact_mut(d)
-                .enumerate()
-                .for_each(|r| finish(r, tc(t_self)));
         }
-        e2.chunks_exact_mut(d)
-            .enumerate()
-            .for_each(|r| finish(r, ec(e_self)));
+        for (k, row) in e2.chunks_exact_mut(d).enumerate() {
+            row.iter_mut()
+                .zip(ec(e_self).slice(k, 0, d))
+                .for_each(|(x, &y)| *x += y);
+        }
+        elu(t2);
+        elu(e2);
     }
 }
 
@@ -555,24 +494,17 @@ impl HostPolicy {
                 )));
             }
         }
-        // One state alone, called from outside rayon's pool (a greedy plan): its large
-        // products and loops split across the threads. Several: the states in parallel, each
-        // on one thread.
-        let one = |(f, o): &(&ProblemFeatures, &Obs), par: bool| {
-            SCRATCH.with_borrow_mut(|sc| self.state(f, o, sc, par))
-        };
+        let one =
+            |(f, o): &(&ProblemFeatures, &Obs)| SCRATCH.with_borrow_mut(|sc| self.state(f, o, sc));
         Ok(if states.len() == 1 {
-            vec![one(
-                &states[0],
-                rayon::current_thread_index().is_none() && rayon::current_num_threads() > 1,
-            )]
+            vec![one(&states[0])]
         } else {
-            states.par_iter().map(|s| one(s, false)).collect()
+            states.par_iter().map(one).collect()
         })
     }
 
     /// One state's log-probabilities.
-    fn state(&self, f: &ProblemFeatures, o: &Obs, sc: &mut Scratch, par: bool) -> Vec<f32> {
+    fn state(&self, f: &ProblemFeatures, o: &Obs, sc: &mut Scratch) -> Vec<f32> {
         let (n, m) = (f.n, f.m);
         let d = self.task_in.d_out;
         let edges = pruned(f, o);
@@ -580,20 +512,10 @@ impl HostPolicy {
         let cap_t = Lists::build(m, |k, i| edges[i * m + k], n);
         let (mut t, mut e) = (std::mem::take(&mut sc.t), std::mem::take(&mut sc.e));
         let (mut t2, mut e2) = (std::mem::take(&mut sc.t2), std::mem::take(&mut sc.e2));
-        self.task_in.apply(&o.task, &mut t, par);
-        self.exec_in.apply(&o.exec, &mut e, par);
+        self.task_in.apply(&o.task, &mut t);
+        self.exec_in.apply(&o.exec, &mut e);
         for r in &self.rounds {
-            r.forward(
-                &t,
-                &e,
-                &f.neighbours,
-                &cap,
-                &cap_t,
-                sc,
-                &mut t2,
-                &mut e2,
-                par,
-            );
+            r.forward(&t, &e, &f.neighbours, &cap, &cap_t, sc, &mut t2, &mut e2);
             std::mem::swap(&mut t, &mut t2);
             std::mem::swap(&mut e, &mut e2);
         }
@@ -638,9 +560,9 @@ impl HostPolicy {
             }
         }
         let (mut pt, mut pe, mut base) = (Vec::new(), Vec::new(), Vec::new());
-        self.actor_task.apply(&rows, &mut pt, false);
-        self.actor_exec.apply(&e, &mut pe, false);
-        self.actor_global.apply(&global, &mut base, false);
+        self.actor_task.apply(&rows, &mut pt);
+        self.actor_exec.apply(&e, &mut pe);
+        self.actor_global.apply(&global, &mut base);
         let mut x = Vec::with_capacity(pairs.len() * (FP + FD));
         let mut hid = Vec::with_capacity(pairs.len() * h);
         for &a in &pairs {
@@ -655,13 +577,13 @@ impl HostPolicy {
                     .map(|((&u, &v), &w)| u + v + w),
             );
         }
-        self.actor_pair.add(&x, &mut hid, false);
+        self.actor_pair.add(&x, &mut hid);
         tanh(&mut hid);
         let mut hid2 = Vec::new();
-        self.actor_hidden.apply(&hid, &mut hid2, false);
+        self.actor_hidden.apply(&hid, &mut hid2);
         tanh(&mut hid2);
         let mut out = Vec::new();
-        self.actor_out.apply(&hid2, &mut out, false);
+        self.actor_out.apply(&hid2, &mut out);
         let scores: Vec<(usize, f32)> = pairs.into_iter().zip(out).collect();
         (sc.t, sc.e, sc.t2, sc.e2) = (t, e, t2, e2);
         // Log-softmax over the feasible pairs (infeasible ones sit at MASKED, as in burn).
@@ -874,29 +796,6 @@ mod tests {
         assert_eq!(both[1], host.log_probs(&[(&fs, os)]).unwrap()[0]);
         let err = host.log_probs(&[]).unwrap_err().to_string();
         assert!(err.contains("empty batch"), "{err}");
-    }
-
-    #[test]
-    fn one_state_split_across_threads_scores_as_on_one() {
-        // mk10 (240 subtasks, past PAR_ROWS): the threads split rows and columns of products
-        // and attention, never a sum, so every log-probability is the same to the bit.
-        let device = Device::flex();
-        device.seed(6);
-        let host = HostPolicy::of(&PolicyConfig::new().init(&device)).unwrap();
-        let text = testutil::brandimarte(10).unwrap();
-        let p = Problem::new(&parse_fjs("mk10", &text).unwrap()).unwrap();
-        let f = ProblemFeatures::new(&p);
-        assert!(f.n >= PAR_ROWS);
-        let pool = rayon::ThreadPoolBuilder::new()
-            .num_threads(2)
-            .build()
-            .unwrap();
-        for o in states(&p, &f, 60) {
-            let mut sc = Scratch::default();
-            let alone = host.state(&f, &o, &mut sc, false);
-            let split = pool.install(|| host.state(&f, &o, &mut sc, true));
-            assert_eq!(alone, split);
-        }
     }
 
     #[test]
