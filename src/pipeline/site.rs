@@ -371,12 +371,14 @@ budget = 200000
 seed = 2026
 
 # After a refit, training starts from the newest policy of these settings trained on an
-# earlier fit (recorded as its parent); the first run trains from scratch.
+# earlier fit (recorded as its parent); the first run trains from scratch. The iterate that
+# validates best is shipped: the parent's own weights when no new one beats them.
 [train]
 iterations = 1000
 envs = 8
 lambda = 0.5
 seed = 2026
+keep = \"best\"
 warm_start = true
 
 # Training meshes of both task models: Table 1's and one split into batches.
