@@ -78,6 +78,24 @@ fn run_builds_every_stage_then_is_up_to_date() {
     assert_eq!(data.as_array().map(Vec::len), Some(4), "{data}");
 }
 
+#[test]
+fn run_of_a_keep_best_pipeline_names_the_shipped_iterate() {
+    let dir = Dir::new();
+    crate::pipeline::small_campaign(&dir);
+    let pipeline = crate::train::TINY_PIPELINE.replace("[train]\n", "[train]\nkeep = \"best\"\n");
+    dir.write("p.toml", &pipeline);
+    let out = dir.run(&["run", "--pipeline", "p.toml"]).ok();
+    let train = out
+        .lines()
+        .find(|l| l.trim_start().starts_with("train"))
+        .unwrap_or_else(|| panic!("no train line:\n{out}"));
+    // Validations at iterations 3 and 6: the line names the one shipped, not merely the last.
+    assert!(
+        train.contains("shipped iteration 3 (") || train.contains("shipped iteration 6 ("),
+        "{train}"
+    );
+}
+
 /// The fields README.md lists for a verb's `--json` data.
 fn readme_fields(verb: &str) -> Vec<String> {
     let readme =

@@ -95,12 +95,19 @@ pub fn run(
         Some(i) if i > 0 => format!(", resumed from iteration {i}"),
         _ => String::new(),
     };
-    let validation = trained.validation.as_ref().map_or(String::new(), |v| {
-        format!(
+    // A `keep = "best"` run ships an earlier iterate than the last: its validation is the one
+    // that describes the stored weights.
+    let validation = match (&trained.selected, &trained.validation) {
+        (Some(s), _) => format!(
+            "; shipped iteration {} (validation greedy makespan {:.3} x best rule)",
+            s.iteration, s.validation.ratio_to_best_rule
+        ),
+        (None, Some(v)) => format!(
             "; validation greedy makespan {:.3} x best rule",
             v.ratio_to_best_rule
-        )
-    });
+        ),
+        (None, None) => String::new(),
+    };
     let warm = trained.warm_start.as_ref().map_or(String::new(), |w| {
         let parent = &w.parent;
         let at_start = w.start_validation.as_ref().map_or(String::new(), |v| {
