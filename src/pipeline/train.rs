@@ -86,14 +86,16 @@ fn spec(
 }
 
 /// What a policy's config says it is trained for: the config without `warm_start` itself and
-/// without how many threads share a minibatch (`ppo.shards` groups the sums, not what is
-/// learned), so a warm start may begin from a policy that differs only in those.
+/// without how a minibatch's gradient is computed (`ppo.shards` groups the sums and
+/// `ppo.engine` rounds them its own way, neither changes what is learned), so a warm start may
+/// begin from a policy that differs only in those.
 fn trained_for(config: &serde_json::Value) -> serde_json::Value {
     let mut c = config.clone();
     if let Some(train) = c.get_mut("train").and_then(|t| t.as_object_mut()) {
         train.remove("warm_start");
         if let Some(ppo) = train.get_mut("ppo").and_then(|p| p.as_object_mut()) {
             ppo.remove("shards");
+            ppo.remove("engine");
         }
     }
     c
@@ -525,12 +527,13 @@ mod tests {
     }
 
     #[test]
-    fn a_warm_start_parent_may_differ_in_warm_start_and_shards_only() {
+    fn a_warm_start_parent_may_differ_in_warm_start_shards_and_engine_only() {
         let config = |cfg: &TrainConfig| serde_json::json!({ "train": cfg, "executors": ExecutorConfig::default() });
         let base = TrainConfig::default();
         let mut field = base.clone();
         field.warm_start = true;
         field.ppo.shards = 2;
+        field.ppo.engine = crate::rl::config::Engine::Host;
         assert_eq!(trained_for(&config(&field)), trained_for(&config(&base)));
         let mut other = field.clone();
         other.ppo.lr = 1e-3;

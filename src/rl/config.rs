@@ -111,6 +111,30 @@ pub struct PpoConfig {
     /// from the machine). Left out of serialized configs at 1, so older ids stay.
     #[serde(skip_serializing_if = "is_one")]
     pub shards: usize,
+    /// What computes each minibatch's gradient: burn's autodiff (default) or the host's
+    /// hand-written backward pass (`rl::host_grad`, CPU only; `shards` is then unused, the
+    /// host runs the states on rayon's pool itself). The same loss; the rounding differs, so a
+    /// run's weights depend on it. Left out of serialized configs at burn, so older ids stay.
+    #[serde(skip_serializing_if = "Engine::is_burn")]
+    pub engine: Engine,
+}
+
+/// What computes the PPO gradient ([`PpoConfig::engine`]).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Engine {
+    /// burn's autodiff on the training device.
+    #[default]
+    Burn,
+    /// The hand-written backward pass on the host's CPU.
+    Host,
+}
+
+impl Engine {
+    /// Whether this is the default (so configs that keep it serialize as before).
+    pub fn is_burn(&self) -> bool {
+        *self == Engine::Burn
+    }
 }
 
 impl Default for PpoConfig {
@@ -126,6 +150,7 @@ impl Default for PpoConfig {
             minibatch: 64,
             max_grad_norm: 0.5,
             shards: 1,
+            engine: Engine::Burn,
         }
     }
 }

@@ -27,16 +27,16 @@ use super::{read, RlError};
 
 /// One linear map `y = x W + b`, weights row-major [d_in, d_out] as burn stores them.
 #[derive(Clone, Debug)]
-struct Dense {
-    w: Vec<f32>,
-    b: Option<Vec<f32>>,
-    d_in: usize,
-    d_out: usize,
+pub(super) struct Dense {
+    pub(super) w: Vec<f32>,
+    pub(super) b: Option<Vec<f32>>,
+    pub(super) d_in: usize,
+    pub(super) d_out: usize,
 }
 
 impl Dense {
     /// The host copy of `l`.
-    fn of(l: &Linear) -> Result<Dense, RlError> {
+    pub(super) fn of(l: &Linear) -> Result<Dense, RlError> {
         let w = l.weight.val();
         let [d_in, d_out] = w.dims();
         Ok(Dense {
@@ -88,7 +88,7 @@ impl Dense {
     }
 
     /// `y` (rows × d_out) = `x` (rows × d_in) W + b.
-    fn apply(&self, x: &[f32], y: &mut Vec<f32>) {
+    pub(super) fn apply(&self, x: &[f32], y: &mut Vec<f32>) {
         let rows = x.len() / self.d_in;
         y.clear();
         match &self.b {
@@ -99,7 +99,7 @@ impl Dense {
     }
 
     /// `y` (rows × d_out) += `x` (rows × d_in) W, without the bias.
-    fn add(&self, x: &[f32], y: &mut [f32]) {
+    pub(super) fn add(&self, x: &[f32], y: &mut [f32]) {
         let rows = x.len() / self.d_in;
         assert!(
             x.len() == rows * self.d_in && y.len() == rows * self.d_out,
@@ -143,13 +143,17 @@ impl Dense {
 
 /// Edge lists of one relation built per state: `edges[start[i]..start[i + 1]]` are
 /// destination i's sources.
-struct Lists {
-    start: Vec<usize>,
-    edges: Vec<u32>,
+pub(super) struct Lists {
+    pub(super) start: Vec<usize>,
+    pub(super) edges: Vec<u32>,
 }
 
 impl Lists {
-    fn build(dst: usize, mut has: impl FnMut(usize, usize) -> bool, src: usize) -> Lists {
+    pub(super) fn build(
+        dst: usize,
+        mut has: impl FnMut(usize, usize) -> bool,
+        src: usize,
+    ) -> Lists {
         let mut start = Vec::with_capacity(dst + 1);
         let mut edges = Vec::new();
         start.push(0);
@@ -160,33 +164,33 @@ impl Lists {
         Lists { start, edges }
     }
 
-    fn rows(&self) -> usize {
+    pub(super) fn rows(&self) -> usize {
         self.start.len() - 1
     }
 
-    fn sources(&self, i: usize) -> &[u32] {
+    pub(super) fn sources(&self, i: usize) -> &[u32] {
         &self.edges[self.start[i]..self.start[i + 1]]
     }
 }
 
 /// Columns `off..off + width` of a row-major matrix with `stride` columns.
 #[derive(Clone, Copy)]
-struct Cols<'a> {
+pub(super) struct Cols<'a> {
     data: &'a [f32],
     stride: usize,
     off: usize,
 }
 
 impl<'a> Cols<'a> {
-    fn at(data: &'a [f32], stride: usize, off: usize) -> Cols<'a> {
+    pub(super) fn at(data: &'a [f32], stride: usize, off: usize) -> Cols<'a> {
         Cols { data, stride, off }
     }
 
-    fn get(&self, row: usize, col: usize) -> f32 {
+    pub(super) fn get(&self, row: usize, col: usize) -> f32 {
         self.data[row * self.stride + self.off + col]
     }
 
-    fn slice(&self, row: usize, col: usize, len: usize) -> &'a [f32] {
+    pub(super) fn slice(&self, row: usize, col: usize, len: usize) -> &'a [f32] {
         let at = row * self.stride + self.off + col;
         &self.data[at..at + len]
     }
@@ -251,19 +255,19 @@ fn attend<'s>(
 /// executor embeddings; the two fuse maps into the subtasks are one product over both
 /// relations' mixed values side by side.
 #[derive(Clone, Debug)]
-struct Round {
+pub(super) struct Round {
     /// Subtask rows → [self (with its bias) | precedence values | precedence source scores |
     /// precedence destination scores | executor-relation destination scores | values and
     /// source scores for the executors' relation over subtasks].
-    task_proj: Dense,
+    pub(super) task_proj: Dense,
     /// Executor rows → [self (with its bias) | values and source scores for the subtasks'
     /// relation over executors | destination scores of the executors' relation].
-    exec_proj: Dense,
+    pub(super) exec_proj: Dense,
     /// [precedence mixed | executor-relation mixed] → the subtasks' two fused outputs, summed.
-    task_fuse: Dense,
+    pub(super) task_fuse: Dense,
     /// The executors' mixed values over subtasks → their fused output.
-    exec_fuse: Dense,
-    heads: usize,
+    pub(super) exec_fuse: Dense,
+    pub(super) heads: usize,
 }
 
 /// Scratch buffers of one state's pass, kept per thread: a decision on a large shop would
@@ -286,7 +290,7 @@ thread_local! {
 }
 
 impl Round {
-    fn new(l: &crate::rl::model::GatLayer) -> Result<Round, RlError> {
+    pub(super) fn new(l: &crate::rl::model::GatLayer) -> Result<Round, RlError> {
         let (p, te, et) = (&l.precedence, &l.task_from_exec, &l.exec_from_task);
         let d = |x: &Linear| Dense::of(x);
         Ok(Round {
@@ -404,20 +408,20 @@ impl Round {
 /// The actor of a [`Policy`], copied to the host ([`HostPolicy::of`]).
 #[derive(Clone, Debug)]
 pub struct HostPolicy {
-    task_in: Dense,
-    exec_in: Dense,
-    rounds: Vec<Round>,
-    actor_task: Dense,
-    actor_exec: Dense,
-    actor_global: Dense,
-    actor_pair: Dense,
-    actor_hidden: Dense,
-    actor_out: Dense,
+    pub(super) task_in: Dense,
+    pub(super) exec_in: Dense,
+    pub(super) rounds: Vec<Round>,
+    pub(super) actor_task: Dense,
+    pub(super) actor_exec: Dense,
+    pub(super) actor_global: Dense,
+    pub(super) actor_pair: Dense,
+    pub(super) actor_hidden: Dense,
+    pub(super) actor_out: Dense,
 }
 
 /// ELU (α = 1). exp(x) − 1 rather than libm's expm1, which costs more: below zero the two
 /// differ by at most 1e-7 absolute (tested), the rounding of exp near 1.
-fn elu(x: &mut [f32]) {
+pub(super) fn elu(x: &mut [f32]) {
     for v in x.iter_mut() {
         if *v <= 0.0 {
             *v = v.exp() - 1.0;
@@ -427,7 +431,7 @@ fn elu(x: &mut [f32]) {
 
 /// tanh as 1 − 2 / (e^{2x} + 1), on libm's exp, which is cheaper than tanhf; within 2e-7
 /// absolute of tanhf (tested), and exactly ±1 where e^{2x} overflows or vanishes.
-fn tanh(x: &mut [f32]) {
+pub(super) fn tanh(x: &mut [f32]) {
     for v in x.iter_mut() {
         *v = 1.0 - 2.0 / ((2.0 * *v).exp() + 1.0);
     }

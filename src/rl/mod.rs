@@ -22,6 +22,7 @@ pub mod config;
 pub mod env;
 pub mod features;
 pub mod host;
+pub mod host_grad;
 pub mod infer;
 pub mod instances;
 pub mod model;

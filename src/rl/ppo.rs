@@ -11,8 +11,9 @@ use rand::Rng;
 use rayon::prelude::*;
 
 use super::batch::{graph, graph_mixed, Structure};
-use super::config::PpoConfig;
+use super::config::{Engine, PpoConfig};
 use super::features::{Obs, ProblemFeatures};
+use super::host_grad;
 use super::model::Policy;
 use super::read;
 use super::rollout::Transition;
@@ -114,7 +115,9 @@ fn step(
     let std = (adv.iter().map(|a| (a - mean).powi(2)).sum::<f32>() / b as f32).sqrt();
     adv.iter_mut().for_each(|a| *a = (*a - mean) / (std + 1e-8));
     let shards = cfg.shards.clamp(1, b);
-    let (grads, stats) = if shards == 1 {
+    let (grads, stats) = if cfg.engine == Engine::Host {
+        host_gradient(&policy, batch, chunk, &adv, cfg)?
+    } else if shards == 1 {
         gradient(&policy, batch, chunk, &adv, None, cfg, device)?
     } else {
         // Threads over minibatch shards rather than rayon inside burn's kernels: the kernels'
@@ -150,6 +153,43 @@ fn step(
     };
     let policy = optim.step(cfg.lr, policy, grads);
     Ok((policy, stats))
+}
+
+/// The minibatch `chunk`'s gradient by the host's backward pass (`host_grad`), which runs its
+/// states on rayon's pool itself.
+fn host_gradient(
+    policy: &Policy,
+    batch: &Batch<'_>,
+    chunk: &[usize],
+    adv: &[f32],
+    cfg: &PpoConfig,
+) -> Result<(GradientsParams, UpdateStats), RlError> {
+    let items: Vec<host_grad::Item<'_>> = chunk
+        .iter()
+        .zip(adv)
+        .map(|(&j, &advantage)| {
+            let t = batch.transitions[j];
+            host_grad::Item {
+                features: batch.problems[batch.of_problem[j]].0,
+                obs: &t.obs,
+                action: t.action,
+                old_log_prob: t.log_prob,
+                advantage,
+                ret: batch.returns[j],
+            }
+        })
+        .collect();
+    let (grads, s) = host_grad::gradient(policy, &items, cfg)?;
+    Ok((
+        grads,
+        UpdateStats {
+            policy_loss: s.policy_loss,
+            value_loss: s.value_loss,
+            entropy: s.entropy,
+            approx_kl: s.approx_kl,
+            clip_fraction: s.clip_fraction,
+        },
+    ))
 }
 
 /// Maps every parameter to a new autodiff leaf of the same value and id.
@@ -381,6 +421,130 @@ mod tests {
         );
         assert!((stats.value_loss - parts.value_loss).abs() < 1e-5);
         assert!((stats.policy_loss - parts.policy_loss).abs() < 1e-5);
+    }
+
+    /// Rollouts of a fresh policy reading `inputs` on the 15×15 mesh (dense precedence in
+    /// burn) and mk01 (neighbour lists), as one iteration's batch.
+    #[allow(clippy::type_complexity)]
+    fn rollouts(
+        inputs: crate::rl::features::Inputs,
+    ) -> (
+        Policy,
+        Vec<ProblemFeatures>,
+        Vec<Structure>,
+        Vec<Vec<Transition>>,
+        Vec<usize>,
+    ) {
+        let device = Device::flex();
+        let train = device.clone().autodiff();
+        train.seed(9);
+        let (_, mesh) = crate::sched::testutil::rebar_problem(15, "3W+1P+6T");
+        let text = crate::sched::testutil::brandimarte(1).unwrap();
+        let shop = Problem::new(&parse_fjs("mk01", &text).unwrap()).unwrap();
+        let problems = [mesh, shop];
+        let policy = TrainConfig::default()
+            .policy()
+            .init_for(inputs.task_features(), &train);
+        let mut rng = ChaCha8Rng::seed_from_u64(6);
+        let features: Vec<ProblemFeatures> = problems
+            .iter()
+            .map(|p| ProblemFeatures::of(p, inputs))
+            .collect();
+        let structures: Vec<Structure> =
+            features.iter().map(|f| Structure::new(f, &train)).collect();
+        let (mut traj, mut of_problem) = (Vec::new(), Vec::new());
+        for (i, p) in problems.iter().enumerate() {
+            let d: Vec<Vec<f64>> = (0..2).map(|_| realize(p, &mut rng)).collect();
+            let mut t = Vec::new();
+            rollout::run(
+                Net::Burn(&policy.valid()),
+                p,
+                &features[i],
+                &Structure::new(&features[i], &device),
+                &Episodes {
+                    durations: &d,
+                    setup: Setup::new(0.0, Mode::Active),
+                },
+                Choice::Sample(&mut rng),
+                Some(&mut t),
+                &device,
+            )
+            .unwrap();
+            of_problem.extend(std::iter::repeat_n(i, t.iter().map(Vec::len).sum()));
+            traj.extend(t);
+        }
+        (policy, features, structures, traj, of_problem)
+    }
+
+    #[test]
+    fn the_host_gradient_is_burns() {
+        use crate::rl::features::{Inputs, Pool};
+        let cfg = PpoConfig {
+            engine: Engine::Host,
+            ..PpoConfig::default()
+        };
+        for inputs in [
+            Inputs::default(),
+            Inputs {
+                pool: Pool::Open,
+                prune: true,
+                bounds: true,
+                ..Inputs::default()
+            },
+        ] {
+            let (policy, features, structures, traj, of_problem) = rollouts(inputs);
+            let train = Device::flex().autodiff();
+            let (mut advantages, mut returns) = (Vec::new(), Vec::new());
+            for t in &traj {
+                let (a, r) = gae(t, 1.0, 0.95);
+                advantages.extend(a);
+                returns.extend(r);
+            }
+            let batch = Batch {
+                problems: features.iter().zip(&structures).collect(),
+                transitions: traj.iter().flatten().collect(),
+                of_problem,
+                advantages,
+                returns,
+            };
+            let n = batch.transitions.len();
+            let mesh = batch.of_problem.iter().filter(|&&i| i == 0).count();
+            // The mesh's states alone, the shop's alone, and a minibatch of both (padded in
+            // burn); advantages scaled so that some ratios leave the clip range.
+            for chunk in [
+                (0..20).collect::<Vec<usize>>(),
+                (mesh..mesh + 25).collect(),
+                (mesh - 15..mesh + 15).collect(),
+            ] {
+                assert!(chunk.iter().all(|&j| j < n));
+                let adv: Vec<f32> = chunk.iter().map(|&j| batch.advantages[j] * 2.0).collect();
+                let (burn, want) =
+                    gradient(&policy, &batch, &chunk, &adv, None, &cfg, &train).unwrap();
+                let (host, got) = host_gradient(&policy, &batch, &chunk, &adv, &cfg).unwrap();
+                let (burn, host) = (flat(&policy, &burn), flat(&policy, &host));
+                assert_eq!(burn.len(), host.len());
+                let scale = burn.iter().fold(0.0f32, |m, x| m.max(x.abs()));
+                assert!(scale > 0.0);
+                let worst = burn
+                    .iter()
+                    .zip(&host)
+                    .map(|(a, b)| (a - b).abs())
+                    .fold(0.0f32, f32::max);
+                assert!(
+                    worst <= 1e-5 * scale,
+                    "{inputs:?}: largest difference {worst} of {scale}"
+                );
+                for (a, b) in [
+                    (want.policy_loss, got.policy_loss),
+                    (want.value_loss, got.value_loss),
+                    (want.entropy, got.entropy),
+                    (want.approx_kl, got.approx_kl),
+                    (want.clip_fraction, got.clip_fraction),
+                ] {
+                    assert!((a - b).abs() <= 1e-4 * a.abs().max(1.0), "{want:?} {got:?}");
+                }
+            }
+        }
     }
 
     fn tr(reward: f32, value: f32) -> Transition {

@@ -1,0 +1,1086 @@
+//! The PPO loss's gradient on the host, without burn's autodiff (`[train.ppo] engine =
+//! "host"`).
+//!
+//! Why a hand-written backward pass? A PPO minibatch is 64 small graphs (a 15×15 mesh: 27
+//! subtasks, 10 executors); in burn each of the ~300 operations of its forward and backward
+//! pass costs more in dispatch, allocation and graph bookkeeping than in arithmetic, and the
+//! dense feasibility attention and the [B, n·m] log-softmax take the exponential of every
+//! masked entry. Here each state's forward pass ([`host`](super::host)'s fused layout: one
+//! product per node type per round, attention over each state's own edge lists, the actor
+//! over feasible pairs only) keeps what its backward pass needs, and the backward pass is the
+//! chain rule written out for this network. States run in fixed groups on rayon's pool, each
+//! group summing its own gradient, and the groups are summed in order, so the result does not
+//! depend on the number of threads.
+//!
+//! Invariant: the gradient of the loss `ppo::gradient` builds in burn (clipped surrogate,
+//! value and entropy terms, means over the minibatch), tested against burn's to 1e-5 of the
+//! largest entry on dense and sparse precedence, pruned edges, open pooling and completion
+//! bounds; burn's optimizer then steps as before. The rounding differs from burn's (and ELU
+//! and tanh are the host copy's), so a run's weights depend on the engine, which is part of
+//! its config.
+
+use burn::module::Param;
+use burn::optim::GradientsParams;
+use burn::prelude::*;
+use burn::tensor::TensorData;
+use rayon::prelude::*;
+
+use super::batch::{pool_weights, pruned};
+use super::config::PpoConfig;
+use super::features::{Obs, Pool, ProblemFeatures, FD, FE, FP};
+use super::host::{elu, tanh, Cols, Dense, HostPolicy, Lists, Round};
+use super::model::Policy;
+use super::RlError;
+
+/// States per group: each group's gradient is summed on one thread, the groups' in order.
+const GROUP: usize = 8;
+
+/// One transition of a minibatch, as the loss reads it.
+pub struct Item<'a> {
+    /// Its problem.
+    pub features: &'a ProblemFeatures,
+    /// What the policy saw.
+    pub obs: &'a Obs,
+    /// The pair taken (task-major over the problem's own executors).
+    pub action: usize,
+    /// Its log-probability when taken.
+    pub old_log_prob: f32,
+    /// Its advantage, normalized over the minibatch.
+    pub advantage: f32,
+    /// Its return target.
+    pub ret: f32,
+}
+
+/// The whole network (actor and critic) copied to the host.
+struct Net {
+    actor: HostPolicy,
+    critic_in: Dense,
+    critic_hidden: Dense,
+    critic_out: Dense,
+}
+
+impl Net {
+    fn of(policy: &Policy) -> Result<Net, RlError> {
+        Ok(Net {
+            actor: HostPolicy::of(policy)?,
+            critic_in: Dense::of(&policy.critic_in)?,
+            critic_hidden: Dense::of(&policy.critic_hidden)?,
+            critic_out: Dense::of(&policy.critic_out)?,
+        })
+    }
+
+    /// Every map, in the order of [`Grads`]: inputs, each round's four, actor, critic.
+    fn maps(&self) -> Vec<&Dense> {
+        let a = &self.actor;
+        let mut v = vec![&a.task_in, &a.exec_in];
+        for r in &a.rounds {
+            v.extend([&r.task_proj, &r.exec_proj, &r.task_fuse, &r.exec_fuse]);
+        }
+        v.extend([
+            &a.actor_task,
+            &a.actor_exec,
+            &a.actor_global,
+            &a.actor_pair,
+            &a.actor_hidden,
+            &a.actor_out,
+            &self.critic_in,
+            &self.critic_hidden,
+            &self.critic_out,
+        ]);
+        v
+    }
+}
+
+/// Index of a map in [`Net::maps`].
+#[derive(Clone, Copy)]
+struct At {
+    rounds: usize,
+}
+
+impl At {
+    const TASK_IN: usize = 0;
+    const EXEC_IN: usize = 1;
+    fn task_proj(r: usize) -> usize {
+        2 + 4 * r
+    }
+    fn exec_proj(r: usize) -> usize {
+        3 + 4 * r
+    }
+    fn task_fuse(r: usize) -> usize {
+        4 + 4 * r
+    }
+    fn exec_fuse(r: usize) -> usize {
+        5 + 4 * r
+    }
+    fn head(self, k: usize) -> usize {
+        2 + 4 * self.rounds + k
+    }
+}
+
+// Offsets of the actor and critic maps after the rounds, in `Net::maps` order.
+const ACTOR_TASK: usize = 0;
+const ACTOR_EXEC: usize = 1;
+const ACTOR_GLOBAL: usize = 2;
+const ACTOR_PAIR: usize = 3;
+const ACTOR_HIDDEN: usize = 4;
+const ACTOR_OUT: usize = 5;
+const CRITIC_IN: usize = 6;
+const CRITIC_HIDDEN: usize = 7;
+const CRITIC_OUT: usize = 8;
+
+/// The gradient of one map: weights [d_in, d_out] row-major and bias [d_out].
+#[derive(Clone)]
+struct Grad {
+    w: Vec<f32>,
+    b: Vec<f32>,
+}
+
+/// Gradients of every map of a [`Net`], in [`Net::maps`] order.
+#[derive(Clone)]
+struct Grads(Vec<Grad>);
+
+impl Grads {
+    fn zeros(net: &Net) -> Grads {
+        Grads(
+            net.maps()
+                .into_iter()
+                .map(|d| Grad {
+                    w: vec![0.0; d.d_in * d.d_out],
+                    b: vec![0.0; d.d_out],
+                })
+                .collect(),
+        )
+    }
+
+    fn add(&mut self, other: &Grads) {
+        for (a, b) in self.0.iter_mut().zip(&other.0) {
+            a.w.iter_mut().zip(&b.w).for_each(|(x, y)| *x += y);
+            a.b.iter_mut().zip(&b.b).for_each(|(x, y)| *x += y);
+        }
+    }
+}
+
+/// `g.w += xᵀ dy` and, for a map with a bias, `g.b += Σ rows of dy` (x: rows × d_in, dy:
+/// rows × d_out).
+fn grad_w(d: &Dense, x: &[f32], dy: &[f32], g: &mut Grad) {
+    let rows = dy.len() / d.d_out;
+    debug_assert_eq!(x.len(), rows * d.d_in);
+    if rows == 0 {
+        return;
+    }
+    // SAFETY: g.w is d_in × d_out, x rows × d_in and dy rows × d_out, row-major, in bounds;
+    // g.w aliases neither (a &mut borrow). lhs = xᵀ: column r of it is row r of x.
+    unsafe {
+        gemm::gemm(
+            d.d_in,
+            d.d_out,
+            rows,
+            g.w.as_mut_ptr(),
+            1,
+            d.d_out as isize,
+            true,
+            x.as_ptr(),
+            d.d_in as isize,
+            1,
+            dy.as_ptr(),
+            1,
+            d.d_out as isize,
+            1.0f32,
+            1.0f32,
+            false,
+            false,
+            false,
+            gemm::Parallelism::None,
+        );
+    }
+    if d.b.is_some() {
+        for row in dy.chunks_exact(d.d_out) {
+            g.b.iter_mut().zip(row).for_each(|(b, &y)| *b += y);
+        }
+    }
+}
+
+/// `dx += dy Wᵀ` (dy: rows × d_out, dx: rows × d_in).
+fn back(d: &Dense, dy: &[f32], dx: &mut [f32]) {
+    let rows = dy.len() / d.d_out;
+    assert!(
+        dx.len() == rows * d.d_in,
+        "host backward pass: {} input gradients for {rows} rows of {} inputs",
+        dx.len(),
+        d.d_in
+    );
+    if rows == 0 {
+        return;
+    }
+    // SAFETY: dx is rows × d_in, dy rows × d_out, w d_in × d_out, row-major and in bounds
+    // (checked above); rhs = Wᵀ: its column a is row a of W. dx aliases neither.
+    unsafe {
+        gemm::gemm(
+            rows,
+            d.d_in,
+            d.d_out,
+            dx.as_mut_ptr(),
+            1,
+            d.d_in as isize,
+            true,
+            dy.as_ptr(),
+            1,
+            d.d_out as isize,
+            d.w.as_ptr(),
+            d.d_out as isize,
+            1,
+            1.0f32,
+            1.0f32,
+            false,
+            false,
+            false,
+            gemm::Parallelism::None,
+        );
+    }
+}
+
+/// `dst[:, off..off + width] += src` for a row-major `dst` with `stride` columns.
+fn add_cols(dst: &mut [f32], stride: usize, off: usize, src: &[f32], width: usize) {
+    for (row, s) in dst.chunks_exact_mut(stride).zip(src.chunks_exact(width)) {
+        row[off..off + width]
+            .iter_mut()
+            .zip(s)
+            .for_each(|(x, &y)| *x += y);
+    }
+}
+
+/// One relation's attention weights in a state, destination by destination: for
+/// destination i, `heads` runs of its sources' weights, from `lists.start[i] · heads`.
+#[allow(clippy::too_many_arguments)]
+fn attend(
+    lists: &Lists,
+    s_dst: Cols<'_>,
+    s_src: Cols<'_>,
+    values: Cols<'_>,
+    heads: usize,
+    d: usize,
+    alpha: &mut Vec<f32>,
+    mixed: (&mut [f32], usize, usize),
+) {
+    let (mixed, stride, off) = mixed;
+    let dh = d / heads;
+    alpha.clear();
+    alpha.resize(lists.edges.len() * heads, 0.0);
+    for i in 0..lists.rows() {
+        let nb = lists.sources(i);
+        let row = &mut mixed[i * stride + off..i * stride + off + d];
+        row.fill(0.0);
+        for head in 0..heads {
+            let at = lists.start[i] * heads + head * nb.len();
+            let w = &mut alpha[at..at + nb.len()];
+            let sd = s_dst.get(i, head);
+            for (w, &j) in w.iter_mut().zip(nb) {
+                let x = sd + s_src.get(j as usize, head);
+                *w = if x >= 0.0 { x } else { 0.2 * x };
+            }
+            let max = w.iter().copied().fold(f32::NEG_INFINITY, f32::max);
+            let mut sum = 0.0f32;
+            for w in w.iter_mut() {
+                *w = (*w - max).exp();
+                sum += *w;
+            }
+            let out = &mut row[head * dh..(head + 1) * dh];
+            for (w, &j) in w.iter_mut().zip(nb) {
+                *w /= sum;
+                for (o, &x) in out.iter_mut().zip(values.slice(j as usize, head * dh, dh)) {
+                    *o += *w * x;
+                }
+            }
+        }
+    }
+}
+
+/// Gradients of one relation's attention, from those of its mixed values: of the destination
+/// scores (rows × heads), the source scores and the source values (sources × heads, × d).
+#[allow(clippy::too_many_arguments)]
+fn attend_back(
+    lists: &Lists,
+    sources: usize,
+    s_dst: Cols<'_>,
+    s_src: Cols<'_>,
+    values: Cols<'_>,
+    heads: usize,
+    d: usize,
+    alpha: &[f32],
+    dmixed: Cols<'_>,
+) -> (Vec<f32>, Vec<f32>, Vec<f32>) {
+    let dh = d / heads;
+    let mut d_dst = vec![0.0f32; lists.rows() * heads];
+    let mut d_src = vec![0.0f32; sources * heads];
+    let mut d_val = vec![0.0f32; sources * d];
+    let mut da = Vec::new();
+    for i in 0..lists.rows() {
+        let nb = lists.sources(i);
+        for head in 0..heads {
+            let at = lists.start[i] * heads + head * nb.len();
+            let w = &alpha[at..at + nb.len()];
+            let dout = dmixed.slice(i, head * dh, dh);
+            da.clear();
+            for (&a, &j) in w.iter().zip(nb) {
+                let v = values.slice(j as usize, head * dh, dh);
+                da.push(dout.iter().zip(v).map(|(x, y)| x * y).sum::<f32>());
+                let dv = &mut d_val[j as usize * d + head * dh..j as usize * d + (head + 1) * dh];
+                dv.iter_mut().zip(dout).for_each(|(x, &g)| *x += a * g);
+            }
+            let dot: f32 = w.iter().zip(&da).map(|(a, g)| a * g).sum();
+            let sd = s_dst.get(i, head);
+            for ((&a, &g), &j) in w.iter().zip(&da).zip(nb) {
+                let x = sd + s_src.get(j as usize, head);
+                let ds = a * (g - dot) * if x >= 0.0 { 1.0 } else { 0.2 };
+                d_dst[i * heads + head] += ds;
+                d_src[j as usize * heads + head] += ds;
+            }
+        }
+    }
+    (d_dst, d_src, d_val)
+}
+
+/// What one round's backward pass needs.
+struct RoundTape {
+    tp: Vec<f32>,
+    ep: Vec<f32>,
+    alpha_p: Vec<f32>,
+    alpha_te: Vec<f32>,
+    alpha_et: Vec<f32>,
+    mixed_t: Vec<f32>,
+    mixed_e: Vec<f32>,
+}
+
+/// Column offsets of a round's fused projections (the order of `Round::new`).
+struct Offsets {
+    t_self: usize,
+    p_val: usize,
+    p_src: usize,
+    p_dst: usize,
+    te_dst: usize,
+    et_val: usize,
+    et_src: usize,
+    e_self: usize,
+    te_val: usize,
+    te_src: usize,
+    et_dst: usize,
+}
+
+impl Offsets {
+    fn new(d: usize, h: usize) -> Offsets {
+        Offsets {
+            t_self: 0,
+            p_val: d,
+            p_src: 2 * d,
+            p_dst: 2 * d + h,
+            te_dst: 2 * d + 2 * h,
+            et_val: 2 * d + 3 * h,
+            et_src: 3 * d + 3 * h,
+            e_self: 0,
+            te_val: d,
+            te_src: 2 * d,
+            et_dst: 2 * d + h,
+        }
+    }
+}
+
+/// A state's forward pass, kept for its backward pass.
+struct Tape {
+    n: usize,
+    m: usize,
+    prec: Lists,
+    cap: Lists,
+    cap_t: Lists,
+    /// Subtask and executor embeddings before each round and after the last.
+    t: Vec<Vec<f32>>,
+    e: Vec<Vec<f32>>,
+    rounds: Vec<RoundTape>,
+    /// Pooling weight of each subtask.
+    pool: Vec<f32>,
+    global: Vec<f32>,
+    /// Feasible pairs (task-major over the state's executors), the actor's subtask rows and
+    /// each subtask's row among them.
+    pairs: Vec<usize>,
+    rows: Vec<usize>,
+    row_of: Vec<usize>,
+    x_rows: Vec<f32>,
+    x_pair: Vec<f32>,
+    h1: Vec<f32>,
+    h2: Vec<f32>,
+    log_probs: Vec<f32>,
+    c1: Vec<f32>,
+    c2: Vec<f32>,
+    value: f32,
+}
+
+impl Round {
+    /// The round's forward pass (as `Round::forward`), its tape and new embeddings.
+    fn forward_taped(&self, t: &[f32], e: &[f32], tape: &Tape) -> (RoundTape, Vec<f32>, Vec<f32>) {
+        let (d, h) = (self.exec_fuse.d_out, self.heads);
+        let (n, m) = (tape.n, tape.m);
+        let o = Offsets::new(d, h);
+        let (mut tp, mut ep) = (Vec::new(), Vec::new());
+        self.task_proj.apply(t, &mut tp);
+        self.exec_proj.apply(e, &mut ep);
+        let (tw, ew) = (self.task_proj.d_out, self.exec_proj.d_out);
+        let mut mixed_t = vec![0.0f32; n * 2 * d];
+        let mut mixed_e = vec![0.0f32; m * d];
+        let (mut alpha_p, mut alpha_te, mut alpha_et) = (Vec::new(), Vec::new(), Vec::new());
+        {
+            let tc = |off| Cols::at(&tp, tw, off);
+            let ec = |off| Cols::at(&ep, ew, off);
+            attend(
+                &tape.prec,
+                tc(o.p_dst),
+                tc(o.p_src),
+                tc(o.p_val),
+                h,
+                d,
+                &mut alpha_p,
+                (&mut mixed_t, 2 * d, 0),
+            );
+            attend(
+                &tape.cap,
+                tc(o.te_dst),
+                ec(o.te_src),
+                ec(o.te_val),
+                h,
+                d,
+                &mut alpha_te,
+                (&mut mixed_t, 2 * d, d),
+            );
+            attend(
+                &tape.cap_t,
+                ec(o.et_dst),
+                tc(o.et_src),
+                tc(o.et_val),
+                h,
+                d,
+                &mut alpha_et,
+                (&mut mixed_e, d, 0),
+            );
+        }
+        let (mut t2, mut e2) = (Vec::new(), Vec::new());
+        self.task_fuse.apply(&mixed_t, &mut t2);
+        self.exec_fuse.apply(&mixed_e, &mut e2);
+        add_cols_from(&mut t2, &tp, tw, o.t_self, d);
+        add_cols_from(&mut e2, &ep, ew, o.e_self, d);
+        elu(&mut t2);
+        elu(&mut e2);
+        let rt = RoundTape {
+            tp,
+            ep,
+            alpha_p,
+            alpha_te,
+            alpha_et,
+            mixed_t,
+            mixed_e,
+        };
+        (rt, t2, e2)
+    }
+
+    /// The round's backward pass: adds its maps' gradients to `g` (at round `r`) and returns
+    /// the gradients of its input embeddings, from those of its outputs `dt`, `de`.
+    #[allow(clippy::too_many_arguments)]
+    fn backward(
+        &self,
+        r: usize,
+        tape: &Tape,
+        rt: &RoundTape,
+        mut dt: Vec<f32>,
+        mut de: Vec<f32>,
+        g: &mut Grads,
+    ) -> (Vec<f32>, Vec<f32>) {
+        let (d, h) = (self.exec_fuse.d_out, self.heads);
+        let (n, m) = (tape.n, tape.m);
+        let o = Offsets::new(d, h);
+        let (tw, ew) = (self.task_proj.d_out, self.exec_proj.d_out);
+        // ELU: y' = 1 above zero, y + 1 below.
+        elu_back(&mut dt, &tape.t[r + 1]);
+        elu_back(&mut de, &tape.e[r + 1]);
+        grad_w(
+            &self.task_fuse,
+            &rt.mixed_t,
+            &dt,
+            &mut g.0[At::task_fuse(r)],
+        );
+        grad_w(
+            &self.exec_fuse,
+            &rt.mixed_e,
+            &de,
+            &mut g.0[At::exec_fuse(r)],
+        );
+        let mut dmixed_t = vec![0.0f32; n * 2 * d];
+        let mut dmixed_e = vec![0.0f32; m * d];
+        back(&self.task_fuse, &dt, &mut dmixed_t);
+        back(&self.exec_fuse, &de, &mut dmixed_e);
+        let mut dtp = vec![0.0f32; n * tw];
+        let mut dep = vec![0.0f32; m * ew];
+        add_cols(&mut dtp, tw, o.t_self, &dt, d);
+        add_cols(&mut dep, ew, o.e_self, &de, d);
+        let tc = |off| Cols::at(&rt.tp, tw, off);
+        let ec = |off| Cols::at(&rt.ep, ew, off);
+        let (a, b, c) = attend_back(
+            &tape.prec,
+            n,
+            tc(o.p_dst),
+            tc(o.p_src),
+            tc(o.p_val),
+            h,
+            d,
+            &rt.alpha_p,
+            Cols::at(&dmixed_t, 2 * d, 0),
+        );
+        add_cols(&mut dtp, tw, o.p_dst, &a, h);
+        add_cols(&mut dtp, tw, o.p_src, &b, h);
+        add_cols(&mut dtp, tw, o.p_val, &c, d);
+        let (a, b, c) = attend_back(
+            &tape.cap,
+            m,
+            tc(o.te_dst),
+            ec(o.te_src),
+            ec(o.te_val),
+            h,
+            d,
+            &rt.alpha_te,
+            Cols::at(&dmixed_t, 2 * d, d),
+        );
+        add_cols(&mut dtp, tw, o.te_dst, &a, h);
+        add_cols(&mut dep, ew, o.te_src, &b, h);
+        add_cols(&mut dep, ew, o.te_val, &c, d);
+        let (a, b, c) = attend_back(
+            &tape.cap_t,
+            n,
+            ec(o.et_dst),
+            tc(o.et_src),
+            tc(o.et_val),
+            h,
+            d,
+            &rt.alpha_et,
+            Cols::at(&dmixed_e, d, 0),
+        );
+        add_cols(&mut dep, ew, o.et_dst, &a, h);
+        add_cols(&mut dtp, tw, o.et_src, &b, h);
+        add_cols(&mut dtp, tw, o.et_val, &c, d);
+        grad_w(
+            &self.task_proj,
+            &tape.t[r],
+            &dtp,
+            &mut g.0[At::task_proj(r)],
+        );
+        grad_w(
+            &self.exec_proj,
+            &tape.e[r],
+            &dep,
+            &mut g.0[At::exec_proj(r)],
+        );
+        let mut dt_in = vec![0.0f32; n * d];
+        let mut de_in = vec![0.0f32; m * d];
+        back(&self.task_proj, &dtp, &mut dt_in);
+        back(&self.exec_proj, &dep, &mut de_in);
+        (dt_in, de_in)
+    }
+}
+
+/// `y += x[:, off..off + width]` for `x` with `stride` columns and `y` with `width`.
+fn add_cols_from(y: &mut [f32], x: &[f32], stride: usize, off: usize, width: usize) {
+    for (row, src) in y.chunks_exact_mut(width).zip(x.chunks_exact(stride)) {
+        row.iter_mut()
+            .zip(&src[off..off + width])
+            .for_each(|(a, &b)| *a += b);
+    }
+}
+
+/// The precedence relation's edge lists: each subtask's predecessors and successors.
+fn neighbour_lists(f: &ProblemFeatures) -> Lists {
+    let mut start = Vec::with_capacity(f.n + 1);
+    let mut edges = Vec::new();
+    start.push(0);
+    for nb in &f.neighbours {
+        edges.extend_from_slice(nb);
+        start.push(edges.len());
+    }
+    Lists { start, edges }
+}
+
+/// Multiplies the gradients `dy` by ELU's derivative at its outputs `y`.
+fn elu_back(dy: &mut [f32], y: &[f32]) {
+    for (g, &y) in dy.iter_mut().zip(y) {
+        if y <= 0.0 {
+            *g *= y + 1.0;
+        }
+    }
+}
+
+/// Multiplies the gradients `dy` by tanh's derivative at its outputs `y`.
+fn tanh_back(dy: &mut [f32], y: &[f32]) {
+    for (g, &y) in dy.iter_mut().zip(y) {
+        *g *= 1.0 - y * y;
+    }
+}
+
+impl Net {
+    /// One state's forward pass: its tape (log-probabilities of the feasible pairs, value).
+    fn forward(&self, f: &ProblemFeatures, o: &Obs) -> Tape {
+        let a = &self.actor;
+        let (n, m) = (f.n, f.m);
+        let d = a.task_in.d_out;
+        let edges = pruned(f, o);
+        let mut tape = Tape {
+            n,
+            m,
+            prec: neighbour_lists(f),
+            cap: Lists::build(n, |i, k| edges[i * m + k], m),
+            cap_t: Lists::build(m, |k, i| edges[i * m + k], n),
+            t: Vec::new(),
+            e: Vec::new(),
+            rounds: Vec::new(),
+            pool: Vec::new(),
+            global: vec![0.0; 2 * d],
+            pairs: Vec::new(),
+            rows: Vec::new(),
+            row_of: vec![usize::MAX; n],
+            x_rows: Vec::new(),
+            x_pair: Vec::new(),
+            h1: Vec::new(),
+            h2: Vec::new(),
+            log_probs: Vec::new(),
+            c1: Vec::new(),
+            c2: Vec::new(),
+            value: 0.0,
+        };
+        let (mut t, mut e) = (Vec::new(), Vec::new());
+        a.task_in.apply(&o.task, &mut t);
+        a.exec_in.apply(&o.exec, &mut e);
+        for r in &a.rounds {
+            let (rt, t2, e2) = r.forward_taped(&t, &e, &tape);
+            tape.t.push(std::mem::replace(&mut t, t2));
+            tape.e.push(std::mem::replace(&mut e, e2));
+            tape.rounds.push(rt);
+        }
+        // The state embedding [pooled subtasks, mean executor].
+        tape.pool = if f.inputs.pool == Pool::Open {
+            pool_weights(f, o)
+        } else {
+            vec![1.0 / n as f32; n]
+        };
+        for (i, row) in t.chunks_exact(d).enumerate() {
+            let w = tape.pool[i];
+            tape.global[..d]
+                .iter_mut()
+                .zip(row)
+                .for_each(|(g, &x)| *g += x * w);
+        }
+        for row in e.chunks_exact(d) {
+            tape.global[d..]
+                .iter_mut()
+                .zip(row)
+                .for_each(|(g, &x)| *g += x);
+        }
+        tape.global[d..].iter_mut().for_each(|g| *g /= m as f32);
+        // The actor over feasible pairs.
+        let h = a.actor_hidden.d_out;
+        tape.pairs = (0..n * m).filter(|&p| o.mask[p]).collect();
+        for &p in &tape.pairs {
+            let i = p / m;
+            if tape.row_of[i] == usize::MAX {
+                tape.row_of[i] = tape.rows.len();
+                tape.rows.push(i);
+                tape.x_rows.extend_from_slice(&t[i * d..(i + 1) * d]);
+            }
+        }
+        let (mut pt, mut pe, mut base) = (Vec::new(), Vec::new(), Vec::new());
+        a.actor_task.apply(&tape.x_rows, &mut pt);
+        a.actor_exec.apply(&e, &mut pe);
+        a.actor_global.apply(&tape.global, &mut base);
+        let mut h1 = Vec::with_capacity(tape.pairs.len() * h);
+        for &p in &tape.pairs {
+            let (row, k) = (tape.row_of[p / m], p % m);
+            tape.x_pair.extend_from_slice(&f.pair[p * FP..(p + 1) * FP]);
+            tape.x_pair.extend_from_slice(&o.pair[p * FD..(p + 1) * FD]);
+            h1.extend(
+                pt[row * h..(row + 1) * h]
+                    .iter()
+                    .zip(&pe[k * h..(k + 1) * h])
+                    .zip(&base)
+                    .map(|((&u, &v), &w)| u + v + w),
+            );
+        }
+        a.actor_pair.add(&tape.x_pair, &mut h1);
+        tanh(&mut h1);
+        let mut h2 = Vec::new();
+        a.actor_hidden.apply(&h1, &mut h2);
+        tanh(&mut h2);
+        let mut scores = Vec::new();
+        a.actor_out.apply(&h2, &mut scores);
+        let max = scores.iter().copied().fold(f32::NEG_INFINITY, f32::max);
+        let lse = max + scores.iter().map(|&s| (s - max).exp()).sum::<f32>().ln();
+        tape.log_probs = scores.iter().map(|&s| s - lse).collect();
+        (tape.h1, tape.h2) = (h1, h2);
+        // The critic.
+        self.critic_in.apply(&tape.global, &mut tape.c1);
+        tanh(&mut tape.c1);
+        self.critic_hidden.apply(&tape.c1, &mut tape.c2);
+        tanh(&mut tape.c2);
+        let mut v = Vec::new();
+        self.critic_out.apply(&tape.c2, &mut v);
+        tape.value = v[0];
+        tape.t.push(t);
+        tape.e.push(e);
+        tape
+    }
+
+    /// One state's backward pass from the loss's gradients at its feasible pairs'
+    /// log-probabilities and at its value; adds every map's gradient to `g`.
+    fn backward(&self, o: &Obs, tape: &Tape, dlp: &[f32], dv: f32, g: &mut Grads) {
+        let a = &self.actor;
+        let at = At {
+            rounds: a.rounds.len(),
+        };
+        let (n, m) = (tape.n, tape.m);
+        let d = a.task_in.d_out;
+        let h = a.actor_hidden.d_out;
+        let last = a.rounds.len();
+        // Log-softmax: d score_i = g_i − p_i Σ g.
+        let total: f32 = dlp.iter().sum();
+        let dscore: Vec<f32> = dlp
+            .iter()
+            .zip(&tape.log_probs)
+            .map(|(&g, &lp)| g - lp.exp() * total)
+            .collect();
+        grad_w(
+            &a.actor_out,
+            &tape.h2,
+            &dscore,
+            &mut g.0[at.head(ACTOR_OUT)],
+        );
+        let mut dh2 = vec![0.0f32; tape.h2.len()];
+        back(&a.actor_out, &dscore, &mut dh2);
+        tanh_back(&mut dh2, &tape.h2);
+        grad_w(
+            &a.actor_hidden,
+            &tape.h1,
+            &dh2,
+            &mut g.0[at.head(ACTOR_HIDDEN)],
+        );
+        let mut dh1 = vec![0.0f32; tape.h1.len()];
+        back(&a.actor_hidden, &dh2, &mut dh1);
+        tanh_back(&mut dh1, &tape.h1);
+        grad_w(
+            &a.actor_pair,
+            &tape.x_pair,
+            &dh1,
+            &mut g.0[at.head(ACTOR_PAIR)],
+        );
+        let mut dpt = vec![0.0f32; tape.rows.len() * h];
+        let mut dpe = vec![0.0f32; m * h];
+        let mut dbase = vec![0.0f32; h];
+        for (&p, row) in tape.pairs.iter().zip(dh1.chunks_exact(h)) {
+            let (r, k) = (tape.row_of[p / m], p % m);
+            for c in 0..h {
+                dpt[r * h + c] += row[c];
+                dpe[k * h + c] += row[c];
+                dbase[c] += row[c];
+            }
+        }
+        let (t_last, e_last) = (&tape.t[last], &tape.e[last]);
+        grad_w(
+            &a.actor_task,
+            &tape.x_rows,
+            &dpt,
+            &mut g.0[at.head(ACTOR_TASK)],
+        );
+        grad_w(&a.actor_exec, e_last, &dpe, &mut g.0[at.head(ACTOR_EXEC)]);
+        grad_w(
+            &a.actor_global,
+            &tape.global,
+            &dbase,
+            &mut g.0[at.head(ACTOR_GLOBAL)],
+        );
+        let mut dx_rows = vec![0.0f32; tape.x_rows.len()];
+        back(&a.actor_task, &dpt, &mut dx_rows);
+        let mut dt = vec![0.0f32; n * d];
+        for (&i, row) in tape.rows.iter().zip(dx_rows.chunks_exact(d)) {
+            dt[i * d..(i + 1) * d]
+                .iter_mut()
+                .zip(row)
+                .for_each(|(x, &y)| *x += y);
+        }
+        let mut de = vec![0.0f32; m * d];
+        back(&a.actor_exec, &dpe, &mut de);
+        let mut dglobal = vec![0.0f32; 2 * d];
+        back(&a.actor_global, &dbase, &mut dglobal);
+        // The critic.
+        let dvv = [dv];
+        grad_w(
+            &self.critic_out,
+            &tape.c2,
+            &dvv,
+            &mut g.0[at.head(CRITIC_OUT)],
+        );
+        let mut dc2 = vec![0.0f32; tape.c2.len()];
+        back(&self.critic_out, &dvv, &mut dc2);
+        tanh_back(&mut dc2, &tape.c2);
+        grad_w(
+            &self.critic_hidden,
+            &tape.c1,
+            &dc2,
+            &mut g.0[at.head(CRITIC_HIDDEN)],
+        );
+        let mut dc1 = vec![0.0f32; tape.c1.len()];
+        back(&self.critic_hidden, &dc2, &mut dc1);
+        tanh_back(&mut dc1, &tape.c1);
+        grad_w(
+            &self.critic_in,
+            &tape.global,
+            &dc1,
+            &mut g.0[at.head(CRITIC_IN)],
+        );
+        back(&self.critic_in, &dc1, &mut dglobal);
+        // Pooling.
+        for (i, row) in dt.chunks_exact_mut(d).enumerate() {
+            let w = tape.pool[i];
+            row.iter_mut()
+                .zip(&dglobal[..d])
+                .for_each(|(x, &y)| *x += y * w);
+        }
+        for row in de.chunks_exact_mut(d) {
+            row.iter_mut()
+                .zip(&dglobal[d..])
+                .for_each(|(x, &y)| *x += y / m as f32);
+        }
+        debug_assert_eq!(t_last.len(), dt.len());
+        for (r, round) in a.rounds.iter().enumerate().rev() {
+            (dt, de) = round.backward(r, tape, &tape.rounds[r], dt, de, g);
+        }
+        grad_w(&a.task_in, &o.task, &dt, &mut g.0[At::TASK_IN]);
+        grad_w(&a.exec_in, &o.exec, &de, &mut g.0[At::EXEC_IN]);
+    }
+}
+
+/// The loss's terms for one state, and its gradients at the feasible pairs'
+/// log-probabilities and at the value, scaled by 1 / `b`.
+struct Terms {
+    surrogate: f32,
+    value_loss: f32,
+    entropy: f32,
+    kl: f32,
+    clipped: bool,
+    dlp: Vec<f32>,
+    dv: f32,
+}
+
+fn terms(item: &Item<'_>, tape: &Tape, cfg: &PpoConfig, b: usize) -> Result<Terms, RlError> {
+    let inv = 1.0 / b as f32;
+    let Some(at) = tape.pairs.iter().position(|&p| p == item.action) else {
+        return Err(RlError::Invalid(format!(
+            "a recorded action (pair {}) is not feasible in its state",
+            item.action
+        )));
+    };
+    let new = tape.log_probs[at];
+    let log_ratio = new - item.old_log_prob;
+    let ratio = log_ratio.exp();
+    let adv = item.advantage;
+    let surr1 = ratio * adv;
+    let surr2 = ratio.clamp(1.0 - cfg.clip, 1.0 + cfg.clip) * adv;
+    let mut dlp: Vec<f32> = tape
+        .log_probs
+        .iter()
+        .map(|&lp| cfg.entropy_coef * inv * lp.exp() * (lp + 1.0))
+        .collect();
+    // −min(surr1, surr2): the gradient of the smaller term (the clipped one is flat).
+    if surr1 <= surr2 {
+        dlp[at] -= inv * surr1;
+    }
+    let entropy = -tape.log_probs.iter().map(|&lp| lp.exp() * lp).sum::<f32>();
+    let err = tape.value - item.ret;
+    Ok(Terms {
+        surrogate: surr1.min(surr2),
+        value_loss: err * err,
+        entropy,
+        kl: -log_ratio,
+        clipped: (ratio - 1.0).abs() > cfg.clip,
+        dlp,
+        dv: cfg.value_coef * 2.0 * err * inv,
+    })
+}
+
+/// The minibatch's loss terms, means over its states.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Stats {
+    /// Clipped surrogate loss.
+    pub policy_loss: f64,
+    /// Value loss (mean squared error).
+    pub value_loss: f64,
+    /// Entropy of the action distribution.
+    pub entropy: f64,
+    /// Approximate KL divergence old → new.
+    pub approx_kl: f64,
+    /// Share of ratios outside [1 − ε, 1 + ε].
+    pub clip_fraction: f64,
+}
+
+/// The PPO loss's gradient over `items` (one minibatch) as burn's gradients of `policy`'s
+/// parameters, and its statistics (as `ppo::gradient` gives them).
+pub fn gradient(
+    policy: &Policy,
+    items: &[Item<'_>],
+    cfg: &PpoConfig,
+) -> Result<(GradientsParams, Stats), RlError> {
+    if items.is_empty() {
+        return Err(RlError::Invalid(
+            "an empty minibatch has no gradient".into(),
+        ));
+    }
+    let net = Net::of(policy)?;
+    let b = items.len();
+    let groups: Vec<Result<(Grads, [f64; 5]), RlError>> = items
+        .par_chunks(GROUP)
+        .map(|group| {
+            let mut g = Grads::zeros(&net);
+            let mut s = [0.0f64; 5];
+            for item in group {
+                let (f, o) = (item.features, item.obs);
+                if o.task.len() != f.n * net.actor.task_in.d_in || o.exec.len() != f.m * FE {
+                    return Err(RlError::Invalid(format!(
+                        "a state of {} subtasks and {} executors does not fit the policy's inputs",
+                        f.n, f.m
+                    )));
+                }
+                let tape = net.forward(f, o);
+                let t = terms(item, &tape, cfg, b)?;
+                net.backward(o, &tape, &t.dlp, t.dv, &mut g);
+                s[0] += f64::from(t.surrogate);
+                s[1] += f64::from(t.value_loss);
+                s[2] += f64::from(t.entropy);
+                s[3] += f64::from(t.kl);
+                s[4] += f64::from(u8::from(t.clipped));
+            }
+            Ok((g, s))
+        })
+        .collect();
+    let mut total: Option<Grads> = None;
+    let mut sums = [0.0f64; 5];
+    for r in groups {
+        let (g, s) = r?;
+        match &mut total {
+            None => total = Some(g),
+            Some(t) => t.add(&g),
+        }
+        sums.iter_mut().zip(s).for_each(|(a, x)| *a += x);
+    }
+    let total = total.expect("a non-empty minibatch has a group");
+    let n = b as f64;
+    let stats = Stats {
+        policy_loss: -sums[0] / n,
+        value_loss: sums[1] / n,
+        entropy: sums[2] / n,
+        approx_kl: sums[3] / n,
+        clip_fraction: sums[4] / n,
+    };
+    Ok((to_burn(policy, &net, &total), stats))
+}
+
+/// The host gradients as burn's, split from the fused maps back to each parameter.
+fn to_burn(policy: &Policy, net: &Net, g: &Grads) -> GradientsParams {
+    let device = Device::flex();
+    let mut out = GradientsParams::new();
+    let mut put = |l: &burn::nn::Linear, w: Vec<f32>, b: Option<Vec<f32>>| {
+        let [d_in, d_out] = l.weight.dims();
+        register(
+            &mut out,
+            &l.weight,
+            TensorData::new(w, [d_in, d_out]),
+            &device,
+        );
+        if let (Some(bias), Some(b)) = (&l.bias, b) {
+            register(&mut out, bias, TensorData::new(b, [d_out]), &device);
+        }
+    };
+    // Column block `off..off + width` of a fused map's gradient.
+    let cols = |gr: &Grad, d: &Dense, off: usize, width: usize| {
+        let w: Vec<f32> = (0..d.d_in)
+            .flat_map(|i| {
+                gr.w[i * d.d_out + off..i * d.d_out + off + width]
+                    .iter()
+                    .copied()
+            })
+            .collect();
+        (w, gr.b[off..off + width].to_vec())
+    };
+    let at = At {
+        rounds: net.actor.rounds.len(),
+    };
+    let whole = |k: usize| (g.0[k].w.clone(), Some(g.0[k].b.clone()));
+    let (w, b) = whole(At::TASK_IN);
+    put(&policy.task_in, w, b);
+    let (w, b) = whole(At::EXEC_IN);
+    put(&policy.exec_in, w, b);
+    for (r, (layer, round)) in policy.layers.iter().zip(&net.actor.rounds).enumerate() {
+        let (d, h) = (round.exec_fuse.d_out, round.heads);
+        let o = Offsets::new(d, h);
+        let (tp, tpd) = (&g.0[At::task_proj(r)], &round.task_proj);
+        for (l, off, width) in [
+            (&layer.task_self, o.t_self, d),
+            (&layer.precedence.value, o.p_val, d),
+            (&layer.precedence.score_src, o.p_src, h),
+            (&layer.precedence.score_dst, o.p_dst, h),
+            (&layer.task_from_exec.score_dst, o.te_dst, h),
+            (&layer.exec_from_task.value, o.et_val, d),
+            (&layer.exec_from_task.score_src, o.et_src, h),
+        ] {
+            let (w, b) = cols(tp, tpd, off, width);
+            put(l, w, Some(b));
+        }
+        let (ep, epd) = (&g.0[At::exec_proj(r)], &round.exec_proj);
+        for (l, off, width) in [
+            (&layer.exec_self, o.e_self, d),
+            (&layer.task_from_exec.value, o.te_val, d),
+            (&layer.task_from_exec.score_src, o.te_src, h),
+            (&layer.exec_from_task.score_dst, o.et_dst, h),
+        ] {
+            let (w, b) = cols(ep, epd, off, width);
+            put(l, w, Some(b));
+        }
+        // The stacked fuse maps: rows 0..d are the precedence relation's, d..2d the other's;
+        // both biases receive the whole bias gradient.
+        let tf = &g.0[At::task_fuse(r)];
+        put(
+            &layer.precedence.fuse,
+            tf.w[..d * d].to_vec(),
+            Some(tf.b.clone()),
+        );
+        put(
+            &layer.task_from_exec.fuse,
+            tf.w[d * d..].to_vec(),
+            Some(tf.b.clone()),
+        );
+        let (w, b) = whole(At::exec_fuse(r));
+        put(&layer.exec_from_task.fuse, w, b);
+    }
+    for (l, k) in [
+        (&policy.actor_task, ACTOR_TASK),
+        (&policy.actor_exec, ACTOR_EXEC),
+        (&policy.actor_global, ACTOR_GLOBAL),
+        (&policy.actor_pair, ACTOR_PAIR),
+        (&policy.actor_hidden, ACTOR_HIDDEN),
+        (&policy.actor_out, ACTOR_OUT),
+        (&policy.critic_in, CRITIC_IN),
+        (&policy.critic_hidden, CRITIC_HIDDEN),
+        (&policy.critic_out, CRITIC_OUT),
+    ] {
+        let (w, b) = whole(at.head(k));
+        put(l, w, b);
+    }
+    out
+}
+
+fn register<const D: usize>(
+    out: &mut GradientsParams,
+    param: &Param<Tensor<D>>,
+    data: TensorData,
+    device: &Device,
+) {
+    out.register::<D>(param.id, Tensor::<D>::from_data(data, device));
+}
