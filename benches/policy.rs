@@ -170,12 +170,24 @@ fn ppo_update(c: &mut Criterion) {
     let mut g = c.benchmark_group("ppo_update_15x15");
     g.sample_size(10);
     // One pass per minibatch, and the minibatch split across 2 shards (`[train.ppo] shards`).
-    for (name, shards) in [
-        ("216_transitions_4_epochs_minibatch_64", 1),
-        ("216_transitions_4_epochs_minibatch_64_shards_2", 2),
+    // And the host's backward pass (`[train.ppo] engine = "host"`).
+    use hrc::rl::config::Engine;
+    for (name, shards, engine) in [
+        ("216_transitions_4_epochs_minibatch_64", 1, Engine::Burn),
+        (
+            "216_transitions_4_epochs_minibatch_64_shards_2",
+            2,
+            Engine::Burn,
+        ),
+        (
+            "216_transitions_4_epochs_minibatch_64_host",
+            1,
+            Engine::Host,
+        ),
     ] {
         let ppo = hrc::rl::config::PpoConfig {
             shards,
+            engine,
             ..cfg.ppo.clone()
         };
         g.bench_function(name, |b| {

@@ -384,23 +384,45 @@ impl Offsets {
     }
 }
 
-/// A state's forward pass, kept for its backward pass.
+/// Where one state of a group sits in the group's stacked rows.
+struct Seg {
+    /// First subtask row and count.
+    n_off: usize,
+    n: usize,
+    /// First executor row and count.
+    m_off: usize,
+    m: usize,
+    /// First feasible pair and count.
+    p_off: usize,
+    p: usize,
+}
+
+/// A group's forward pass, kept for its backward pass. The group's states are one
+/// block-diagonal graph: their subtask rows stacked (N in all), their executor rows stacked
+/// (M), their edge lists in those rows, so every linear map is one product for the group.
 struct Tape {
+    segs: Vec<Seg>,
     n: usize,
     m: usize,
     prec: Lists,
     cap: Lists,
     cap_t: Lists,
+    x_task: Vec<f32>,
+    x_exec: Vec<f32>,
     /// Subtask and executor embeddings before each round and after the last.
     t: Vec<Vec<f32>>,
     e: Vec<Vec<f32>>,
     rounds: Vec<RoundTape>,
-    /// Pooling weight of each subtask.
+    /// Pooling weight of each subtask row (within its state).
     pool: Vec<f32>,
+    /// States × 2D.
     global: Vec<f32>,
-    /// Feasible pairs (task-major over the state's executors), the actor's subtask rows and
-    /// each subtask's row among them.
-    pairs: Vec<usize>,
+    /// Feasible pairs, state by state: each one's subtask row (global), executor row (global)
+    /// and state.
+    pair_task: Vec<usize>,
+    pair_exec: Vec<usize>,
+    pair_state: Vec<usize>,
+    /// The actor's subtask rows (those a pair reads) and each subtask row's place among them.
     rows: Vec<usize>,
     row_of: Vec<usize>,
     x_rows: Vec<f32>,
@@ -410,7 +432,7 @@ struct Tape {
     log_probs: Vec<f32>,
     c1: Vec<f32>,
     c2: Vec<f32>,
-    value: f32,
+    values: Vec<f32>,
 }
 
 impl Round {
@@ -619,27 +641,45 @@ fn tanh_back(dy: &mut [f32], y: &[f32]) {
     }
 }
 
+/// Appends `lists`' edges for one state, its destinations and sources offset by `dst_off`
+/// (implicitly: the lists grow in order) and `src_off`.
+fn append_lists(lists: &mut Lists, part: &Lists, src_off: usize) {
+    for i in 0..part.rows() {
+        lists
+            .edges
+            .extend(part.sources(i).iter().map(|&j| j + src_off as u32));
+        lists.start.push(lists.edges.len());
+    }
+}
+
 impl Net {
-    /// One state's forward pass: its tape (log-probabilities of the feasible pairs, value).
-    fn forward(&self, f: &ProblemFeatures, o: &Obs) -> Tape {
+    /// A group's forward pass: its tape (log-probabilities of the feasible pairs, values).
+    fn forward(&self, items: &[Item<'_>]) -> Tape {
         let a = &self.actor;
-        let (n, m) = (f.n, f.m);
         let d = a.task_in.d_out;
-        let edges = pruned(f, o);
+        let empty = || Lists {
+            start: vec![0],
+            edges: Vec::new(),
+        };
         let mut tape = Tape {
-            n,
-            m,
-            prec: neighbour_lists(f),
-            cap: Lists::build(n, |i, k| edges[i * m + k], m),
-            cap_t: Lists::build(m, |k, i| edges[i * m + k], n),
+            segs: Vec::with_capacity(items.len()),
+            n: 0,
+            m: 0,
+            prec: empty(),
+            cap: empty(),
+            cap_t: empty(),
+            x_task: Vec::new(),
+            x_exec: Vec::new(),
             t: Vec::new(),
             e: Vec::new(),
             rounds: Vec::new(),
             pool: Vec::new(),
-            global: vec![0.0; 2 * d],
-            pairs: Vec::new(),
+            global: vec![0.0; items.len() * 2 * d],
+            pair_task: Vec::new(),
+            pair_exec: Vec::new(),
+            pair_state: Vec::new(),
             rows: Vec::new(),
-            row_of: vec![usize::MAX; n],
+            row_of: Vec::new(),
             x_rows: Vec::new(),
             x_pair: Vec::new(),
             h1: Vec::new(),
@@ -647,42 +687,81 @@ impl Net {
             log_probs: Vec::new(),
             c1: Vec::new(),
             c2: Vec::new(),
-            value: 0.0,
+            values: Vec::new(),
         };
+        for (s, item) in items.iter().enumerate() {
+            let (f, o) = (item.features, item.obs);
+            let (n, m) = (f.n, f.m);
+            let (n_off, m_off, p_off) = (tape.n, tape.m, tape.pair_task.len());
+            let edges = pruned(f, o);
+            append_lists(&mut tape.prec, &neighbour_lists(f), n_off);
+            append_lists(
+                &mut tape.cap,
+                &Lists::build(n, |i, k| edges[i * m + k], m),
+                m_off,
+            );
+            append_lists(
+                &mut tape.cap_t,
+                &Lists::build(m, |k, i| edges[i * m + k], n),
+                n_off,
+            );
+            tape.x_task.extend_from_slice(&o.task);
+            tape.x_exec.extend_from_slice(&o.exec);
+            if f.inputs.pool == Pool::Open {
+                tape.pool.extend(pool_weights(f, o));
+            } else {
+                tape.pool.extend(std::iter::repeat_n(1.0 / n as f32, n));
+            }
+            for p in (0..n * m).filter(|&p| o.mask[p]) {
+                tape.pair_task.push(n_off + p / m);
+                tape.pair_exec.push(m_off + p % m);
+                tape.pair_state.push(s);
+                tape.x_pair.extend_from_slice(&f.pair[p * FP..(p + 1) * FP]);
+                tape.x_pair.extend_from_slice(&o.pair[p * FD..(p + 1) * FD]);
+            }
+            let p = tape.pair_task.len() - p_off;
+            tape.segs.push(Seg {
+                n_off,
+                n,
+                m_off,
+                m,
+                p_off,
+                p,
+            });
+            tape.n += n;
+            tape.m += m;
+        }
         let (mut t, mut e) = (Vec::new(), Vec::new());
-        a.task_in.apply(&o.task, &mut t);
-        a.exec_in.apply(&o.exec, &mut e);
+        a.task_in.apply(&tape.x_task, &mut t);
+        a.exec_in.apply(&tape.x_exec, &mut e);
         for r in &a.rounds {
             let (rt, t2, e2) = r.forward_taped(&t, &e, &tape);
             tape.t.push(std::mem::replace(&mut t, t2));
             tape.e.push(std::mem::replace(&mut e, e2));
             tape.rounds.push(rt);
         }
-        // The state embedding [pooled subtasks, mean executor].
-        tape.pool = if f.inputs.pool == Pool::Open {
-            pool_weights(f, o)
-        } else {
-            vec![1.0 / n as f32; n]
-        };
-        for (i, row) in t.chunks_exact(d).enumerate() {
-            let w = tape.pool[i];
-            tape.global[..d]
-                .iter_mut()
-                .zip(row)
-                .for_each(|(g, &x)| *g += x * w);
+        // Each state's embedding [pooled subtasks, mean executor].
+        for (s, seg) in tape.segs.iter().enumerate() {
+            let g = &mut tape.global[s * 2 * d..(s + 1) * 2 * d];
+            for r in seg.n_off..seg.n_off + seg.n {
+                let w = tape.pool[r];
+                g[..d]
+                    .iter_mut()
+                    .zip(&t[r * d..(r + 1) * d])
+                    .for_each(|(g, &x)| *g += x * w);
+            }
+            let w = 1.0 / seg.m as f32;
+            for r in seg.m_off..seg.m_off + seg.m {
+                g[d..]
+                    .iter_mut()
+                    .zip(&e[r * d..(r + 1) * d])
+                    .for_each(|(g, &x)| *g += x * w);
+            }
         }
-        for row in e.chunks_exact(d) {
-            tape.global[d..]
-                .iter_mut()
-                .zip(row)
-                .for_each(|(g, &x)| *g += x);
-        }
-        tape.global[d..].iter_mut().for_each(|g| *g /= m as f32);
         // The actor over feasible pairs.
         let h = a.actor_hidden.d_out;
-        tape.pairs = (0..n * m).filter(|&p| o.mask[p]).collect();
-        for &p in &tape.pairs {
-            let i = p / m;
+        tape.row_of = vec![usize::MAX; tape.n];
+        for &i in &tape.pair_task {
             if tape.row_of[i] == usize::MAX {
                 tape.row_of[i] = tape.rows.len();
                 tape.rows.push(i);
@@ -693,16 +772,19 @@ impl Net {
         a.actor_task.apply(&tape.x_rows, &mut pt);
         a.actor_exec.apply(&e, &mut pe);
         a.actor_global.apply(&tape.global, &mut base);
-        let mut h1 = Vec::with_capacity(tape.pairs.len() * h);
-        for &p in &tape.pairs {
-            let (row, k) = (tape.row_of[p / m], p % m);
-            tape.x_pair.extend_from_slice(&f.pair[p * FP..(p + 1) * FP]);
-            tape.x_pair.extend_from_slice(&o.pair[p * FD..(p + 1) * FD]);
+        let pairs = tape.pair_task.len();
+        let mut h1 = Vec::with_capacity(pairs * h);
+        for q in 0..pairs {
+            let (row, k, s) = (
+                tape.row_of[tape.pair_task[q]],
+                tape.pair_exec[q],
+                tape.pair_state[q],
+            );
             h1.extend(
                 pt[row * h..(row + 1) * h]
                     .iter()
                     .zip(&pe[k * h..(k + 1) * h])
-                    .zip(&base)
+                    .zip(&base[s * h..(s + 1) * h])
                     .map(|((&u, &v), &w)| u + v + w),
             );
         }
@@ -713,26 +795,32 @@ impl Net {
         tanh(&mut h2);
         let mut scores = Vec::new();
         a.actor_out.apply(&h2, &mut scores);
-        let max = scores.iter().copied().fold(f32::NEG_INFINITY, f32::max);
-        let lse = max + scores.iter().map(|&s| (s - max).exp()).sum::<f32>().ln();
-        tape.log_probs = scores.iter().map(|&s| s - lse).collect();
+        // Log-softmax over each state's pairs.
+        tape.log_probs = vec![0.0; pairs];
+        for seg in &tape.segs {
+            let sc = &scores[seg.p_off..seg.p_off + seg.p];
+            let max = sc.iter().copied().fold(f32::NEG_INFINITY, f32::max);
+            let lse = max + sc.iter().map(|&x| (x - max).exp()).sum::<f32>().ln();
+            tape.log_probs[seg.p_off..seg.p_off + seg.p]
+                .iter_mut()
+                .zip(sc)
+                .for_each(|(lp, &x)| *lp = x - lse);
+        }
         (tape.h1, tape.h2) = (h1, h2);
         // The critic.
         self.critic_in.apply(&tape.global, &mut tape.c1);
         tanh(&mut tape.c1);
         self.critic_hidden.apply(&tape.c1, &mut tape.c2);
         tanh(&mut tape.c2);
-        let mut v = Vec::new();
-        self.critic_out.apply(&tape.c2, &mut v);
-        tape.value = v[0];
+        self.critic_out.apply(&tape.c2, &mut tape.values);
         tape.t.push(t);
         tape.e.push(e);
         tape
     }
 
-    /// One state's backward pass from the loss's gradients at its feasible pairs'
-    /// log-probabilities and at its value; adds every map's gradient to `g`.
-    fn backward(&self, o: &Obs, tape: &Tape, dlp: &[f32], dv: f32, g: &mut Grads) {
+    /// A group's backward pass from the loss's gradients at its feasible pairs'
+    /// log-probabilities and at its values; adds every map's gradient to `g`.
+    fn backward(&self, tape: &Tape, dlp: &[f32], dv: &[f32], g: &mut Grads) {
         let a = &self.actor;
         let at = At {
             rounds: a.rounds.len(),
@@ -741,13 +829,15 @@ impl Net {
         let d = a.task_in.d_out;
         let h = a.actor_hidden.d_out;
         let last = a.rounds.len();
-        // Log-softmax: d score_i = g_i − p_i Σ g.
-        let total: f32 = dlp.iter().sum();
-        let dscore: Vec<f32> = dlp
-            .iter()
-            .zip(&tape.log_probs)
-            .map(|(&g, &lp)| g - lp.exp() * total)
-            .collect();
+        // Log-softmax per state: d score_i = g_i − p_i Σ g.
+        let mut dscore = vec![0.0f32; dlp.len()];
+        for seg in &tape.segs {
+            let range = seg.p_off..seg.p_off + seg.p;
+            let total: f32 = dlp[range.clone()].iter().sum();
+            for q in range {
+                dscore[q] = dlp[q] - tape.log_probs[q].exp() * total;
+            }
+        }
         grad_w(
             &a.actor_out,
             &tape.h2,
@@ -774,16 +864,20 @@ impl Net {
         );
         let mut dpt = vec![0.0f32; tape.rows.len() * h];
         let mut dpe = vec![0.0f32; m * h];
-        let mut dbase = vec![0.0f32; h];
-        for (&p, row) in tape.pairs.iter().zip(dh1.chunks_exact(h)) {
-            let (r, k) = (tape.row_of[p / m], p % m);
+        let mut dbase = vec![0.0f32; tape.segs.len() * h];
+        for (q, row) in dh1.chunks_exact(h).enumerate() {
+            let (r, k, s) = (
+                tape.row_of[tape.pair_task[q]],
+                tape.pair_exec[q],
+                tape.pair_state[q],
+            );
             for c in 0..h {
                 dpt[r * h + c] += row[c];
                 dpe[k * h + c] += row[c];
-                dbase[c] += row[c];
+                dbase[s * h + c] += row[c];
             }
         }
-        let (t_last, e_last) = (&tape.t[last], &tape.e[last]);
+        let e_last = &tape.e[last];
         grad_w(
             &a.actor_task,
             &tape.x_rows,
@@ -808,18 +902,17 @@ impl Net {
         }
         let mut de = vec![0.0f32; m * d];
         back(&a.actor_exec, &dpe, &mut de);
-        let mut dglobal = vec![0.0f32; 2 * d];
+        let mut dglobal = vec![0.0f32; tape.global.len()];
         back(&a.actor_global, &dbase, &mut dglobal);
         // The critic.
-        let dvv = [dv];
         grad_w(
             &self.critic_out,
             &tape.c2,
-            &dvv,
+            dv,
             &mut g.0[at.head(CRITIC_OUT)],
         );
         let mut dc2 = vec![0.0f32; tape.c2.len()];
-        back(&self.critic_out, &dvv, &mut dc2);
+        back(&self.critic_out, dv, &mut dc2);
         tanh_back(&mut dc2, &tape.c2);
         grad_w(
             &self.critic_hidden,
@@ -838,23 +931,28 @@ impl Net {
         );
         back(&self.critic_in, &dc1, &mut dglobal);
         // Pooling.
-        for (i, row) in dt.chunks_exact_mut(d).enumerate() {
-            let w = tape.pool[i];
-            row.iter_mut()
-                .zip(&dglobal[..d])
-                .for_each(|(x, &y)| *x += y * w);
+        for (s, seg) in tape.segs.iter().enumerate() {
+            let dg = &dglobal[s * 2 * d..(s + 1) * 2 * d];
+            for r in seg.n_off..seg.n_off + seg.n {
+                let w = tape.pool[r];
+                dt[r * d..(r + 1) * d]
+                    .iter_mut()
+                    .zip(&dg[..d])
+                    .for_each(|(x, &y)| *x += y * w);
+            }
+            let w = 1.0 / seg.m as f32;
+            for r in seg.m_off..seg.m_off + seg.m {
+                de[r * d..(r + 1) * d]
+                    .iter_mut()
+                    .zip(&dg[d..])
+                    .for_each(|(x, &y)| *x += y * w);
+            }
         }
-        for row in de.chunks_exact_mut(d) {
-            row.iter_mut()
-                .zip(&dglobal[d..])
-                .for_each(|(x, &y)| *x += y / m as f32);
-        }
-        debug_assert_eq!(t_last.len(), dt.len());
         for (r, round) in a.rounds.iter().enumerate().rev() {
             (dt, de) = round.backward(r, tape, &tape.rounds[r], dt, de, g);
         }
-        grad_w(&a.task_in, &o.task, &dt, &mut g.0[At::TASK_IN]);
-        grad_w(&a.exec_in, &o.exec, &de, &mut g.0[At::EXEC_IN]);
+        grad_w(&a.task_in, &tape.x_task, &dt, &mut g.0[At::TASK_IN]);
+        grad_w(&a.exec_in, &tape.x_exec, &de, &mut g.0[At::EXEC_IN]);
     }
 }
 
@@ -870,22 +968,33 @@ struct Terms {
     dv: f32,
 }
 
-fn terms(item: &Item<'_>, tape: &Tape, cfg: &PpoConfig, b: usize) -> Result<Terms, RlError> {
+fn terms(
+    item: &Item<'_>,
+    tape: &Tape,
+    s: usize,
+    cfg: &PpoConfig,
+    b: usize,
+) -> Result<Terms, RlError> {
     let inv = 1.0 / b as f32;
-    let Some(at) = tape.pairs.iter().position(|&p| p == item.action) else {
+    let seg = &tape.segs[s];
+    let m = seg.m;
+    let lps = &tape.log_probs[seg.p_off..seg.p_off + seg.p];
+    let pair = |q: usize| {
+        (tape.pair_task[seg.p_off + q] - seg.n_off) * m + tape.pair_exec[seg.p_off + q] - seg.m_off
+    };
+    let Some(at) = (0..seg.p).find(|&q| pair(q) == item.action) else {
         return Err(RlError::Invalid(format!(
             "a recorded action (pair {}) is not feasible in its state",
             item.action
         )));
     };
-    let new = tape.log_probs[at];
+    let new = lps[at];
     let log_ratio = new - item.old_log_prob;
     let ratio = log_ratio.exp();
     let adv = item.advantage;
     let surr1 = ratio * adv;
     let surr2 = ratio.clamp(1.0 - cfg.clip, 1.0 + cfg.clip) * adv;
-    let mut dlp: Vec<f32> = tape
-        .log_probs
+    let mut dlp: Vec<f32> = lps
         .iter()
         .map(|&lp| cfg.entropy_coef * inv * lp.exp() * (lp + 1.0))
         .collect();
@@ -893,8 +1002,8 @@ fn terms(item: &Item<'_>, tape: &Tape, cfg: &PpoConfig, b: usize) -> Result<Term
     if surr1 <= surr2 {
         dlp[at] -= inv * surr1;
     }
-    let entropy = -tape.log_probs.iter().map(|&lp| lp.exp() * lp).sum::<f32>();
-    let err = tape.value - item.ret;
+    let entropy = -lps.iter().map(|&lp| lp.exp() * lp).sum::<f32>();
+    let err = tape.values[s] - item.ret;
     Ok(Terms {
         surrogate: surr1.min(surr2),
         value_loss: err * err,
@@ -942,21 +1051,29 @@ pub fn gradient(
             let mut s = [0.0f64; 5];
             for item in group {
                 let (f, o) = (item.features, item.obs);
-                if o.task.len() != f.n * net.actor.task_in.d_in || o.exec.len() != f.m * FE {
+                if o.task.len() != f.n * net.actor.task_in.d_in
+                    || o.exec.len() != f.m * FE
+                    || o.mask.len() != f.n * f.m
+                {
                     return Err(RlError::Invalid(format!(
                         "a state of {} subtasks and {} executors does not fit the policy's inputs",
                         f.n, f.m
                     )));
                 }
-                let tape = net.forward(f, o);
-                let t = terms(item, &tape, cfg, b)?;
-                net.backward(o, &tape, &t.dlp, t.dv, &mut g);
+            }
+            let tape = net.forward(group);
+            let (mut dlp, mut dv) = (Vec::with_capacity(tape.log_probs.len()), Vec::new());
+            for (j, item) in group.iter().enumerate() {
+                let t = terms(item, &tape, j, cfg, b)?;
+                dlp.extend(t.dlp);
+                dv.push(t.dv);
                 s[0] += f64::from(t.surrogate);
                 s[1] += f64::from(t.value_loss);
                 s[2] += f64::from(t.entropy);
                 s[3] += f64::from(t.kl);
                 s[4] += f64::from(u8::from(t.clipped));
             }
+            net.backward(&tape, &dlp, &dv, &mut g);
             Ok((g, s))
         })
         .collect();

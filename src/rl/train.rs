@@ -24,7 +24,7 @@ use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 
 use super::batch::Structure;
-use super::config::{Keep, TrainConfig};
+use super::config::{Engine, Keep, TrainConfig};
 use super::env::{executed_makespan, is_uncertain, Setup};
 use super::features::ProblemFeatures;
 use super::instances::{points, realize, Sampler};
@@ -632,6 +632,13 @@ pub fn train(
 ) -> Result<Trained, RlError> {
     if let Some(problem) = cfg.check() {
         return Err(RlError::Invalid(problem));
+    }
+    if cfg.ppo.engine == Engine::Host && *device != Device::flex() {
+        return Err(RlError::Invalid(
+            "[train.ppo] engine = \"host\" computes gradients on the CPU: train with \
+             --device cpu, or use engine = \"burn\" on this device"
+                .into(),
+        ));
     }
     let files = RunFiles {
         dir: run_dir.to_path_buf(),
