@@ -114,8 +114,21 @@ fn weights(artifact: &std::path::Path) -> Vec<f32> {
 
 #[test]
 fn a_resumed_run_ends_with_the_weights_of_an_uninterrupted_one() {
+    resumed_equals_uninterrupted(TINY_PIPELINE);
+}
+
+#[test]
+fn a_resumed_run_of_the_host_engine_ends_with_the_uninterrupted_weights() {
+    let host = TINY_PIPELINE.replace("[train.ppo]\n", "[train.ppo]\nengine = \"host\"\n");
+    assert_ne!(host, TINY_PIPELINE);
+    resumed_equals_uninterrupted(&host);
+}
+
+/// `pipeline` trained in one go and stopped then resumed: the same weights and metrics.
+fn resumed_equals_uninterrupted(pipeline: &str) {
     let dir = Dir::new();
     fitted(&dir);
+    dir.write("p.toml", pipeline);
     // Killed after iteration 3: the checkpoint of iteration 2 survives, iteration 3 is lost.
     let stopped = dir.run(&["train", "--pipeline", "p.toml", "--stop-after", "3"]);
     assert!(stopped.user_error().contains("--resume"));
@@ -134,6 +147,7 @@ fn a_resumed_run_ends_with_the_weights_of_an_uninterrupted_one() {
 
     let fresh = Dir::new();
     fitted(&fresh);
+    fresh.write("p.toml", pipeline);
     fresh.run(&["train", "--pipeline", "p.toml"]).ok();
     let whole = weights(&policy_dir(&fresh));
     let whole_csv = std::fs::read_to_string(policy_dir(&fresh).join("metrics.csv")).unwrap();

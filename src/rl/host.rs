@@ -417,6 +417,9 @@ pub struct HostPolicy {
     pub(super) actor_pair: Dense,
     pub(super) actor_hidden: Dense,
     pub(super) actor_out: Dense,
+    /// The critic's three maps, when copied ([`HostPolicy::with_critic`]: training's rollouts
+    /// record each state's value).
+    pub(super) critic: Option<[Dense; 3]>,
 }
 
 /// ELU (α = 1). exp(x) − 1 rather than libm's expm1, which costs more: below zero the two
@@ -455,7 +458,20 @@ impl HostPolicy {
             actor_pair: Dense::of(&policy.actor_pair)?,
             actor_hidden: Dense::of(&policy.actor_hidden)?,
             actor_out: Dense::of(&policy.actor_out)?,
+            critic: None,
         })
+    }
+
+    /// The actor and the critic of `policy` (what a rollout that records transitions for the
+    /// host's PPO gradient needs, `[train.ppo] engine = "host"`).
+    pub fn with_critic(policy: &Policy) -> Result<HostPolicy, RlError> {
+        let mut host = HostPolicy::of(policy)?;
+        host.critic = Some([
+            Dense::of(&policy.critic_in)?,
+            Dense::of(&policy.critic_hidden)?,
+            Dense::of(&policy.critic_out)?,
+        ]);
+        Ok(host)
     }
 
     /// The host copy of `policy` when inference runs on the CPU; `None` on another device,
@@ -472,6 +488,15 @@ impl HostPolicy {
     /// own executors, [`MASKED`] − log Σ at infeasible pairs), as [`Policy::log_probs`] gives
     /// them; the states in parallel.
     pub fn log_probs(&self, states: &[(&ProblemFeatures, &Obs)]) -> Result<Vec<Vec<f32>>, RlError> {
+        Ok(self.scored(states)?.into_iter().map(|(lp, _)| lp).collect())
+    }
+
+    /// Each state's log-probabilities (as [`HostPolicy::log_probs`]) and value (as
+    /// [`Policy::forward`]'s; 0 without the critic).
+    pub fn scored(
+        &self,
+        states: &[(&ProblemFeatures, &Obs)],
+    ) -> Result<Vec<(Vec<f32>, f32)>, RlError> {
         if states.is_empty() {
             return Err(RlError::Invalid(
                 "an empty batch has no state to score".into(),
@@ -507,8 +532,8 @@ impl HostPolicy {
         })
     }
 
-    /// One state's log-probabilities.
-    fn state(&self, f: &ProblemFeatures, o: &Obs, sc: &mut Scratch) -> Vec<f32> {
+    /// One state's log-probabilities and value.
+    fn state(&self, f: &ProblemFeatures, o: &Obs, sc: &mut Scratch) -> (Vec<f32>, f32) {
         let (n, m) = (f.n, f.m);
         let d = self.task_in.d_out;
         let edges = pruned(f, o);
@@ -550,6 +575,15 @@ impl HostPolicy {
                 .for_each(|(g, &x)| *g += x);
         }
         global[d..].iter_mut().for_each(|g| *g /= m as f32);
+        let value = self.critic.as_ref().map_or(0.0, |[input, hidden, out]| {
+            let (mut c1, mut c2, mut v) = (Vec::new(), Vec::new(), Vec::new());
+            input.apply(&global, &mut c1);
+            tanh(&mut c1);
+            hidden.apply(&c1, &mut c2);
+            tanh(&mut c2);
+            out.apply(&c2, &mut v);
+            v[0]
+        });
         // The actor, over feasible pairs only: the subtask and executor projections of the
         // rows a pair reads, gathered per pair with the state's and the pair's own.
         let h = self.actor_hidden.d_out;
@@ -601,7 +635,7 @@ impl HostPolicy {
         for (a, s) in scores {
             lp[a] = s - lse;
         }
-        lp
+        (lp, value)
     }
 }
 
@@ -693,6 +727,34 @@ mod tests {
                 },
             );
         }
+    }
+
+    #[test]
+    fn the_host_critic_is_the_networks_value() {
+        // The 15×15 mesh's states batched in burn, one by one on the host.
+        let device = Device::flex();
+        device.seed(5);
+        let policy = PolicyConfig::new().init(&device);
+        let (_, p) = testutil::rebar_problem(15, "3W+1P+6T");
+        let f = ProblemFeatures::new(&p);
+        let obs = states(&p, &f, 4);
+        let s = Structure::new(&f, &device);
+        let refs: Vec<&Obs> = obs.iter().collect();
+        let burn: Vec<f32> = policy
+            .forward(&graph(&f, &s, &refs, &device))
+            .values
+            .into_data()
+            .try_to_vec::<f32>()
+            .unwrap();
+        let items: Vec<(&ProblemFeatures, &Obs)> = obs.iter().map(|o| (&f, o)).collect();
+        let host = HostPolicy::with_critic(&policy).unwrap();
+        let ours = host.scored(&items).unwrap();
+        for (x, (_, y)) in burn.iter().zip(&ours) {
+            assert!((x - y).abs() <= 1e-6 * x.abs().max(1.0), "{x} vs {y}");
+        }
+        // Without the critic the values are 0 and a recording rollout is refused.
+        let actor = HostPolicy::of(&policy).unwrap();
+        assert!(actor.scored(&items).unwrap().iter().all(|(_, v)| *v == 0.0));
     }
 
     #[test]

@@ -290,15 +290,17 @@ fn drive<'e, R: Rng>(
         // batch is re-laid below), and the critic's values when recording.
         let (log_probs, values) = match net {
             Net::Host(host) => {
-                if record.is_some() {
+                if record.is_some() && host.critic.is_none() {
                     return Err(RlError::Invalid(
-                        "recording transitions needs the network, not its host copy".into(),
+                        "recording transitions needs the critic: copy the policy with \
+                         HostPolicy::with_critic"
+                            .into(),
                     ));
                 }
                 let items: Vec<(&ProblemFeatures, &Obs)> =
                     active.iter().map(|&j| (envs[j].f, &obs[j])).collect();
-                let rows = host.log_probs(&items)?;
-                (Rows::Each(rows), vec![0.0; active.len()])
+                let (rows, values) = host.scored(&items)?.into_iter().unzip();
+                (Rows::Each(rows), values)
             }
             Net::Burn(policy) => {
                 let first = envs[active[0]].f;

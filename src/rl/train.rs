@@ -27,6 +27,7 @@ use super::batch::Structure;
 use super::config::{Engine, Keep, TrainConfig};
 use super::env::{executed_makespan, is_uncertain, Setup};
 use super::features::ProblemFeatures;
+use super::host::HostPolicy;
 use super::instances::{points, realize, Sampler};
 use super::model::{Policy, PolicyConfig};
 use super::ppo::{gae, update, Batch};
@@ -750,8 +751,18 @@ pub fn train(
             }
         }
         let mut traj: Vec<Vec<Transition>> = Vec::new();
+        // With the host's gradient the rollouts run on the host too, so that the PPO ratio
+        // compares log-probabilities of one arithmetic.
+        let host = match cfg.ppo.engine {
+            Engine::Host => Some(HostPolicy::with_critic(&actor)?),
+            Engine::Burn => None,
+        };
+        let net = match &host {
+            Some(h) => Net::Host(h),
+            None => Net::Burn(&actor),
+        };
         let mut done = rollout::run_envs(
-            Net::Burn(&actor),
+            net,
             &envs,
             &cfg.setup(),
             Choice::Sample(&mut rng),
