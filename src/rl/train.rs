@@ -682,6 +682,12 @@ pub fn train(
         };
         (policy, best, optimizer(cfg), state)
     };
+    // The host's gradient needs no autodiff graph: without `require_grad` the optimizer's
+    // updates register no autodiff leaves, which only a backward pass would free (they piled
+    // up, about 1 MB per iteration).
+    if cfg.ppo.engine == Engine::Host {
+        policy = policy.no_grad();
+    }
     let resumed_from = state.iterations_done;
     // The live logs restart from what the checkpoint knows.
     let path = files.metrics();
