@@ -33,6 +33,10 @@ rows = [
      twin["forward_batch1_s"]),
     ("PPO update, 216 transitions x 4 epochs", median_s("ppo_update_15x15/216_transitions_4_epochs_minibatch_64"),
      twin["update_216_transitions_4_epochs_s"]),
+    ("the same, 2 shards", median_s("ppo_update_15x15/216_transitions_4_epochs_minibatch_64_shards_2"),
+     twin["update_216_transitions_4_epochs_s"]),
+    ("the same, engine = host", median_s("ppo_update_15x15/216_transitions_4_epochs_minibatch_64_host"),
+     twin["update_216_transitions_4_epochs_s"]),
 ]
 print(f"twin matches hrc's forward to {twin['max_abs_diff']:.1e} (torch {twin['torch']}, {twin['threads']} threads)")
 for what, hrc, py in rows:

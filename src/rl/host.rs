@@ -12,9 +12,11 @@
 //! Invariant: the same function as [`Policy::log_probs`] (tested to 1e-5 on dense and sparse
 //! precedence, pruned edges, open pooling and completion bounds); only the rounding differs,
 //! so a greedy choice can differ where two pairs' log-probabilities tie to the last bits.
-//! Training never runs it: rollouts record burn's log-probabilities, which the PPO update
-//! recomputes with the same arithmetic, and validation during training plans with burn so a
-//! run's checkpoint choice is what it always was.
+//! Training runs it only with `[train.ppo] engine = "host"` (then with the critic,
+//! [`HostPolicy::with_critic`], and with `host_grad` for the gradient, so rollouts and update
+//! share one arithmetic); otherwise rollouts record burn's log-probabilities, which the PPO
+//! update recomputes with the same arithmetic. Validation during training plans with burn, so
+//! a run's checkpoint choice is what it always was.
 
 use burn::nn::Linear;
 use burn::prelude::*;

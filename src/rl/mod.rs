@@ -5,7 +5,8 @@
 //! * [`env`] is one episode: actions, the reward −ΔCmax − λ·ΔU, observations;
 //! * [`model`] is the burn network, [`batch`] stacks observations (of one problem or of
 //!   several, padded) into its tensors; [`host`] is its actor copied to plain Rust, which
-//!   inference on the CPU runs;
+//!   inference on the CPU runs (and `engine = "host"` training), [`host_grad`] the PPO
+//!   loss's gradient written out for that copy;
 //! * [`rollout`] runs the policy over a batch of episodes in lockstep, each on its own problem;
 //! * [`ppo`] is the update, [`train`] the loop with validation, checkpoints and logs;
 //! * [`instances`] draws training instances and duration realizations;
