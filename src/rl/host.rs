@@ -111,35 +111,95 @@ impl Dense {
             self.d_in,
             self.d_out
         );
-        if rows == 0 {
-            return;
+        mul_add(
+            [rows, self.d_out, self.d_in],
+            Strided::rows(y, self.d_out),
+            Matrix::rows(x, self.d_in),
+            Matrix::rows(&self.w, self.d_out),
+        );
+    }
+}
+
+/// A read-only matrix in a slice: element (i, j) at `i · row + j · col`.
+#[derive(Clone, Copy)]
+pub(super) struct Matrix<'a> {
+    pub(super) data: &'a [f32],
+    pub(super) row: usize,
+    pub(super) col: usize,
+}
+
+impl<'a> Matrix<'a> {
+    /// Row-major with `width` columns.
+    pub(super) fn rows(data: &'a [f32], width: usize) -> Matrix<'a> {
+        Matrix {
+            data,
+            row: width,
+            col: 1,
         }
-        // SAFETY: x is rows × d_in, w is d_in × d_out and y is rows × d_out, all row-major and
-        // in bounds (checked above); y does not alias x or w (a &mut borrow).
-        // gemm: dst := alpha·dst + beta·lhs·rhs.
-        unsafe {
-            gemm::gemm(
-                rows,
-                self.d_out,
-                self.d_in,
-                y.as_mut_ptr(),
-                1,
-                self.d_out as isize,
-                true,
-                x.as_ptr(),
-                1,
-                self.d_in as isize,
-                self.w.as_ptr(),
-                1,
-                self.d_out as isize,
-                1.0f32,
-                1.0f32,
-                false,
-                false,
-                false,
-                gemm::Parallelism::None,
-            );
+    }
+
+    /// The transpose of a row-major matrix with `width` columns.
+    pub(super) fn transposed(data: &'a [f32], width: usize) -> Matrix<'a> {
+        Matrix {
+            data,
+            row: 1,
+            col: width,
         }
+    }
+
+    /// Whether an `r` × `c` matrix fits the slice.
+    fn fits(&self, r: usize, c: usize) -> bool {
+        r == 0 || c == 0 || (r - 1) * self.row + (c - 1) * self.col < self.data.len()
+    }
+}
+
+/// A writable row-major matrix in a slice (element (i, j) at `i · row + j`).
+pub(super) struct Strided<'a> {
+    data: &'a mut [f32],
+    row: usize,
+}
+
+impl<'a> Strided<'a> {
+    /// Row-major with `width` columns.
+    pub(super) fn rows(data: &'a mut [f32], width: usize) -> Strided<'a> {
+        Strided { data, row: width }
+    }
+}
+
+/// `dst` (m × n) += `lhs` (m × k) · `rhs` (k × n), with `gemm`'s small-matrix kernels on the
+/// calling thread. Panics (a bug, not bad input) where a matrix does not fit its slice.
+pub(super) fn mul_add([m, n, k]: [usize; 3], dst: Strided<'_>, lhs: Matrix<'_>, rhs: Matrix<'_>) {
+    if m == 0 || n == 0 || k == 0 {
+        return;
+    }
+    assert!(
+        (m - 1) * dst.row + n <= dst.data.len() && n <= dst.row && lhs.fits(m, k) && rhs.fits(k, n),
+        "host product: a {m} × {k} by {k} × {n} product does not fit its buffers"
+    );
+    // SAFETY: every element the product reads or writes is inside its slice (checked above);
+    // dst is a &mut borrow, so it aliases neither input. gemm: dst := alpha·dst + beta·lhs·rhs.
+    unsafe {
+        gemm::gemm(
+            m,
+            n,
+            k,
+            dst.data.as_mut_ptr(),
+            1,
+            dst.row as isize,
+            true,
+            lhs.data.as_ptr(),
+            lhs.col as isize,
+            lhs.row as isize,
+            rhs.data.as_ptr(),
+            rhs.col as isize,
+            rhs.row as isize,
+            1.0f32,
+            1.0f32,
+            false,
+            false,
+            false,
+            gemm::Parallelism::None,
+        );
     }
 }
 

@@ -5,12 +5,13 @@
 //! subtasks, 10 executors); in burn each of the ~300 operations of its forward and backward
 //! pass costs more in dispatch, allocation and graph bookkeeping than in arithmetic, and the
 //! dense feasibility attention and the [B, n·m] log-softmax take the exponential of every
-//! masked entry. Here each state's forward pass ([`host`](super::host)'s fused layout: one
-//! product per node type per round, attention over each state's own edge lists, the actor
-//! over feasible pairs only) keeps what its backward pass needs, and the backward pass is the
-//! chain rule written out for this network. States run in fixed groups on rayon's pool, each
-//! group summing its own gradient, and the groups are summed in order, so the result does not
-//! depend on the number of threads.
+//! masked entry. Here a group of [`GROUP`] states is one block-diagonal graph (their subtask
+//! and executor rows stacked, their edge lists in those rows), whose forward pass
+//! ([`host`](super::host)'s fused layout: one product per node type per round for the whole
+//! group, attention over the edge lists, the actor over feasible pairs only) keeps what its
+//! backward pass needs, and the backward pass is the chain rule written out for this network.
+//! Groups run on rayon's pool, each summing its own gradient, and are summed in order, so the
+//! result does not depend on the number of threads.
 //!
 //! Invariant: the gradient of the loss `ppo::gradient` builds in burn (clipped surrogate,
 //! value and entropy terms, means over the minibatch), tested against burn's to 1e-5 of the
@@ -28,7 +29,7 @@ use rayon::prelude::*;
 use super::batch::{pool_weights, pruned};
 use super::config::PpoConfig;
 use super::features::{Obs, Pool, ProblemFeatures, FD, FE, FP};
-use super::host::{elu, tanh, Cols, Dense, HostPolicy, Lists, Round};
+use super::host::{elu, mul_add, tanh, Cols, Dense, HostPolicy, Lists, Matrix, Round, Strided};
 use super::model::Policy;
 use super::RlError;
 
@@ -164,35 +165,18 @@ impl Grads {
 /// rows × d_out).
 fn grad_w(d: &Dense, x: &[f32], dy: &[f32], g: &mut Grad) {
     let rows = dy.len() / d.d_out;
-    debug_assert_eq!(x.len(), rows * d.d_in);
-    if rows == 0 {
-        return;
-    }
-    // SAFETY: g.w is d_in × d_out, x rows × d_in and dy rows × d_out, row-major, in bounds;
-    // g.w aliases neither (a &mut borrow). lhs = xᵀ: column r of it is row r of x.
-    unsafe {
-        gemm::gemm(
-            d.d_in,
-            d.d_out,
-            rows,
-            g.w.as_mut_ptr(),
-            1,
-            d.d_out as isize,
-            true,
-            x.as_ptr(),
-            d.d_in as isize,
-            1,
-            dy.as_ptr(),
-            1,
-            d.d_out as isize,
-            1.0f32,
-            1.0f32,
-            false,
-            false,
-            false,
-            gemm::Parallelism::None,
-        );
-    }
+    assert!(
+        x.len() == rows * d.d_in,
+        "host backward pass: {} inputs for {rows} rows of {} inputs",
+        x.len(),
+        d.d_in
+    );
+    mul_add(
+        [d.d_in, d.d_out, rows],
+        Strided::rows(&mut g.w, d.d_out),
+        Matrix::transposed(x, d.d_in),
+        Matrix::rows(dy, d.d_out),
+    );
     if d.b.is_some() {
         for row in dy.chunks_exact(d.d_out) {
             g.b.iter_mut().zip(row).for_each(|(b, &y)| *b += y);
@@ -209,34 +193,20 @@ fn back(d: &Dense, dy: &[f32], dx: &mut [f32]) {
         dx.len(),
         d.d_in
     );
-    if rows == 0 {
-        return;
-    }
-    // SAFETY: dx is rows × d_in, dy rows × d_out, w d_in × d_out, row-major and in bounds
-    // (checked above); rhs = Wᵀ: its column a is row a of W. dx aliases neither.
-    unsafe {
-        gemm::gemm(
-            rows,
-            d.d_in,
-            d.d_out,
-            dx.as_mut_ptr(),
-            1,
-            d.d_in as isize,
-            true,
-            dy.as_ptr(),
-            1,
-            d.d_out as isize,
-            d.w.as_ptr(),
-            d.d_out as isize,
-            1,
-            1.0f32,
-            1.0f32,
-            false,
-            false,
-            false,
-            gemm::Parallelism::None,
-        );
-    }
+    mul_add(
+        [rows, d.d_in, d.d_out],
+        Strided::rows(dx, d.d_in),
+        Matrix::rows(dy, d.d_out),
+        Matrix::transposed(&d.w, d.d_out),
+    );
+}
+
+/// A map's backward pass: adds its gradient to `g` and returns that of its input `x`.
+fn linear_back(d: &Dense, x: &[f32], dy: &[f32], g: &mut Grad) -> Vec<f32> {
+    grad_w(d, x, dy, g);
+    let mut dx = vec![0.0f32; x.len()];
+    back(d, dy, &mut dx);
+    dx
 }
 
 /// `dst[:, off..off + width] += src` for a row-major `dst` with `stride` columns.
@@ -838,23 +808,19 @@ impl Net {
                 dscore[q] = dlp[q] - tape.log_probs[q].exp() * total;
             }
         }
-        grad_w(
+        let mut dh2 = linear_back(
             &a.actor_out,
             &tape.h2,
             &dscore,
             &mut g.0[at.head(ACTOR_OUT)],
         );
-        let mut dh2 = vec![0.0f32; tape.h2.len()];
-        back(&a.actor_out, &dscore, &mut dh2);
         tanh_back(&mut dh2, &tape.h2);
-        grad_w(
+        let mut dh1 = linear_back(
             &a.actor_hidden,
             &tape.h1,
             &dh2,
             &mut g.0[at.head(ACTOR_HIDDEN)],
         );
-        let mut dh1 = vec![0.0f32; tape.h1.len()];
-        back(&a.actor_hidden, &dh2, &mut dh1);
         tanh_back(&mut dh1, &tape.h1);
         grad_w(
             &a.actor_pair,
@@ -905,23 +871,19 @@ impl Net {
         let mut dglobal = vec![0.0f32; tape.global.len()];
         back(&a.actor_global, &dbase, &mut dglobal);
         // The critic.
-        grad_w(
+        let mut dc2 = linear_back(
             &self.critic_out,
             &tape.c2,
             dv,
             &mut g.0[at.head(CRITIC_OUT)],
         );
-        let mut dc2 = vec![0.0f32; tape.c2.len()];
-        back(&self.critic_out, dv, &mut dc2);
         tanh_back(&mut dc2, &tape.c2);
-        grad_w(
+        let mut dc1 = linear_back(
             &self.critic_hidden,
             &tape.c1,
             &dc2,
             &mut g.0[at.head(CRITIC_HIDDEN)],
         );
-        let mut dc1 = vec![0.0f32; tape.c1.len()];
-        back(&self.critic_hidden, &dc2, &mut dc1);
         tanh_back(&mut dc1, &tape.c1);
         grad_w(
             &self.critic_in,

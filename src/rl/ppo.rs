@@ -338,43 +338,11 @@ mod tests {
 
     #[test]
     fn sharded_gradient_is_the_minibatch_gradient() {
-        // Transitions of two problems (the 15×15 mesh and a small job shop), so that shards
-        // see one problem or a mix.
-        let device = Device::flex();
-        let train = device.clone().autodiff();
-        train.seed(3);
-        let shop = "3 2\n2 1 1 3 2 1 2 2 4\n1 2 1 5 2 6\n2 1 2 2 1 1 4\n";
-        let problems = [
-            crate::rl::twin::benchmark_problem().unwrap(),
-            Problem::new(&parse_fjs("shop", shop).unwrap()).unwrap(),
-        ];
-        let policy = TrainConfig::default().policy().init(&train);
-        let mut rng = ChaCha8Rng::seed_from_u64(5);
-        let features: Vec<ProblemFeatures> = problems.iter().map(ProblemFeatures::new).collect();
-        let structures: Vec<Structure> =
-            features.iter().map(|f| Structure::new(f, &train)).collect();
-        let mut traj: Vec<Vec<Transition>> = Vec::new();
-        let mut of_problem = Vec::new();
-        for (i, p) in problems.iter().enumerate() {
-            let d: Vec<Vec<f64>> = (0..2).map(|_| realize(p, &mut rng)).collect();
-            let mut t = Vec::new();
-            rollout::run(
-                Net::Burn(&policy.valid()),
-                p,
-                &features[i],
-                &Structure::new(&features[i], &device),
-                &Episodes {
-                    durations: &d,
-                    setup: Setup::new(0.0, Mode::Active),
-                },
-                Choice::Sample(&mut rng),
-                Some(&mut t),
-                &device,
-            )
-            .unwrap();
-            of_problem.extend(std::iter::repeat_n(i, t.iter().map(Vec::len).sum()));
-            traj.extend(t);
-        }
+        // Transitions of two problems (the 15×15 mesh and mk01), so that shards see one
+        // problem or a mix.
+        let (policy, features, structures, traj, of_problem) =
+            rollouts(crate::rl::features::Inputs::default());
+        let train = Device::flex().autodiff();
         let (mut advantages, mut returns) = (Vec::new(), Vec::new());
         for t in &traj {
             let (a, r) = gae(t, 1.0, 0.95);
@@ -389,10 +357,10 @@ mod tests {
             returns,
         };
         let cfg = PpoConfig::default();
-        // The last 20 of the mesh's transitions and the shop's: the first shard holds one
+        // The mesh's last 20 transitions and the shop's first 10: the first shard holds one
         // problem, the second both.
-        let n = batch.transitions.len();
-        let chunk: Vec<usize> = (n - 30..n).collect();
+        let mesh = batch.of_problem.iter().filter(|&&i| i == 0).count();
+        let chunk: Vec<usize> = (mesh - 20..mesh + 10).collect();
         let adv: Vec<f32> = chunk.iter().map(|&j| batch.advantages[j] / 3.0).collect();
         let (whole, stats) = gradient(&policy, &batch, &chunk, &adv, None, &cfg, &train).unwrap();
         let whole = flat(&policy, &whole);
