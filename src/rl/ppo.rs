@@ -340,37 +340,24 @@ mod tests {
     fn sharded_gradient_is_the_minibatch_gradient() {
         // Transitions of two problems (the 15×15 mesh and mk01), so that shards see one
         // problem or a mix.
-        let (policy, features, structures, traj, of_problem) =
-            rollouts(crate::rl::features::Inputs::default());
+        let r = rollouts(crate::rl::features::Inputs::default());
+        let (policy, batch) = (&r.policy, r.batch());
         let train = Device::flex().autodiff();
-        let (mut advantages, mut returns) = (Vec::new(), Vec::new());
-        for t in &traj {
-            let (a, r) = gae(t, 1.0, 0.95);
-            advantages.extend(a);
-            returns.extend(r);
-        }
-        let batch = Batch {
-            problems: features.iter().zip(&structures).collect(),
-            transitions: traj.iter().flatten().collect(),
-            of_problem,
-            advantages,
-            returns,
-        };
         let cfg = PpoConfig::default();
         // The mesh's last 20 transitions and the shop's first 10: the first shard holds one
         // problem, the second both.
         let mesh = batch.of_problem.iter().filter(|&&i| i == 0).count();
         let chunk: Vec<usize> = (mesh - 20..mesh + 10).collect();
         let adv: Vec<f32> = chunk.iter().map(|&j| batch.advantages[j] / 3.0).collect();
-        let (whole, stats) = gradient(&policy, &batch, &chunk, &adv, None, &cfg, &train).unwrap();
-        let whole = flat(&policy, &whole);
+        let (whole, stats) = gradient(policy, &batch, &chunk, &adv, None, &cfg, &train).unwrap();
+        let whole = flat(policy, &whole);
         let mut sum = vec![0.0f32; whole.len()];
         let mut parts = UpdateStats::default();
         for (part, a) in chunk.chunks(12).zip(adv.chunks(12)) {
             let copy = policy.clone().map(&mut FreshLeaves);
             let share = part.len() as f32 / chunk.len() as f32;
             let (g, s) = gradient(&copy, &batch, part, a, Some(share), &cfg, &train).unwrap();
-            for (acc, x) in sum.iter_mut().zip(flat(&policy, &g)) {
+            for (acc, x) in sum.iter_mut().zip(flat(policy, &g)) {
                 *acc += x;
             }
             parts.add(&s);
@@ -391,18 +378,32 @@ mod tests {
         assert!((stats.policy_loss - parts.policy_loss).abs() < 1e-5);
     }
 
+    /// An iteration's rollouts and their advantages, ready to batch.
+    struct Rollouts {
+        policy: Policy,
+        features: Vec<ProblemFeatures>,
+        structures: Vec<Structure>,
+        traj: Vec<Vec<Transition>>,
+        of_problem: Vec<usize>,
+        advantages: Vec<f32>,
+        returns: Vec<f32>,
+    }
+
+    impl Rollouts {
+        fn batch(&self) -> Batch<'_> {
+            Batch {
+                problems: self.features.iter().zip(&self.structures).collect(),
+                transitions: self.traj.iter().flatten().collect(),
+                of_problem: self.of_problem.clone(),
+                advantages: self.advantages.clone(),
+                returns: self.returns.clone(),
+            }
+        }
+    }
+
     /// Rollouts of a fresh policy reading `inputs` on the 15×15 mesh (dense precedence in
     /// burn) and mk01 (neighbour lists), as one iteration's batch.
-    #[allow(clippy::type_complexity)]
-    fn rollouts(
-        inputs: crate::rl::features::Inputs,
-    ) -> (
-        Policy,
-        Vec<ProblemFeatures>,
-        Vec<Structure>,
-        Vec<Vec<Transition>>,
-        Vec<usize>,
-    ) {
+    fn rollouts(inputs: crate::rl::features::Inputs) -> Rollouts {
         let device = Device::flex();
         let train = device.clone().autodiff();
         train.seed(9);
@@ -441,7 +442,21 @@ mod tests {
             of_problem.extend(std::iter::repeat_n(i, t.iter().map(Vec::len).sum()));
             traj.extend(t);
         }
-        (policy, features, structures, traj, of_problem)
+        let (mut advantages, mut returns) = (Vec::new(), Vec::new());
+        for t in &traj {
+            let (a, r) = gae(t, 1.0, 0.95);
+            advantages.extend(a);
+            returns.extend(r);
+        }
+        Rollouts {
+            policy,
+            features,
+            structures,
+            traj,
+            of_problem,
+            advantages,
+            returns,
+        }
     }
 
     #[test]
@@ -460,21 +475,9 @@ mod tests {
                 ..Inputs::default()
             },
         ] {
-            let (policy, features, structures, traj, of_problem) = rollouts(inputs);
+            let r = rollouts(inputs);
+            let (policy, batch) = (&r.policy, r.batch());
             let train = Device::flex().autodiff();
-            let (mut advantages, mut returns) = (Vec::new(), Vec::new());
-            for t in &traj {
-                let (a, r) = gae(t, 1.0, 0.95);
-                advantages.extend(a);
-                returns.extend(r);
-            }
-            let batch = Batch {
-                problems: features.iter().zip(&structures).collect(),
-                transitions: traj.iter().flatten().collect(),
-                of_problem,
-                advantages,
-                returns,
-            };
             let n = batch.transitions.len();
             let mesh = batch.of_problem.iter().filter(|&&i| i == 0).count();
             // The mesh's states alone, the shop's alone, and a minibatch of both (padded in
@@ -487,9 +490,9 @@ mod tests {
                 assert!(chunk.iter().all(|&j| j < n));
                 let adv: Vec<f32> = chunk.iter().map(|&j| batch.advantages[j] * 2.0).collect();
                 let (burn, want) =
-                    gradient(&policy, &batch, &chunk, &adv, None, &cfg, &train).unwrap();
-                let (host, got) = host_gradient(&policy, &batch, &chunk, &adv, &cfg).unwrap();
-                let (burn, host) = (flat(&policy, &burn), flat(&policy, &host));
+                    gradient(policy, &batch, &chunk, &adv, None, &cfg, &train).unwrap();
+                let (host, got) = host_gradient(policy, &batch, &chunk, &adv, &cfg).unwrap();
+                let (burn, host) = (flat(policy, &burn), flat(policy, &host));
                 assert_eq!(burn.len(), host.len());
                 let scale = burn.iter().fold(0.0f32, |m, x| m.max(x.abs()));
                 assert!(scale > 0.0);
