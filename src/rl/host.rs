@@ -123,9 +123,9 @@ impl Dense {
 /// A read-only matrix in a slice: element (i, j) at `i · row + j · col`.
 #[derive(Clone, Copy)]
 pub(super) struct Matrix<'a> {
-    pub(super) data: &'a [f32],
-    pub(super) row: usize,
-    pub(super) col: usize,
+    data: &'a [f32],
+    row: usize,
+    col: usize,
 }
 
 impl<'a> Matrix<'a> {
