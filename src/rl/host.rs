@@ -226,6 +226,18 @@ impl Lists {
         Lists { start, edges }
     }
 
+    /// The precedence relation's lists: each subtask's predecessors and successors.
+    pub(super) fn of_neighbours(neighbours: &[Vec<u32>]) -> Lists {
+        let mut start = Vec::with_capacity(neighbours.len() + 1);
+        let mut edges = Vec::new();
+        start.push(0);
+        for nb in neighbours {
+            edges.extend_from_slice(nb);
+            start.push(edges.len());
+        }
+        Lists { start, edges }
+    }
+
     pub(super) fn rows(&self) -> usize {
         self.start.len() - 1
     }
@@ -258,58 +270,124 @@ impl<'a> Cols<'a> {
     }
 }
 
+/// The three relations of a state, or of a block-diagonal group of states, as edge lists.
+pub(super) struct Edges {
+    /// Subtask ← subtask (precedence neighbours).
+    pub(super) prec: Lists,
+    /// Subtask ← executor (feasibility, pruned where the policy prunes).
+    pub(super) cap: Lists,
+    /// Executor ← subtask.
+    pub(super) cap_t: Lists,
+}
+
+impl Edges {
+    /// One state's relations (its capability edges pruned where its policy prunes).
+    pub(super) fn of(f: &ProblemFeatures, o: &Obs) -> Edges {
+        let (n, m) = (f.n, f.m);
+        let cap = pruned(f, o);
+        Edges {
+            prec: Lists::of_neighbours(&f.neighbours),
+            cap: Lists::build(n, |i, k| cap[i * m + k], m),
+            cap_t: Lists::build(m, |k, i| cap[i * m + k], n),
+        }
+    }
+}
+
 /// One relation's attention (see `model::Relation`), from projections already made: writes,
-/// for each of `rows` destinations, the heads' weighted means of its `sources` values into `mixed`
-/// (rows × `mixed_stride`, at column `mixed_off`); a destination with no source gets zeros,
-/// so the fuse map gives it its bias alone, as in burn.
+/// for each destination of `lists`, the heads' weighted means of its sources' values into
+/// `mixed` (a matrix with `stride` columns, at column `off`), and keeps the attention weights
+/// in `alpha` (destination i's `heads` runs of its sources' weights from `lists.start[i] ·
+/// heads`); a destination with no source gets zeros, so the fuse map gives it its bias alone,
+/// as in burn.
 #[allow(clippy::too_many_arguments)]
-fn attend<'s>(
-    rows: usize,
-    sources: impl Fn(usize) -> &'s [u32],
+pub(super) fn attend(
+    lists: &Lists,
     s_dst: Cols<'_>,
     s_src: Cols<'_>,
     values: Cols<'_>,
     heads: usize,
     d: usize,
-    weights: &mut Vec<f32>,
-    mixed: &mut [f32],
-    mixed_stride: usize,
-    mixed_off: usize,
+    alpha: &mut Vec<f32>,
+    mixed: (&mut [f32], usize, usize),
 ) {
+    let (mixed, stride, off) = mixed;
     let dh = d / heads;
-    for i in 0..rows {
-        let nb = sources(i);
-        let row = &mut mixed[i * mixed_stride + mixed_off..i * mixed_stride + mixed_off + d];
+    // Every weight is written before it is read.
+    alpha.resize(lists.edges.len() * heads, 0.0);
+    for i in 0..lists.rows() {
+        let nb = lists.sources(i);
+        let row = &mut mixed[i * stride + off..i * stride + off + d];
         row.fill(0.0);
-        if nb.is_empty() {
-            continue;
-        }
         for head in 0..heads {
+            let at = lists.start[i] * heads + head * nb.len();
+            let w = &mut alpha[at..at + nb.len()];
             let sd = s_dst.get(i, head);
-            weights.clear();
-            weights.extend(nb.iter().map(|&j| {
+            for (w, &j) in w.iter_mut().zip(nb) {
                 let x = sd + s_src.get(j as usize, head);
-                if x >= 0.0 {
-                    x
-                } else {
-                    0.2 * x
-                }
-            }));
-            let max = weights.iter().copied().fold(f32::NEG_INFINITY, f32::max);
+                *w = if x >= 0.0 { x } else { 0.2 * x };
+            }
+            let max = w.iter().copied().fold(f32::NEG_INFINITY, f32::max);
             let mut sum = 0.0f32;
-            for w in weights.iter_mut() {
+            for w in w.iter_mut() {
                 *w = (*w - max).exp();
                 sum += *w;
             }
             let out = &mut row[head * dh..(head + 1) * dh];
-            for (&j, &w) in nb.iter().zip(weights.iter()) {
-                let a = w / sum;
+            for (w, &j) in w.iter_mut().zip(nb) {
+                *w /= sum;
                 for (o, &x) in out.iter_mut().zip(values.slice(j as usize, head * dh, dh)) {
-                    *o += a * x;
+                    *o += *w * x;
                 }
             }
         }
     }
+}
+
+/// Column offsets of a round's fused projections (the order of `Round::new`).
+pub(super) struct Offsets {
+    pub(super) t_self: usize,
+    pub(super) p_val: usize,
+    pub(super) p_src: usize,
+    pub(super) p_dst: usize,
+    pub(super) te_dst: usize,
+    pub(super) et_val: usize,
+    pub(super) et_src: usize,
+    pub(super) e_self: usize,
+    pub(super) te_val: usize,
+    pub(super) te_src: usize,
+    pub(super) et_dst: usize,
+}
+
+impl Offsets {
+    pub(super) fn new(d: usize, h: usize) -> Offsets {
+        Offsets {
+            t_self: 0,
+            p_val: d,
+            p_src: 2 * d,
+            p_dst: 2 * d + h,
+            te_dst: 2 * d + 2 * h,
+            et_val: 2 * d + 3 * h,
+            et_src: 3 * d + 3 * h,
+            e_self: 0,
+            te_val: d,
+            te_src: 2 * d,
+            et_dst: 2 * d + h,
+        }
+    }
+}
+
+/// What a round computes on the way to its new embeddings: the fused projections, each
+/// relation's attention weights and the mixed values. Training's backward pass keeps one per
+/// round (`host_grad`); inference reuses one as scratch.
+#[derive(Default)]
+pub(super) struct RoundTape {
+    pub(super) tp: Vec<f32>,
+    pub(super) ep: Vec<f32>,
+    pub(super) alpha_p: Vec<f32>,
+    pub(super) alpha_te: Vec<f32>,
+    pub(super) alpha_et: Vec<f32>,
+    pub(super) mixed_t: Vec<f32>,
+    pub(super) mixed_e: Vec<f32>,
 }
 
 /// One attention round (see `model::GatLayer`) with its projections fused: every map that
@@ -340,11 +418,7 @@ struct Scratch {
     e: Vec<f32>,
     t2: Vec<f32>,
     e2: Vec<f32>,
-    tp: Vec<f32>,
-    ep: Vec<f32>,
-    mixed_t: Vec<f32>,
-    mixed_e: Vec<f32>,
-    weights: Vec<f32>,
+    round: RoundTape,
 }
 
 thread_local! {
@@ -377,94 +451,99 @@ impl Round {
         })
     }
 
-    /// The round's new subtask and executor embeddings from `t` (n × D) and `e` (m × D).
-    #[allow(clippy::too_many_arguments)]
-    fn forward(
+    /// The round's new subtask and executor embeddings from `t` (n × D) and `e` (m × D)
+    /// over the relations `edges`, into `t2` and `e2`; what it computes on the way in `tape`.
+    pub(super) fn forward(
         &self,
         t: &[f32],
         e: &[f32],
-        prec: &[Vec<u32>],
-        cap: &Lists,
-        cap_t: &Lists,
-        sc: &mut Scratch,
+        edges: &Edges,
+        tape: &mut RoundTape,
         t2: &mut Vec<f32>,
         e2: &mut Vec<f32>,
     ) {
         let (d, h) = (self.exec_fuse.d_out, self.heads);
         let (n, m) = (t.len() / d, e.len() / d);
-        self.task_proj.apply(t, &mut sc.tp);
-        self.exec_proj.apply(e, &mut sc.ep);
+        let o = Offsets::new(d, h);
+        let rt = tape;
+        self.task_proj.apply(t, &mut rt.tp);
+        self.exec_proj.apply(e, &mut rt.ep);
         let (tw, ew) = (self.task_proj.d_out, self.exec_proj.d_out);
-        let tc = |off| Cols::at(&sc.tp, tw, off);
-        let ec = |off| Cols::at(&sc.ep, ew, off);
-        // Column offsets, in the order of `new`.
-        let (t_self, p_val, p_src, p_dst, te_dst, et_val, et_src) = (
-            0,
-            d,
-            2 * d,
-            2 * d + h,
-            2 * d + 2 * h,
-            2 * d + 3 * h,
-            3 * d + 3 * h,
-        );
-        let (e_self, te_val, te_src, et_dst) = (0, d, 2 * d, 2 * d + h);
-        sc.mixed_t.resize(n * 2 * d, 0.0);
-        sc.mixed_e.resize(m * d, 0.0);
-        let w = &mut sc.weights;
+        // Every destination's row of `mixed_*` is written by its relation's `attend`.
+        rt.mixed_t.resize(n * 2 * d, 0.0);
+        rt.mixed_e.resize(m * d, 0.0);
+        let tc = |off| Cols::at(&rt.tp, tw, off);
+        let ec = |off| Cols::at(&rt.ep, ew, off);
         attend(
-            n,
-            |i| &prec[i][..],
-            tc(p_dst),
-            tc(p_src),
-            tc(p_val),
+            &edges.prec,
+            tc(o.p_dst),
+            tc(o.p_src),
+            tc(o.p_val),
             h,
             d,
-            w,
-            &mut sc.mixed_t,
-            2 * d,
-            0,
+            &mut rt.alpha_p,
+            (&mut rt.mixed_t, 2 * d, 0),
         );
         attend(
-            cap.rows(),
-            |i| cap.sources(i),
-            tc(te_dst),
-            ec(te_src),
-            ec(te_val),
+            &edges.cap,
+            tc(o.te_dst),
+            ec(o.te_src),
+            ec(o.te_val),
             h,
             d,
-            w,
-            &mut sc.mixed_t,
-            2 * d,
-            d,
+            &mut rt.alpha_te,
+            (&mut rt.mixed_t, 2 * d, d),
         );
         attend(
-            cap_t.rows(),
-            |k| cap_t.sources(k),
-            ec(et_dst),
-            tc(et_src),
-            tc(et_val),
+            &edges.cap_t,
+            ec(o.et_dst),
+            tc(o.et_src),
+            tc(o.et_val),
             h,
             d,
-            w,
-            &mut sc.mixed_e,
-            d,
-            0,
+            &mut rt.alpha_et,
+            (&mut rt.mixed_e, d, 0),
         );
-        self.task_fuse.apply(&sc.mixed_t, t2);
-        self.exec_fuse.apply(&sc.mixed_e, e2);
-        for (i, row) in t2.chunks_exact_mut(d).enumerate() {
-            row.iter_mut()
-                .zip(tc(t_self).slice(i, 0, d))
-                .for_each(|(x, &y)| *x += y);
-        }
-        for (k, row) in e2.chunks_exact_mut(d).enumerate() {
-            row.iter_mut()
-                .zip(ec(e_self).slice(k, 0, d))
-                .for_each(|(x, &y)| *x += y);
-        }
+        self.task_fuse.apply(&rt.mixed_t, t2);
+        self.exec_fuse.apply(&rt.mixed_e, e2);
+        add_cols_from(t2, &rt.tp, tw, o.t_self, d);
+        add_cols_from(e2, &rt.ep, ew, o.e_self, d);
         elu(t2);
         elu(e2);
     }
+}
+
+/// `y += x[:, off..off + width]` for `x` with `stride` columns and `y` with `width`.
+fn add_cols_from(y: &mut [f32], x: &[f32], stride: usize, off: usize, width: usize) {
+    for (row, src) in y.chunks_exact_mut(width).zip(x.chunks_exact(stride)) {
+        row.iter_mut()
+            .zip(&src[off..off + width])
+            .for_each(|(a, &b)| *a += b);
+    }
+}
+
+/// The critic's three maps of `policy`, copied to the host.
+pub(super) fn critic_of(policy: &Policy) -> Result<[Dense; 3], RlError> {
+    Ok([
+        Dense::of(&policy.critic_in)?,
+        Dense::of(&policy.critic_hidden)?,
+        Dense::of(&policy.critic_out)?,
+    ])
+}
+
+/// The critic on state embeddings `global` (states × 2D): its two tanh layers' outputs and
+/// the values.
+pub(super) fn critic(
+    [input, hidden, out]: &[Dense; 3],
+    global: &[f32],
+) -> (Vec<f32>, Vec<f32>, Vec<f32>) {
+    let (mut c1, mut c2, mut v) = (Vec::new(), Vec::new(), Vec::new());
+    input.apply(global, &mut c1);
+    tanh(&mut c1);
+    hidden.apply(&c1, &mut c2);
+    tanh(&mut c2);
+    out.apply(&c2, &mut v);
+    (c1, c2, v)
 }
 
 /// The actor of a [`Policy`], copied to the host ([`HostPolicy::of`]).
@@ -528,11 +607,7 @@ impl HostPolicy {
     /// host's PPO gradient needs, `[train.ppo] engine = "host"`).
     pub fn with_critic(policy: &Policy) -> Result<HostPolicy, RlError> {
         let mut host = HostPolicy::of(policy)?;
-        host.critic = Some([
-            Dense::of(&policy.critic_in)?,
-            Dense::of(&policy.critic_hidden)?,
-            Dense::of(&policy.critic_out)?,
-        ]);
+        host.critic = Some(critic_of(policy)?);
         Ok(host)
     }
 
@@ -598,15 +673,13 @@ impl HostPolicy {
     fn state(&self, f: &ProblemFeatures, o: &Obs, sc: &mut Scratch) -> (Vec<f32>, f32) {
         let (n, m) = (f.n, f.m);
         let d = self.task_in.d_out;
-        let edges = pruned(f, o);
-        let cap = Lists::build(n, |i, k| edges[i * m + k], m);
-        let cap_t = Lists::build(m, |k, i| edges[i * m + k], n);
+        let edges = Edges::of(f, o);
         let (mut t, mut e) = (std::mem::take(&mut sc.t), std::mem::take(&mut sc.e));
         let (mut t2, mut e2) = (std::mem::take(&mut sc.t2), std::mem::take(&mut sc.e2));
         self.task_in.apply(&o.task, &mut t);
         self.exec_in.apply(&o.exec, &mut e);
         for r in &self.rounds {
-            r.forward(&t, &e, &f.neighbours, &cap, &cap_t, sc, &mut t2, &mut e2);
+            r.forward(&t, &e, &edges, &mut sc.round, &mut t2, &mut e2);
             std::mem::swap(&mut t, &mut t2);
             std::mem::swap(&mut e, &mut e2);
         }
@@ -637,15 +710,10 @@ impl HostPolicy {
                 .for_each(|(g, &x)| *g += x);
         }
         global[d..].iter_mut().for_each(|g| *g /= m as f32);
-        let value = self.critic.as_ref().map_or(0.0, |[input, hidden, out]| {
-            let (mut c1, mut c2, mut v) = (Vec::new(), Vec::new(), Vec::new());
-            input.apply(&global, &mut c1);
-            tanh(&mut c1);
-            hidden.apply(&c1, &mut c2);
-            tanh(&mut c2);
-            out.apply(&c2, &mut v);
-            v[0]
-        });
+        let value = self
+            .critic
+            .as_ref()
+            .map_or(0.0, |maps| critic(maps, &global).2[0]);
         // The actor, over feasible pairs only: the subtask and executor projections of the
         // rows a pair reads, gathered per pair with the state's and the pair's own.
         let h = self.actor_hidden.d_out;

@@ -6,10 +6,10 @@
 //! pass costs more in dispatch, allocation and graph bookkeeping than in arithmetic, and the
 //! dense feasibility attention and the [B, n·m] log-softmax take the exponential of every
 //! masked entry. Here a group of [`GROUP`] states is one block-diagonal graph (their subtask
-//! and executor rows stacked, their edge lists in those rows), whose forward pass
-//! ([`host`](super::host)'s fused layout: one product per node type per round for the whole
-//! group, attention over the edge lists, the actor over feasible pairs only) keeps what its
-//! backward pass needs, and the backward pass is the chain rule written out for this network.
+//! and executor rows stacked, their edge lists in those rows), whose forward pass (the
+//! inference rounds themselves, `host::Round::forward`, one product per node type per round
+//! for the whole group, each round's `RoundTape` kept; the actor over feasible pairs only)
+//! keeps what its backward pass needs, and the backward pass is the chain rule written out for this network.
 //! Groups run on rayon's pool, each summing its own gradient, and are summed in order, so the
 //! result does not depend on the number of threads.
 //!
@@ -26,10 +26,13 @@ use burn::prelude::*;
 use burn::tensor::TensorData;
 use rayon::prelude::*;
 
-use super::batch::{pool_weights, pruned};
+use super::batch::pool_weights;
 use super::config::PpoConfig;
 use super::features::{Obs, Pool, ProblemFeatures, FD, FE, FP};
-use super::host::{elu, mul_add, tanh, Cols, Dense, HostPolicy, Lists, Matrix, Round, Strided};
+use super::host::{
+    critic, critic_of, mul_add, tanh, Cols, Dense, Edges, HostPolicy, Lists, Matrix, Offsets,
+    Round, RoundTape, Strided,
+};
 use super::model::Policy;
 use super::RlError;
 
@@ -55,18 +58,15 @@ pub struct Item<'a> {
 /// The whole network (actor and critic) copied to the host.
 struct Net {
     actor: HostPolicy,
-    critic_in: Dense,
-    critic_hidden: Dense,
-    critic_out: Dense,
+    /// The critic's input, hidden and output maps.
+    critic: [Dense; 3],
 }
 
 impl Net {
     fn of(policy: &Policy) -> Result<Net, RlError> {
         Ok(Net {
             actor: HostPolicy::of(policy)?,
-            critic_in: Dense::of(&policy.critic_in)?,
-            critic_hidden: Dense::of(&policy.critic_hidden)?,
-            critic_out: Dense::of(&policy.critic_out)?,
+            critic: critic_of(policy)?,
         })
     }
 
@@ -84,10 +84,8 @@ impl Net {
             &a.actor_pair,
             &a.actor_hidden,
             &a.actor_out,
-            &self.critic_in,
-            &self.critic_hidden,
-            &self.critic_out,
         ]);
+        v.extend(&self.critic);
         v
     }
 }
@@ -219,52 +217,6 @@ fn add_cols(dst: &mut [f32], stride: usize, off: usize, src: &[f32], width: usiz
     }
 }
 
-/// One relation's attention weights in a state, destination by destination: for
-/// destination i, `heads` runs of its sources' weights, from `lists.start[i] · heads`.
-#[allow(clippy::too_many_arguments)]
-fn attend(
-    lists: &Lists,
-    s_dst: Cols<'_>,
-    s_src: Cols<'_>,
-    values: Cols<'_>,
-    heads: usize,
-    d: usize,
-    alpha: &mut Vec<f32>,
-    mixed: (&mut [f32], usize, usize),
-) {
-    let (mixed, stride, off) = mixed;
-    let dh = d / heads;
-    alpha.clear();
-    alpha.resize(lists.edges.len() * heads, 0.0);
-    for i in 0..lists.rows() {
-        let nb = lists.sources(i);
-        let row = &mut mixed[i * stride + off..i * stride + off + d];
-        row.fill(0.0);
-        for head in 0..heads {
-            let at = lists.start[i] * heads + head * nb.len();
-            let w = &mut alpha[at..at + nb.len()];
-            let sd = s_dst.get(i, head);
-            for (w, &j) in w.iter_mut().zip(nb) {
-                let x = sd + s_src.get(j as usize, head);
-                *w = if x >= 0.0 { x } else { 0.2 * x };
-            }
-            let max = w.iter().copied().fold(f32::NEG_INFINITY, f32::max);
-            let mut sum = 0.0f32;
-            for w in w.iter_mut() {
-                *w = (*w - max).exp();
-                sum += *w;
-            }
-            let out = &mut row[head * dh..(head + 1) * dh];
-            for (w, &j) in w.iter_mut().zip(nb) {
-                *w /= sum;
-                for (o, &x) in out.iter_mut().zip(values.slice(j as usize, head * dh, dh)) {
-                    *o += *w * x;
-                }
-            }
-        }
-    }
-}
-
 /// Gradients of one relation's attention, from those of its mixed values: of the destination
 /// scores (rows × heads), the source scores and the source values (sources × heads, × d).
 #[allow(clippy::too_many_arguments)]
@@ -310,50 +262,6 @@ fn attend_back(
     (d_dst, d_src, d_val)
 }
 
-/// What one round's backward pass needs.
-struct RoundTape {
-    tp: Vec<f32>,
-    ep: Vec<f32>,
-    alpha_p: Vec<f32>,
-    alpha_te: Vec<f32>,
-    alpha_et: Vec<f32>,
-    mixed_t: Vec<f32>,
-    mixed_e: Vec<f32>,
-}
-
-/// Column offsets of a round's fused projections (the order of `Round::new`).
-struct Offsets {
-    t_self: usize,
-    p_val: usize,
-    p_src: usize,
-    p_dst: usize,
-    te_dst: usize,
-    et_val: usize,
-    et_src: usize,
-    e_self: usize,
-    te_val: usize,
-    te_src: usize,
-    et_dst: usize,
-}
-
-impl Offsets {
-    fn new(d: usize, h: usize) -> Offsets {
-        Offsets {
-            t_self: 0,
-            p_val: d,
-            p_src: 2 * d,
-            p_dst: 2 * d + h,
-            te_dst: 2 * d + 2 * h,
-            et_val: 2 * d + 3 * h,
-            et_src: 3 * d + 3 * h,
-            e_self: 0,
-            te_val: d,
-            te_src: 2 * d,
-            et_dst: 2 * d + h,
-        }
-    }
-}
-
 /// Where one state of a group sits in the group's stacked rows.
 struct Seg {
     /// First subtask row and count.
@@ -374,9 +282,7 @@ struct Tape {
     segs: Vec<Seg>,
     n: usize,
     m: usize,
-    prec: Lists,
-    cap: Lists,
-    cap_t: Lists,
+    edges: Edges,
     x_task: Vec<f32>,
     x_exec: Vec<f32>,
     /// Subtask and executor embeddings before each round and after the last.
@@ -406,71 +312,6 @@ struct Tape {
 }
 
 impl Round {
-    /// The round's forward pass (as `Round::forward`), its tape and new embeddings.
-    fn forward_taped(&self, t: &[f32], e: &[f32], tape: &Tape) -> (RoundTape, Vec<f32>, Vec<f32>) {
-        let (d, h) = (self.exec_fuse.d_out, self.heads);
-        let (n, m) = (tape.n, tape.m);
-        let o = Offsets::new(d, h);
-        let (mut tp, mut ep) = (Vec::new(), Vec::new());
-        self.task_proj.apply(t, &mut tp);
-        self.exec_proj.apply(e, &mut ep);
-        let (tw, ew) = (self.task_proj.d_out, self.exec_proj.d_out);
-        let mut mixed_t = vec![0.0f32; n * 2 * d];
-        let mut mixed_e = vec![0.0f32; m * d];
-        let (mut alpha_p, mut alpha_te, mut alpha_et) = (Vec::new(), Vec::new(), Vec::new());
-        {
-            let tc = |off| Cols::at(&tp, tw, off);
-            let ec = |off| Cols::at(&ep, ew, off);
-            attend(
-                &tape.prec,
-                tc(o.p_dst),
-                tc(o.p_src),
-                tc(o.p_val),
-                h,
-                d,
-                &mut alpha_p,
-                (&mut mixed_t, 2 * d, 0),
-            );
-            attend(
-                &tape.cap,
-                tc(o.te_dst),
-                ec(o.te_src),
-                ec(o.te_val),
-                h,
-                d,
-                &mut alpha_te,
-                (&mut mixed_t, 2 * d, d),
-            );
-            attend(
-                &tape.cap_t,
-                ec(o.et_dst),
-                tc(o.et_src),
-                tc(o.et_val),
-                h,
-                d,
-                &mut alpha_et,
-                (&mut mixed_e, d, 0),
-            );
-        }
-        let (mut t2, mut e2) = (Vec::new(), Vec::new());
-        self.task_fuse.apply(&mixed_t, &mut t2);
-        self.exec_fuse.apply(&mixed_e, &mut e2);
-        add_cols_from(&mut t2, &tp, tw, o.t_self, d);
-        add_cols_from(&mut e2, &ep, ew, o.e_self, d);
-        elu(&mut t2);
-        elu(&mut e2);
-        let rt = RoundTape {
-            tp,
-            ep,
-            alpha_p,
-            alpha_te,
-            alpha_et,
-            mixed_t,
-            mixed_e,
-        };
-        (rt, t2, e2)
-    }
-
     /// The round's backward pass: adds its maps' gradients to `g` (at round `r`) and returns
     /// the gradients of its input embeddings, from those of its outputs `dt`, `de`.
     #[allow(clippy::too_many_arguments)]
@@ -513,7 +354,7 @@ impl Round {
         let tc = |off| Cols::at(&rt.tp, tw, off);
         let ec = |off| Cols::at(&rt.ep, ew, off);
         let (a, b, c) = attend_back(
-            &tape.prec,
+            &tape.edges.prec,
             n,
             tc(o.p_dst),
             tc(o.p_src),
@@ -527,7 +368,7 @@ impl Round {
         add_cols(&mut dtp, tw, o.p_src, &b, h);
         add_cols(&mut dtp, tw, o.p_val, &c, d);
         let (a, b, c) = attend_back(
-            &tape.cap,
+            &tape.edges.cap,
             m,
             tc(o.te_dst),
             ec(o.te_src),
@@ -541,7 +382,7 @@ impl Round {
         add_cols(&mut dep, ew, o.te_src, &b, h);
         add_cols(&mut dep, ew, o.te_val, &c, d);
         let (a, b, c) = attend_back(
-            &tape.cap_t,
+            &tape.edges.cap_t,
             n,
             ec(o.et_dst),
             tc(o.et_src),
@@ -572,27 +413,6 @@ impl Round {
         back(&self.exec_proj, &dep, &mut de_in);
         (dt_in, de_in)
     }
-}
-
-/// `y += x[:, off..off + width]` for `x` with `stride` columns and `y` with `width`.
-fn add_cols_from(y: &mut [f32], x: &[f32], stride: usize, off: usize, width: usize) {
-    for (row, src) in y.chunks_exact_mut(width).zip(x.chunks_exact(stride)) {
-        row.iter_mut()
-            .zip(&src[off..off + width])
-            .for_each(|(a, &b)| *a += b);
-    }
-}
-
-/// The precedence relation's edge lists: each subtask's predecessors and successors.
-fn neighbour_lists(f: &ProblemFeatures) -> Lists {
-    let mut start = Vec::with_capacity(f.n + 1);
-    let mut edges = Vec::new();
-    start.push(0);
-    for nb in &f.neighbours {
-        edges.extend_from_slice(nb);
-        start.push(edges.len());
-    }
-    Lists { start, edges }
 }
 
 /// Multiplies the gradients `dy` by ELU's derivative at its outputs `y`.
@@ -635,9 +455,11 @@ impl Net {
             segs: Vec::with_capacity(items.len()),
             n: 0,
             m: 0,
-            prec: empty(),
-            cap: empty(),
-            cap_t: empty(),
+            edges: Edges {
+                prec: empty(),
+                cap: empty(),
+                cap_t: empty(),
+            },
             x_task: Vec::new(),
             x_exec: Vec::new(),
             t: Vec::new(),
@@ -663,18 +485,10 @@ impl Net {
             let (f, o) = (item.features, item.obs);
             let (n, m) = (f.n, f.m);
             let (n_off, m_off, p_off) = (tape.n, tape.m, tape.pair_task.len());
-            let edges = pruned(f, o);
-            append_lists(&mut tape.prec, &neighbour_lists(f), n_off);
-            append_lists(
-                &mut tape.cap,
-                &Lists::build(n, |i, k| edges[i * m + k], m),
-                m_off,
-            );
-            append_lists(
-                &mut tape.cap_t,
-                &Lists::build(m, |k, i| edges[i * m + k], n),
-                n_off,
-            );
+            let own = Edges::of(f, o);
+            append_lists(&mut tape.edges.prec, &own.prec, n_off);
+            append_lists(&mut tape.edges.cap, &own.cap, m_off);
+            append_lists(&mut tape.edges.cap_t, &own.cap_t, n_off);
             tape.x_task.extend_from_slice(&o.task);
             tape.x_exec.extend_from_slice(&o.exec);
             if f.inputs.pool == Pool::Open {
@@ -705,7 +519,8 @@ impl Net {
         a.task_in.apply(&tape.x_task, &mut t);
         a.exec_in.apply(&tape.x_exec, &mut e);
         for r in &a.rounds {
-            let (rt, t2, e2) = r.forward_taped(&t, &e, &tape);
+            let (mut rt, mut t2, mut e2) = (RoundTape::default(), Vec::new(), Vec::new());
+            r.forward(&t, &e, &tape.edges, &mut rt, &mut t2, &mut e2);
             tape.t.push(std::mem::replace(&mut t, t2));
             tape.e.push(std::mem::replace(&mut e, e2));
             tape.rounds.push(rt);
@@ -777,12 +592,7 @@ impl Net {
                 .for_each(|(lp, &x)| *lp = x - lse);
         }
         (tape.h1, tape.h2) = (h1, h2);
-        // The critic.
-        self.critic_in.apply(&tape.global, &mut tape.c1);
-        tanh(&mut tape.c1);
-        self.critic_hidden.apply(&tape.c1, &mut tape.c2);
-        tanh(&mut tape.c2);
-        self.critic_out.apply(&tape.c2, &mut tape.values);
+        (tape.c1, tape.c2, tape.values) = critic(&self.critic, &tape.global);
         tape.t.push(t);
         tape.e.push(e);
         tape
@@ -871,27 +681,22 @@ impl Net {
         let mut dglobal = vec![0.0f32; tape.global.len()];
         back(&a.actor_global, &dbase, &mut dglobal);
         // The critic.
-        let mut dc2 = linear_back(
-            &self.critic_out,
-            &tape.c2,
-            dv,
-            &mut g.0[at.head(CRITIC_OUT)],
-        );
+        let mut dc2 = linear_back(&self.critic[2], &tape.c2, dv, &mut g.0[at.head(CRITIC_OUT)]);
         tanh_back(&mut dc2, &tape.c2);
         let mut dc1 = linear_back(
-            &self.critic_hidden,
+            &self.critic[1],
             &tape.c1,
             &dc2,
             &mut g.0[at.head(CRITIC_HIDDEN)],
         );
         tanh_back(&mut dc1, &tape.c1);
         grad_w(
-            &self.critic_in,
+            &self.critic[0],
             &tape.global,
             &dc1,
             &mut g.0[at.head(CRITIC_IN)],
         );
-        back(&self.critic_in, &dc1, &mut dglobal);
+        back(&self.critic[0], &dc1, &mut dglobal);
         // Pooling.
         for (s, seg) in tape.segs.iter().enumerate() {
             let dg = &dglobal[s * 2 * d..(s + 1) * 2 * d];
