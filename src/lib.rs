@@ -48,6 +48,7 @@ pub mod cli;
 pub mod config;
 pub mod domain;
 pub mod durations;
+pub mod elide;
 pub mod ingest;
 pub mod pipeline;
 pub mod progress;

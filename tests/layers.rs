@@ -8,7 +8,7 @@ use std::path::Path;
 
 /// The top-level modules by layer, lowest first. An import must go to a strictly lower layer.
 const LAYERS: &[&[&str]] = &[
-    &["domain", "artifacts", "progress"],
+    &["domain", "artifacts", "progress", "elide"],
     &["svtnn", "ingest", "video", "synth"],
     &["sched", "report", "durations"],
     &["rl"],

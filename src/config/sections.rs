@@ -20,12 +20,8 @@ pub struct ScheduleConfig {
     /// With samples: judge the plans by their mean makespan executed under this many SVTNN
     /// realizations, not by their planned one (default 0: planned). Left out of the
     /// serialized config when 0.
-    #[serde(skip_serializing_if = "is_zero")]
+    #[serde(skip_serializing_if = "crate::elide::default")]
     pub judge: usize,
-}
-
-fn is_zero(x: &usize) -> bool {
-    *x == 0
 }
 
 impl Default for ScheduleConfig {

@@ -22,6 +22,11 @@ impl Range {
     pub fn is_one(&self) -> bool {
         *self == Range(1, 1)
     }
+
+    /// `skip_serializing_if` of a range whose default is 1–1 ([`crate::elide`]).
+    fn elided(&self) -> bool {
+        crate::elide::skip(self.is_one())
+    }
 }
 
 /// Which kind of problem training draws.
@@ -61,7 +66,7 @@ pub struct InstanceRanges {
     /// Batches transport, marking and bar placing are each split into (`[task]`'s
     /// `*_batches`; default 1–1, Table 1's single tasks). Left out of the serialized config
     /// at 1–1.
-    #[serde(skip_serializing_if = "Range::is_one")]
+    #[serde(skip_serializing_if = "Range::elided")]
     pub batches: Range,
 }
 
@@ -109,13 +114,13 @@ pub struct PpoConfig {
     /// cores of a small machine. The gradient is the same function, but its sums are grouped
     /// by shard, so a run's weights depend on this value (it is part of the config, not taken
     /// from the machine). Left out of serialized configs at 1, so older ids stay.
-    #[serde(skip_serializing_if = "is_one")]
+    #[serde(skip_serializing_if = "crate::elide::one")]
     pub shards: usize,
     /// What computes each minibatch's gradient: burn's autodiff (default) or the host's
     /// hand-written backward pass (`rl::host_grad`, CPU only; `shards` is then unused, the
     /// host runs the states on rayon's pool itself). The same loss; the rounding differs, so a
     /// run's weights depend on it. Left out of serialized configs at burn, so older ids stay.
-    #[serde(skip_serializing_if = "Engine::is_burn")]
+    #[serde(skip_serializing_if = "crate::elide::default")]
     pub engine: Engine,
 }
 
@@ -128,13 +133,6 @@ pub enum Engine {
     Burn,
     /// The hand-written backward pass on the host's CPU.
     Host,
-}
-
-impl Engine {
-    /// Whether this is the default (so configs that keep it serialize as before).
-    pub fn is_burn(&self) -> bool {
-        *self == Engine::Burn
-    }
 }
 
 impl Default for PpoConfig {
@@ -192,21 +190,6 @@ pub enum Keep {
     Best,
 }
 
-impl Keep {
-    /// Whether this is the default (so configs that keep it serialize as before).
-    pub fn is_last(&self) -> bool {
-        *self == Keep::Last
-    }
-}
-
-fn is_one(x: &usize) -> bool {
-    *x == 1
-}
-
-fn is_zero(x: &usize) -> bool {
-    *x == 0
-}
-
 /// `[train]` of a pipeline.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
@@ -218,11 +201,11 @@ pub struct TrainConfig {
     /// Distinct problems drawn per iteration, each rolled out `envs` times, so one PPO update
     /// sees several instances (default 1; DAN's regime is 20 problems of 1 environment each).
     /// Left out of the serialized config when 1, so existing artifact ids stay as they were.
-    #[serde(skip_serializing_if = "is_one")]
+    #[serde(skip_serializing_if = "crate::elide::one")]
     pub problems: usize,
     /// Draw new problems every this many iterations, keeping them in between (default 1;
     /// DAN resamples every 20). Left out of the serialized config when 1.
-    #[serde(skip_serializing_if = "is_one")]
+    #[serde(skip_serializing_if = "crate::elide::one")]
     pub resample_every: usize,
     /// Weight λ of the uncertainty term in the reward (default 0.5).
     pub lambda: f64,
@@ -231,12 +214,12 @@ pub struct TrainConfig {
     pub mode: Mode,
     /// The makespan term of the reward: makespan (−ΔCmax, the paper's, default) or
     /// lower_bound (−ΔLB, dense). Left out of the serialized config when makespan.
-    #[serde(skip_serializing_if = "Reward::is_makespan")]
+    #[serde(skip_serializing_if = "crate::elide::default")]
     pub reward: Reward,
     /// What the uncertainty term U measures: spread (a4 − a1 of the fuzzy makespan, the
     /// paper's, default; it rewards finishing crisp work late) or pessimistic (its a4, never
     /// lowered by a delay). Left out of the serialized config when spread.
-    #[serde(skip_serializing_if = "Risk::is_spread")]
+    #[serde(skip_serializing_if = "crate::elide::default")]
     pub risk: Risk,
     /// Realizations each rollout's plan is executed under to score it (0, the default: every
     /// environment steps the simulator on one realization of its own, so later decisions see
@@ -244,11 +227,11 @@ pub struct TrainConfig {
     /// on the point durations, as the policy will, and the last reward adds
     /// −(E[C] − Cmax)/scale, E[C] the mean makespan of executing the plan under K draws shared
     /// by the problem's environments. Left out of the serialized config when 0.
-    #[serde(skip_serializing_if = "is_zero")]
+    #[serde(skip_serializing_if = "crate::elide::default")]
     pub realizations: usize,
     /// Weights shipped: last (default) or best (on validation). Left out of the serialized
     /// config when last.
-    #[serde(skip_serializing_if = "Keep::is_last")]
+    #[serde(skip_serializing_if = "crate::elide::default")]
     pub keep: Keep,
     /// Seed of weights, instances, realizations and action sampling (default 0).
     pub seed: u64,
@@ -266,31 +249,31 @@ pub struct TrainConfig {
     pub net: NetConfig,
     /// Duration features: fuzzy (default, the SVTNN) or point (the ablation). Left out of the
     /// serialized config when fuzzy, so existing artifact ids stay as they were.
-    #[serde(skip_serializing_if = "FeatureView::is_fuzzy")]
+    #[serde(skip_serializing_if = "crate::elide::default")]
     pub features: FeatureView,
     /// Unit of feature times: lower_bound (the makespan lower bound, default) or
     /// mean_duration (ten mean shortest durations, the same for every size). Left out of the
     /// serialized config when lower_bound.
-    #[serde(skip_serializing_if = "TimeUnit::is_lower_bound")]
+    #[serde(skip_serializing_if = "crate::elide::default")]
     pub time_unit: TimeUnit,
     /// The subtasks the state embedding pools: all (default) or open (neither scheduled nor
     /// finished). Left out of the serialized config when all.
-    #[serde(skip_serializing_if = "Pool::is_all")]
+    #[serde(skip_serializing_if = "crate::elide::default")]
     pub pool: Pool,
     /// A scheduled subtask keeps only its capability edge to its own executor, so attention
     /// no longer mixes in executors it will not use (default false; left out when false).
-    #[serde(skip_serializing_if = "std::ops::Not::not")]
+    #[serde(skip_serializing_if = "crate::elide::default")]
     pub prune: bool,
     /// Each subtask's features end with the lower bound of its completion in the partial
     /// schedule (its end once scheduled, else after its predecessors' bounds with its shortest
     /// duration), relative to the decision's reference time (default false; left out when
     /// false).
-    #[serde(skip_serializing_if = "std::ops::Not::not")]
+    #[serde(skip_serializing_if = "crate::elide::default")]
     pub bounds: bool,
     /// Start from the weights of the newest stored policy of the same settings trained on
     /// another `svtnn` version (a refit), recorded as the new policy's parent; from scratch
     /// when there is none (default false). Left out of the serialized config when false.
-    #[serde(skip_serializing_if = "std::ops::Not::not")]
+    #[serde(skip_serializing_if = "crate::elide::default")]
     pub warm_start: bool,
 }
 

@@ -44,13 +44,6 @@ pub enum Reward {
     LowerBound,
 }
 
-impl Reward {
-    /// Whether this is the default (so configs that keep it serialize as before).
-    pub fn is_makespan(&self) -> bool {
-        *self == Reward::Makespan
-    }
-}
-
 /// What the uncertainty term U of the reward measures on the partial fuzzy makespan.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 #[serde(rename_all = "snake_case")]
@@ -64,11 +57,6 @@ pub enum Risk {
 }
 
 impl Risk {
-    /// Whether this is the default (so configs that keep it serialize as before).
-    pub fn is_spread(&self) -> bool {
-        *self == Risk::Spread
-    }
-
     /// U of a fuzzy makespan.
     pub fn of(self, makespan: &Svtnn) -> f64 {
         match self {

@@ -61,13 +61,6 @@ pub enum TimeUnit {
     MeanDuration,
 }
 
-impl TimeUnit {
-    /// Whether this is the default (so configs that keep it serialize as before).
-    pub fn is_lower_bound(&self) -> bool {
-        *self == TimeUnit::LowerBound
-    }
-}
-
 /// Which subtasks the pooled state embedding averages.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 #[serde(rename_all = "snake_case")]
@@ -78,13 +71,6 @@ pub enum Pool {
     /// Only the open ones, neither scheduled nor finished: what is still to decide, so the
     /// state embedding of a nearly complete plan is not dominated by work already placed.
     Open,
-}
-
-impl Pool {
-    /// Whether this is the default (so configs that keep it serialize as before).
-    pub fn is_all(&self) -> bool {
-        *self == Pool::All
-    }
 }
 
 /// What the policy reads of a problem: the duration view, the time unit and the pooling.

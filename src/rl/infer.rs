@@ -287,19 +287,19 @@ pub struct PolicyMeta {
     /// Decision mode it was trained in (and plans in).
     pub mode: Mode,
     /// Duration features it reads (fuzzy unless trained as the point-feature ablation).
-    #[serde(default, skip_serializing_if = "FeatureView::is_fuzzy")]
+    #[serde(default, skip_serializing_if = "crate::elide::default")]
     pub features: FeatureView,
     /// The unit of its feature times (the makespan lower bound unless trained otherwise).
-    #[serde(default, skip_serializing_if = "TimeUnit::is_lower_bound")]
+    #[serde(default, skip_serializing_if = "crate::elide::default")]
     pub time_unit: TimeUnit,
     /// The subtasks its state embedding pools (all unless trained otherwise).
-    #[serde(default, skip_serializing_if = "Pool::is_all")]
+    #[serde(default, skip_serializing_if = "crate::elide::default")]
     pub pool: Pool,
     /// Whether a scheduled subtask keeps only its own executor's capability edge.
-    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    #[serde(default, skip_serializing_if = "crate::elide::default")]
     pub prune: bool,
     /// Whether its subtask features end with completion bounds.
-    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    #[serde(default, skip_serializing_if = "crate::elide::default")]
     pub bounds: bool,
     /// The `svtnn` version trained on (none for job shops).
     pub svtnn: Option<String>,

@@ -110,10 +110,6 @@ fn d_marks() -> u32 {
 fn d_one() -> u32 {
     1
 }
-fn is_one(x: &u32) -> bool {
-    *x == 1
-}
-
 /// Mesh configuration. Every field has a default; the defaults give the paper's 5×5 case.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -141,16 +137,16 @@ pub struct MeshConfig {
     pub middle_segments: u32,
     /// Batches rebar transport is split into, of nearly equal bar counts (default 1: one task,
     /// as Table 1), so several executors can share it.
-    #[serde(default = "d_one", skip_serializing_if = "is_one")]
+    #[serde(default = "d_one", skip_serializing_if = "crate::elide::one")]
     pub transport_batches: u32,
     /// Batches marking is split into (default 1).
-    #[serde(default = "d_one", skip_serializing_if = "is_one")]
+    #[serde(default = "d_one", skip_serializing_if = "crate::elide::one")]
     pub marking_batches: u32,
     /// Batches main-bar placing is split into (default 1).
-    #[serde(default = "d_one", skip_serializing_if = "is_one")]
+    #[serde(default = "d_one", skip_serializing_if = "crate::elide::one")]
     pub main_bar_batches: u32,
     /// Batches distribution-bar placing is split into (default 1).
-    #[serde(default = "d_one", skip_serializing_if = "is_one")]
+    #[serde(default = "d_one", skip_serializing_if = "crate::elide::one")]
     pub distribution_bar_batches: u32,
     /// Type-level precedence rules (default `default_precedence()`).
     #[serde(default = "default_precedence")]
