@@ -376,6 +376,7 @@ seed = 2026
 [train]
 iterations = 1000
 envs = 8
+problems = 4
 lambda = 0.5
 seed = 2026
 keep = \"best\"
@@ -384,6 +385,10 @@ warm_start = true
 # Training meshes of both task models: Table 1's and one split into batches.
 [train.instances]
 batches = [1, 3]
+
+# The PPO gradient by the host's hand-written backward pass (CPU only; about 4 times faster).
+[train.ppo]
+engine = \"host\"
 ",
     );
     out
