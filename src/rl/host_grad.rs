@@ -33,6 +33,7 @@ use super::host::{
     critic, critic_of, mul_add, tanh, Cols, Dense, Edges, HostPolicy, Lists, Matrix, Offsets,
     Round, RoundTape, Strided,
 };
+use super::loss::LossStats;
 use super::model::Policy;
 use super::RlError;
 
@@ -782,28 +783,13 @@ fn terms(
     })
 }
 
-/// The minibatch's loss terms, means over its states.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Stats {
-    /// Clipped surrogate loss.
-    pub policy_loss: f64,
-    /// Value loss (mean squared error).
-    pub value_loss: f64,
-    /// Entropy of the action distribution.
-    pub entropy: f64,
-    /// Approximate KL divergence old → new.
-    pub approx_kl: f64,
-    /// Share of ratios outside [1 − ε, 1 + ε].
-    pub clip_fraction: f64,
-}
-
 /// The PPO loss's gradient over `items` (one minibatch) as burn's gradients of `policy`'s
 /// parameters, and its statistics (as `ppo::gradient` gives them).
 pub fn gradient(
     policy: &Policy,
     items: &[Item<'_>],
     cfg: &PpoConfig,
-) -> Result<(GradientsParams, Stats), RlError> {
+) -> Result<(GradientsParams, LossStats), RlError> {
     if items.is_empty() {
         return Err(RlError::Invalid(
             "an empty minibatch has no gradient".into(),
@@ -856,7 +842,7 @@ pub fn gradient(
     }
     let total = total.expect("a non-empty minibatch has a group");
     let n = b as f64;
-    let stats = Stats {
+    let stats = LossStats {
         policy_loss: -sums[0] / n,
         value_loss: sums[1] / n,
         entropy: sums[2] / n,

@@ -26,6 +26,7 @@ pub mod host;
 pub mod host_grad;
 pub mod infer;
 pub mod instances;
+pub mod loss;
 pub mod model;
 pub mod ppo;
 pub mod replan;

@@ -14,6 +14,7 @@ use super::batch::{graph, graph_mixed, Structure};
 use super::config::{Engine, PpoConfig};
 use super::features::{Obs, ProblemFeatures};
 use super::host_grad;
+use super::loss::LossStats;
 use super::model::Policy;
 use super::read;
 use super::rollout::Transition;
@@ -32,21 +33,6 @@ pub fn gae(t: &[Transition], gamma: f32, lambda: f32) -> (Vec<f32>, Vec<f32>) {
     }
     let ret = adv.iter().zip(t).map(|(a, s)| a + s.value).collect();
     (adv, ret)
-}
-
-/// Means over one iteration's minibatch updates.
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
-pub struct UpdateStats {
-    /// Clipped surrogate loss.
-    pub policy_loss: f64,
-    /// Value loss (mean squared error).
-    pub value_loss: f64,
-    /// Entropy of the masked action distribution.
-    pub entropy: f64,
-    /// Approximate KL divergence old → new, mean(log π_old − log π_new).
-    pub approx_kl: f64,
-    /// Share of transitions whose ratio left [1 − ε, 1 + ε].
-    pub clip_fraction: f64,
 }
 
 /// Everything one update needs from the rollouts of an iteration.
@@ -72,9 +58,9 @@ pub fn update(
     cfg: &PpoConfig,
     rng: &mut impl Rng,
     device: &Device,
-) -> Result<(Policy, UpdateStats), RlError> {
+) -> Result<(Policy, LossStats), RlError> {
     let mut order: Vec<usize> = (0..batch.transitions.len()).collect();
-    let mut sum = UpdateStats::default();
+    let mut sum = LossStats::default();
     let mut steps = 0usize;
     for _ in 0..cfg.epochs {
         order.shuffle(rng);
@@ -88,7 +74,7 @@ pub fn update(
     let n = steps.max(1) as f64;
     Ok((
         policy,
-        UpdateStats {
+        LossStats {
             policy_loss: sum.policy_loss / n,
             value_loss: sum.value_loss / n,
             entropy: sum.entropy / n,
@@ -107,7 +93,7 @@ fn step(
     chunk: &[usize],
     cfg: &PpoConfig,
     device: &Device,
-) -> Result<(Policy, UpdateStats), RlError> {
+) -> Result<(Policy, LossStats), RlError> {
     let b = chunk.len();
     // Advantages are normalized over the whole minibatch, whatever its sharding.
     let mut adv: Vec<f32> = chunk.iter().map(|&j| batch.advantages[j]).collect();
@@ -143,7 +129,7 @@ fn step(
             })
             .collect();
         let mut acc = GradientsAccumulator::new();
-        let mut sum = UpdateStats::default();
+        let mut sum = LossStats::default();
         for r in results {
             let (g, s) = r?;
             acc.accumulate(&policy, g);
@@ -163,7 +149,7 @@ fn host_gradient(
     chunk: &[usize],
     adv: &[f32],
     cfg: &PpoConfig,
-) -> Result<(GradientsParams, UpdateStats), RlError> {
+) -> Result<(GradientsParams, LossStats), RlError> {
     let items: Vec<host_grad::Item<'_>> = chunk
         .iter()
         .zip(adv)
@@ -179,17 +165,7 @@ fn host_gradient(
             }
         })
         .collect();
-    let (grads, s) = host_grad::gradient(policy, &items, cfg)?;
-    Ok((
-        grads,
-        UpdateStats {
-            policy_loss: s.policy_loss,
-            value_loss: s.value_loss,
-            entropy: s.entropy,
-            approx_kl: s.approx_kl,
-            clip_fraction: s.clip_fraction,
-        },
-    ))
+    host_grad::gradient(policy, &items, cfg)
 }
 
 /// Maps every parameter to a new autodiff leaf of the same value and id.
@@ -198,16 +174,6 @@ struct FreshLeaves;
 impl burn::module::ModuleMapper for FreshLeaves {
     fn map_float<const D: usize>(&mut self, param: Param<Tensor<D>>) -> Param<Tensor<D>> {
         param.map(|t| t.detach())
-    }
-}
-
-impl UpdateStats {
-    fn add(&mut self, s: &UpdateStats) {
-        self.policy_loss += s.policy_loss;
-        self.value_loss += s.value_loss;
-        self.entropy += s.entropy;
-        self.approx_kl += s.approx_kl;
-        self.clip_fraction += s.clip_fraction;
     }
 }
 
@@ -222,7 +188,7 @@ fn gradient(
     share: Option<f32>,
     cfg: &PpoConfig,
     device: &Device,
-) -> Result<(GradientsParams, UpdateStats), RlError> {
+) -> Result<(GradientsParams, LossStats), RlError> {
     let b = part.len();
     let first = batch.of_problem[part[0]];
     let g = if part.iter().all(|&j| batch.of_problem[j] == first) {
@@ -293,7 +259,7 @@ fn gradient(
     };
     Ok((
         grads,
-        UpdateStats {
+        LossStats {
             policy_loss: scalar(policy_loss.detach())?,
             value_loss: scalar(value_loss.detach())?,
             entropy: scalar(entropy.detach())?,
@@ -352,7 +318,7 @@ mod tests {
         let (whole, stats) = gradient(policy, &batch, &chunk, &adv, None, &cfg, &train).unwrap();
         let whole = flat(policy, &whole);
         let mut sum = vec![0.0f32; whole.len()];
-        let mut parts = UpdateStats::default();
+        let mut parts = LossStats::default();
         for (part, a) in chunk.chunks(12).zip(adv.chunks(12)) {
             let copy = policy.clone().map(&mut FreshLeaves);
             let share = part.len() as f32 / chunk.len() as f32;
