@@ -23,6 +23,7 @@ use burn::prelude::*;
 use rayon::prelude::*;
 
 use super::batch::{pool_weights, pruned};
+use super::exp::exp;
 use super::features::{Obs, Pool, ProblemFeatures, FD, FE, FP};
 use super::model::{Policy, MASKED};
 use super::{read, RlError};
@@ -260,10 +261,12 @@ impl<'a> Cols<'a> {
         Cols { data, stride, off }
     }
 
+    #[inline]
     pub(super) fn get(&self, row: usize, col: usize) -> f32 {
         self.data[row * self.stride + self.off + col]
     }
 
+    #[inline]
     pub(super) fn slice(&self, row: usize, col: usize, len: usize) -> &'a [f32] {
         let at = row * self.stride + self.off + col;
         &self.data[at..at + len]
@@ -312,12 +315,11 @@ pub(super) fn attend(
 ) {
     let (mixed, stride, off) = mixed;
     let dh = d / heads;
-    // Every weight is written before it is read.
+    // Every weight is written before it is read: first each destination's scores less their
+    // largest per head, then all their exponentials in one pass (`exp::exp`, libm's bits).
     alpha.resize(lists.edges.len() * heads, 0.0);
     for i in 0..lists.rows() {
         let nb = lists.sources(i);
-        let row = &mut mixed[i * stride + off..i * stride + off + d];
-        row.fill(0.0);
         for head in 0..heads {
             let at = lists.start[i] * heads + head * nb.len();
             let w = &mut alpha[at..at + nb.len()];
@@ -327,11 +329,18 @@ pub(super) fn attend(
                 *w = if x >= 0.0 { x } else { 0.2 * x };
             }
             let max = w.iter().copied().fold(f32::NEG_INFINITY, f32::max);
-            let mut sum = 0.0f32;
-            for w in w.iter_mut() {
-                *w = (*w - max).exp();
-                sum += *w;
-            }
+            w.iter_mut().for_each(|w| *w -= max);
+        }
+    }
+    exp(alpha);
+    for i in 0..lists.rows() {
+        let nb = lists.sources(i);
+        let row = &mut mixed[i * stride + off..i * stride + off + d];
+        row.fill(0.0);
+        for head in 0..heads {
+            let at = lists.start[i] * heads + head * nb.len();
+            let w = &mut alpha[at..at + nb.len()];
+            let sum = w.iter().fold(0.0f32, |sum, &w| sum + w);
             let out = &mut row[head * dh..(head + 1) * dh];
             for (w, &j) in w.iter_mut().zip(nb) {
                 *w /= sum;
@@ -566,9 +575,15 @@ pub struct HostPolicy {
 /// ELU (α = 1). exp(x) − 1 rather than libm's expm1, which costs more: below zero the two
 /// differ by at most 1e-7 absolute (tested), the rounding of exp near 1.
 pub(super) fn elu(x: &mut [f32]) {
-    for v in x.iter_mut() {
-        if *v <= 0.0 {
-            *v = v.exp() - 1.0;
+    let mut e = [0.0f32; ACTIVATION_RUN];
+    for run in x.chunks_mut(ACTIVATION_RUN) {
+        let e = &mut e[..run.len()];
+        e.copy_from_slice(run);
+        exp(e);
+        for (v, &e) in run.iter_mut().zip(&*e) {
+            if *v <= 0.0 {
+                *v = e - 1.0;
+            }
         }
     }
 }
@@ -576,10 +591,19 @@ pub(super) fn elu(x: &mut [f32]) {
 /// tanh as 1 − 2 / (e^{2x} + 1), on libm's exp, which is cheaper than tanhf; within 2e-7
 /// absolute of tanhf (tested), and exactly ±1 where e^{2x} overflows or vanishes.
 pub(super) fn tanh(x: &mut [f32]) {
-    for v in x.iter_mut() {
-        *v = 1.0 - 2.0 / ((2.0 * *v).exp() + 1.0);
+    let mut e = [0.0f32; ACTIVATION_RUN];
+    for run in x.chunks_mut(ACTIVATION_RUN) {
+        let e = &mut e[..run.len()];
+        e.iter_mut().zip(&*run).for_each(|(e, &v)| *e = 2.0 * v);
+        exp(e);
+        for (v, &e) in run.iter_mut().zip(&*e) {
+            *v = 1.0 - 2.0 / (e + 1.0);
+        }
     }
 }
+
+/// Values an activation takes the exponentials of at a time (on the stack).
+const ACTIVATION_RUN: usize = 256;
 
 impl HostPolicy {
     /// The actor of `policy`, its weights copied to the host.

@@ -21,6 +21,7 @@
 pub mod batch;
 pub mod config;
 pub mod env;
+pub mod exp;
 pub mod features;
 pub mod host;
 pub mod host_grad;
