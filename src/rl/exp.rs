@@ -11,8 +11,8 @@
 //! planning does not change: the same weights, the same plans.
 //!
 //! Invariant: on a CPU with FMA and AVX2, [`exp`] equals `f32::exp` bit for bit on every
-//! finite input (tested on a sample of 4 M bit patterns in the default tier, exhaustively on
-//! all 2.24 G finite inputs of the normal range in the heavy tier).
+//! finite input (tested on a sample of 4 M bit patterns in the default tier, and on all 4.28 G
+//! finite floats in the heavy tier).
 
 /// Replaces each `x` by e^x, as `f32::exp` would.
 pub fn exp(xs: &mut [f32]) {
@@ -161,7 +161,7 @@ mod tests {
     }
 
     #[test]
-    #[ignore = "takes 40 s: every finite float"]
+    #[ignore = "takes 50 s: every finite float"]
     fn exp_equals_libm_bit_for_bit_on_every_input() {
         agrees_every(1);
     }
