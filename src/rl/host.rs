@@ -335,18 +335,21 @@ pub(super) fn attend(
     exp(alpha);
     for i in 0..lists.rows() {
         let nb = lists.sources(i);
+        let k = nb.len();
+        let a = &mut alpha[lists.start[i] * heads..(lists.start[i] + k) * heads];
+        for w in a.chunks_exact_mut(k.max(1)) {
+            let sum = w.iter().fold(0.0f32, |sum, &w| sum + w);
+            w.iter_mut().for_each(|w| *w /= sum);
+        }
+        // Source by source, all heads at once: each output still sums its terms in the
+        // sources' order.
         let row = &mut mixed[i * stride + off..i * stride + off + d];
         row.fill(0.0);
-        for head in 0..heads {
-            let at = lists.start[i] * heads + head * nb.len();
-            let w = &mut alpha[at..at + nb.len()];
-            let sum = w.iter().fold(0.0f32, |sum, &w| sum + w);
-            let out = &mut row[head * dh..(head + 1) * dh];
-            for (w, &j) in w.iter_mut().zip(nb) {
-                *w /= sum;
-                for (o, &x) in out.iter_mut().zip(values.slice(j as usize, head * dh, dh)) {
-                    *o += *w * x;
-                }
+        for (e, &j) in nb.iter().enumerate() {
+            let v = values.slice(j as usize, 0, d);
+            for (head, (out, v)) in row.chunks_exact_mut(dh).zip(v.chunks_exact(dh)).enumerate() {
+                let w = a[head * k + e];
+                out.iter_mut().zip(v).for_each(|(o, &x)| *o += w * x);
             }
         }
     }
