@@ -239,20 +239,33 @@ fn attend_back(
     let mut da = Vec::new();
     for i in 0..lists.rows() {
         let nb = lists.sources(i);
-        for head in 0..heads {
-            let at = lists.start[i] * heads + head * nb.len();
-            let w = &alpha[at..at + nb.len()];
-            let dout = dmixed.slice(i, head * dh, dh);
-            da.clear();
-            for (&a, &j) in w.iter().zip(nb) {
-                let v = values.slice(j as usize, head * dh, dh);
-                da.push(dout.iter().zip(v).map(|(x, y)| x * y).sum::<f32>());
-                let dv = &mut d_val[j as usize * d + head * dh..j as usize * d + (head + 1) * dh];
-                dv.iter_mut().zip(dout).for_each(|(x, &g)| *x += a * g);
+        let k = nb.len();
+        let a = &alpha[lists.start[i] * heads..(lists.start[i] + k) * heads];
+        let dout = dmixed.slice(i, 0, d);
+        // Source by source, all heads at once (each sum in the order it had head by head):
+        // the weights' gradients `da` (head-major, as `a`) and the values'.
+        da.clear();
+        da.resize(k * heads, 0.0);
+        for (e, &j) in nb.iter().enumerate() {
+            let j = j as usize;
+            let v = values.slice(j, 0, d);
+            let dv = &mut d_val[j * d..(j + 1) * d];
+            let heads_of = dout
+                .chunks_exact(dh)
+                .zip(v.chunks_exact(dh))
+                .zip(dv.chunks_exact_mut(dh));
+            for (head, ((g, v), dv)) in heads_of.enumerate() {
+                da[head * k + e] = g.iter().zip(v).map(|(x, y)| x * y).sum::<f32>();
+                let w = a[head * k + e];
+                dv.iter_mut().zip(g).for_each(|(x, &g)| *x += w * g);
             }
-            let dot: f32 = w.iter().zip(&da).map(|(a, g)| a * g).sum();
+        }
+        for head in 0..heads {
+            let w = &a[head * k..(head + 1) * k];
+            let da = &da[head * k..(head + 1) * k];
+            let dot: f32 = w.iter().zip(da).map(|(a, g)| a * g).sum();
             let sd = s_dst.get(i, head);
-            for ((&a, &g), &j) in w.iter().zip(&da).zip(nb) {
+            for ((&a, &g), &j) in w.iter().zip(da).zip(nb) {
                 let x = sd + s_src.get(j as usize, head);
                 let ds = a * (g - dot) * if x >= 0.0 { 1.0 } else { 0.2 };
                 d_dst[i * heads + head] += ds;
