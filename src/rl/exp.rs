@@ -5,8 +5,8 @@
 //! greedy decision, spent in one call of libm's `expf` per number. `f32::exp` is glibc's
 //! `expf`, and on a CPU with FMA and AVX2 glibc runs its `__expf_fma` variant: a table of 32
 //! powers 2^(i/32) and a cubic, in double precision with fused multiply-adds. Here is that
-//! algorithm written out in Rust, compiled for those features (the compiler then takes eight
-//! numbers at a time), and picked at run time under the same condition as glibc picks its
+//! algorithm written out in Rust, compiled for those features (the compiler then computes
+//! four numbers at a time in double precision), and picked at run time under the same condition as glibc picks its
 //! variant; elsewhere each number goes to libm as before. So the arithmetic of training and
 //! planning does not change: the same weights, the same plans.
 //!
@@ -37,8 +37,9 @@ unsafe fn exp_fma(xs: &mut [f32]) {
 /// glibc's `expf` as its FMA build computes it (sysdeps/ieee754/flt-32/e_expf.c, from Arm's
 /// optimized-routines): x·32/ln 2 = k + r with integer k and |r| ≤ 1/2, e^x = 2^(k/32) ·
 /// 2^(r/32), the first factor from the table with k's high bits added to its exponent, the
-/// second a cubic in r. The compiler fused both uses of x·32/ln 2 into multiply-adds, and so
-/// is it written here (measured: only then equal on every input).
+/// second a cubic in r. glibc's compiler fused both uses of x·32/ln 2 into multiply-adds, and
+/// so does this (checked on every input of the normal range: without those two fusions, 2 of
+/// its 2.24 G inputs differ).
 #[inline(always)]
 fn expf(x: f32) -> f32 {
     let xd = f64::from(x);
