@@ -578,35 +578,26 @@ pub struct HostPolicy {
 /// ELU (α = 1). exp(x) − 1 rather than libm's expm1, which costs more: below zero the two
 /// differ by at most 1e-7 absolute (tested), the rounding of exp near 1.
 pub(super) fn elu(x: &mut [f32]) {
-    let mut e = [0.0f32; ACTIVATION_RUN];
-    for run in x.chunks_mut(ACTIVATION_RUN) {
-        let e = &mut e[..run.len()];
-        e.copy_from_slice(run);
-        exp(e);
-        for (v, &e) in run.iter_mut().zip(&*e) {
-            if *v <= 0.0 {
-                *v = e - 1.0;
-            }
-        }
-    }
+    with_exp(x, 1.0, |v, e| if v <= 0.0 { e - 1.0 } else { v });
 }
 
 /// tanh as 1 − 2 / (e^{2x} + 1), on libm's exp, which is cheaper than tanhf; within 2e-7
 /// absolute of tanhf (tested), and exactly ±1 where e^{2x} overflows or vanishes.
 pub(super) fn tanh(x: &mut [f32]) {
-    let mut e = [0.0f32; ACTIVATION_RUN];
-    for run in x.chunks_mut(ACTIVATION_RUN) {
-        let e = &mut e[..run.len()];
-        e.iter_mut().zip(&*run).for_each(|(e, &v)| *e = 2.0 * v);
-        exp(e);
-        for (v, &e) in run.iter_mut().zip(&*e) {
-            *v = 1.0 - 2.0 / (e + 1.0);
-        }
-    }
+    with_exp(x, 2.0, |_, e| 1.0 - 2.0 / (e + 1.0));
 }
 
-/// Values an activation takes the exponentials of at a time (on the stack).
-const ACTIVATION_RUN: usize = 256;
+/// Replaces each `v` by `f(v, e^(scale · v))`, the exponentials taken a run of values at a
+/// time on the stack (`exp::exp`).
+fn with_exp(x: &mut [f32], scale: f32, f: impl Fn(f32, f32) -> f32) {
+    let mut e = [0.0f32; 256];
+    for run in x.chunks_mut(e.len()) {
+        let e = &mut e[..run.len()];
+        e.iter_mut().zip(&*run).for_each(|(e, &v)| *e = scale * v);
+        exp(e);
+        run.iter_mut().zip(&*e).for_each(|(v, &e)| *v = f(*v, e));
+    }
+}
 
 impl HostPolicy {
     /// The actor of `policy`, its weights copied to the host.
