@@ -228,6 +228,7 @@ pub fn validate(
     policy: &Policy,
     set: &ValidationSet,
     mode: Mode,
+    engine: Engine,
     device: &Device,
 ) -> Result<Validation, RlError> {
     if set.problems.is_empty() {
@@ -251,9 +252,15 @@ pub fn validate(
             revision: None,
         })
         .collect();
-    // burn's network, not the host copy: a run's checkpoint choice stays what it was.
+    // The engine's network: with the host's gradient the host copy, as its rollouts (and
+    // `hrc schedule` on the CPU) plan, in a fifth of burn's time; with burn's, burn, so that
+    // nothing such a run keeps depends on the host copy.
+    let host = match engine {
+        Engine::Host => Some(HostPolicy::of(policy)?),
+        Engine::Burn => None,
+    };
     let got = rollout::run_envs::<ChaCha8Rng>(
-        Net::Burn(policy),
+        Net::of(policy, &host),
         &envs,
         &Setup::new(0.0, mode),
         Choice::Greedy,
@@ -657,7 +664,7 @@ pub fn train(
         let (policy, start_validation) = match opts.init {
             Some(weights) => {
                 let p = load_policy(&net, width, weights, &train_device)?;
-                let v = validate(&p.valid(), &validation, cfg.mode, device)?;
+                let v = validate(&p.valid(), &validation, cfg.mode, cfg.ppo.engine, device)?;
                 (p, Some(v))
             }
             None => (net.init_for(width, &train_device), None),
@@ -829,7 +836,13 @@ pub fn train(
         );
         let iteration = t + 1;
         let validation = if iteration % cfg.validate_every == 0 || iteration == cfg.iterations {
-            Some(validate(&policy.valid(), &validation, cfg.mode, device)?)
+            Some(validate(
+                &policy.valid(),
+                &validation,
+                cfg.mode,
+                cfg.ppo.engine,
+                device,
+            )?)
         } else {
             None
         };
@@ -993,8 +1006,18 @@ mod tests {
             executors: &executors,
         };
         let set = validation_set(&cfg, &sampler, false).unwrap();
-        let again = validate(&whole.policy, &set, cfg.mode, &Device::flex()).unwrap();
+        let again = validate(
+            &whole.policy,
+            &set,
+            cfg.mode,
+            cfg.ppo.engine,
+            &Device::flex(),
+        )
+        .unwrap();
         assert_eq!(again, selected.validation);
+        // The host engine's validation (the host copy) scores them the same.
+        let host = validate(&whole.policy, &set, cfg.mode, Engine::Host, &Device::flex()).unwrap();
+        assert_eq!(host, again);
         // Killed after iteration 3 and resumed: the same iterate, the same weights.
         let b = tempfile::tempdir().unwrap();
         let stop = RunOptions {
