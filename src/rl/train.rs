@@ -223,7 +223,8 @@ pub fn validation_set(
     Ok(set)
 }
 
-/// Greedy policy vs best dispatching rule on each problem, all planned in one lockstep batch.
+/// Greedy policy vs best dispatching rule on each problem, all planned in one lockstep batch
+/// by the network of the run's `engine`.
 pub fn validate(
     policy: &Policy,
     set: &ValidationSet,
