@@ -6,8 +6,8 @@
 //! `expf`, and on a CPU with FMA and AVX2 glibc runs its `__expf_fma` variant: a table of 32
 //! powers 2^(i/32) and a cubic, in double precision with fused multiply-adds. Here is that
 //! algorithm written out in Rust, compiled for those features (the compiler then computes
-//! four numbers at a time in double precision), and picked at run time under the same condition as glibc picks its
-//! variant; elsewhere each number goes to libm as before. So the arithmetic of training and
+//! four numbers at a time in double precision), and picked at run time under the same
+//! condition as glibc picks its variant; elsewhere each number goes to libm as before. So the arithmetic of training and
 //! planning does not change: the same weights, the same plans.
 //!
 //! Invariant: on a CPU with FMA and AVX2, [`exp`] equals `f32::exp` bit for bit on every

@@ -26,11 +26,12 @@ use super::{read, RlError};
 /// What scores a decision's pairs.
 #[derive(Clone, Copy)]
 pub enum Net<'a> {
-    /// burn's network on its device: PPO rollouts (the update recomputes their
-    /// log-probabilities with the same arithmetic), validation during training, and inference
-    /// on a GPU.
+    /// burn's network on its device: with burn's engine the PPO rollouts (the update
+    /// recomputes their log-probabilities with the same arithmetic) and validation during
+    /// training; inference on a GPU.
     Burn(&'a Policy),
-    /// The actor's host copy: inference on the CPU, state by state ([`HostPolicy`]).
+    /// The actor's host copy, state by state ([`HostPolicy`]): inference on the CPU, and with
+    /// the host engine the rollouts (with its critic) and validation during training.
     Host(&'a HostPolicy),
 }
 
