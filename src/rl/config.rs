@@ -122,6 +122,24 @@ pub struct PpoConfig {
     /// run's weights depend on it. Left out of serialized configs at burn, so older ids stay.
     #[serde(skip_serializing_if = "crate::elide::default")]
     pub engine: Engine,
+    /// What each action's advantage is measured against: gae (the critic's values through
+    /// generalized advantage estimation, default) or group (the episode's return less the mean
+    /// return of the problem's `envs` episodes, every decision of the episode alike; Kwon et
+    /// al. 2020's shared baseline). Left out of serialized configs at gae, so older ids stay.
+    #[serde(skip_serializing_if = "crate::elide::default")]
+    pub advantage: Advantage,
+}
+
+/// What an action's advantage is measured against ([`PpoConfig::advantage`]).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Advantage {
+    /// The critic's values, by GAE (`gamma`, `gae_lambda`).
+    #[default]
+    Gae,
+    /// The mean return of the other episodes of the same problem: exact for that problem
+    /// whatever the critic has learnt; the critic still learns GAE's returns.
+    Group,
 }
 
 /// What computes the PPO gradient ([`PpoConfig::engine`]).
@@ -149,6 +167,7 @@ impl Default for PpoConfig {
             max_grad_norm: 0.5,
             shards: 1,
             engine: Engine::Burn,
+            advantage: Advantage::Gae,
         }
     }
 }
@@ -402,6 +421,13 @@ impl TrainConfig {
                 p.clip
             ));
         }
+        if p.advantage == Advantage::Group && self.envs < 2 {
+            return Some(format!(
+                "[train.ppo] advantage = \"group\" measures each episode against the other \
+                 episodes of its problem, so it needs envs ≥ 2; found envs = {}",
+                self.envs
+            ));
+        }
         if !(self.lambda >= 0.0 && self.lambda.is_finite()) {
             return Some(format!(
                 "[train] lambda: expected ≥ 0, found {}",
@@ -478,6 +504,22 @@ mod tests {
         let mut c = TrainConfig::default();
         c.instances.workers = Range(3, 1);
         assert!(c.check().unwrap().contains("workers"));
+        assert!(
+            json["ppo"].get("advantage").is_none(),
+            "advantage serialized at gae"
+        );
+        let mut c: TrainConfig =
+            toml::from_str("envs = 1\n[ppo]\nadvantage = \"group\"\n").unwrap();
+        assert_eq!(
+            serde_json::to_value(&c).unwrap()["ppo"]["advantage"],
+            "group"
+        );
+        assert!(c
+            .check()
+            .unwrap()
+            .contains("needs envs ≥ 2; found envs = 1"));
+        c.envs = 2;
+        assert_eq!(c.check(), None);
         let mut c = TrainConfig::default();
         c.ppo.clip = 1.5;
         assert!(c.check().unwrap().contains("clip"));

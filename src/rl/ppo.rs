@@ -35,6 +35,24 @@ pub fn gae(t: &[Transition], gamma: f32, lambda: f32) -> (Vec<f32>, Vec<f32>) {
     (adv, ret)
 }
 
+/// Advantages of trajectories rolled out in groups of `group` consecutive episodes of one
+/// problem: each episode's return less its group's mean return, for every one of its
+/// transitions (a trailing short group is its own group).
+pub fn group_advantages(traj: &[Vec<Transition>], group: usize) -> Vec<Vec<f32>> {
+    let ret: Vec<f32> = traj
+        .iter()
+        .map(|t| t.iter().map(|s| s.reward).sum())
+        .collect();
+    let mut adv = Vec::with_capacity(traj.len());
+    for (g, rets) in ret.chunks(group.max(1)).enumerate() {
+        let mean = rets.iter().sum::<f32>() / rets.len() as f32;
+        for (i, r) in rets.iter().enumerate() {
+            adv.push(vec![r - mean; traj[g * group.max(1) + i].len()]);
+        }
+    }
+    adv
+}
+
 /// Everything one update needs from the rollouts of an iteration.
 pub struct Batch<'a> {
     /// The iteration's problems: features and structure tensors on the training (autodiff)
@@ -492,6 +510,29 @@ mod tests {
             value,
             reward,
         }
+    }
+
+    #[test]
+    fn group_advantages_measure_each_episode_against_its_problems_mean() {
+        let traj = vec![
+            vec![tr(-1.0, 0.0), tr(-2.0, 0.0)],
+            vec![tr(-1.0, 9.0)],
+            vec![tr(-4.0, 0.0)],
+            vec![tr(-2.0, 0.0), tr(0.0, 0.0), tr(-1.0, 0.0)],
+            vec![tr(-5.0, 0.0)],
+        ];
+        let adv = group_advantages(&traj, 2);
+        // Returns −3, −1 (mean −2); −4, −3 (mean −3.5); −5 alone. Values play no part.
+        assert_eq!(
+            adv,
+            vec![
+                vec![-1.0, -1.0],
+                vec![1.0],
+                vec![-0.5],
+                vec![0.5, 0.5, 0.5],
+                vec![0.0],
+            ]
+        );
     }
 
     #[test]

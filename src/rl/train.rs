@@ -24,13 +24,13 @@ use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 
 use super::batch::Structure;
-use super::config::{Engine, Keep, TrainConfig};
+use super::config::{Advantage, Engine, Keep, TrainConfig};
 use super::env::{executed_makespan, is_uncertain, Setup};
 use super::features::ProblemFeatures;
 use super::host::HostPolicy;
 use super::instances::{points, realize, Sampler};
 use super::model::{Policy, PolicyConfig};
-use super::ppo::{gae, update, Batch};
+use super::ppo::{gae, group_advantages, update, Batch};
 use super::rollout::{self, Choice, Env, Net, Transition};
 use super::tensorboard::EventWriter;
 use super::RlError;
@@ -801,9 +801,17 @@ pub fn train(
         let mut advantages = Vec::new();
         let mut returns = Vec::new();
         let mut of_problem = Vec::new();
+        // The environments of a problem are consecutive, `cfg.envs` of them.
+        let grouped = match cfg.ppo.advantage {
+            Advantage::Group => Some(group_advantages(&traj, cfg.envs)),
+            Advantage::Gae => None,
+        };
         for (e, tr) in traj.iter().enumerate() {
             let (a, r) = gae(tr, cfg.ppo.gamma, cfg.ppo.gae_lambda);
-            advantages.extend(a);
+            match &grouped {
+                Some(g) => advantages.extend_from_slice(&g[e]),
+                None => advantages.extend(a),
+            }
             returns.extend(r);
             of_problem.extend(std::iter::repeat_n(e / cfg.envs, tr.len()));
         }
@@ -1087,6 +1095,32 @@ mod tests {
             wa, wc,
             "execution scoring trained like clairvoyant stepping"
         );
+    }
+
+    #[test]
+    fn group_advantages_train_deterministically_and_not_as_gae() {
+        let mut cfg = TrainConfig {
+            iterations: 2,
+            envs: 3,
+            problems: 2,
+            validate_every: 2,
+            checkpoint_every: 2,
+            validation: 2,
+            ..TrainConfig::default()
+        };
+        cfg.instances.main_bars = Range(3, 4);
+        cfg.instances.distribution_bars = Range(3, 4);
+        cfg.instances.team_size = Range(3, 5);
+        cfg.ppo.minibatch = 16;
+        cfg.ppo.engine = Engine::Host;
+        let dirs: Vec<_> = (0..3).map(|_| tempfile::tempdir().unwrap()).collect();
+        let (_, gae_weights) = run_to_end(&cfg, dirs[0].path());
+        cfg.ppo.advantage = Advantage::Group;
+        let (first, wa) = run_to_end(&cfg, dirs[1].path());
+        let (_, wb) = run_to_end(&cfg, dirs[2].path());
+        assert_eq!(wa, wb, "the same seed gave other weights");
+        assert!(first.metrics.iter().all(|m| m.policy_loss.is_finite()));
+        assert_ne!(wa, gae_weights, "group advantages trained like GAE's");
     }
 
     fn row(iteration: usize, validation: Option<Validation>) -> IterationMetrics {
