@@ -252,6 +252,12 @@ pub struct TrainConfig {
     /// config when last.
     #[serde(skip_serializing_if = "crate::elide::default")]
     pub keep: Keep,
+    /// Decay β of a running average of the weights over the iterates (`rl::average`): with
+    /// β > 0 what is validated, kept and shipped is the average, not the last iterate, while
+    /// rollouts sample the live policy (default 0: no average). Left out of the serialized
+    /// config when 0.
+    #[serde(skip_serializing_if = "crate::elide::default")]
+    pub average: f64,
     /// Seed of weights, instances, realizations and action sampling (default 0).
     pub seed: u64,
     /// Validate every this many iterations (default 25).
@@ -309,6 +315,7 @@ impl Default for TrainConfig {
             risk: Risk::Spread,
             realizations: 0,
             keep: Keep::Last,
+            average: 0.0,
             seed: 0,
             validate_every: 25,
             checkpoint_every: 25,
@@ -428,6 +435,12 @@ impl TrainConfig {
                 self.envs
             ));
         }
+        if !(0.0..1.0).contains(&self.average) {
+            return Some(format!(
+                "[train] average: expected a decay in [0, 1) (0: no average), found {}",
+                self.average
+            ));
+        }
         if !(self.lambda >= 0.0 && self.lambda.is_finite()) {
             return Some(format!(
                 "[train] lambda: expected ≥ 0, found {}",
@@ -508,6 +521,12 @@ mod tests {
             json["ppo"].get("advantage").is_none(),
             "advantage serialized at gae"
         );
+        assert!(json.get("average").is_none(), "average serialized at 0");
+        let c = TrainConfig {
+            average: 1.0,
+            ..TrainConfig::default()
+        };
+        assert!(c.check().unwrap().contains("decay in [0, 1)"));
         let mut c: TrainConfig =
             toml::from_str("envs = 1\n[ppo]\nadvantage = \"group\"\n").unwrap();
         assert_eq!(

@@ -18,6 +18,7 @@
 //! `sched` never sees burn: this module adapts the simulator. The device is chosen by the
 //! caller (`cli`) and passed down.
 
+pub mod average;
 pub mod batch;
 pub mod config;
 pub mod env;

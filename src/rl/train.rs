@@ -23,6 +23,7 @@ use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 
+use super::average::{blend, newest_weight};
 use super::batch::Structure;
 use super::config::{Advantage, Engine, Keep, TrainConfig};
 use super::env::{executed_makespan, is_uncertain, Setup};
@@ -533,6 +534,7 @@ fn save_checkpoint(
     files: &RunFiles,
     policy: &Policy,
     best: Option<&Policy>,
+    average: Option<&Policy>,
     optim: &ModuleOptimizer,
     state: &State,
 ) -> Result<(), RlError> {
@@ -548,6 +550,9 @@ fn save_checkpoint(
     save_policy(policy, &tmp.join("policy.bpk"))?;
     if let Some(best) = best {
         save_policy(best, &tmp.join("best.bpk"))?;
+    }
+    if let Some(average) = average {
+        save_policy(average, &tmp.join("average.bpk"))?;
     }
     let opt_path = tmp.join("optimizer.bpk");
     optim
@@ -575,8 +580,15 @@ pub fn checkpoint_iteration(run_dir: &Path) -> Option<usize> {
 }
 
 /// What a checkpoint restores: the weights, the best validated weights so far (with `keep =
-/// "best"`), the optimizer and the state.
-type Restored = (Policy, Option<Policy>, ModuleOptimizer, State);
+/// "best"`), the running average of the weights (with `average` > 0), the optimizer and the
+/// state.
+type Restored = (
+    Policy,
+    Option<Policy>,
+    Option<Policy>,
+    ModuleOptimizer,
+    State,
+);
 
 fn load_checkpoint(
     files: &RunFiles,
@@ -601,11 +613,15 @@ fn load_checkpoint(
         Some(_) => Some(load_policy(net, width, &dir.join("best.bpk"), device)?.valid()),
         None => None,
     };
+    let average = match cfg.average > 0.0 {
+        true => Some(load_policy(net, width, &dir.join("average.bpk"), device)?.valid()),
+        false => None,
+    };
     let opt_path = dir.join("optimizer.bpk");
     let optim = optimizer(cfg)
         .load(&opt_path)
         .map_err(|e| record_err(&opt_path, e))?;
-    Ok((policy, best, optim, state))
+    Ok((policy, best, average, optim, state))
 }
 
 fn now_unix() -> f64 {
@@ -657,39 +673,41 @@ pub fn train(
     let net = cfg.policy();
     let width = cfg.inputs().task_features();
     let validation = validation_set(cfg, sampler, cfg.realizations > 0)?;
-    let (mut policy, mut best, mut optim, mut state) = if opts.resume && files.checkpoint().exists()
-    {
-        load_checkpoint(&files, cfg, &net, &train_device)?
-    } else {
-        train_device.seed(cfg.seed);
-        let (policy, start_validation) = match opts.init {
-            Some(weights) => {
-                let p = load_policy(&net, width, weights, &train_device)?;
-                let v = validate(&p.valid(), &validation, cfg.mode, cfg.ppo.engine, device)?;
-                (p, Some(v))
-            }
-            None => (net.init_for(width, &train_device), None),
+    let (mut policy, mut best, mut average, mut optim, mut state) =
+        if opts.resume && files.checkpoint().exists() {
+            load_checkpoint(&files, cfg, &net, &train_device)?
+        } else {
+            train_device.seed(cfg.seed);
+            let (policy, start_validation) = match opts.init {
+                Some(weights) => {
+                    let p = load_policy(&net, width, weights, &train_device)?;
+                    let v = validate(&p.valid(), &validation, cfg.mode, cfg.ppo.engine, device)?;
+                    (p, Some(v))
+                }
+                None => (net.init_for(width, &train_device), None),
+            };
+            // A warm start's initial weights are the first candidate of a best-keeping run.
+            let (best, selected) = match (&start_validation, cfg.keep) {
+                (Some(v), Keep::Best) => (
+                    Some(policy.valid()),
+                    Some(Selected {
+                        iteration: 0,
+                        validation: v.clone(),
+                    }),
+                ),
+                _ => (None, None),
+            };
+            let state = State {
+                config: cfg.clone(),
+                iterations_done: 0,
+                metrics: Vec::new(),
+                start_validation,
+                best: selected,
+            };
+            // The average starts at the initial weights.
+            let average = (cfg.average > 0.0).then(|| policy.valid());
+            (policy, best, average, optimizer(cfg), state)
         };
-        // A warm start's initial weights are the first candidate of a best-keeping run.
-        let (best, selected) = match (&start_validation, cfg.keep) {
-            (Some(v), Keep::Best) => (
-                Some(policy.valid()),
-                Some(Selected {
-                    iteration: 0,
-                    validation: v.clone(),
-                }),
-            ),
-            _ => (None, None),
-        };
-        let state = State {
-            config: cfg.clone(),
-            iterations_done: 0,
-            metrics: Vec::new(),
-            start_validation,
-            best: selected,
-        };
-        (policy, best, optimizer(cfg), state)
-    };
     // The host's gradient needs no autodiff graph: without `require_grad` the optimizer's
     // updates register no autodiff leaves, which only a backward pass would free (they piled
     // up, about 1 MB per iteration).
@@ -835,6 +853,11 @@ pub fn train(
             &train_device,
         )?;
         policy = next;
+        let iteration = t + 1;
+        if let Some(a) = average.take() {
+            let w = newest_weight(cfg.average, iteration);
+            average = Some(blend(a, &policy.valid(), w));
+        }
         let update_s = started.elapsed().as_secs_f64() - rollout_s;
         tracing::debug!(
             iteration = t + 1,
@@ -843,10 +866,11 @@ pub fn train(
             transitions = batch.transitions.len(),
             "ppo iteration"
         );
-        let iteration = t + 1;
+        // What is validated, kept and shipped: the average where there is one.
+        let judged = || average.clone().unwrap_or_else(|| policy.valid());
         let validation = if iteration % cfg.validate_every == 0 || iteration == cfg.iterations {
             Some(validate(
-                &policy.valid(),
+                &judged(),
                 &validation,
                 cfg.mode,
                 cfg.ppo.engine,
@@ -861,7 +885,7 @@ pub fn train(
                 .as_ref()
                 .is_none_or(|b| v.ratio_to_best_rule < b.validation.ratio_to_best_rule);
             if better {
-                best = Some(policy.valid());
+                best = Some(judged());
                 state.best = Some(Selected {
                     iteration,
                     validation: v.clone(),
@@ -893,7 +917,14 @@ pub fn train(
         state.metrics.push(m);
         state.iterations_done = iteration;
         if iteration % cfg.checkpoint_every == 0 || iteration == cfg.iterations {
-            save_checkpoint(&files, &policy, best.as_ref(), &optim, &state)?;
+            save_checkpoint(
+                &files,
+                &policy,
+                best.as_ref(),
+                average.as_ref(),
+                &optim,
+                &state,
+            )?;
         }
         if opts.stop_after == Some(iteration) && iteration < cfg.iterations {
             return Err(RlError::Invalid(format!(
@@ -901,8 +932,9 @@ pub fn train(
             )));
         }
     }
-    let shipped = match (cfg.keep, best) {
-        (Keep::Best, Some(best)) => best,
+    let shipped = match (cfg.keep, best, average) {
+        (Keep::Best, Some(best), _) => best,
+        (_, _, Some(average)) => average,
         _ => policy.valid(),
     };
     Ok(Trained {
@@ -1095,6 +1127,70 @@ mod tests {
             wa, wc,
             "execution scoring trained like clairvoyant stepping"
         );
+    }
+
+    #[test]
+    fn an_averaged_run_trains_the_same_iterates_ships_their_average_and_resumes_to_it() {
+        let cfg = |average: f64| {
+            let mut cfg = TrainConfig {
+                iterations: 4,
+                envs: 2,
+                problems: 2,
+                validate_every: 2,
+                checkpoint_every: 1,
+                validation: 2,
+                average,
+                ..TrainConfig::default()
+            };
+            cfg.instances.family = Family::Fjsp;
+            cfg.instances.jobs = Range(3, 5);
+            cfg.instances.machines = Range(2, 3);
+            cfg.ppo.minibatch = 16;
+            cfg.ppo.engine = Engine::Host;
+            cfg
+        };
+        let dirs: Vec<_> = (0..3).map(|_| tempfile::tempdir().unwrap()).collect();
+        let (plain, last) = run_to_end(&cfg(0.0), dirs[0].path());
+        let (averaged, mean) = run_to_end(&cfg(0.5), dirs[1].path());
+        // The rollouts sample the live policy either way: the same episodes and losses.
+        let trace = |t: &Trained| -> Vec<(f64, f64)> {
+            t.metrics
+                .iter()
+                .map(|m| (m.reward, m.policy_loss))
+                .collect()
+        };
+        assert_eq!(trace(&plain), trace(&averaged));
+        assert_ne!(last, mean, "the average shipped the last iterate");
+        // Killed after iteration 2 and resumed: the same average.
+        let (table, executors) = (calibration_table(), ExecutorConfig::default());
+        let c = cfg(0.5);
+        let sampler = Sampler {
+            ranges: &c.instances,
+            table: &table,
+            executors: &executors,
+        };
+        let run = |opts| {
+            train(
+                &c,
+                &sampler,
+                dirs[2].path(),
+                opts,
+                &Device::flex(),
+                &mut |_| {},
+            )
+        };
+        let stop = RunOptions {
+            stop_after: Some(2),
+            ..RunOptions::default()
+        };
+        assert!(run(stop).is_err());
+        let resume = RunOptions {
+            resume: true,
+            ..RunOptions::default()
+        };
+        let resumed = run(resume).unwrap();
+        assert_eq!(resumed.resumed_from, 2);
+        assert_eq!(weights(&resumed.policy), mean);
     }
 
     #[test]
