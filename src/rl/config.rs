@@ -137,8 +137,9 @@ pub enum Advantage {
     /// The critic's values, by GAE (`gamma`, `gae_lambda`).
     #[default]
     Gae,
-    /// The mean return of the other episodes of the same problem: exact for that problem
-    /// whatever the critic has learnt; the critic still learns GAE's returns.
+    /// The mean return of the problem's episodes (the episode's own included): that
+    /// problem's baseline whatever the critic has learnt; the critic still learns GAE's
+    /// returns.
     Group,
 }
 
