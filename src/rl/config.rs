@@ -128,6 +128,11 @@ pub struct PpoConfig {
     /// al. 2020's shared baseline). Left out of serialized configs at gae, so older ids stay.
     #[serde(skip_serializing_if = "crate::elide::default")]
     pub advantage: Advantage,
+    /// Anneal the learning rate: iteration t (from 0) of a run of T steps with `lr` · (1 −
+    /// t/T), so the last update's steps are 1/T of the first's (CleanRL's `anneal_lr`;
+    /// default false: `lr` throughout). Left out of serialized configs when false.
+    #[serde(skip_serializing_if = "crate::elide::default")]
+    pub anneal: bool,
 }
 
 /// What an action's advantage is measured against ([`PpoConfig::advantage`]).
@@ -169,6 +174,7 @@ impl Default for PpoConfig {
             shards: 1,
             engine: Engine::Burn,
             advantage: Advantage::Gae,
+            anneal: false,
         }
     }
 }
@@ -343,6 +349,14 @@ impl TrainConfig {
             pool: self.pool,
             prune: self.prune,
             bounds: self.bounds,
+        }
+    }
+
+    /// The learning rate of iteration `t` (from 0): `ppo.lr`, annealed with `ppo.anneal`.
+    pub fn lr_at(&self, t: usize) -> f64 {
+        match self.ppo.anneal {
+            true => self.ppo.lr * (1.0 - t as f64 / self.iterations.max(1) as f64),
+            false => self.ppo.lr,
         }
     }
 
@@ -523,6 +537,22 @@ mod tests {
             "advantage serialized at gae"
         );
         assert!(json.get("average").is_none(), "average serialized at 0");
+        assert!(
+            json["ppo"].get("anneal").is_none(),
+            "anneal serialized at false"
+        );
+        let c = TrainConfig {
+            iterations: 4,
+            ppo: PpoConfig {
+                lr: 1e-3,
+                anneal: true,
+                ..PpoConfig::default()
+            },
+            ..TrainConfig::default()
+        };
+        let lrs: Vec<f64> = (0..4).map(|t| c.lr_at(t)).collect();
+        assert_eq!(lrs, vec![1e-3, 7.5e-4, 5e-4, 2.5e-4]);
+        assert_eq!(TrainConfig::default().lr_at(999), 3e-4);
         let c = TrainConfig {
             average: 1.0,
             ..TrainConfig::default()

@@ -25,7 +25,7 @@ use serde::{Deserialize, Serialize};
 
 use super::average::{blend, newest_weight};
 use super::batch::Structure;
-use super::config::{Advantage, Engine, Keep, TrainConfig};
+use super::config::{Advantage, Engine, Keep, PpoConfig, TrainConfig};
 use super::env::{executed_makespan, is_uncertain, Setup};
 use super::features::ProblemFeatures;
 use super::host::HostPolicy;
@@ -844,14 +844,11 @@ pub fn train(
             advantages,
             returns,
         };
-        let (next, stats) = update(
-            policy,
-            &mut optim,
-            &batch,
-            &cfg.ppo,
-            &mut rng,
-            &train_device,
-        )?;
+        let ppo = PpoConfig {
+            lr: cfg.lr_at(t),
+            ..cfg.ppo.clone()
+        };
+        let (next, stats) = update(policy, &mut optim, &batch, &ppo, &mut rng, &train_device)?;
         policy = next;
         let iteration = t + 1;
         if let Some(a) = average.take() {
@@ -1191,6 +1188,36 @@ mod tests {
         let resumed = run(resume).unwrap();
         assert_eq!(resumed.resumed_from, 2);
         assert_eq!(weights(&resumed.policy), mean);
+    }
+
+    #[test]
+    fn an_annealed_run_trains_deterministically_and_not_as_a_constant_rate() {
+        let mut cfg = TrainConfig {
+            iterations: 3,
+            envs: 2,
+            problems: 2,
+            validate_every: 3,
+            checkpoint_every: 3,
+            validation: 2,
+            ..TrainConfig::default()
+        };
+        cfg.instances.family = Family::Fjsp;
+        cfg.instances.jobs = Range(3, 5);
+        cfg.instances.machines = Range(2, 3);
+        cfg.ppo.minibatch = 16;
+        cfg.ppo.engine = Engine::Host;
+        let dirs: Vec<_> = (0..3).map(|_| tempfile::tempdir().unwrap()).collect();
+        let (constant, wc) = run_to_end(&cfg, dirs[0].path());
+        cfg.ppo.anneal = true;
+        let (annealed, wa) = run_to_end(&cfg, dirs[1].path());
+        let (_, wb) = run_to_end(&cfg, dirs[2].path());
+        assert_eq!(wa, wb, "the same seed gave other weights");
+        // The first update runs at the full rate, so its episodes are the same; later ones differ.
+        assert_eq!(
+            constant.metrics[0].policy_loss,
+            annealed.metrics[0].policy_loss
+        );
+        assert_ne!(wa, wc, "the annealed rate trained like the constant one");
     }
 
     #[test]
