@@ -1126,25 +1126,35 @@ mod tests {
         );
     }
 
+    /// Host-engine runs on 2 job shops of 3–5 jobs and 2–3 machines per iteration, validated
+    /// on 2.
+    fn host_job_shops(
+        iterations: usize,
+        validate_every: usize,
+        checkpoint_every: usize,
+    ) -> TrainConfig {
+        let mut cfg = TrainConfig {
+            iterations,
+            envs: 2,
+            problems: 2,
+            validate_every,
+            checkpoint_every,
+            validation: 2,
+            ..TrainConfig::default()
+        };
+        cfg.instances.family = Family::Fjsp;
+        cfg.instances.jobs = Range(3, 5);
+        cfg.instances.machines = Range(2, 3);
+        cfg.ppo.minibatch = 16;
+        cfg.ppo.engine = Engine::Host;
+        cfg
+    }
+
     #[test]
     fn an_averaged_run_trains_the_same_iterates_ships_their_average_and_resumes_to_it() {
-        let cfg = |average: f64| {
-            let mut cfg = TrainConfig {
-                iterations: 4,
-                envs: 2,
-                problems: 2,
-                validate_every: 2,
-                checkpoint_every: 1,
-                validation: 2,
-                average,
-                ..TrainConfig::default()
-            };
-            cfg.instances.family = Family::Fjsp;
-            cfg.instances.jobs = Range(3, 5);
-            cfg.instances.machines = Range(2, 3);
-            cfg.ppo.minibatch = 16;
-            cfg.ppo.engine = Engine::Host;
-            cfg
+        let cfg = |average: f64| TrainConfig {
+            average,
+            ..host_job_shops(4, 2, 1)
         };
         let dirs: Vec<_> = (0..3).map(|_| tempfile::tempdir().unwrap()).collect();
         let (plain, last) = run_to_end(&cfg(0.0), dirs[0].path());
@@ -1192,20 +1202,7 @@ mod tests {
 
     #[test]
     fn an_annealed_run_trains_deterministically_and_not_as_a_constant_rate() {
-        let mut cfg = TrainConfig {
-            iterations: 3,
-            envs: 2,
-            problems: 2,
-            validate_every: 3,
-            checkpoint_every: 3,
-            validation: 2,
-            ..TrainConfig::default()
-        };
-        cfg.instances.family = Family::Fjsp;
-        cfg.instances.jobs = Range(3, 5);
-        cfg.instances.machines = Range(2, 3);
-        cfg.ppo.minibatch = 16;
-        cfg.ppo.engine = Engine::Host;
+        let mut cfg = host_job_shops(3, 3, 3);
         let dirs: Vec<_> = (0..3).map(|_| tempfile::tempdir().unwrap()).collect();
         let (constant, wc) = run_to_end(&cfg, dirs[0].path());
         cfg.ppo.anneal = true;
