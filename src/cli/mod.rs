@@ -209,8 +209,28 @@ pub fn footage_main() -> ExitCode {
     entry(video::run)
 }
 
+/// Transparent huge pages off for this process. mimalloc asks for them, so the first touch of
+/// each 2 MB region of its arena zeroes all of it, however little a command uses: about 1.5 ms
+/// of an 8 ms `hrc schedule` of a small problem, and a short training's peak memory 108 MB
+/// against 87 MB at the same speed (BENCHMARKS.md, "Learner speed", session 18). mimalloc's
+/// own switch (`MIMALLOC_ALLOW_THP=0`) is read before `main` runs, so the flag is set here.
+fn no_huge_pages() {
+    #[cfg(target_os = "linux")]
+    // SAFETY: PR_SET_THP_DISABLE takes integers only and sets a flag of this process.
+    unsafe {
+        libc::prctl(
+            libc::PR_SET_THP_DISABLE,
+            1 as libc::c_ulong,
+            0 as libc::c_ulong,
+            0 as libc::c_ulong,
+            0 as libc::c_ulong,
+        );
+    }
+}
+
 /// Parse, set up logging, run with `run`, and map the outcome to an exit code.
 fn entry(run: fn(Cli) -> anyhow::Result<()>) -> ExitCode {
+    no_huge_pages();
     install_panic_hook();
     let cli = match Cli::try_parse() {
         Ok(cli) => cli,
