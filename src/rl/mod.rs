@@ -8,7 +8,8 @@
 //!   inference on the CPU runs (and `engine = "host"` training), [`host_grad`] the PPO
 //!   loss's gradient written out for that copy;
 //! * [`rollout`] runs the policy over a batch of episodes in lockstep, each on its own problem;
-//! * [`ppo`] is the update, [`train`] the loop with validation, checkpoints and logs;
+//! * [`ppo`] is the update, [`train`] the loop with validation, checkpoints and logs, and
+//!   [`average`] the running average of the weights it may validate and ship instead;
 //! * [`instances`] draws training instances and duration realizations;
 //! * [`infer`] plans and dispatches with a trained policy (and is the `sched::solve::Planner`
 //!   of one); [`replan`] dispatches online by re-planning at every event; [`tensorboard`]
