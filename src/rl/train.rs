@@ -951,6 +951,14 @@ mod tests {
     use crate::sched::durations::calibration_table;
     use crate::sched::executor::ExecutorConfig;
 
+    /// Makes `cfg` train on small random job shops, in minibatches of 16.
+    fn shops(cfg: &mut TrainConfig, jobs: Range, machines: Range) {
+        cfg.instances.family = Family::Fjsp;
+        cfg.instances.jobs = jobs;
+        cfg.instances.machines = machines;
+        cfg.ppo.minibatch = 16;
+    }
+
     /// A short job-shop run: `problems` instances of 3–6 jobs on 2–4 machines per iteration.
     fn job_shop_run(problems: usize, resample_every: usize, dir: &Path) -> (Trained, Vec<f32>) {
         let mut cfg = TrainConfig {
@@ -963,10 +971,7 @@ mod tests {
             validation: 2,
             ..TrainConfig::default()
         };
-        cfg.instances.family = Family::Fjsp;
-        cfg.instances.jobs = Range(3, 6);
-        cfg.instances.machines = Range(2, 4);
-        cfg.ppo.minibatch = 16;
+        shops(&mut cfg, Range(3, 6), Range(2, 4));
         run_to_end(&cfg, dir)
     }
 
@@ -1006,10 +1011,7 @@ mod tests {
             mode: Mode::GifflerThompson,
             ..TrainConfig::default()
         };
-        cfg.instances.family = Family::Fjsp;
-        cfg.instances.jobs = Range(3, 5);
-        cfg.instances.machines = Range(2, 3);
-        cfg.ppo.minibatch = 16;
+        shops(&mut cfg, Range(3, 5), Range(2, 3));
         cfg.ppo.lr = 3e-3; // so the validation moves within 5 iterations
         let (table, executors) = (calibration_table(), ExecutorConfig::default());
         let sampler = Sampler {
@@ -1142,10 +1144,7 @@ mod tests {
             validation: 2,
             ..TrainConfig::default()
         };
-        cfg.instances.family = Family::Fjsp;
-        cfg.instances.jobs = Range(3, 5);
-        cfg.instances.machines = Range(2, 3);
-        cfg.ppo.minibatch = 16;
+        shops(&mut cfg, Range(3, 5), Range(2, 3));
         cfg.ppo.engine = Engine::Host;
         cfg
     }
