@@ -4,8 +4,8 @@
 //! video and image modules, whose 240 shared libraries (FFmpeg, GStreamer, GDAL, ...) took
 //! 0.2 s to load at every start. (`hrc` still loads `libopencv_core` and its 14 dependencies,
 //! for the opencv crate's C++ glue that the linker keeps: the loader's mapping of them is about
-//! a tenth of a 6.7 ms start in a profile.) `hrc` hands
-//! these commands to it with the same arguments ([`delegate`]).
+//! a tenth of a 6.7 ms start in a profile.) `hrc` hands these commands to it with the same
+//! arguments ([`delegate`]).
 
 use std::fmt::Write as _;
 use std::path::PathBuf;

@@ -7,8 +7,8 @@
 //! powers 2^(i/32) and a cubic, in double precision with fused multiply-adds. Here is that
 //! algorithm written out in Rust, compiled for those features (the compiler then computes
 //! four numbers at a time in double precision), and picked at run time under the same
-//! condition as glibc picks its variant; elsewhere each number goes to libm as before. So the arithmetic of training and
-//! planning does not change: the same weights, the same plans.
+//! condition as glibc picks its variant; elsewhere each number goes to libm as before. So the
+//! arithmetic of training and planning does not change: the same weights, the same plans.
 //!
 //! Invariant: on a CPU with FMA and AVX2, [`exp`] equals `f32::exp` bit for bit on every
 //! finite input (tested on a sample of 4 M bit patterns in the default tier, and on all 4.28 G

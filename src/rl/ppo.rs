@@ -39,15 +39,16 @@ pub fn gae(t: &[Transition], gamma: f32, lambda: f32) -> (Vec<f32>, Vec<f32>) {
 /// problem: each episode's return less its group's mean return, for every one of its
 /// transitions (a trailing short group is its own group).
 pub fn group_advantages(traj: &[Vec<Transition>], group: usize) -> Vec<Vec<f32>> {
+    let group = group.max(1);
     let ret: Vec<f32> = traj
         .iter()
         .map(|t| t.iter().map(|s| s.reward).sum())
         .collect();
     let mut adv = Vec::with_capacity(traj.len());
-    for (g, rets) in ret.chunks(group.max(1)).enumerate() {
+    for (g, rets) in ret.chunks(group).enumerate() {
         let mean = rets.iter().sum::<f32>() / rets.len() as f32;
         for (i, r) in rets.iter().enumerate() {
-            adv.push(vec![r - mean; traj[g * group.max(1) + i].len()]);
+            adv.push(vec![r - mean; traj[g * group + i].len()]);
         }
     }
     adv

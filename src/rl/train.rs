@@ -624,6 +624,50 @@ fn load_checkpoint(
     Ok((policy, best, average, optim, state))
 }
 
+/// What a run without a checkpoint starts from: seeded initial weights or a warm start's
+/// (validated, and with `keep = "best"` the first candidate), their average where there is one,
+/// a fresh optimizer and an empty state.
+fn fresh_start(
+    cfg: &TrainConfig,
+    net: &PolicyConfig,
+    init: Option<&Path>,
+    validation: &ValidationSet,
+    train_device: &Device,
+    device: &Device,
+) -> Result<Restored, RlError> {
+    train_device.seed(cfg.seed);
+    let width = cfg.inputs().task_features();
+    let (policy, start_validation) = match init {
+        Some(weights) => {
+            let p = load_policy(net, width, weights, train_device)?;
+            let v = validate(&p.valid(), validation, cfg.mode, cfg.ppo.engine, device)?;
+            (p, Some(v))
+        }
+        None => (net.init_for(width, train_device), None),
+    };
+    // A warm start's initial weights are the first candidate of a best-keeping run.
+    let (best, selected) = match (&start_validation, cfg.keep) {
+        (Some(v), Keep::Best) => (
+            Some(policy.valid()),
+            Some(Selected {
+                iteration: 0,
+                validation: v.clone(),
+            }),
+        ),
+        _ => (None, None),
+    };
+    let state = State {
+        config: cfg.clone(),
+        iterations_done: 0,
+        metrics: Vec::new(),
+        start_validation,
+        best: selected,
+    };
+    // The average starts at the initial weights.
+    let average = (cfg.average > 0.0).then(|| policy.valid());
+    Ok((policy, best, average, optimizer(cfg), state))
+}
+
 fn now_unix() -> f64 {
     SystemTime::now()
         .duration_since(UNIX_EPOCH)
@@ -671,42 +715,12 @@ pub fn train(
     fs::create_dir_all(run_dir).map_err(RlError::io(run_dir))?;
     let train_device = device.clone().autodiff();
     let net = cfg.policy();
-    let width = cfg.inputs().task_features();
     let validation = validation_set(cfg, sampler, cfg.realizations > 0)?;
     let (mut policy, mut best, mut average, mut optim, mut state) =
         if opts.resume && files.checkpoint().exists() {
             load_checkpoint(&files, cfg, &net, &train_device)?
         } else {
-            train_device.seed(cfg.seed);
-            let (policy, start_validation) = match opts.init {
-                Some(weights) => {
-                    let p = load_policy(&net, width, weights, &train_device)?;
-                    let v = validate(&p.valid(), &validation, cfg.mode, cfg.ppo.engine, device)?;
-                    (p, Some(v))
-                }
-                None => (net.init_for(width, &train_device), None),
-            };
-            // A warm start's initial weights are the first candidate of a best-keeping run.
-            let (best, selected) = match (&start_validation, cfg.keep) {
-                (Some(v), Keep::Best) => (
-                    Some(policy.valid()),
-                    Some(Selected {
-                        iteration: 0,
-                        validation: v.clone(),
-                    }),
-                ),
-                _ => (None, None),
-            };
-            let state = State {
-                config: cfg.clone(),
-                iterations_done: 0,
-                metrics: Vec::new(),
-                start_validation,
-                best: selected,
-            };
-            // The average starts at the initial weights.
-            let average = (cfg.average > 0.0).then(|| policy.valid());
-            (policy, best, average, optimizer(cfg), state)
+            fresh_start(cfg, &net, opts.init, &validation, &train_device, device)?
         };
     // The host's gradient needs no autodiff graph: without `require_grad` the optimizer's
     // updates register no autodiff leaves, which only a backward pass would free (they piled
@@ -857,7 +871,7 @@ pub fn train(
         }
         let update_s = started.elapsed().as_secs_f64() - rollout_s;
         tracing::debug!(
-            iteration = t + 1,
+            iteration,
             rollout_s,
             update_s,
             transitions = batch.transitions.len(),
