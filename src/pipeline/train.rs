@@ -279,6 +279,7 @@ pub fn train(
         pool: cfg.pool,
         prune: cfg.prune,
         bounds: cfg.bounds,
+        nodes: cfg.nodes,
         svtnn: svtnn_id,
         parent: parent_id.clone(),
         iterations: cfg.iterations,

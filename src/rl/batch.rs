@@ -18,7 +18,7 @@ use burn::prelude::*;
 use burn::tensor::TensorData;
 
 use super::features::{
-    Obs, Pool, ProblemFeatures, FD, FE, FINISHED, FP, FT, SCHEDULED, UNASSIGNED,
+    Nodes, Obs, ProblemFeatures, FD, FE, FINISHED, FP, FT, SCHEDULED, UNASSIGNED,
 };
 use super::model::{Adjacency, Graph, Neighbours, Precedence, MASKED};
 use super::RlError;
@@ -123,6 +123,8 @@ pub fn graph(f: &ProblemFeatures, s: &Structure, obs: &[&Obs], device: &Device) 
     let items: Vec<(&ProblemFeatures, &Obs)> = obs.iter().map(|&o| (f, o)).collect();
     let n = f.n;
     let prec = match &s.prec {
+        // A graph of the open subtasks masks each state's closed ones (see `neighbours`).
+        _ if f.inputs.nodes == Nodes::Open => precedence(&items, n, device),
         StructurePrec::Dense(adj) => Precedence::Dense(Box::new(adj.clone())),
         StructurePrec::Sparse {
             local,
@@ -141,7 +143,7 @@ pub fn graph(f: &ProblemFeatures, s: &Structure, obs: &[&Obs], device: &Device) 
             }))
         }
     };
-    let pool = (f.inputs.pool == Pool::Open).then(|| {
+    let pool = f.inputs.pools_open().then(|| {
         let (mut task_w, mut exec_w) = (vec![], vec![]);
         for (_, o) in &items {
             task_w.extend(pool_weights(f, o));
@@ -149,7 +151,7 @@ pub fn graph(f: &ProblemFeatures, s: &Structure, obs: &[&Obs], device: &Device) 
         }
         pool_tensors(task_w, exec_w, obs.len(), n, f.m, device)
     });
-    let (cap, cap_t) = if f.inputs.prune {
+    let (cap, cap_t) = if f.inputs.prune || f.inputs.nodes == Nodes::Open {
         let m = f.m;
         let mut cap = Vec::with_capacity(obs.len() * n * m);
         obs.iter()
@@ -206,40 +208,7 @@ pub fn graph_mixed(items: &[(&ProblemFeatures, &Obs)], device: &Device) -> Resul
     let n = items.iter().map(|(f, _)| f.n).max().unwrap_or(0);
     let m = items.iter().map(|(f, _)| f.m).max().unwrap_or(0);
     let b = items.len();
-    let lists: Vec<Vec<Vec<u32>>> = items
-        .iter()
-        .map(|(f, _)| {
-            let mut l = f.neighbours.clone();
-            l.resize(n, Vec::new()); // padded nodes: no neighbours
-            l
-        })
-        .collect();
-    let k = lists.iter().map(|l| degree(l)).max().unwrap_or(1);
-    let prec = if sparse(k, n) {
-        let (mut index, mut bias, mut keep) = (vec![], vec![], vec![]);
-        for (j, l) in lists.iter().enumerate() {
-            let (i, b_, k_) = slots(l, k, j * n);
-            index.extend(i);
-            bias.extend(b_);
-            keep.extend(k_);
-        }
-        Precedence::Sparse(Box::new(Neighbours {
-            index: Tensor::from_data(TensorData::new(index, [b * n * k]), device),
-            bias: Tensor::from_data(TensorData::new(bias, [b, n, k, 1]), device),
-            keep: Tensor::from_data(TensorData::new(keep, [b, n, k, 1]), device),
-            k,
-        }))
-    } else {
-        let mut prec = vec![false; b * n * n];
-        for (j, (f, _)) in items.iter().enumerate() {
-            for i in 0..f.n {
-                for l in 0..f.n {
-                    prec[(j * n + i) * n + l] = f.prec[i * f.n + l];
-                }
-            }
-        }
-        Precedence::Dense(Box::new(adjacency(&prec, b, n, n, device)))
-    };
+    let prec = precedence(items, n, device);
     let mut cap = vec![false; b * n * m];
     let (mut task_w, mut exec_w) = (vec![0.0f32; b * n], vec![0.0f32; b * m]);
     for (j, (f, o)) in items.iter().enumerate() {
@@ -257,7 +226,7 @@ pub fn graph_mixed(items: &[(&ProblemFeatures, &Obs)], device: &Device) -> Resul
     let cap_t = transposed(&cap, b, n, m);
     let pool = items
         .iter()
-        .any(|(f, _)| f.n != n || f.m != m || f.inputs.pool == Pool::Open)
+        .any(|(f, _)| f.n != n || f.m != m || f.inputs.pools_open())
         .then(|| pool_tensors(task_w, exec_w, b, n, m, device));
     let relations = Relations {
         prec,
@@ -268,9 +237,93 @@ pub fn graph_mixed(items: &[(&ProblemFeatures, &Obs)], device: &Device) -> Resul
     Ok(stack(items, n, m, relations, device))
 }
 
+/// The precedence relation of `items` (states of one problem or of several), padded to `n`
+/// subtasks: neighbour slots when sparse, a dense adjacency otherwise; each state's own edges
+/// ([`neighbours`]).
+fn precedence(items: &[(&ProblemFeatures, &Obs)], n: usize, device: &Device) -> Precedence {
+    let b = items.len();
+    let lists: Vec<Vec<Vec<u32>>> = items
+        .iter()
+        .map(|(f, o)| {
+            let mut l = neighbours(f, o).into_owned();
+            l.resize(n, Vec::new()); // padded nodes: no neighbours
+            l
+        })
+        .collect();
+    // Slots for the problems' largest degree, so a state's count does not depend on what
+    // its episode has closed so far.
+    let k = items
+        .iter()
+        .map(|(f, _)| degree(&f.neighbours))
+        .max()
+        .unwrap_or(1);
+    if sparse(k, n) {
+        let (mut index, mut bias, mut keep) = (vec![], vec![], vec![]);
+        for (j, l) in lists.iter().enumerate() {
+            let (i, b_, k_) = slots(l, k, j * n);
+            index.extend(i);
+            bias.extend(b_);
+            keep.extend(k_);
+        }
+        Precedence::Sparse(Box::new(Neighbours {
+            index: Tensor::from_data(TensorData::new(index, [b * n * k]), device),
+            bias: Tensor::from_data(TensorData::new(bias, [b, n, k, 1]), device),
+            keep: Tensor::from_data(TensorData::new(keep, [b, n, k, 1]), device),
+            k,
+        }))
+    } else {
+        let mut prec = vec![false; b * n * n];
+        for (j, l) in lists.iter().enumerate() {
+            for (i, list) in l.iter().enumerate() {
+                for &src in list {
+                    prec[(j * n + i) * n + src as usize] = true;
+                }
+            }
+        }
+        Precedence::Dense(Box::new(adjacency(&prec, b, n, n, device)))
+    }
+}
+
+/// Each subtask of a state: open (neither scheduled nor finished).
+pub(super) fn open(f: &ProblemFeatures, o: &Obs) -> Vec<bool> {
+    let ft = f.ft();
+    (0..f.n)
+        .map(|i| o.task[i * ft + SCHEDULED] == 0.0 && o.task[i * ft + FINISHED] == 0.0)
+        .collect()
+}
+
+/// A state's precedence neighbours: the problem's (borrowed), or in a graph of the open
+/// subtasks ([`Nodes::Open`]) only open ones, and none for a closed subtask.
+pub(super) fn neighbours<'f>(f: &'f ProblemFeatures, o: &Obs) -> Cow<'f, [Vec<u32>]> {
+    if f.inputs.nodes != Nodes::Open {
+        return Cow::Borrowed(&f.neighbours);
+    }
+    let open = open(f, o);
+    Cow::Owned(
+        f.neighbours
+            .iter()
+            .zip(&open)
+            .map(|(list, &here)| match here {
+                true => list.iter().copied().filter(|&j| open[j as usize]).collect(),
+                false => Vec::new(),
+            })
+            .collect(),
+    )
+}
+
 /// A state's feasibility edges, n × m: the problem's (borrowed), or with `prune` a scheduled
-/// subtask's only to its own executor.
+/// subtask's only to its own executor, or in a graph of the open subtasks none of a closed
+/// one's.
 pub(super) fn pruned<'f>(f: &'f ProblemFeatures, o: &Obs) -> Cow<'f, [bool]> {
+    if f.inputs.nodes == Nodes::Open {
+        let mut cap = f.cap.clone();
+        for (row, here) in cap.chunks_exact_mut(f.m).zip(open(f, o)) {
+            if !here {
+                row.fill(false);
+            }
+        }
+        return Cow::Owned(cap);
+    }
     if !f.inputs.prune {
         return Cow::Borrowed(&f.cap);
     }
@@ -299,10 +352,9 @@ fn transposed(cap: &[bool], b: usize, n: usize, m: usize) -> Vec<bool> {
 /// A state's pooling weights over its own subtasks: 1 / count over the subtasks its policy
 /// pools (all, or the open ones: neither scheduled nor finished; all if none is open).
 pub(super) fn pool_weights(f: &ProblemFeatures, o: &Obs) -> Vec<f32> {
-    let ft = f.ft();
-    let open = |i: usize| o.task[i * ft + SCHEDULED] == 0.0 && o.task[i * ft + FINISHED] == 0.0;
-    let only_open = f.inputs.pool == Pool::Open && (0..f.n).any(open);
-    let pooled = |i: usize| !only_open || open(i);
+    let open = open(f, o);
+    let only_open = f.inputs.pools_open() && open.iter().any(|&x| x);
+    let pooled = |i: usize| !only_open || open[i];
     let count = (0..f.n).filter(|&i| pooled(i)).count().max(1) as f32;
     (0..f.n)
         .map(|i| if pooled(i) { 1.0 / count } else { 0.0 })
@@ -385,7 +437,7 @@ fn stack(
 mod tests {
     use super::*;
     use crate::rl::env::{Episode, Setup};
-    use crate::rl::features::Inputs;
+    use crate::rl::features::{Inputs, Pool};
     use crate::rl::instances::points;
     use crate::rl::model::{Policy, PolicyConfig};
     use crate::sched::problem::Problem;

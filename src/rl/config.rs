@@ -1,7 +1,7 @@
 //! `[train]`: everything a training run depends on, so the policy artifact's id is a hash of it
 //! (with the SVTNN artifact it trains on and the code's format version).
 
-use super::features::{FeatureView, Inputs, Pool, TimeUnit};
+use super::features::{FeatureView, Inputs, Nodes, Pool, TimeUnit};
 use serde::{Deserialize, Serialize};
 
 use super::env::{Reward, Risk, Setup};
@@ -302,6 +302,11 @@ pub struct TrainConfig {
     /// false).
     #[serde(skip_serializing_if = "crate::elide::default")]
     pub bounds: bool,
+    /// The subtasks that are nodes of each state's graph: all (default, the paper's) or open
+    /// (neither scheduled nor finished; see [`Nodes::Open`]), which also pools only those.
+    /// Left out of the serialized config when all.
+    #[serde(skip_serializing_if = "crate::elide::default")]
+    pub nodes: Nodes,
     /// Start from the weights of the newest stored policy of the same settings trained on
     /// another `svtnn` version (a refit), recorded as the new policy's parent; from scratch
     /// when there is none (default false). Left out of the serialized config when false.
@@ -335,6 +340,7 @@ impl Default for TrainConfig {
             pool: Pool::All,
             prune: false,
             bounds: false,
+            nodes: Nodes::All,
             warm_start: false,
         }
     }
@@ -349,6 +355,7 @@ impl TrainConfig {
             pool: self.pool,
             prune: self.prune,
             bounds: self.bounds,
+            nodes: self.nodes,
         }
     }
 
@@ -448,6 +455,18 @@ impl TrainConfig {
                 "[train.ppo] advantage = \"group\" measures each episode against the other \
                  episodes of its problem, so it needs envs ≥ 2; found envs = {}",
                 self.envs
+            ));
+        }
+        if self.nodes == Nodes::Open && (self.pool == Pool::Open || self.prune) {
+            return Some(format!(
+                "[train] nodes = \"open\" leaves scheduled subtasks out of the graph, so it \
+                 already pools only the open ones and has no scheduled subtask's edges to \
+                 prune; drop {}",
+                if self.prune {
+                    "prune = true"
+                } else {
+                    "pool = \"open\""
+                }
             ));
         }
         if !(0.0..1.0).contains(&self.average) {
@@ -570,6 +589,15 @@ mod tests {
             .contains("needs envs ≥ 2; found envs = 1"));
         c.envs = 2;
         assert_eq!(c.check(), None);
+        assert!(json.get("nodes").is_none(), "nodes serialized at all");
+        let mut c: TrainConfig = toml::from_str("nodes = \"open\"\npool = \"open\"\n").unwrap();
+        assert_eq!(c.inputs().nodes, Nodes::Open);
+        assert_eq!(serde_json::to_value(&c).unwrap()["nodes"], "open");
+        assert!(c.check().unwrap().contains("drop pool = \"open\""));
+        c.pool = Pool::All;
+        assert_eq!(c.check(), None);
+        c.prune = true;
+        assert!(c.check().unwrap().contains("drop prune = true"));
         let mut c = TrainConfig::default();
         c.ppo.clip = 1.5;
         assert!(c.check().unwrap().contains("clip"));

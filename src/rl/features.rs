@@ -73,6 +73,21 @@ pub enum Pool {
     Open,
 }
 
+/// Which subtasks are nodes of a state's graph.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Nodes {
+    /// Every subtask, placed or not (the paper's graph; the default).
+    #[default]
+    All,
+    /// Only the open ones, neither scheduled nor finished: a closed subtask neither sends
+    /// nor receives messages and is not pooled, as DAN's graph keeps only the operations
+    /// still to schedule. What is placed reaches the policy through the executors' features
+    /// (time until free, work so far) and the offered pairs' starts. Each decision's pass
+    /// then costs what is left to decide, not the whole problem.
+    Open,
+}
+
 /// What the policy reads of a problem: the duration view, the time unit and the pooling.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub struct Inputs {
@@ -87,12 +102,20 @@ pub struct Inputs {
     /// Whether each subtask's features end with the lower bound of its completion in the
     /// partial schedule (see [`Inputs::task_features`]).
     pub bounds: bool,
+    /// The subtasks that are nodes of the graph.
+    pub nodes: Nodes,
 }
 
 impl Inputs {
     /// Features per subtask node: [`FT`], plus one with `bounds`.
     pub fn task_features(&self) -> usize {
         FT + usize::from(self.bounds)
+    }
+
+    /// Whether the state embedding pools only the open subtasks (`pool = "open"`, or a graph
+    /// of the open ones alone).
+    pub fn pools_open(&self) -> bool {
+        self.pool == Pool::Open || self.nodes == Nodes::Open
     }
 }
 

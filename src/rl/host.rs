@@ -22,9 +22,9 @@ use burn::nn::Linear;
 use burn::prelude::*;
 use rayon::prelude::*;
 
-use super::batch::{pool_weights, pruned};
+use super::batch::{neighbours, open, pool_weights, pruned};
 use super::exp::exp;
-use super::features::{Obs, Pool, ProblemFeatures, FD, FE, FP};
+use super::features::{Nodes, Obs, ProblemFeatures, FD, FE, FP};
 use super::model::{Policy, MASKED};
 use super::{read, RlError};
 
@@ -212,33 +212,6 @@ pub(super) struct Lists {
 }
 
 impl Lists {
-    pub(super) fn build(
-        dst: usize,
-        mut has: impl FnMut(usize, usize) -> bool,
-        src: usize,
-    ) -> Lists {
-        let mut start = Vec::with_capacity(dst + 1);
-        let mut edges = Vec::new();
-        start.push(0);
-        for i in 0..dst {
-            edges.extend((0..src as u32).filter(|&j| has(i, j as usize)));
-            start.push(edges.len());
-        }
-        Lists { start, edges }
-    }
-
-    /// The precedence relation's lists: each subtask's predecessors and successors.
-    pub(super) fn of_neighbours(neighbours: &[Vec<u32>]) -> Lists {
-        let mut start = Vec::with_capacity(neighbours.len() + 1);
-        let mut edges = Vec::new();
-        start.push(0);
-        for nb in neighbours {
-            edges.extend_from_slice(nb);
-            start.push(edges.len());
-        }
-        Lists { start, edges }
-    }
-
     pub(super) fn rows(&self) -> usize {
         self.start.len() - 1
     }
@@ -283,16 +256,101 @@ pub(super) struct Edges {
     pub(super) cap_t: Lists,
 }
 
-impl Edges {
-    /// One state's relations (its capability edges pruned where its policy prunes).
-    pub(super) fn of(f: &ProblemFeatures, o: &Obs) -> Edges {
+/// The subtask rows one state's pass computes, and its relations among them: every subtask,
+/// or in a graph of the open ones ([`Nodes::Open`]) only those, numbered in order, so that a
+/// decision costs what is left to decide rather than the whole problem.
+pub(super) struct View {
+    /// Each row's subtask.
+    pub(super) rows: Vec<u32>,
+    /// Each subtask's row ([`View::OUT`] for one left out).
+    pub(super) row_of: Vec<u32>,
+    /// The relations, in rows.
+    pub(super) edges: Edges,
+}
+
+impl View {
+    /// [`View::row_of`] of a subtask that is not a node.
+    pub(super) const OUT: u32 = u32::MAX;
+
+    /// One state's rows and relations (its capability edges pruned where its policy prunes).
+    pub(super) fn of(f: &ProblemFeatures, o: &Obs) -> View {
         let (n, m) = (f.n, f.m);
         let cap = pruned(f, o);
-        Edges {
-            prec: Lists::of_neighbours(&f.neighbours),
-            cap: Lists::build(n, |i, k| cap[i * m + k], m),
-            cap_t: Lists::build(m, |k, i| cap[i * m + k], n),
+        let nb = neighbours(f, o);
+        let rows: Vec<u32> = match f.inputs.nodes {
+            Nodes::All => (0..n as u32).collect(),
+            Nodes::Open => {
+                let open = open(f, o);
+                (0..n as u32).filter(|&i| open[i as usize]).collect()
+            }
+        };
+        let mut row_of = vec![View::OUT; n];
+        for (r, &i) in rows.iter().enumerate() {
+            row_of[i as usize] = r as u32;
         }
+        let lists = |count: usize, sources: &mut dyn FnMut(usize, &mut Vec<u32>)| {
+            let mut l = Lists {
+                start: Vec::with_capacity(count + 1),
+                edges: Vec::new(),
+            };
+            l.start.push(0);
+            for r in 0..count {
+                sources(r, &mut l.edges);
+                l.start.push(l.edges.len());
+            }
+            l
+        };
+        // A left-out subtask has no edge (`neighbours`, `pruned`), so every source is a row.
+        let prec = lists(rows.len(), &mut |r, out| {
+            out.extend(nb[rows[r] as usize].iter().map(|&j| row_of[j as usize]))
+        });
+        let cap_rows = lists(rows.len(), &mut |r, out| {
+            let i = rows[r] as usize;
+            out.extend((0..m as u32).filter(|&k| cap[i * m + k as usize]))
+        });
+        let cap_t = lists(m, &mut |k, out| {
+            out.extend((0..rows.len() as u32).filter(|&r| cap[rows[r as usize] as usize * m + k]))
+        });
+        View {
+            rows,
+            row_of,
+            edges: Edges {
+                prec,
+                cap: cap_rows,
+                cap_t,
+            },
+        }
+    }
+
+    /// A subtask that a feasible pair of `o` offers but that is no node of its graph (a
+    /// scheduled or finished one, in a graph of the open subtasks), if any: a state no
+    /// episode gives.
+    pub(super) fn closed_offer(f: &ProblemFeatures, o: &Obs) -> Option<usize> {
+        if f.inputs.nodes != Nodes::Open {
+            return None;
+        }
+        let open = open(f, o);
+        (0..f.n * f.m)
+            .find(|&a| o.mask[a] && !open[a / f.m])
+            .map(|a| a / f.m)
+    }
+
+    /// The subtask features of the rows (`o.task` itself when every subtask is one).
+    pub(super) fn task_inputs<'o>(&self, o: &'o Obs, ft: usize) -> std::borrow::Cow<'o, [f32]> {
+        if self.rows.len() * ft == o.task.len() {
+            return std::borrow::Cow::Borrowed(&o.task);
+        }
+        let mut x = Vec::with_capacity(self.rows.len() * ft);
+        for &i in &self.rows {
+            x.extend_from_slice(&o.task[i as usize * ft..(i as usize + 1) * ft]);
+        }
+        std::borrow::Cow::Owned(x)
+    }
+
+    /// The pooling weight of each row.
+    pub(super) fn pool_weights(&self, f: &ProblemFeatures, o: &Obs) -> Vec<f32> {
+        let w = pool_weights(f, o);
+        self.rows.iter().map(|&i| w[i as usize]).collect()
     }
 }
 
@@ -677,6 +735,12 @@ impl HostPolicy {
                     "state {j} offers no feasible pair: nothing to decide"
                 )));
             }
+            if let Some(i) = View::closed_offer(f, o) {
+                return Err(RlError::Invalid(format!(
+                    "state {j} offers a pair of subtask {i}, which is scheduled or finished: \
+                     it is not a node of the policy's graph of open subtasks"
+                )));
+            }
         }
         let one =
             |(f, o): &(&ProblemFeatures, &Obs)| SCRATCH.with_borrow_mut(|sc| self.state(f, o, sc));
@@ -691,24 +755,26 @@ impl HostPolicy {
     fn state(&self, f: &ProblemFeatures, o: &Obs, sc: &mut Scratch) -> (Vec<f32>, f32) {
         let (n, m) = (f.n, f.m);
         let d = self.task_in.d_out;
-        let edges = Edges::of(f, o);
+        let view = View::of(f, o);
+        let nodes = view.rows.len();
         let (mut t, mut e) = (std::mem::take(&mut sc.t), std::mem::take(&mut sc.e));
         let (mut t2, mut e2) = (std::mem::take(&mut sc.t2), std::mem::take(&mut sc.e2));
-        self.task_in.apply(&o.task, &mut t);
+        self.task_in
+            .apply(&view.task_inputs(o, self.task_in.d_in), &mut t);
         self.exec_in.apply(&o.exec, &mut e);
         for r in &self.rounds {
-            r.forward(&t, &e, &edges, &mut sc.round, &mut t2, &mut e2);
+            r.forward(&t, &e, &view.edges, &mut sc.round, &mut t2, &mut e2);
             std::mem::swap(&mut t, &mut t2);
             std::mem::swap(&mut e, &mut e2);
         }
         // The state embedding [pooled subtasks, mean executor].
         let mut global = vec![0.0f32; 2 * d];
-        let tw: Vec<f32> = if f.inputs.pool == Pool::Open {
-            pool_weights(f, o)
+        let tw: Vec<f32> = if f.inputs.pools_open() {
+            view.pool_weights(f, o)
         } else {
             vec![]
         };
-        for i in 0..n {
+        for i in 0..nodes {
             let row = &t[i * d..(i + 1) * d];
             match tw.get(i) {
                 Some(&w) => global[..d]
@@ -719,7 +785,7 @@ impl HostPolicy {
             }
         }
         if tw.is_empty() {
-            global[..d].iter_mut().for_each(|g| *g /= n as f32);
+            global[..d].iter_mut().for_each(|g| *g /= nodes as f32);
         }
         for k in 0..m {
             global[d..]
@@ -742,7 +808,9 @@ impl HostPolicy {
             let i = a / m;
             if row_of[i] == usize::MAX {
                 row_of[i] = rows.len() / d;
-                rows.extend_from_slice(&t[i * d..(i + 1) * d]);
+                // An offered pair's subtask is open, so it is a node (checked in `scored`).
+                let r = view.row_of[i] as usize;
+                rows.extend_from_slice(&t[r * d..(r + 1) * d]);
             }
         }
         let (mut pt, mut pe, mut base) = (Vec::new(), Vec::new(), Vec::new());
@@ -792,7 +860,7 @@ mod tests {
     use super::*;
     use crate::rl::batch::{graph, Structure};
     use crate::rl::env::{Episode, Setup};
-    use crate::rl::features::{Inputs, FT};
+    use crate::rl::features::{Inputs, Pool, FT};
     use crate::rl::instances::points;
     use crate::rl::model::PolicyConfig;
     use crate::rl::rollout::{self, Choice, Episodes, Net};
@@ -874,6 +942,55 @@ mod tests {
                     ..Inputs::default()
                 },
             );
+            // The host's rows of open subtasks alone against burn's masks.
+            agrees(
+                p,
+                Inputs {
+                    nodes: Nodes::Open,
+                    ..Inputs::default()
+                },
+            );
+        }
+    }
+
+    #[test]
+    fn a_graph_of_open_subtasks_does_not_read_the_closed_ones() {
+        // Midway through mk01, a scheduled subtask's features changed: with every subtask a
+        // node the scores move, in a graph of the open ones neither the host's nor burn's do.
+        let device = Device::flex();
+        device.seed(8);
+        let text = testutil::brandimarte(1).unwrap();
+        let shop = Problem::new(&parse_fjs("mk01", &text).unwrap()).unwrap();
+        for (nodes, moves) in [(Nodes::All, true), (Nodes::Open, false)] {
+            let inputs = Inputs {
+                nodes,
+                ..Inputs::default()
+            };
+            let policy = PolicyConfig::new().init_for(inputs.task_features(), &device);
+            let host = HostPolicy::of(&policy).unwrap();
+            let f = ProblemFeatures::of(&shop, inputs);
+            let o = states(&shop, &f, 1).swap_remove(20);
+            let ft = f.ft();
+            let closed = (0..f.n)
+                .find(|&i| o.task[i * ft + crate::rl::features::SCHEDULED] == 1.0)
+                .unwrap();
+            let mut changed = o.clone();
+            changed.task[closed * ft + 4..closed * ft + 12].fill(3.0);
+            let s = Structure::new(&f, &device);
+            let burn = |o: &Obs| -> Vec<f32> {
+                policy
+                    .log_probs(&graph(&f, &s, &[o], &device))
+                    .into_data()
+                    .try_to_vec::<f32>()
+                    .unwrap()
+            };
+            let (a, b) = (burn(&o), burn(&changed));
+            let (x, y) = (
+                host.log_probs(&[(&f, &o)]).unwrap().remove(0),
+                host.log_probs(&[(&f, &changed)]).unwrap().remove(0),
+            );
+            assert_eq!(a != b, moves, "burn, {nodes:?}");
+            assert_eq!(x != y, moves, "host, {nodes:?}");
         }
     }
 

@@ -26,12 +26,11 @@ use burn::prelude::*;
 use burn::tensor::TensorData;
 use rayon::prelude::*;
 
-use super::batch::pool_weights;
 use super::config::PpoConfig;
-use super::features::{Obs, Pool, ProblemFeatures, FD, FE, FP};
+use super::features::{Obs, ProblemFeatures, FD, FE, FP};
 use super::host::{
     critic, critic_of, mul_add, tanh, Cols, Dense, Edges, HostPolicy, Lists, Matrix, Offsets,
-    Round, RoundTape, Strided,
+    Round, RoundTape, Strided, View,
 };
 use super::loss::LossStats;
 use super::model::Policy;
@@ -312,6 +311,8 @@ struct Tape {
     pair_task: Vec<usize>,
     pair_exec: Vec<usize>,
     pair_state: Vec<usize>,
+    /// Each feasible pair's index in its own state (task · m + executor, over every subtask).
+    pair_index: Vec<usize>,
     /// The actor's subtask rows (those a pair reads) and each subtask row's place among them.
     rows: Vec<usize>,
     row_of: Vec<usize>,
@@ -484,6 +485,7 @@ impl Net {
             pair_task: Vec::new(),
             pair_exec: Vec::new(),
             pair_state: Vec::new(),
+            pair_index: Vec::new(),
             rows: Vec::new(),
             row_of: Vec::new(),
             x_rows: Vec::new(),
@@ -497,21 +499,27 @@ impl Net {
         };
         for (s, item) in items.iter().enumerate() {
             let (f, o) = (item.features, item.obs);
-            let (n, m) = (f.n, f.m);
+            let m = f.m;
             let (n_off, m_off, p_off) = (tape.n, tape.m, tape.pair_task.len());
-            let own = Edges::of(f, o);
+            let view = View::of(f, o);
+            let own = &view.edges;
+            let n = view.rows.len();
             append_lists(&mut tape.edges.prec, &own.prec, n_off);
             append_lists(&mut tape.edges.cap, &own.cap, m_off);
             append_lists(&mut tape.edges.cap_t, &own.cap_t, n_off);
-            tape.x_task.extend_from_slice(&o.task);
+            tape.x_task
+                .extend_from_slice(&view.task_inputs(o, a.task_in.d_in));
             tape.x_exec.extend_from_slice(&o.exec);
-            if f.inputs.pool == Pool::Open {
-                tape.pool.extend(pool_weights(f, o));
+            if f.inputs.pools_open() {
+                tape.pool.extend(view.pool_weights(f, o));
             } else {
                 tape.pool.extend(std::iter::repeat_n(1.0 / n as f32, n));
             }
-            for p in (0..n * m).filter(|&p| o.mask[p]) {
-                tape.pair_task.push(n_off + p / m);
+            // An offered pair's subtask is open, so it is a node: `gradient` checks the states
+            // as `HostPolicy::scored` does.
+            for p in (0..f.n * m).filter(|&p| o.mask[p]) {
+                tape.pair_index.push(p);
+                tape.pair_task.push(n_off + view.row_of[p / m] as usize);
                 tape.pair_exec.push(m_off + p % m);
                 tape.pair_state.push(s);
                 tape.x_pair.extend_from_slice(&f.pair[p * FP..(p + 1) * FP]);
@@ -758,11 +766,8 @@ fn terms(
 ) -> Result<Terms, RlError> {
     let inv = 1.0 / b as f32;
     let seg = &tape.segs[s];
-    let m = seg.m;
     let lps = &tape.log_probs[seg.p_off..seg.p_off + seg.p];
-    let pair = |q: usize| {
-        (tape.pair_task[seg.p_off + q] - seg.n_off) * m + tape.pair_exec[seg.p_off + q] - seg.m_off
-    };
+    let pair = |q: usize| tape.pair_index[seg.p_off + q];
     let Some(at) = (0..seg.p).find(|&q| pair(q) == item.action) else {
         return Err(RlError::Invalid(format!(
             "a recorded action (pair {}) is not feasible in its state",
@@ -824,6 +829,12 @@ pub fn gradient(
                     return Err(RlError::Invalid(format!(
                         "a state of {} subtasks and {} executors does not fit the policy's inputs",
                         f.n, f.m
+                    )));
+                }
+                if let Some(i) = View::closed_offer(f, o) {
+                    return Err(RlError::Invalid(format!(
+                        "a state offers a pair of subtask {i}, which is scheduled or finished: \
+                         it is not a node of the policy's graph of open subtasks"
                     )));
                 }
             }

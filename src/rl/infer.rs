@@ -7,7 +7,7 @@ use rand_chacha::ChaCha8Rng;
 
 use super::batch::Structure;
 use super::env::{executed_makespan, is_uncertain, Setup};
-use super::features::{FeatureView, Inputs, Pool, ProblemFeatures, TimeUnit};
+use super::features::{FeatureView, Inputs, Nodes, Pool, ProblemFeatures, TimeUnit};
 use serde::{Deserialize, Serialize};
 
 use super::host::HostPolicy;
@@ -301,6 +301,9 @@ pub struct PolicyMeta {
     /// Whether its subtask features end with completion bounds.
     #[serde(default, skip_serializing_if = "crate::elide::default")]
     pub bounds: bool,
+    /// The subtasks that are nodes of its graph (all unless trained otherwise).
+    #[serde(default, skip_serializing_if = "crate::elide::default")]
+    pub nodes: Nodes,
     /// The `svtnn` version trained on (none for job shops).
     pub svtnn: Option<String>,
     /// The policy whose weights a warm start began from.
@@ -322,6 +325,7 @@ impl PolicyMeta {
             pool: self.pool,
             prune: self.prune,
             bounds: self.bounds,
+            nodes: self.nodes,
         }
     }
 }

@@ -446,7 +446,7 @@ mod tests {
 
     #[test]
     fn the_host_gradient_is_burns() {
-        use crate::rl::features::{Inputs, Pool};
+        use crate::rl::features::{Inputs, Nodes, Pool};
         let cfg = PpoConfig {
             engine: Engine::Host,
             ..PpoConfig::default()
@@ -456,6 +456,11 @@ mod tests {
             Inputs {
                 pool: Pool::Open,
                 prune: true,
+                bounds: true,
+                ..Inputs::default()
+            },
+            Inputs {
+                nodes: Nodes::Open,
                 bounds: true,
                 ..Inputs::default()
             },
