@@ -294,7 +294,7 @@ pub(super) fn open(f: &ProblemFeatures, o: &Obs) -> Vec<bool> {
 
 /// A state's precedence neighbours: the problem's (borrowed), or in a graph of the open
 /// subtasks ([`Nodes::Open`]) only open ones, and none for a closed subtask.
-pub(super) fn neighbours<'f>(f: &'f ProblemFeatures, o: &Obs) -> Cow<'f, [Vec<u32>]> {
+fn neighbours<'f>(f: &'f ProblemFeatures, o: &Obs) -> Cow<'f, [Vec<u32>]> {
     if f.inputs.nodes != Nodes::Open {
         return Cow::Borrowed(&f.neighbours);
     }

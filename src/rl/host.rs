@@ -22,7 +22,7 @@ use burn::nn::Linear;
 use burn::prelude::*;
 use rayon::prelude::*;
 
-use super::batch::{neighbours, open, pool_weights, pruned};
+use super::batch::{open, pool_weights, pruned};
 use super::exp::exp;
 use super::features::{Nodes, Obs, ProblemFeatures, FD, FE, FP};
 use super::model::{Policy, MASKED};
@@ -275,8 +275,6 @@ impl View {
     /// One state's rows and relations (its capability edges pruned where its policy prunes).
     pub(super) fn of(f: &ProblemFeatures, o: &Obs) -> View {
         let (n, m) = (f.n, f.m);
-        let cap = pruned(f, o);
-        let nb = neighbours(f, o);
         let rows: Vec<u32> = match f.inputs.nodes {
             Nodes::All => (0..n as u32).collect(),
             Nodes::Open => {
@@ -288,36 +286,60 @@ impl View {
         for (r, &i) in rows.iter().enumerate() {
             row_of[i as usize] = r as u32;
         }
-        let lists = |count: usize, sources: &mut dyn FnMut(usize, &mut Vec<u32>)| {
-            let mut l = Lists {
-                start: Vec::with_capacity(count + 1),
-                edges: Vec::new(),
-            };
-            l.start.push(0);
-            for r in 0..count {
-                sources(r, &mut l.edges);
-                l.start.push(l.edges.len());
-            }
-            l
+        // In a graph of the open subtasks, a row's edges are the problem's less those to
+        // subtasks left out (what `batch::neighbours` and `batch::pruned` give burn).
+        let cap = match f.inputs.nodes {
+            Nodes::All => pruned(f, o),
+            Nodes::Open => std::borrow::Cow::Borrowed(&f.cap[..]),
         };
-        // A left-out subtask has no edge (`neighbours`, `pruned`), so every source is a row.
-        let prec = lists(rows.len(), &mut |r, out| {
-            out.extend(nb[rows[r] as usize].iter().map(|&j| row_of[j as usize]))
-        });
-        let cap_rows = lists(rows.len(), &mut |r, out| {
-            let i = rows[r] as usize;
-            out.extend((0..m as u32).filter(|&k| cap[i * m + k as usize]))
-        });
-        let cap_t = lists(m, &mut |k, out| {
-            out.extend((0..rows.len() as u32).filter(|&r| cap[rows[r as usize] as usize * m + k]))
-        });
+        let mut prec = Lists {
+            start: Vec::with_capacity(rows.len() + 1),
+            edges: Vec::new(),
+        };
+        let mut cap_rows = Lists {
+            start: Vec::with_capacity(rows.len() + 1),
+            edges: Vec::new(),
+        };
+        prec.start.push(0);
+        cap_rows.start.push(0);
+        let mut per_exec = vec![0usize; m];
+        for &i in &rows {
+            let i = i as usize;
+            prec.edges.extend(
+                f.neighbours[i]
+                    .iter()
+                    .map(|&j| row_of[j as usize])
+                    .filter(|&r| r != View::OUT),
+            );
+            prec.start.push(prec.edges.len());
+            let own = &cap[i * m..(i + 1) * m];
+            for (k, _) in own.iter().enumerate().filter(|(_, &c)| c) {
+                cap_rows.edges.push(k as u32);
+                per_exec[k] += 1;
+            }
+            cap_rows.start.push(cap_rows.edges.len());
+        }
+        // The executors' lists: the rows' lists transposed, each in row order.
+        let mut start = Vec::with_capacity(m + 1);
+        start.push(0);
+        for k in 0..m {
+            start.push(start[k] + per_exec[k]);
+        }
+        let mut next = start[..m].to_vec();
+        let mut edges = vec![0u32; cap_rows.edges.len()];
+        for r in 0..rows.len() {
+            for &k in cap_rows.sources(r) {
+                edges[next[k as usize]] = r as u32;
+                next[k as usize] += 1;
+            }
+        }
         View {
             rows,
             row_of,
             edges: Edges {
                 prec,
                 cap: cap_rows,
-                cap_t,
+                cap_t: Lists { start, edges },
             },
         }
     }
@@ -330,9 +352,7 @@ impl View {
             return None;
         }
         let open = open(f, o);
-        (0..f.n * f.m)
-            .find(|&a| o.mask[a] && !open[a / f.m])
-            .map(|a| a / f.m)
+        (0..f.n).find(|&i| !open[i] && o.mask[i * f.m..(i + 1) * f.m].contains(&true))
     }
 
     /// The subtask features of the rows (`o.task` itself when every subtask is one).
@@ -349,19 +369,99 @@ impl View {
 
     /// The pooling weight of each row.
     pub(super) fn pool_weights(&self, f: &ProblemFeatures, o: &Obs) -> Vec<f32> {
-        let w = pool_weights(f, o);
-        self.rows.iter().map(|&i| w[i as usize]).collect()
+        match f.inputs.nodes {
+            // Every row is open: `batch::pool_weights`'s 1 / count.
+            Nodes::Open => vec![1.0 / self.rows.len() as f32; self.rows.len()],
+            Nodes::All => {
+                let w = pool_weights(f, o);
+                self.rows.iter().map(|&i| w[i as usize]).collect()
+            }
+        }
     }
 }
 
 /// One relation's attention (see `model::Relation`), from projections already made: writes,
 /// for each destination of `lists`, the heads' weighted means of its sources' values into
 /// `mixed` (a matrix with `stride` columns, at column `off`), and keeps the attention weights
-/// in `alpha` (destination i's `heads` runs of its sources' weights from `lists.start[i] ·
-/// heads`); a destination with no source gets zeros, so the fuse map gives it its bias alone,
-/// as in burn.
+/// in `alpha`, edge-major (edge `lists.start[i] + e`'s `heads` weights from `(lists.start[i] +
+/// e) · heads`); a destination with no source gets zeros, so the fuse map gives it its bias
+/// alone, as in burn.
 #[allow(clippy::too_many_arguments)]
 pub(super) fn attend(
+    lists: &Lists,
+    s_dst: Cols<'_>,
+    s_src: Cols<'_>,
+    values: Cols<'_>,
+    heads: usize,
+    d: usize,
+    alpha: &mut Vec<f32>,
+    mixed: (&mut [f32], usize, usize),
+) {
+    // The network's four heads as a constant: each edge's heads are then a few vector
+    // instructions with the per-head maxima and sums in registers, where a loop over a
+    // run-time count of heads costs more than its arithmetic on lists of one to three sources.
+    match heads {
+        4 => attend_fixed::<4>(lists, s_dst, s_src, values, d, alpha, mixed),
+        _ => attend_any(lists, s_dst, s_src, values, heads, d, alpha, mixed),
+    }
+}
+
+/// [`attend`] for `H` heads: the same operations in the same order as [`attend_any`], so the
+/// same bits (tested).
+fn attend_fixed<const H: usize>(
+    lists: &Lists,
+    s_dst: Cols<'_>,
+    s_src: Cols<'_>,
+    values: Cols<'_>,
+    d: usize,
+    alpha: &mut Vec<f32>,
+    mixed: (&mut [f32], usize, usize),
+) {
+    let (mixed, stride, off) = mixed;
+    let dh = d / H;
+    alpha.resize(lists.edges.len() * H, 0.0);
+    for i in 0..lists.rows() {
+        let nb = lists.sources(i);
+        let w = &mut alpha[lists.start[i] * H..(lists.start[i] + nb.len()) * H];
+        let sd: [f32; H] = s_dst.slice(i, 0, H).try_into().expect("H scores");
+        let mut max = [f32::NEG_INFINITY; H];
+        for (w, &j) in w.chunks_exact_mut(H).zip(nb) {
+            let ss = s_src.slice(j as usize, 0, H);
+            for h in 0..H {
+                let x = sd[h] + ss[h];
+                w[h] = if x >= 0.0 { x } else { 0.2 * x };
+                max[h] = max[h].max(w[h]);
+            }
+        }
+        for w in w.chunks_exact_mut(H) {
+            (0..H).for_each(|h| w[h] -= max[h]);
+        }
+    }
+    exp(alpha);
+    for i in 0..lists.rows() {
+        let nb = lists.sources(i);
+        let a = &mut alpha[lists.start[i] * H..(lists.start[i] + nb.len()) * H];
+        let mut sum = [0.0f32; H];
+        for w in a.chunks_exact(H) {
+            (0..H).for_each(|h| sum[h] += w[h]);
+        }
+        for w in a.chunks_exact_mut(H) {
+            (0..H).for_each(|h| w[h] /= sum[h]);
+        }
+        let row = &mut mixed[i * stride + off..i * stride + off + d];
+        row.fill(0.0);
+        for (w, &j) in a.chunks_exact(H).zip(nb) {
+            let v = values.slice(j as usize, 0, d);
+            for ((out, v), &w) in row.chunks_exact_mut(dh).zip(v.chunks_exact(dh)).zip(w) {
+                out.iter_mut().zip(v).for_each(|(o, &x)| *o += w * x);
+            }
+        }
+    }
+}
+
+/// [`attend`] for any number of heads.
+#[allow(clippy::too_many_arguments)]
+fn attend_any(
     lists: &Lists,
     s_dst: Cols<'_>,
     s_src: Cols<'_>,
@@ -375,19 +475,24 @@ pub(super) fn attend(
     let dh = d / heads;
     // Every weight is written before it is read: first each destination's scores less their
     // largest per head, then all their exponentials in one pass (`exp::exp`, libm's bits).
+    // Each head's maximum and sum run over its sources in order, as head by head.
     alpha.resize(lists.edges.len() * heads, 0.0);
     for i in 0..lists.rows() {
         let nb = lists.sources(i);
-        for head in 0..heads {
-            let at = lists.start[i] * heads + head * nb.len();
-            let w = &mut alpha[at..at + nb.len()];
-            let sd = s_dst.get(i, head);
-            for (w, &j) in w.iter_mut().zip(nb) {
-                let x = sd + s_src.get(j as usize, head);
+        let w = &mut alpha[lists.start[i] * heads..(lists.start[i] + nb.len()) * heads];
+        let sd = s_dst.slice(i, 0, heads);
+        for (w, &j) in w.chunks_exact_mut(heads).zip(nb) {
+            let ss = s_src.slice(j as usize, 0, heads);
+            for ((w, &a), &b) in w.iter_mut().zip(sd).zip(ss) {
+                let x = a + b;
                 *w = if x >= 0.0 { x } else { 0.2 * x };
             }
-            let max = w.iter().copied().fold(f32::NEG_INFINITY, f32::max);
-            w.iter_mut().for_each(|w| *w -= max);
+        }
+        for head in 0..heads {
+            let max = (0..nb.len())
+                .map(|e| w[e * heads + head])
+                .fold(f32::NEG_INFINITY, f32::max);
+            (0..nb.len()).for_each(|e| w[e * heads + head] -= max);
         }
     }
     exp(alpha);
@@ -395,18 +500,17 @@ pub(super) fn attend(
         let nb = lists.sources(i);
         let k = nb.len();
         let a = &mut alpha[lists.start[i] * heads..(lists.start[i] + k) * heads];
-        for w in a.chunks_exact_mut(k.max(1)) {
-            let sum = w.iter().fold(0.0f32, |sum, &w| sum + w);
-            w.iter_mut().for_each(|w| *w /= sum);
+        for head in 0..heads {
+            let sum = (0..k).fold(0.0f32, |sum, e| sum + a[e * heads + head]);
+            (0..k).for_each(|e| a[e * heads + head] /= sum);
         }
         // Source by source, all heads at once: each output still sums its terms in the
         // sources' order.
         let row = &mut mixed[i * stride + off..i * stride + off + d];
         row.fill(0.0);
-        for (e, &j) in nb.iter().enumerate() {
+        for (w, &j) in a.chunks_exact(heads).zip(nb) {
             let v = values.slice(j as usize, 0, d);
-            for (head, (out, v)) in row.chunks_exact_mut(dh).zip(v.chunks_exact(dh)).enumerate() {
-                let w = a[head * k + e];
+            for ((out, v), &w) in row.chunks_exact_mut(dh).zip(v.chunks_exact(dh)).zip(w) {
                 out.iter_mut().zip(v).for_each(|(o, &x)| *o += w * x);
             }
         }
@@ -1085,6 +1189,60 @@ mod tests {
             assert_eq!(burn.exec, ours.exec, "{} subtasks", p.n_tasks());
             assert_eq!(burn.start, ours.start, "{} subtasks", p.n_tasks());
         }
+    }
+
+    #[test]
+    fn four_heads_attend_to_the_bit_as_any_count_does() {
+        // Random scores and values over lists of 0 to 6 sources.
+        use rand::{Rng, SeedableRng};
+        let mut rng = ChaCha8Rng::seed_from_u64(11);
+        let (rows, sources, heads, d) = (40, 30, 4, 32);
+        let mut lists = Lists {
+            start: vec![0],
+            edges: Vec::new(),
+        };
+        for _ in 0..rows {
+            let k = rng.random_range(0..=6);
+            lists
+                .edges
+                .extend((0..k).map(|_| rng.random_range(0..sources as u32)));
+            lists.start.push(lists.edges.len());
+        }
+        let mut draw =
+            |len: usize| -> Vec<f32> { (0..len).map(|_| rng.random_range(-4.0..4.0)).collect() };
+        let (s_dst, s_src, values) = (draw(rows * heads), draw(sources * heads), draw(sources * d));
+        let run = |fixed: bool| {
+            let (mut alpha, mut mixed) = (Vec::new(), vec![f32::NAN; rows * 2 * d]);
+            let args = (
+                Cols::at(&s_dst, heads, 0),
+                Cols::at(&s_src, heads, 0),
+                Cols::at(&values, d, 0),
+            );
+            match fixed {
+                true => attend_fixed::<4>(
+                    &lists,
+                    args.0,
+                    args.1,
+                    args.2,
+                    d,
+                    &mut alpha,
+                    (&mut mixed, 2 * d, d),
+                ),
+                false => attend_any(
+                    &lists,
+                    args.0,
+                    args.1,
+                    args.2,
+                    heads,
+                    d,
+                    &mut alpha,
+                    (&mut mixed, 2 * d, d),
+                ),
+            }
+            let bits = |x: &[f32]| x.iter().map(|v| v.to_bits()).collect::<Vec<u32>>();
+            (bits(&alpha), bits(&mixed))
+        };
+        assert_eq!(run(true), run(false));
     }
 
     #[test]

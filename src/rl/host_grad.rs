@@ -242,7 +242,7 @@ fn attend_back(
         let a = &alpha[lists.start[i] * heads..(lists.start[i] + k) * heads];
         let dout = dmixed.slice(i, 0, d);
         // Source by source, all heads at once (each sum in the order it had head by head):
-        // the weights' gradients `da` (head-major, as `a`) and the values'.
+        // the weights' gradients `da` (edge-major, as `a`) and the values'.
         da.clear();
         da.resize(k * heads, 0.0);
         for (e, &j) in nb.iter().enumerate() {
@@ -254,17 +254,17 @@ fn attend_back(
                 .zip(v.chunks_exact(dh))
                 .zip(dv.chunks_exact_mut(dh));
             for (head, ((g, v), dv)) in heads_of.enumerate() {
-                da[head * k + e] = g.iter().zip(v).map(|(x, y)| x * y).sum::<f32>();
-                let w = a[head * k + e];
+                da[e * heads + head] = g.iter().zip(v).map(|(x, y)| x * y).sum::<f32>();
+                let w = a[e * heads + head];
                 dv.iter_mut().zip(g).for_each(|(x, &g)| *x += w * g);
             }
         }
         for head in 0..heads {
-            let w = &a[head * k..(head + 1) * k];
-            let da = &da[head * k..(head + 1) * k];
-            let dot: f32 = w.iter().zip(da).map(|(a, g)| a * g).sum();
+            let w = a.iter().skip(head).step_by(heads);
+            let da = da.iter().skip(head).step_by(heads);
+            let dot: f32 = w.clone().zip(da.clone()).map(|(a, g)| a * g).sum();
             let sd = s_dst.get(i, head);
-            for ((&a, &g), &j) in w.iter().zip(da).zip(nb) {
+            for ((&a, &g), &j) in w.zip(da).zip(nb) {
                 let x = sd + s_src.get(j as usize, head);
                 let ds = a * (g - dot) * if x >= 0.0 { 1.0 } else { 0.2 };
                 d_dst[i * heads + head] += ds;
