@@ -1130,24 +1130,34 @@ mod tests {
     fn the_host_actor_is_the_shipped_policies_function() {
         // Trained weights give sharper distributions than a fresh draw: the committed rebar
         // and job-shop policies on the mesh and on mk01, to 1e-5 (the job-shop policy's
-        // largest difference is 7e-6, its log-probabilities' rounding).
+        // largest difference is 7e-6, its log-probabilities' rounding); the job-shop policy
+        // of the open subtasks' graph on its own inputs.
         let device = Device::flex();
         let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("models/policies");
         let (_, mesh) = testutil::rebar_problem(15, "3W+1P+6T");
         let text = testutil::brandimarte(1).unwrap();
         let shop = Problem::new(&parse_fjs("mk01", &text).unwrap()).unwrap();
-        for (id, p) in [("682755b3059d0983", &mesh), ("887730dd5ecd5e47", &shop)] {
+        let open = Inputs {
+            nodes: Nodes::Open,
+            ..Inputs::default()
+        };
+        for (id, p, inputs) in [
+            ("682755b3059d0983", &mesh, Inputs::default()),
+            ("887730dd5ecd5e47", &shop, Inputs::default()),
+            ("712be187dad3adb9", &shop, open),
+        ] {
             let path = dir.join(id).join("policy.bpk");
             let policy = crate::rl::train::load_policy(&PolicyConfig::new(), FT, &path, &device)
                 .unwrap_or_else(|e| panic!("the committed policy {id}: {e}"));
-            agrees_with(&policy, p, Inputs::default(), 1e-5);
+            agrees_with(&policy, p, inputs, 1e-5);
         }
     }
 
     #[test]
     fn greedy_plans_by_the_host_copy_are_burns() {
-        // The committed job-shop policy on mk01–mk10 and the rebar policy on the 15×15 mesh:
-        // every decision of the greedy plan the same, so the same plan.
+        // The committed job-shop policies on mk01–mk10 (the one of the open subtasks' graph
+        // on its own inputs) and the rebar policy on the 15×15 mesh: every decision of the
+        // greedy plan the same, so the same plan.
         let device = Device::flex();
         let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("models/policies");
         let load = |id: &str| {
@@ -1160,18 +1170,22 @@ mod tests {
             .unwrap_or_else(|e| panic!("the committed policy {id}: {e}"))
         };
         let (shop_policy, mesh_policy) = (load("887730dd5ecd5e47"), load("682755b3059d0983"));
-        let mut cases: Vec<(&Policy, Problem)> = (1..=10)
-            .map(|k| {
-                let text = testutil::brandimarte(k).unwrap();
-                (
-                    &shop_policy,
-                    Problem::new(&parse_fjs("mk", &text).unwrap()).unwrap(),
-                )
-            })
-            .collect();
-        cases.push((&mesh_policy, testutil::rebar_problem(15, "3W+1P+6T").1));
-        for (policy, p) in &cases {
-            let f = ProblemFeatures::new(p);
+        let open_policy = load("712be187dad3adb9");
+        let open = Inputs {
+            nodes: Nodes::Open,
+            ..Inputs::default()
+        };
+        let mut cases: Vec<(&Policy, Problem, Inputs)> = Vec::new();
+        for k in 1..=10 {
+            let text = testutil::brandimarte(k).unwrap();
+            let shop = Problem::new(&parse_fjs("mk", &text).unwrap()).unwrap();
+            cases.push((&shop_policy, shop.clone(), Inputs::default()));
+            cases.push((&open_policy, shop, open));
+        }
+        let mesh = testutil::rebar_problem(15, "3W+1P+6T").1;
+        cases.push((&mesh_policy, mesh, Inputs::default()));
+        for (policy, p, inputs) in &cases {
+            let f = ProblemFeatures::of(p, *inputs);
             let s = Structure::new(&f, &device);
             let host = HostPolicy::of(policy).unwrap();
             let point = vec![points(p)];
