@@ -11,6 +11,7 @@
 
 use burn::prelude::*;
 use rand::Rng;
+use rayon::prelude::*;
 
 use super::batch::{graph, graph_mixed, Structure};
 use super::env::{Episode, Revision, Setup};
@@ -284,8 +285,22 @@ fn drive<'e, R: Rng>(
         if active.is_empty() {
             break;
         }
-        for &j in &active {
-            episodes[j].observe(&mut obs[j]);
+        // Observing and stepping are each episode's own work, so with several episodes they
+        // run on rayon's pool (a best of 100 spent a quarter of its time here on one core);
+        // the picks stay in order, since they draw from one generator.
+        let parallel = active.len() > 1;
+        if parallel {
+            let mut is_active = vec![false; b];
+            active.iter().for_each(|&j| is_active[j] = true);
+            let episodes = &episodes;
+            obs.par_iter_mut()
+                .enumerate()
+                .filter(|(j, _)| is_active[*j])
+                .for_each(|(j, o)| episodes[j].observe(o));
+        } else {
+            for &j in &active {
+                episodes[j].observe(&mut obs[j]);
+            }
         }
         // Each active state's n·m log-probabilities over its own executors (row r of a padded
         // batch is re-laid below), and the critic's values when recording.
@@ -324,6 +339,8 @@ fn drive<'e, R: Rng>(
                 (Rows::Padded { lp, n, m }, values)
             }
         };
+        // Each active episode's action and its log-probability, in the order of `active`.
+        let mut picks = Vec::with_capacity(active.len());
         for (r, &j) in active.iter().enumerate() {
             let f = envs[j].f;
             // The state's own pairs, task-major over its own executors (a padded row is
@@ -342,15 +359,36 @@ fn drive<'e, R: Rng>(
                 }
             };
             let a = pick(own, &obs[j].mask, &mut choice);
-            let reward = episodes[j].step(a)?;
-            returns[j] += reward;
+            picks.push((a, own[a]));
+        }
+        let rewards: Vec<f64> = if parallel {
+            let mut action = vec![None; b];
+            active
+                .iter()
+                .zip(&picks)
+                .for_each(|(&j, &(a, _))| action[j] = Some(a));
+            let stepped: Vec<Option<f64>> = episodes
+                .par_iter_mut()
+                .zip(&action)
+                .map(|(e, a)| a.map(|a| e.step(a)).transpose())
+                .collect::<Result<_, SimError>>()?;
+            active.iter().map(|&j| stepped[j].unwrap_or(0.0)).collect()
+        } else {
+            active
+                .iter()
+                .zip(&picks)
+                .map(|(&j, &(a, _))| episodes[j].step(a))
+                .collect::<Result<_, SimError>>()?
+        };
+        for (r, (&j, &(action, log_prob))) in active.iter().zip(&picks).enumerate() {
+            returns[j] += rewards[r];
             if let Some(rec) = record.as_deref_mut() {
                 rec[j].push(Transition {
                     obs: obs[j].clone(),
-                    action: a,
-                    log_prob: own[a],
+                    action,
+                    log_prob,
                     value: values[r],
-                    reward: reward as f32,
+                    reward: rewards[r] as f32,
                 });
             }
         }
@@ -385,6 +423,68 @@ mod tests {
             prop_assert!(mask[sampled]);
             let tempered = pick(&logits, &mask, &mut Choice::Tempered(&mut rng, 0.5));
             prop_assert!(mask[tempered]);
+        }
+    }
+
+    #[test]
+    fn episodes_in_lockstep_end_as_each_alone() {
+        // Three problems of different sizes in one batch (observed and stepped on the pool, the
+        // smaller leaving first) against each run alone (observed and stepped in place): the
+        // same plans, returns and recorded transitions.
+        use crate::rl::env::Setup;
+        use crate::rl::instances::points;
+        use crate::rl::model::PolicyConfig;
+        use crate::sched::fjsp::parse_fjs;
+        use crate::sched::sim::Mode;
+        use crate::sched::testutil;
+        let device = Device::flex();
+        let policy = PolicyConfig::new().init(&device);
+        let host = HostPolicy::with_critic(&policy).unwrap();
+        let shop = |k| Problem::new(&parse_fjs("mk", &testutil::brandimarte(k).unwrap()).unwrap());
+        let problems = [
+            shop(1).unwrap(),
+            testutil::rebar_problem(5, "1W+1P+1T").1,
+            shop(2).unwrap(),
+        ];
+        let feats: Vec<ProblemFeatures> = problems.iter().map(ProblemFeatures::new).collect();
+        let structs: Vec<Structure> = feats.iter().map(|f| Structure::new(f, &device)).collect();
+        let durations: Vec<Vec<f64>> = problems.iter().map(points).collect();
+        let envs: Vec<Env<'_>> = (0..problems.len())
+            .map(|j| Env {
+                p: &problems[j],
+                f: &feats[j],
+                s: &structs[j],
+                durations: &durations[j],
+                revision: None,
+            })
+            .collect();
+        let setup = Setup::new(0.5, Mode::Active);
+        let run = |envs: &[Env<'_>]| {
+            let mut record = Vec::new();
+            let done = run_envs(
+                Net::Host(&host),
+                envs,
+                &setup,
+                Choice::<ChaCha8Rng>::Greedy,
+                Some(&mut record),
+                &device,
+            )
+            .unwrap();
+            (done, record)
+        };
+        let (together, records) = run(&envs);
+        for (j, env) in envs.iter().enumerate() {
+            let (alone, record) = run(std::slice::from_ref(env));
+            let (a, b) = (&together[j], &alone[0]);
+            assert_eq!((&a.plan.exec, &a.plan.start), (&b.plan.exec, &b.plan.start));
+            assert_eq!(a.ret.to_bits(), b.ret.to_bits(), "problem {j}");
+            let key = |t: &Transition| (t.action, t.log_prob.to_bits(), t.reward.to_bits());
+            let (x, y): (Vec<_>, Vec<_>) = (
+                records[j].iter().map(key).collect(),
+                record[0].iter().map(key).collect(),
+            );
+            assert_eq!(x, y, "problem {j}");
+            assert_eq!(x.len(), problems[j].n_tasks());
         }
     }
 
