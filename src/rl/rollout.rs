@@ -289,18 +289,17 @@ fn drive<'e, R: Rng>(
         // run on rayon's pool (a best of 100 spent a quarter of its time here on one core);
         // the picks stay in order, since they draw from one generator.
         let parallel = active.len() > 1;
-        if parallel {
-            let mut is_active = vec![false; b];
-            active.iter().for_each(|&j| is_active[j] = true);
-            let episodes = &episodes;
-            obs.par_iter_mut()
-                .enumerate()
-                .filter(|(j, _)| is_active[*j])
-                .for_each(|(j, o)| episodes[j].observe(o));
-        } else {
-            for &j in &active {
-                episodes[j].observe(&mut obs[j]);
+        let mut is_active = vec![false; b];
+        active.iter().for_each(|&j| is_active[j] = true);
+        let observe = |(j, o): (usize, &mut Obs)| {
+            if is_active[j] {
+                episodes[j].observe(o);
             }
+        };
+        if parallel {
+            obs.par_iter_mut().enumerate().for_each(observe);
+        } else {
+            obs.iter_mut().enumerate().for_each(observe);
         }
         // Each active state's n·m log-probabilities over its own executors (row r of a padded
         // batch is re-laid below), and the critic's values when recording.
@@ -339,8 +338,10 @@ fn drive<'e, R: Rng>(
                 (Rows::Padded { lp, n, m }, values)
             }
         };
-        // Each active episode's action and its log-probability, in the order of `active`.
+        // Each active episode's action and its log-probability, in the order of `active`, and
+        // each episode's action by its index (none where it is not active).
         let mut picks = Vec::with_capacity(active.len());
+        let mut action = vec![None; b];
         for (r, &j) in active.iter().enumerate() {
             let f = envs[j].f;
             // The state's own pairs, task-major over its own executors (a padded row is
@@ -360,24 +361,22 @@ fn drive<'e, R: Rng>(
             };
             let a = pick(own, &obs[j].mask, &mut choice);
             picks.push((a, own[a]));
+            action[j] = Some(a);
         }
+        // The active episodes' rewards, in index order, which is `active`'s (rayon's collect
+        // keeps it).
+        let step = |(e, a): (&mut Episode<'e>, &Option<usize>)| a.map(|a| e.step(a));
         let rewards: Vec<f64> = if parallel {
-            let mut action = vec![None; b];
-            active
-                .iter()
-                .zip(&picks)
-                .for_each(|(&j, &(a, _))| action[j] = Some(a));
-            let stepped: Vec<Option<f64>> = episodes
+            episodes
                 .par_iter_mut()
                 .zip(&action)
-                .map(|(e, a)| a.map(|a| e.step(a)).transpose())
-                .collect::<Result<_, SimError>>()?;
-            active.iter().map(|&j| stepped[j].unwrap_or(0.0)).collect()
+                .filter_map(step)
+                .collect::<Result<_, SimError>>()?
         } else {
-            active
-                .iter()
-                .zip(&picks)
-                .map(|(&j, &(a, _))| episodes[j].step(a))
+            episodes
+                .iter_mut()
+                .zip(&action)
+                .filter_map(step)
                 .collect::<Result<_, SimError>>()?
         };
         for (r, (&j, &(action, log_prob))) in active.iter().zip(&picks).enumerate() {
