@@ -217,12 +217,23 @@ fn add_cols(dst: &mut [f32], stride: usize, off: usize, src: &[f32], width: usiz
     }
 }
 
-/// Gradients of one relation's attention, from those of its mixed values: of the destination
-/// scores (rows × heads), the source scores and the source values (sources × heads, × d).
+/// Where a relation's source gradients go: rows of the sources' projection gradient (`stride`
+/// columns, zero where this relation writes), the scores at column `score`, the values at
+/// `value`. Summing into it in place is the same bits as summing apart and adding the sum to
+/// those zeros: a sum that starts at +0 is never -0.
+struct SourceGrad<'a> {
+    data: &'a mut [f32],
+    stride: usize,
+    score: usize,
+    value: usize,
+}
+
+/// Gradients of one relation's attention, from those of its mixed values: returns the
+/// destination scores' (rows × heads) and adds the source scores' and source values' to
+/// `src`.
 #[allow(clippy::too_many_arguments)]
 fn attend_back(
     lists: &Lists,
-    sources: usize,
     s_dst: Cols<'_>,
     s_src: Cols<'_>,
     values: Cols<'_>,
@@ -230,11 +241,92 @@ fn attend_back(
     d: usize,
     alpha: &[f32],
     dmixed: Cols<'_>,
-) -> (Vec<f32>, Vec<f32>, Vec<f32>) {
+    src: SourceGrad<'_>,
+) -> Vec<f32> {
+    // As in `host::attend`: the network's four heads as a constant keep each edge's heads in
+    // registers, and so do its eight columns per head (`d_model = 32`).
+    match (heads, d) {
+        (4, 32) => attend_back_fixed::<4, 8>(lists, s_dst, s_src, values, alpha, dmixed, src),
+        _ => attend_back_any(lists, s_dst, s_src, values, heads, d, alpha, dmixed, src),
+    }
+}
+
+/// [`attend_back`] for `H` heads of `DH` columns each: the same operations in the same order
+/// as [`attend_back_any`], so the same bits (tested).
+fn attend_back_fixed<const H: usize, const DH: usize>(
+    lists: &Lists,
+    s_dst: Cols<'_>,
+    s_src: Cols<'_>,
+    values: Cols<'_>,
+    alpha: &[f32],
+    dmixed: Cols<'_>,
+    src: SourceGrad<'_>,
+) -> Vec<f32> {
+    let d = H * DH;
+    let mut d_dst = vec![0.0f32; lists.rows() * H];
+    let mut da: Vec<[f32; H]> = Vec::new();
+    let by_head = |x: &[f32]| -> [[f32; DH]; H] {
+        std::array::from_fn(|h| x[h * DH..(h + 1) * DH].try_into().expect("DH columns"))
+    };
+    for i in 0..lists.rows() {
+        let nb = lists.sources(i);
+        let a = &alpha[lists.start[i] * H..(lists.start[i] + nb.len()) * H];
+        let dout = by_head(dmixed.slice(i, 0, d));
+        // Each sum starts at -0.0, the neutral element `Iterator::sum` starts at (so it is its
+        // terms' alone), and adds its terms in their order; the heads' sums side by side.
+        da.clear();
+        for (w, &j) in a.chunks_exact(H).zip(nb) {
+            let j = j as usize;
+            let v = by_head(values.slice(j, 0, d));
+            let mut g_e = [-0.0f32; H];
+            for k in 0..DH {
+                (0..H).for_each(|h| g_e[h] += dout[h][k] * v[h][k]);
+            }
+            da.push(g_e);
+            let row = j * src.stride + src.value;
+            let dv = &mut src.data[row..row + d];
+            for (h, dv) in dv.chunks_exact_mut(DH).enumerate() {
+                (0..DH).for_each(|k| dv[k] += w[h] * dout[h][k]);
+            }
+        }
+        let mut dot = [-0.0f32; H];
+        for (w, g) in a.chunks_exact(H).zip(&da) {
+            (0..H).for_each(|h| dot[h] += w[h] * g[h]);
+        }
+        let sd: [f32; H] = s_dst.slice(i, 0, H).try_into().expect("H scores");
+        let mut acc = [0.0f32; H];
+        for ((w, g), &j) in a.chunks_exact(H).zip(&da).zip(nb) {
+            let j = j as usize;
+            let ss = s_src.slice(j, 0, H);
+            let at = j * src.stride + src.score;
+            let d_src = &mut src.data[at..at + H];
+            for h in 0..H {
+                let x = sd[h] + ss[h];
+                let ds = w[h] * (g[h] - dot[h]) * if x >= 0.0 { 1.0 } else { 0.2 };
+                acc[h] += ds;
+                d_src[h] += ds;
+            }
+        }
+        d_dst[i * H..(i + 1) * H].copy_from_slice(&acc);
+    }
+    d_dst
+}
+
+/// [`attend_back`] for any number of heads.
+#[allow(clippy::too_many_arguments)]
+fn attend_back_any(
+    lists: &Lists,
+    s_dst: Cols<'_>,
+    s_src: Cols<'_>,
+    values: Cols<'_>,
+    heads: usize,
+    d: usize,
+    alpha: &[f32],
+    dmixed: Cols<'_>,
+    src: SourceGrad<'_>,
+) -> Vec<f32> {
     let dh = d / heads;
     let mut d_dst = vec![0.0f32; lists.rows() * heads];
-    let mut d_src = vec![0.0f32; sources * heads];
-    let mut d_val = vec![0.0f32; sources * d];
     let mut da = Vec::new();
     for i in 0..lists.rows() {
         let nb = lists.sources(i);
@@ -248,7 +340,8 @@ fn attend_back(
         for (e, &j) in nb.iter().enumerate() {
             let j = j as usize;
             let v = values.slice(j, 0, d);
-            let dv = &mut d_val[j * d..(j + 1) * d];
+            let row = j * src.stride + src.value;
+            let dv = &mut src.data[row..row + d];
             let heads_of = dout
                 .chunks_exact(dh)
                 .zip(v.chunks_exact(dh))
@@ -268,11 +361,11 @@ fn attend_back(
                 let x = sd + s_src.get(j as usize, head);
                 let ds = a * (g - dot) * if x >= 0.0 { 1.0 } else { 0.2 };
                 d_dst[i * heads + head] += ds;
-                d_src[j as usize * heads + head] += ds;
+                src.data[j as usize * src.stride + src.score + head] += ds;
             }
         }
     }
-    (d_dst, d_src, d_val)
+    d_dst
 }
 
 /// Where one state of a group sits in the group's stacked rows.
@@ -368,9 +461,10 @@ impl Round {
         add_cols(&mut dep, ew, o.e_self, &de, d);
         let tc = |off| Cols::at(&rt.tp, tw, off);
         let ec = |off| Cols::at(&rt.ep, ew, off);
-        let (a, b, c) = attend_back(
+        // Each relation adds its sources' gradients in place and returns its destinations'
+        // (precedence's are subtasks too, hence not in place), added after.
+        let dp = attend_back(
             &tape.edges.prec,
-            n,
             tc(o.p_dst),
             tc(o.p_src),
             tc(o.p_val),
@@ -378,13 +472,16 @@ impl Round {
             d,
             &rt.alpha_p,
             Cols::at(&dmixed_t, 2 * d, 0),
+            SourceGrad {
+                data: &mut dtp,
+                stride: tw,
+                score: o.p_src,
+                value: o.p_val,
+            },
         );
-        add_cols(&mut dtp, tw, o.p_dst, &a, h);
-        add_cols(&mut dtp, tw, o.p_src, &b, h);
-        add_cols(&mut dtp, tw, o.p_val, &c, d);
-        let (a, b, c) = attend_back(
+        add_cols(&mut dtp, tw, o.p_dst, &dp, h);
+        let dte = attend_back(
             &tape.edges.cap,
-            m,
             tc(o.te_dst),
             ec(o.te_src),
             ec(o.te_val),
@@ -392,13 +489,16 @@ impl Round {
             d,
             &rt.alpha_te,
             Cols::at(&dmixed_t, 2 * d, d),
+            SourceGrad {
+                data: &mut dep,
+                stride: ew,
+                score: o.te_src,
+                value: o.te_val,
+            },
         );
-        add_cols(&mut dtp, tw, o.te_dst, &a, h);
-        add_cols(&mut dep, ew, o.te_src, &b, h);
-        add_cols(&mut dep, ew, o.te_val, &c, d);
-        let (a, b, c) = attend_back(
+        add_cols(&mut dtp, tw, o.te_dst, &dte, h);
+        let det = attend_back(
             &tape.edges.cap_t,
-            n,
             ec(o.et_dst),
             tc(o.et_src),
             tc(o.et_val),
@@ -406,10 +506,14 @@ impl Round {
             d,
             &rt.alpha_et,
             Cols::at(&dmixed_e, d, 0),
+            SourceGrad {
+                data: &mut dtp,
+                stride: tw,
+                score: o.et_src,
+                value: o.et_val,
+            },
         );
-        add_cols(&mut dep, ew, o.et_dst, &a, h);
-        add_cols(&mut dtp, tw, o.et_src, &b, h);
-        add_cols(&mut dtp, tw, o.et_val, &c, d);
+        add_cols(&mut dep, ew, o.et_dst, &det, h);
         grad_w(
             &self.task_proj,
             &tape.t[r],
@@ -977,4 +1081,63 @@ fn register<const D: usize>(
     device: &Device,
 ) {
     out.register::<D>(param.id, Tensor::<D>::from_data(data, device));
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rand::{Rng, SeedableRng};
+    use rand_chacha::ChaCha8Rng;
+
+    #[test]
+    fn four_heads_attend_back_to_the_bit_as_any_count_does() {
+        // Random weights, scores, values and output gradients over lists of 0 to 6 sources
+        // (repeats among them), the source gradients landing in a wider matrix.
+        let mut rng = ChaCha8Rng::seed_from_u64(12);
+        let (rows, sources, heads, d) = (40, 30, 4, 32);
+        let mut lists = Lists {
+            start: vec![0],
+            edges: Vec::new(),
+        };
+        for _ in 0..rows {
+            let k = rng.random_range(0..=6);
+            lists
+                .edges
+                .extend((0..k).map(|_| rng.random_range(0..sources as u32)));
+            lists.start.push(lists.edges.len());
+        }
+        let mut draw =
+            |len: usize| -> Vec<f32> { (0..len).map(|_| rng.random_range(-4.0..4.0)).collect() };
+        let (s_dst, s_src, values) = (draw(rows * heads), draw(sources * heads), draw(sources * d));
+        let (alpha, dmixed) = (draw(lists.edges.len() * heads), draw(rows * d));
+        let stride = 3 + heads + d;
+        let run = |fixed: bool| {
+            let mut data = vec![0.0f32; sources * stride];
+            let args = (
+                Cols::at(&s_dst, heads, 0),
+                Cols::at(&s_src, heads, 0),
+                Cols::at(&values, d, 0),
+                Cols::at(&dmixed, d, 0),
+            );
+            let src = SourceGrad {
+                data: &mut data,
+                stride,
+                score: 1,
+                value: 2 + heads,
+            };
+            let d_dst = match fixed {
+                true => {
+                    attend_back_fixed::<4, 8>(&lists, args.0, args.1, args.2, &alpha, args.3, src)
+                }
+                false => attend_back_any(
+                    &lists, args.0, args.1, args.2, heads, d, &alpha, args.3, src,
+                ),
+            };
+            let bits = |x: &[f32]| x.iter().map(|v| v.to_bits()).collect::<Vec<u32>>();
+            (bits(&d_dst), bits(&data))
+        };
+        let (fixed, any) = (run(true), run(false));
+        assert!(fixed.1.iter().any(|&b| b != 0));
+        assert_eq!(fixed, any);
+    }
 }
