@@ -246,6 +246,26 @@ impl<'a> Cols<'a> {
     }
 }
 
+/// Lists of 0 to 6 random sources each (repeats among them), for the attention loops' tests
+/// here and in `host_grad`.
+#[cfg(test)]
+impl Lists {
+    pub(super) fn random(rng: &mut impl rand::Rng, rows: usize, sources: usize) -> Lists {
+        let mut lists = Lists {
+            start: vec![0],
+            edges: Vec::new(),
+        };
+        for _ in 0..rows {
+            let k = rng.random_range(0..=6);
+            lists
+                .edges
+                .extend((0..k).map(|_| rng.random_range(0..sources as u32)));
+            lists.start.push(lists.edges.len());
+        }
+        lists
+    }
+}
+
 /// The three relations of a state, or of a block-diagonal group of states, as edge lists.
 pub(super) struct Edges {
     /// Subtask ← subtask (precedence neighbours).
@@ -1211,17 +1231,7 @@ mod tests {
         use rand::{Rng, SeedableRng};
         let mut rng = ChaCha8Rng::seed_from_u64(11);
         let (rows, sources, heads, d) = (40, 30, 4, 32);
-        let mut lists = Lists {
-            start: vec![0],
-            edges: Vec::new(),
-        };
-        for _ in 0..rows {
-            let k = rng.random_range(0..=6);
-            lists
-                .edges
-                .extend((0..k).map(|_| rng.random_range(0..sources as u32)));
-            lists.start.push(lists.edges.len());
-        }
+        let lists = Lists::random(&mut rng, rows, sources);
         let mut draw =
             |len: usize| -> Vec<f32> { (0..len).map(|_| rng.random_range(-4.0..4.0)).collect() };
         let (s_dst, s_src, values) = (draw(rows * heads), draw(sources * heads), draw(sources * d));

@@ -1095,17 +1095,7 @@ mod tests {
         // (repeats among them), the source gradients landing in a wider matrix.
         let mut rng = ChaCha8Rng::seed_from_u64(12);
         let (rows, sources, heads, d) = (40, 30, 4, 32);
-        let mut lists = Lists {
-            start: vec![0],
-            edges: Vec::new(),
-        };
-        for _ in 0..rows {
-            let k = rng.random_range(0..=6);
-            lists
-                .edges
-                .extend((0..k).map(|_| rng.random_range(0..sources as u32)));
-            lists.start.push(lists.edges.len());
-        }
+        let lists = Lists::random(&mut rng, rows, sources);
         let mut draw =
             |len: usize| -> Vec<f32> { (0..len).map(|_| rng.random_range(-4.0..4.0)).collect() };
         let (s_dst, s_src, values) = (draw(rows * heads), draw(sources * heads), draw(sources * d));
