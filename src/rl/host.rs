@@ -246,11 +246,25 @@ impl<'a> Cols<'a> {
     }
 }
 
-/// Lists of 0 to 6 random sources each (repeats among them), for the attention loops' tests
-/// here and in `host_grad`.
+/// A random case for the attention loops' bit-for-bit tests here and in `host_grad`: 40
+/// destinations with lists of 0 to 6 of 30 sources each (repeats among them), 4 heads of 8
+/// columns, scores and values drawn in that order from [-4, 4).
 #[cfg(test)]
-impl Lists {
-    pub(super) fn random(rng: &mut impl rand::Rng, rows: usize, sources: usize) -> Lists {
+pub(super) struct AttendCase {
+    pub(super) rows: usize,
+    pub(super) sources: usize,
+    pub(super) heads: usize,
+    pub(super) d: usize,
+    pub(super) lists: Lists,
+    pub(super) s_dst: Vec<f32>,
+    pub(super) s_src: Vec<f32>,
+    pub(super) values: Vec<f32>,
+}
+
+#[cfg(test)]
+impl AttendCase {
+    pub(super) fn random(rng: &mut impl rand::Rng) -> AttendCase {
+        let (rows, sources, heads, d) = (40, 30, 4, 32);
         let mut lists = Lists {
             start: vec![0],
             edges: Vec::new(),
@@ -262,8 +276,37 @@ impl Lists {
                 .extend((0..k).map(|_| rng.random_range(0..sources as u32)));
             lists.start.push(lists.edges.len());
         }
-        lists
+        let (s_dst, s_src) = (uniform(rng, rows * heads), uniform(rng, sources * heads));
+        let values = uniform(rng, sources * d);
+        AttendCase {
+            rows,
+            sources,
+            heads,
+            d,
+            lists,
+            s_dst,
+            s_src,
+            values,
+        }
     }
+}
+
+#[cfg(test)]
+impl AttendCase {
+    /// The destination scores, source scores and source values as the loops read them.
+    pub(super) fn cols(&self) -> (Cols<'_>, Cols<'_>, Cols<'_>) {
+        (
+            Cols::at(&self.s_dst, self.heads, 0),
+            Cols::at(&self.s_src, self.heads, 0),
+            Cols::at(&self.values, self.d, 0),
+        )
+    }
+}
+
+/// `len` numbers drawn from [-4, 4).
+#[cfg(test)]
+pub(super) fn uniform(rng: &mut impl rand::Rng, len: usize) -> Vec<f32> {
+    (0..len).map(|_| rng.random_range(-4.0..4.0)).collect()
 }
 
 /// The three relations of a state, or of a block-diagonal group of states, as edge lists.
@@ -1228,23 +1271,15 @@ mod tests {
     #[test]
     fn four_heads_attend_to_the_bit_as_any_count_does() {
         // Random scores and values over lists of 0 to 6 sources.
-        use rand::{Rng, SeedableRng};
-        let mut rng = ChaCha8Rng::seed_from_u64(11);
-        let (rows, sources, heads, d) = (40, 30, 4, 32);
-        let lists = Lists::random(&mut rng, rows, sources);
-        let mut draw =
-            |len: usize| -> Vec<f32> { (0..len).map(|_| rng.random_range(-4.0..4.0)).collect() };
-        let (s_dst, s_src, values) = (draw(rows * heads), draw(sources * heads), draw(sources * d));
+        use rand::SeedableRng;
+        let c = AttendCase::random(&mut ChaCha8Rng::seed_from_u64(11));
+        let (rows, heads, d) = (c.rows, c.heads, c.d);
         let run = |fixed: bool| {
             let (mut alpha, mut mixed) = (Vec::new(), vec![f32::NAN; rows * 2 * d]);
-            let args = (
-                Cols::at(&s_dst, heads, 0),
-                Cols::at(&s_src, heads, 0),
-                Cols::at(&values, d, 0),
-            );
+            let args = c.cols();
             match fixed {
                 true => attend_fixed::<4>(
-                    &lists,
+                    &c.lists,
                     args.0,
                     args.1,
                     args.2,
@@ -1253,7 +1288,7 @@ mod tests {
                     (&mut mixed, 2 * d, d),
                 ),
                 false => attend_any(
-                    &lists,
+                    &c.lists,
                     args.0,
                     args.1,
                     args.2,

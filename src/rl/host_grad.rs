@@ -1085,8 +1085,9 @@ fn register<const D: usize>(
 
 #[cfg(test)]
 mod tests {
+    use super::super::host::{uniform, AttendCase};
     use super::*;
-    use rand::{Rng, SeedableRng};
+    use rand::SeedableRng;
     use rand_chacha::ChaCha8Rng;
 
     #[test]
@@ -1094,21 +1095,15 @@ mod tests {
         // Random weights, scores, values and output gradients over lists of 0 to 6 sources
         // (repeats among them), the source gradients landing in a wider matrix.
         let mut rng = ChaCha8Rng::seed_from_u64(12);
-        let (rows, sources, heads, d) = (40, 30, 4, 32);
-        let lists = Lists::random(&mut rng, rows, sources);
-        let mut draw =
-            |len: usize| -> Vec<f32> { (0..len).map(|_| rng.random_range(-4.0..4.0)).collect() };
-        let (s_dst, s_src, values) = (draw(rows * heads), draw(sources * heads), draw(sources * d));
-        let (alpha, dmixed) = (draw(lists.edges.len() * heads), draw(rows * d));
+        let c = AttendCase::random(&mut rng);
+        let (rows, heads, d, lists) = (c.rows, c.heads, c.d, &c.lists);
+        let alpha = uniform(&mut rng, lists.edges.len() * heads);
+        let dmixed = uniform(&mut rng, rows * d);
         let stride = 3 + heads + d;
         let run = |fixed: bool| {
-            let mut data = vec![0.0f32; sources * stride];
-            let args = (
-                Cols::at(&s_dst, heads, 0),
-                Cols::at(&s_src, heads, 0),
-                Cols::at(&values, d, 0),
-                Cols::at(&dmixed, d, 0),
-            );
+            let mut data = vec![0.0f32; c.sources * stride];
+            let (s_dst, s_src, values) = c.cols();
+            let dmixed = Cols::at(&dmixed, d, 0);
             let src = SourceGrad {
                 data: &mut data,
                 stride,
@@ -1116,12 +1111,10 @@ mod tests {
                 value: 2 + heads,
             };
             let d_dst = match fixed {
-                true => {
-                    attend_back_fixed::<4, 8>(&lists, args.0, args.1, args.2, &alpha, args.3, src)
+                true => attend_back_fixed::<4, 8>(lists, s_dst, s_src, values, &alpha, dmixed, src),
+                false => {
+                    attend_back_any(lists, s_dst, s_src, values, heads, d, &alpha, dmixed, src)
                 }
-                false => attend_back_any(
-                    &lists, args.0, args.1, args.2, heads, d, &alpha, args.3, src,
-                ),
             };
             let bits = |x: &[f32]| x.iter().map(|v| v.to_bits()).collect::<Vec<u32>>();
             (bits(&d_dst), bits(&data))
