@@ -8,7 +8,7 @@
 //!   inference on the CPU runs (and `engine = "host"` training), [`host_grad`] the PPO
 //!   loss's gradient written out for that copy;
 //! * [`rollout`] runs the policy over a batch of episodes in lockstep, each on its own problem;
-//! * [`ppo`] is the update, [`train`] the loop with validation, checkpoints and logs, and
+//! * [`ppo`] is the update ([`adam`] its optimizer's step with the host engine), [`train`] the loop with validation, checkpoints and logs, and
 //!   [`average`] the running average of the weights it may validate and ship instead;
 //! * [`instances`] draws training instances and duration realizations;
 //! * [`infer`] plans and dispatches with a trained policy (and is the `sched::solve::Planner`
@@ -19,6 +19,7 @@
 //! `sched` never sees burn: this module adapts the simulator. The device is chosen by the
 //! caller (`cli`) and passed down.
 
+pub mod adam;
 pub mod average;
 pub mod batch;
 pub mod config;

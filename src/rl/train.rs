@@ -23,6 +23,7 @@ use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 
+use super::adam::HostAdam;
 use super::average::{blend, newest_weight};
 use super::batch::Structure;
 use super::config::{Advantage, Engine, Keep, PpoConfig, TrainConfig};
@@ -290,10 +291,17 @@ fn iteration_rng(seed: u64, iteration: usize) -> ChaCha8Rng {
     rng
 }
 
+/// Adam with the gradient clipped by its norm, parameter by parameter: burn's own for the
+/// burn engine (whose tensors may live on a GPU), [`HostAdam`] for the host engine, which
+/// computes the same numbers without burn's per-operation cost; both keep burn's state, so
+/// their checkpoints are the same records.
 fn optimizer(cfg: &TrainConfig) -> ModuleOptimizer {
-    AdamConfig::new()
-        .with_grad_clipping(Some(GradientClippingConfig::Norm(cfg.ppo.max_grad_norm)))
-        .init()
+    match cfg.ppo.engine {
+        Engine::Host => HostAdam::module_optimizer(cfg.ppo.max_grad_norm),
+        Engine::Burn => AdamConfig::new()
+            .with_grad_clipping(Some(GradientClippingConfig::Norm(cfg.ppo.max_grad_norm)))
+            .init(),
+    }
 }
 
 fn record_err(path: &Path, e: impl std::fmt::Debug) -> RlError {
