@@ -24,7 +24,6 @@ use burn::module::Param;
 use burn::optim::GradientsParams;
 use burn::prelude::*;
 use burn::tensor::TensorData;
-use rayon::prelude::*;
 
 use super::config::PpoConfig;
 use super::features::{Obs, ProblemFeatures, FD, FE, FP};
@@ -919,45 +918,8 @@ pub fn gradient(
     }
     let net = Net::of(policy)?;
     let b = items.len();
-    let groups: Vec<Result<(Grads, [f64; 5]), RlError>> = items
-        .par_chunks(GROUP)
-        .map(|group| {
-            let mut g = Grads::zeros(&net);
-            let mut s = [0.0f64; 5];
-            for item in group {
-                let (f, o) = (item.features, item.obs);
-                if o.task.len() != f.n * net.actor.task_in.d_in
-                    || o.exec.len() != f.m * FE
-                    || o.mask.len() != f.n * f.m
-                {
-                    return Err(RlError::Invalid(format!(
-                        "a state of {} subtasks and {} executors does not fit the policy's inputs",
-                        f.n, f.m
-                    )));
-                }
-                if let Some(i) = View::closed_offer(f, o) {
-                    return Err(RlError::Invalid(format!(
-                        "a state offers a pair of subtask {i}, which is scheduled or finished: \
-                         it is not a node of the policy's graph of open subtasks"
-                    )));
-                }
-            }
-            let tape = net.forward(group);
-            let (mut dlp, mut dv) = (Vec::with_capacity(tape.log_probs.len()), Vec::new());
-            for (j, item) in group.iter().enumerate() {
-                let t = terms(item, &tape, j, cfg, b)?;
-                dlp.extend(t.dlp);
-                dv.push(t.dv);
-                s[0] += f64::from(t.surrogate);
-                s[1] += f64::from(t.value_loss);
-                s[2] += f64::from(t.entropy);
-                s[3] += f64::from(t.kl);
-                s[4] += f64::from(u8::from(t.clipped));
-            }
-            net.backward(&tape, &dlp, &dv, &mut g);
-            Ok((g, s))
-        })
-        .collect();
+    let groups: Vec<&[Item<'_>]> = items.chunks(GROUP).collect();
+    let groups = largest_first(&groups, |group| group_gradient(&net, group, cfg, b));
     let mut total: Option<Grads> = None;
     let mut sums = [0.0f64; 5];
     for r in groups {
@@ -978,6 +940,84 @@ pub fn gradient(
         clip_fraction: sums[4] / n,
     };
     Ok((to_burn(policy, &net, &total), stats))
+}
+
+/// One group's summed gradient (see [`GROUP`]) and its loss statistics' sums, of a minibatch
+/// of `b` states.
+fn group_gradient(
+    net: &Net,
+    group: &[Item<'_>],
+    cfg: &PpoConfig,
+    b: usize,
+) -> Result<(Grads, [f64; 5]), RlError> {
+    let mut g = Grads::zeros(net);
+    let mut s = [0.0f64; 5];
+    for item in group {
+        let (f, o) = (item.features, item.obs);
+        if o.task.len() != f.n * net.actor.task_in.d_in
+            || o.exec.len() != f.m * FE
+            || o.mask.len() != f.n * f.m
+        {
+            return Err(RlError::Invalid(format!(
+                "a state of {} subtasks and {} executors does not fit the policy's inputs",
+                f.n, f.m
+            )));
+        }
+        if let Some(i) = View::closed_offer(f, o) {
+            return Err(RlError::Invalid(format!(
+                "a state offers a pair of subtask {i}, which is scheduled or finished: \
+                 it is not a node of the policy's graph of open subtasks"
+            )));
+        }
+    }
+    let tape = net.forward(group);
+    let (mut dlp, mut dv) = (Vec::with_capacity(tape.log_probs.len()), Vec::new());
+    for (j, item) in group.iter().enumerate() {
+        let t = terms(item, &tape, j, cfg, b)?;
+        dlp.extend(t.dlp);
+        dv.push(t.dv);
+        s[0] += f64::from(t.surrogate);
+        s[1] += f64::from(t.value_loss);
+        s[2] += f64::from(t.entropy);
+        s[3] += f64::from(t.kl);
+        s[4] += f64::from(u8::from(t.clipped));
+    }
+    net.backward(&tape, &dlp, &dv, &mut g);
+    Ok((g, s))
+}
+
+/// `run` of every group, returned in the groups' order, computed on rayon's pool with the
+/// largest groups (by their states' subtask–executor pairs) started first: a minibatch's
+/// groups differ in size (several meshes in one update), and handing the largest out first
+/// leaves a core idle for less of each step than rayon's split in halves did (the same
+/// results: each group is computed as before, and summed in order by the caller).
+fn largest_first<T: Send>(groups: &[&[Item<'_>]], run: impl Fn(&[Item<'_>]) -> T + Sync) -> Vec<T> {
+    let cost =
+        |g: &[Item<'_>]| -> usize { g.iter().map(|i| i.features.n * (i.features.m + 1)).sum() };
+    let mut order: Vec<usize> = (0..groups.len()).collect();
+    order.sort_by_key(|&k| std::cmp::Reverse(cost(groups[k])));
+    let next = std::sync::atomic::AtomicUsize::new(0);
+    let slots: Vec<std::sync::Mutex<Option<T>>> =
+        groups.iter().map(|_| std::sync::Mutex::new(None)).collect();
+    let workers = rayon::current_num_threads().min(groups.len());
+    rayon::scope(|s| {
+        for _ in 0..workers {
+            s.spawn(|_| loop {
+                let k = next.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+                let Some(&g) = order.get(k) else { break };
+                let out = run(groups[g]);
+                *slots[g].lock().unwrap_or_else(|e| e.into_inner()) = Some(out);
+            });
+        }
+    });
+    slots
+        .into_iter()
+        .map(|m| {
+            m.into_inner()
+                .unwrap_or_else(|e| e.into_inner())
+                .expect("every group is run")
+        })
+        .collect()
 }
 
 /// The host gradients as burn's, split from the fused maps back to each parameter.
