@@ -919,7 +919,9 @@ pub fn gradient(
     let net = Net::of(policy)?;
     let b = items.len();
     let groups: Vec<&[Item<'_>]> = items.chunks(GROUP).collect();
-    let groups = largest_first(&groups, |group| group_gradient(&net, group, cfg, b));
+    // A group's cost: its states' subtask-executor pairs.
+    let pairs = |g: &&[Item<'_>]| g.iter().map(|i| i.features.n * (i.features.m + 1)).sum();
+    let groups = largest_first(&groups, pairs, |group| group_gradient(&net, group, cfg, b));
     let mut total: Option<Grads> = None;
     let mut sums = [0.0f64; 5];
     for r in groups {
@@ -987,26 +989,28 @@ fn group_gradient(
 }
 
 /// `run` of every group, returned in the groups' order, computed on rayon's pool with the
-/// largest groups (by their states' subtask–executor pairs) started first: a minibatch's
-/// groups differ in size (several meshes in one update), and handing the largest out first
-/// leaves a core idle for less of each step than rayon's split in halves did (the same
-/// results: each group is computed as before, and summed in order by the caller).
-fn largest_first<T: Send>(groups: &[&[Item<'_>]], run: impl Fn(&[Item<'_>]) -> T + Sync) -> Vec<T> {
-    let cost =
-        |g: &[Item<'_>]| -> usize { g.iter().map(|i| i.features.n * (i.features.m + 1)).sum() };
+/// groups of the largest `cost` handed out first: a minibatch's groups differ in size (several
+/// meshes in one update), and handing the largest out first leaves a core idle for less of
+/// each step than rayon's split in halves did (the same results: each group is computed as
+/// before, and the caller sums them in order).
+fn largest_first<G: Sync, T: Send>(
+    groups: &[G],
+    cost: impl Fn(&G) -> usize,
+    run: impl Fn(&G) -> T + Sync,
+) -> Vec<T> {
+    use std::sync::atomic::{AtomicUsize, Ordering};
+    use std::sync::Mutex;
     let mut order: Vec<usize> = (0..groups.len()).collect();
-    order.sort_by_key(|&k| std::cmp::Reverse(cost(groups[k])));
-    let next = std::sync::atomic::AtomicUsize::new(0);
-    let slots: Vec<std::sync::Mutex<Option<T>>> =
-        groups.iter().map(|_| std::sync::Mutex::new(None)).collect();
-    let workers = rayon::current_num_threads().min(groups.len());
+    order.sort_by_key(|&k| std::cmp::Reverse(cost(&groups[k])));
+    let next = AtomicUsize::new(0);
+    let slots: Vec<Mutex<Option<T>>> = groups.iter().map(|_| Mutex::new(None)).collect();
     rayon::scope(|s| {
-        for _ in 0..workers {
-            s.spawn(|_| loop {
-                let k = next.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
-                let Some(&g) = order.get(k) else { break };
-                let out = run(groups[g]);
-                *slots[g].lock().unwrap_or_else(|e| e.into_inner()) = Some(out);
+        for _ in 0..rayon::current_num_threads().min(groups.len()) {
+            s.spawn(|_| {
+                while let Some(&g) = order.get(next.fetch_add(1, Ordering::Relaxed)) {
+                    let out = run(&groups[g]);
+                    *slots[g].lock().unwrap_or_else(|e| e.into_inner()) = Some(out);
+                }
             });
         }
     });
@@ -1127,6 +1131,22 @@ fn register<const D: usize>(
 mod tests {
     use super::super::host::{uniform, AttendCase};
     use super::*;
+
+    #[test]
+    fn groups_handed_out_largest_first_come_back_in_their_order() {
+        // More groups than threads, costs out of order and tied.
+        let groups: Vec<usize> = vec![3, 9, 1, 7, 7, 0, 12, 5, 2, 8, 8, 4];
+        let out = largest_first(
+            &groups,
+            |&g| g,
+            |&g| {
+                std::thread::sleep(std::time::Duration::from_millis(g as u64));
+                g * 10
+            },
+        );
+        assert_eq!(out, groups.iter().map(|g| g * 10).collect::<Vec<_>>());
+        assert!(largest_first(&[] as &[usize], |&g| g, |&g| g).is_empty());
+    }
     use rand::SeedableRng;
     use rand_chacha::ChaCha8Rng;
 
