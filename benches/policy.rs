@@ -191,7 +191,11 @@ fn ppo_update(c: &mut Criterion) {
             ..cfg.ppo.clone()
         };
         g.bench_function(name, |b| {
-            let mut optim = burn::optim::AdamConfig::new().init();
+            // The host engine keeps its own moments (`rl::adam`); burn's, burn's optimizer.
+            let mut optim = match engine {
+                Engine::Host => hrc::rl::ppo::Optim::Host(Default::default()),
+                _ => hrc::rl::ppo::Optim::Burn(burn::optim::AdamConfig::new().init()),
+            };
             let mut model = Some(policy.clone());
             b.iter(|| {
                 let (next, stats) = update(

@@ -1,5 +1,6 @@
-//! Adam with gradient-norm clipping, each parameter's step in one pass on the host
-//! (`[train.ppo] engine = "host"`).
+//! Adam with gradient-norm clipping on the host, for the host engine
+//! (`[train.ppo] engine = "host"`), which keeps the weights and these moments in plain vectors
+//! for a whole update (`host_grad::Session`).
 //!
 //! Why not burn's `Adam`? With the host engine a PPO step's gradient takes about 5 ms on two
 //! cores, and burn's optimizer then took 0.6 ms on one: per parameter tensor about twenty
@@ -12,100 +13,88 @@
 //! `GradientClippingConfig::Norm` (`burn-optim` 0.22: `grad_clipping::clip_by_norm`,
 //! `adam::AdaptiveMomentum::transform`), operation for operation in `f32`, the norm's sum by
 //! burn-flex's own SIMD kernel; so the same weights to the bit (tested over many steps with
-//! the clipping on and off). Its state is burn's `AdamState`, so checkpoints are burn's
-//! optimizer records either way and a run resumes under either optimizer.
+//! the clipping on and off).
 
-use burn::optim::{AdamState, AdaptiveMomentumState, LearningRate, ModuleOptimizer, Optimizer};
-use burn::prelude::*;
-use burn::tensor::TensorData;
+use std::path::Path;
+
+use serde::{Deserialize, Serialize};
+
+use super::RlError;
 
 /// burn's `AdamConfig` defaults: β1, β2 and ε.
 const BETA_1: f32 = 0.9;
 const BETA_2: f32 = 0.999;
 const EPSILON: f32 = 1e-5;
 
-/// Adam (burn's defaults) whose gradients are first scaled to an L2 norm of at most
-/// `max_norm`, parameter tensor by parameter tensor.
-#[derive(Clone, Debug)]
-pub struct HostAdam {
+/// Adam's running moments of every parameter of a network, in one fixed order (the host
+/// engine's, `host_grad::Session`), and the steps taken so far.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct Moments {
+    /// Steps taken.
+    pub time: usize,
+    /// Each parameter's first moment (empty before the first step).
+    pub first: Vec<Vec<f32>>,
+    /// Each parameter's second moment (empty before the first step).
+    pub second: Vec<Vec<f32>>,
+}
+
+impl Moments {
+    /// Writes the moments as JSON (every number round-trips exactly).
+    pub fn save(&self, path: &Path) -> Result<(), RlError> {
+        let json = serde_json::to_string(self).map_err(|e| RlError::Invalid(e.to_string()))?;
+        std::fs::write(path, json).map_err(RlError::io(path))
+    }
+
+    /// Reads moments written by [`Moments::save`].
+    pub fn load(path: &Path) -> Result<Moments, RlError> {
+        let text = std::fs::read_to_string(path).map_err(RlError::io(path))?;
+        serde_json::from_str(&text).map_err(|e| RlError::Record {
+            path: path.display().to_string(),
+            what: format!("not the host engine's optimizer moments ({e})"),
+        })
+    }
+}
+
+/// One Adam step of the parameter `x` with the gradient `g` (clipped in place to an L2 norm
+/// of at most `max_norm`) and its moments `first` and `second` (empty before its first step),
+/// `time` being this step's number (1 for the first).
+pub fn step(
+    x: &mut [f32],
+    g: &mut [f32],
+    (first, second): (&mut Vec<f32>, &mut Vec<f32>),
+    time: usize,
+    lr: f64,
     max_norm: f32,
-}
-
-impl HostAdam {
-    /// The optimizer for the whole module.
-    pub fn module_optimizer(max_norm: f32) -> ModuleOptimizer {
-        ModuleOptimizer::from(HostAdam { max_norm })
+) {
+    // clip_by_norm: g · min(max_norm · 1/(‖g‖ + min_positive), 1), the norm's sum by
+    // burn-flex's kernel over the numbers in burn's order.
+    let squares: Vec<f32> = g.iter().map(|&v| v * v).collect();
+    let norm = burn_flex::simd::kernels::sum_f32(&squares).sqrt();
+    let coef = ((1.0 / (norm + f32::MIN_POSITIVE)) * max_norm).min(1.0);
+    g.iter_mut().for_each(|v| *v *= coef);
+    // The moments, as AdaptiveMomentum::transform computes them.
+    let (f1, f2) = (1.0 - BETA_1, 1.0 - BETA_2);
+    if first.is_empty() {
+        *first = g.iter().map(|&v| v * f1).collect();
+        *second = g.iter().map(|&v| (v * v) * f2).collect();
+    } else {
+        first
+            .iter_mut()
+            .zip(&*g)
+            .for_each(|(m, &v)| *m = *m * BETA_1 + v * f1);
+        second
+            .iter_mut()
+            .zip(&*g)
+            .for_each(|(m, &v)| *m = *m * BETA_2 + (v * v) * f2);
     }
-}
-
-fn values<const D: usize>(t: Tensor<D>) -> Vec<f32> {
-    t.into_data()
-        .try_into_vec::<f32>()
-        .expect("the optimizer steps f32 parameters")
-}
-
-impl Optimizer for HostAdam {
-    type State<const D: usize> = AdamState<D>;
-
-    fn step<const D: usize>(
-        &self,
-        lr: LearningRate,
-        tensor: Tensor<D>,
-        grad: Tensor<D>,
-        state: Option<AdamState<D>>,
-    ) -> (Tensor<D>, Option<AdamState<D>>) {
-        let device = tensor.device();
-        let shape = tensor.shape();
-        let mut x = values(tensor);
-        let mut g = values(grad);
-        // clip_by_norm: g · min(max_norm · 1/(‖g‖ + min_positive), 1).
-        let squares: Vec<f32> = g.iter().map(|&v| v * v).collect();
-        let norm = burn_flex::simd::kernels::sum_f32(&squares).sqrt();
-        let coef = ((1.0 / (norm + f32::MIN_POSITIVE)) * self.max_norm).min(1.0);
-        g.iter_mut().for_each(|v| *v *= coef);
-        // The moments, as AdaptiveMomentum::transform computes them.
-        let (f1, f2) = (1.0 - BETA_1, 1.0 - BETA_2);
-        let (m1, m2, time) = match state {
-            Some(s) => {
-                let s = s.momentum;
-                let mut m1 = values(s.moment_1);
-                let mut m2 = values(s.moment_2);
-                m1.iter_mut()
-                    .zip(&g)
-                    .for_each(|(m, &v)| *m = *m * BETA_1 + v * f1);
-                m2.iter_mut()
-                    .zip(&g)
-                    .for_each(|(m, &v)| *m = *m * BETA_2 + (v * v) * f2);
-                (m1, m2, s.time + 1)
-            }
-            None => (
-                g.iter().map(|&v| v * f1).collect(),
-                g.iter().map(|&v| (v * v) * f2).collect(),
-                1,
-            ),
-        };
-        let t = time as i32;
-        let bc2 = (1.0 - BETA_2.powi(t)).sqrt();
-        let combined = bc2 / (1.0 - BETA_1.powi(t));
-        let eps = EPSILON * bc2;
-        let lr = lr as f32;
-        for ((x, &m1), &m2) in x.iter_mut().zip(&m1).zip(&m2) {
-            let step = (m1 * combined) / (m2.sqrt() + eps);
-            *x -= step * lr;
-        }
-        let tensor_of =
-            |v: Vec<f32>| Tensor::<D>::from_data(TensorData::new(v, shape.clone()), &device);
-        let state = AdamState::new(AdaptiveMomentumState::new(
-            time,
-            tensor_of(m1),
-            tensor_of(m2),
-        ));
-        (tensor_of(x), Some(state))
-    }
-
-    fn to_device<const D: usize>(mut state: AdamState<D>, device: &Device) -> AdamState<D> {
-        state.momentum = state.momentum.to_device(device);
-        state
+    let t = time as i32;
+    let bc2 = (1.0 - BETA_2.powi(t)).sqrt();
+    let combined = bc2 / (1.0 - BETA_1.powi(t));
+    let eps = EPSILON * bc2;
+    let lr = lr as f32;
+    for ((x, &m1), &m2) in x.iter_mut().zip(&*first).zip(&*second) {
+        let step = (m1 * combined) / (m2.sqrt() + eps);
+        *x -= step * lr;
     }
 }
 
@@ -113,40 +102,21 @@ impl Optimizer for HostAdam {
 mod tests {
     use super::*;
     use burn::grad_clipping::GradientClippingConfig;
-    use burn::module::Module;
     use burn::nn::{Linear, LinearConfig};
-    use burn::optim::{AdamConfig, GradientsParams};
+    use burn::optim::{AdamConfig, GradientsParams, ModuleOptimizer};
+    use burn::prelude::*;
+    use burn::tensor::TensorData;
     use rand::{Rng, SeedableRng};
     use rand_chacha::ChaCha8Rng;
+
+    fn values<const D: usize>(t: Tensor<D>) -> Vec<f32> {
+        t.into_data().try_into_vec::<f32>().expect("f32")
+    }
 
     fn burns(max_norm: f32) -> ModuleOptimizer {
         AdamConfig::new()
             .with_grad_clipping(Some(GradientClippingConfig::Norm(max_norm)))
             .init()
-    }
-
-    /// Random gradients for `l`'s weight and bias, scaled by `scale` (so that some steps clip
-    /// and some do not).
-    fn grads(l: &Linear, rng: &mut impl Rng, scale: f32, device: &Device) -> GradientsParams {
-        let mut out = GradientsParams::new();
-        let [i, o] = l.weight.dims();
-        let w: Vec<f32> = (0..i * o)
-            .map(|_| rng.random_range(-scale..scale))
-            .collect();
-        out.register::<2>(
-            l.weight.id,
-            Tensor::from_data(TensorData::new(w, [i, o]), device),
-        );
-        let bias = l.bias.as_ref().expect("a bias");
-        let b: Vec<f32> = (0..o).map(|_| rng.random_range(-scale..scale)).collect();
-        out.register::<1>(bias.id, Tensor::from_data(TensorData::new(b, [o]), device));
-        out
-    }
-
-    fn bits(l: &Linear) -> Vec<u32> {
-        let mut v = values(l.weight.val());
-        v.extend(values(l.bias.as_ref().expect("a bias").val()));
-        v.into_iter().map(f32::to_bits).collect()
     }
 
     #[test]
@@ -155,32 +125,67 @@ mod tests {
         // host's gradients on the plain one.
         let device = Device::flex();
         // 37 × 29: neither count a multiple of the sum kernel's 64 numbers per round.
-        let init = LinearConfig::new(37, 29)
+        let mut l: Linear = LinearConfig::new(37, 29)
             .init(&device.clone().autodiff())
             .no_grad();
-        let (mut a, mut b) = (init.clone(), init);
-        let (mut burn_opt, mut host_opt) = (burns(0.5), HostAdam::module_optimizer(0.5));
+        let mut x = [
+            values(l.weight.val()),
+            values(l.bias.as_ref().unwrap().val()),
+        ];
+        let mut m = Moments {
+            time: 0,
+            first: vec![vec![]; 2],
+            second: vec![vec![]; 2],
+        };
+        let mut optim = burns(0.5);
         let mut rng = ChaCha8Rng::seed_from_u64(17);
         let mut clipped = 0;
-        for step in 0..60 {
+        for step_no in 0..60 {
             // Norms from about 0.003 to 30 against the threshold 0.5.
             let scale = 10f32.powf(rng.random_range(-4.0..0.0));
-            let g = grads(&a, &mut rng.clone(), scale, &device);
-            let h = grads(&b, &mut rng, scale, &device);
             clipped += usize::from(scale > 0.02);
-            let lr = if step < 30 { 3e-4 } else { 1e-2 };
-            a = burn_opt.step(lr, a, g);
-            b = host_opt.step(lr, b, h);
-            assert_eq!(bits(&a), bits(&b), "step {step}");
+            let g: [Vec<f32>; 2] =
+                [37 * 29, 29].map(|n| (0..n).map(|_| rng.random_range(-scale..scale)).collect());
+            let mut grads = GradientsParams::new();
+            let data = |v: &Vec<f32>, shape: Vec<usize>| TensorData::new(v.clone(), shape);
+            grads.register::<2>(
+                l.weight.id,
+                Tensor::from_data(data(&g[0], vec![37, 29]), &device),
+            );
+            let bias = l.bias.as_ref().unwrap().id;
+            grads.register::<1>(bias, Tensor::from_data(data(&g[1], vec![29]), &device));
+            let lr = if step_no < 30 { 3e-4 } else { 1e-2 };
+            l = optim.step(lr, l, grads);
+            m.time += 1;
+            for (k, mut g) in g.into_iter().enumerate() {
+                let (first, second) = (&mut m.first[k], &mut m.second[k]);
+                step(&mut x[k], &mut g, (first, second), m.time, lr, 0.5);
+            }
+            let bits = |v: Vec<f32>| v.into_iter().map(f32::to_bits).collect::<Vec<_>>();
+            assert_eq!(
+                bits(values(l.weight.val())),
+                bits(x[0].clone()),
+                "step {step_no}"
+            );
+            let b = values(l.bias.as_ref().unwrap().val());
+            assert_eq!(bits(b), bits(x[1].clone()), "step {step_no}");
         }
         assert!(clipped > 10 && clipped < 50, "{clipped} of 60 steps clip");
-        // Either optimizer's record resumes the other.
-        let record = host_opt.to_record().into_bytes().expect("a record");
-        let mut resumed = burns(0.5).from_bytes(record).expect("burn reads it");
-        let g = grads(&a, &mut rng.clone(), 0.01, &device);
-        let h = grads(&b, &mut rng, 0.01, &device);
-        a = resumed.step(3e-4, a, g);
-        b = host_opt.step(3e-4, b, h);
-        assert_eq!(bits(&a), bits(&b));
+    }
+
+    #[test]
+    fn moments_round_trip_through_their_file_to_the_bit() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("moments.json");
+        let m = Moments {
+            time: 3,
+            first: vec![vec![0.1, -1e-30, f32::MIN_POSITIVE], vec![]],
+            second: vec![vec![1.5e-8, 3.0e38, 0.0], vec![]],
+        };
+        m.save(&path).unwrap();
+        assert_eq!(Moments::load(&path).unwrap(), m);
+        std::fs::write(&path, "{\"time\": 1}").unwrap();
+        let e = Moments::load(&path).unwrap_err().to_string();
+        assert!(e.contains("moments.json") && e.contains("moments"), "{e}");
     }
 }

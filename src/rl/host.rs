@@ -18,6 +18,9 @@
 //! update recomputes with the same arithmetic. Validation during training plans with burn, so
 //! a run's checkpoint choice is what it always was.
 
+use std::collections::HashMap;
+
+use burn::module::{Param, ParamId};
 use burn::nn::Linear;
 use burn::prelude::*;
 use rayon::prelude::*;
@@ -37,14 +40,34 @@ pub(super) struct Dense {
     pub(super) d_out: usize,
 }
 
+/// Where a host copy takes its layers' weights from.
+#[derive(Clone, Copy)]
+pub(super) enum Weights<'a> {
+    /// The burn module's own tensors, read back.
+    Module,
+    /// Host values standing in for them, by parameter: a training update's own
+    /// (`host_grad::Session`), which steps them without burn between its minibatches.
+    Host(&'a HashMap<ParamId, Vec<f32>>),
+}
+
+impl Weights<'_> {
+    fn get<const D: usize>(self, p: &Param<Tensor<D>>) -> Result<Vec<f32>, RlError> {
+        match self {
+            Weights::Module => read(p.val()),
+            Weights::Host(values) => values.get(&p.id).cloned().ok_or_else(|| {
+                RlError::Invalid(format!("no host values for the parameter {}", p.id))
+            }),
+        }
+    }
+}
+
 impl Dense {
-    /// The host copy of `l`.
-    pub(super) fn of(l: &Linear) -> Result<Dense, RlError> {
-        let w = l.weight.val();
-        let [d_in, d_out] = w.dims();
+    /// The host copy of `l` with its weights from `w`.
+    pub(super) fn from(l: &Linear, w: Weights<'_>) -> Result<Dense, RlError> {
+        let [d_in, d_out] = l.weight.dims();
         Ok(Dense {
-            w: read(w)?,
-            b: l.bias.as_ref().map(|b| read(b.val())).transpose()?,
+            w: w.get(&l.weight)?,
+            b: l.bias.as_ref().map(|b| w.get(b)).transpose()?,
             d_in,
             d_out,
         })
@@ -663,9 +686,9 @@ thread_local! {
 }
 
 impl Round {
-    pub(super) fn new(l: &crate::rl::model::GatLayer) -> Result<Round, RlError> {
+    pub(super) fn new(l: &crate::rl::model::GatLayer, w: Weights<'_>) -> Result<Round, RlError> {
         let (p, te, et) = (&l.precedence, &l.task_from_exec, &l.exec_from_task);
-        let d = |x: &Linear| Dense::of(x);
+        let d = |x: &Linear| Dense::from(x, w);
         Ok(Round {
             task_proj: Dense::beside(&[
                 &d(&l.task_self)?,
@@ -760,11 +783,11 @@ fn add_cols_from(y: &mut [f32], x: &[f32], stride: usize, off: usize, width: usi
 }
 
 /// The critic's three maps of `policy`, copied to the host.
-pub(super) fn critic_of(policy: &Policy) -> Result<[Dense; 3], RlError> {
+pub(super) fn critic_of(policy: &Policy, w: Weights<'_>) -> Result<[Dense; 3], RlError> {
     Ok([
-        Dense::of(&policy.critic_in)?,
-        Dense::of(&policy.critic_hidden)?,
-        Dense::of(&policy.critic_out)?,
+        Dense::from(&policy.critic_in, w)?,
+        Dense::from(&policy.critic_hidden, w)?,
+        Dense::from(&policy.critic_out, w)?,
     ])
 }
 
@@ -827,21 +850,27 @@ fn with_exp(x: &mut [f32], scale: f32, f: impl Fn(f32, f32) -> f32) {
 impl HostPolicy {
     /// The actor of `policy`, its weights copied to the host.
     pub fn of(policy: &Policy) -> Result<HostPolicy, RlError> {
+        HostPolicy::from(policy, Weights::Module)
+    }
+
+    /// The actor of `policy` with its weights from `w`.
+    pub(super) fn from(policy: &Policy, w: Weights<'_>) -> Result<HostPolicy, RlError> {
         let rounds = policy
             .layers
             .iter()
-            .map(Round::new)
+            .map(|l| Round::new(l, w))
             .collect::<Result<Vec<_>, RlError>>()?;
+        let d = |l: &Linear| Dense::from(l, w);
         Ok(HostPolicy {
-            task_in: Dense::of(&policy.task_in)?,
-            exec_in: Dense::of(&policy.exec_in)?,
+            task_in: d(&policy.task_in)?,
+            exec_in: d(&policy.exec_in)?,
             rounds,
-            actor_task: Dense::of(&policy.actor_task)?,
-            actor_exec: Dense::of(&policy.actor_exec)?,
-            actor_global: Dense::of(&policy.actor_global)?,
-            actor_pair: Dense::of(&policy.actor_pair)?,
-            actor_hidden: Dense::of(&policy.actor_hidden)?,
-            actor_out: Dense::of(&policy.actor_out)?,
+            actor_task: d(&policy.actor_task)?,
+            actor_exec: d(&policy.actor_exec)?,
+            actor_global: d(&policy.actor_global)?,
+            actor_pair: d(&policy.actor_pair)?,
+            actor_hidden: d(&policy.actor_hidden)?,
+            actor_out: d(&policy.actor_out)?,
             critic: None,
         })
     }
@@ -850,7 +879,7 @@ impl HostPolicy {
     /// host's PPO gradient needs, `[train.ppo] engine = "host"`).
     pub fn with_critic(policy: &Policy) -> Result<HostPolicy, RlError> {
         let mut host = HostPolicy::of(policy)?;
-        host.critic = Some(critic_of(policy)?);
+        host.critic = Some(critic_of(policy, Weights::Module)?);
         Ok(host)
     }
 

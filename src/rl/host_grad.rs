@@ -20,20 +20,23 @@
 //! and tanh are the host copy's), so a run's weights depend on the engine, which is part of
 //! its config.
 
-use burn::module::Param;
+use std::collections::HashMap;
+
+use burn::module::{Module, Param, ParamId};
 use burn::optim::GradientsParams;
 use burn::prelude::*;
 use burn::tensor::TensorData;
 
+use super::adam::{self, Moments};
 use super::config::PpoConfig;
 use super::features::{Obs, ProblemFeatures, FD, FE, FP};
 use super::host::{
     critic, critic_of, mul_add, tanh, Cols, Dense, Edges, HostPolicy, Lists, Matrix, Offsets,
-    Round, RoundTape, Strided, View,
+    Round, RoundTape, Strided, View, Weights,
 };
 use super::loss::LossStats;
 use super::model::Policy;
-use super::RlError;
+use super::{read, RlError};
 
 /// States per group: each group's gradient is summed on one thread, the groups' in order.
 const GROUP: usize = 8;
@@ -62,10 +65,10 @@ struct Net {
 }
 
 impl Net {
-    fn of(policy: &Policy) -> Result<Net, RlError> {
+    fn of(policy: &Policy, w: Weights<'_>) -> Result<Net, RlError> {
         Ok(Net {
-            actor: HostPolicy::of(policy)?,
-            critic: critic_of(policy)?,
+            actor: HostPolicy::from(policy, w)?,
+            critic: critic_of(policy, w)?,
         })
     }
 
@@ -911,17 +914,27 @@ pub fn gradient(
     items: &[Item<'_>],
     cfg: &PpoConfig,
 ) -> Result<(GradientsParams, LossStats), RlError> {
+    let net = Net::of(policy, Weights::Module)?;
+    let (total, stats) = net_gradient(&net, items, cfg)?;
+    Ok((to_burn(policy, &net, &total), stats))
+}
+
+/// The PPO loss's gradient over `items` in `net`'s fused layout, and its statistics.
+fn net_gradient(
+    net: &Net,
+    items: &[Item<'_>],
+    cfg: &PpoConfig,
+) -> Result<(Grads, LossStats), RlError> {
     if items.is_empty() {
         return Err(RlError::Invalid(
             "an empty minibatch has no gradient".into(),
         ));
     }
-    let net = Net::of(policy)?;
     let b = items.len();
     let groups: Vec<&[Item<'_>]> = items.chunks(GROUP).collect();
     // A group's cost: its states' subtask-executor pairs.
     let pairs = |g: &&[Item<'_>]| g.iter().map(|i| i.features.n * (i.features.m + 1)).sum();
-    let groups = largest_first(&groups, pairs, |group| group_gradient(&net, group, cfg, b));
+    let groups = largest_first(&groups, pairs, |group| group_gradient(net, group, cfg, b));
     let mut total: Option<Grads> = None;
     let mut sums = [0.0f64; 5];
     for r in groups {
@@ -941,7 +954,133 @@ pub fn gradient(
         approx_kl: sums[3] / n,
         clip_fraction: sums[4] / n,
     };
-    Ok((to_burn(policy, &net, &total), stats))
+    Ok((total, stats))
+}
+
+/// A PPO update's minibatch steps on the host (`[train.ppo] engine = "host"`): the weights
+/// and Adam's moments stay in plain vectors from the update's first step to its last, and
+/// burn's module is written once, at the end ([`Session::finish`]).
+///
+/// Why? Per step of 64 transitions the gradient takes about 5 ms on the pool, and handing it
+/// to burn (its gradients as tensors, burn's optimizer over each parameter, the weights read
+/// back for the next step) took another 0.55 ms on one thread with the pool idle. The same
+/// arithmetic as [`gradient`] then `adam::step` on each parameter: the same weights to the
+/// bit (tested against that path over a whole update).
+pub struct Session<'p> {
+    /// The module whose structure and parameter ids the session steps (its tensors hold the
+    /// update's starting weights).
+    policy: &'p Policy,
+    /// Every parameter's current values, as burn lays them out.
+    values: HashMap<ParamId, Vec<f32>>,
+    /// The host copy of those values.
+    net: Net,
+}
+
+impl<'p> Session<'p> {
+    /// A session starting from `policy`'s weights.
+    pub fn new(policy: &'p Policy) -> Result<Session<'p>, RlError> {
+        let mut all = ReadAll::default();
+        policy.visit(&mut all);
+        if let Some(e) = all.error {
+            return Err(e);
+        }
+        let values = all.values;
+        let net = Net::of(policy, Weights::Host(&values))?;
+        Ok(Session {
+            policy,
+            values,
+            net,
+        })
+    }
+
+    /// One optimizer step on the minibatch `items`: its gradient, then Adam on each
+    /// parameter with `moments` (which a first step fills in), clipped to `cfg.max_grad_norm`
+    /// parameter by parameter; the loss statistics.
+    pub fn step(
+        &mut self,
+        items: &[Item<'_>],
+        cfg: &PpoConfig,
+        moments: &mut Moments,
+    ) -> Result<LossStats, RlError> {
+        let (g, stats) = net_gradient(&self.net, items, cfg)?;
+        let parts = split(self.policy, &self.net, &g);
+        if moments.time == 0 {
+            moments.first = vec![Vec::new(); parts.len()];
+            moments.second = vec![Vec::new(); parts.len()];
+        }
+        if moments.first.len() != parts.len() || moments.second.len() != parts.len() {
+            return Err(RlError::Invalid(format!(
+                "the optimizer's moments are of {} parameters, the network has {}: \
+                 they belong to another network; start the training over",
+                moments.first.len(),
+                parts.len()
+            )));
+        }
+        moments.time += 1;
+        for (k, (id, _, mut grad)) in parts.into_iter().enumerate() {
+            let x = self.values.get_mut(&id).ok_or_else(|| {
+                RlError::Invalid(format!("no host values for the parameter {id}"))
+            })?;
+            let m = (&mut moments.first[k], &mut moments.second[k]);
+            adam::step(x, &mut grad, m, moments.time, cfg.lr, cfg.max_grad_norm);
+        }
+        self.net = Net::of(self.policy, Weights::Host(&self.values))?;
+        Ok(stats)
+    }
+
+    /// The module with the session's weights (the same parameter ids).
+    pub fn finish(self) -> Result<Policy, RlError> {
+        let mut write = WriteAll {
+            values: &self.values,
+            missing: None,
+        };
+        let policy = self.policy.clone().map(&mut write);
+        match write.missing {
+            Some(id) => Err(RlError::Invalid(format!(
+                "no host values for the parameter {id}"
+            ))),
+            None => Ok(policy),
+        }
+    }
+}
+
+/// Reads every float parameter of a module to the host.
+#[derive(Default)]
+struct ReadAll {
+    values: HashMap<ParamId, Vec<f32>>,
+    error: Option<RlError>,
+}
+
+impl burn::module::ModuleVisitor for ReadAll {
+    fn visit_float<const D: usize>(&mut self, param: &Param<Tensor<D>>) {
+        match read(param.val()) {
+            Ok(v) => {
+                self.values.insert(param.id, v);
+            }
+            Err(e) => self.error = Some(e),
+        }
+    }
+}
+
+/// Writes host values into every float parameter of a module (each on its own device, with
+/// its id), noting a parameter it has no values for.
+struct WriteAll<'a> {
+    values: &'a HashMap<ParamId, Vec<f32>>,
+    missing: Option<ParamId>,
+}
+
+impl burn::module::ModuleMapper for WriteAll<'_> {
+    fn map_float<const D: usize>(&mut self, param: Param<Tensor<D>>) -> Param<Tensor<D>> {
+        let Some(v) = self.values.get(&param.id) else {
+            self.missing = Some(param.id);
+            return param;
+        };
+        let v = v.clone();
+        param.map(|t| {
+            let (shape, device) = (t.shape(), t.device());
+            Tensor::from_data(TensorData::new(v, shape), &device)
+        })
+    }
 }
 
 /// One group's summed gradient (see [`GROUP`]) and its loss statistics' sums, of a minibatch
@@ -1024,20 +1163,34 @@ fn largest_first<G: Sync, T: Send>(
         .collect()
 }
 
-/// The host gradients as burn's, split from the fused maps back to each parameter.
+/// The host gradients as burn's.
 fn to_burn(policy: &Policy, net: &Net, g: &Grads) -> GradientsParams {
     let device = Device::flex();
     let mut out = GradientsParams::new();
+    for (id, shape, data) in split(policy, net, g) {
+        match shape[..] {
+            [d_in, d_out] => out.register::<2>(
+                id,
+                Tensor::from_data(TensorData::new(data, [d_in, d_out]), &device),
+            ),
+            _ => out.register::<1>(id, Tensor::from_data(TensorData::new(data, shape), &device)),
+        }
+    }
+    out
+}
+
+/// One parameter's gradient: its id, its shape and its numbers in burn's layout.
+type Part = (ParamId, Vec<usize>, Vec<f32>);
+
+/// The host gradients split from the fused maps back to each parameter, always in the same
+/// order (a weight, then its bias, layer by layer).
+fn split(policy: &Policy, net: &Net, g: &Grads) -> Vec<Part> {
+    let mut out = Vec::new();
     let mut put = |l: &burn::nn::Linear, w: Vec<f32>, b: Option<Vec<f32>>| {
         let [d_in, d_out] = l.weight.dims();
-        register(
-            &mut out,
-            &l.weight,
-            TensorData::new(w, [d_in, d_out]),
-            &device,
-        );
+        out.push((l.weight.id, vec![d_in, d_out], w));
         if let (Some(bias), Some(b)) = (&l.bias, b) {
-            register(&mut out, bias, TensorData::new(b, [d_out]), &device);
+            out.push((bias.id, vec![d_out], b));
         }
     };
     // Column block `off..off + width` of a fused map's gradient.
@@ -1116,15 +1269,6 @@ fn to_burn(policy: &Policy, net: &Net, g: &Grads) -> GradientsParams {
         put(l, w, b);
     }
     out
-}
-
-fn register<const D: usize>(
-    out: &mut GradientsParams,
-    param: &Param<Tensor<D>>,
-    data: TensorData,
-    device: &Device,
-) {
-    out.register::<D>(param.id, Tensor::<D>::from_data(data, device));
 }
 
 #[cfg(test)]

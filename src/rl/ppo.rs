@@ -10,6 +10,7 @@ use rand::seq::SliceRandom;
 use rand::Rng;
 use rayon::prelude::*;
 
+use super::adam::Moments;
 use super::batch::{graph, graph_mixed, Structure};
 use super::config::{Engine, PpoConfig};
 use super::features::{Obs, ProblemFeatures};
@@ -69,10 +70,20 @@ pub struct Batch<'a> {
     pub returns: Vec<f32>,
 }
 
+/// The optimizer's state between updates: burn's (its Adam, for the burn engine, whose tensors
+/// may live on a GPU) or the host's moments (`adam`, for the host engine, whose updates keep
+/// the weights on the host, `host_grad::Session`). Both are the same Adam, bit for bit.
+pub enum Optim {
+    /// burn's optimizer.
+    Burn(ModuleOptimizer),
+    /// The host engine's moments.
+    Host(Moments),
+}
+
 /// Runs the PPO epochs over `batch`, returning the updated policy and the mean statistics.
 pub fn update(
     mut policy: Policy,
-    optim: &mut ModuleOptimizer,
+    optim: &mut Optim,
     batch: &Batch<'_>,
     cfg: &PpoConfig,
     rng: &mut impl Rng,
@@ -81,13 +92,30 @@ pub fn update(
     let mut order: Vec<usize> = (0..batch.transitions.len()).collect();
     let mut sum = LossStats::default();
     let mut steps = 0usize;
-    for _ in 0..cfg.epochs {
-        order.shuffle(rng);
-        for chunk in order.chunks(cfg.minibatch) {
-            let (next, stats) = step(policy, optim, batch, chunk, cfg, device)?;
-            policy = next;
-            sum.add(&stats);
-            steps += 1;
+    match optim {
+        Optim::Host(moments) => {
+            let mut session = host_grad::Session::new(&policy)?;
+            for _ in 0..cfg.epochs {
+                order.shuffle(rng);
+                for chunk in order.chunks(cfg.minibatch) {
+                    let adv = normalized(batch, chunk);
+                    let stats = session.step(&items(batch, chunk, &adv), cfg, moments)?;
+                    sum.add(&stats);
+                    steps += 1;
+                }
+            }
+            policy = session.finish()?;
+        }
+        Optim::Burn(optim) => {
+            for _ in 0..cfg.epochs {
+                order.shuffle(rng);
+                for chunk in order.chunks(cfg.minibatch) {
+                    let (next, stats) = step(policy, optim, batch, chunk, cfg, device)?;
+                    policy = next;
+                    sum.add(&stats);
+                    steps += 1;
+                }
+            }
         }
     }
     let n = steps.max(1) as f64;
@@ -103,6 +131,35 @@ pub fn update(
     ))
 }
 
+/// The advantages of the minibatch `chunk`, normalized over it (whatever its sharding).
+fn normalized(batch: &Batch<'_>, chunk: &[usize]) -> Vec<f32> {
+    let b = chunk.len();
+    let mut adv: Vec<f32> = chunk.iter().map(|&j| batch.advantages[j]).collect();
+    let mean = adv.iter().sum::<f32>() / b as f32;
+    let std = (adv.iter().map(|a| (a - mean).powi(2)).sum::<f32>() / b as f32).sqrt();
+    adv.iter_mut().for_each(|a| *a = (*a - mean) / (std + 1e-8));
+    adv
+}
+
+/// The minibatch `chunk` with its normalized advantages `adv`, as the host's loss reads it.
+fn items<'a>(batch: &Batch<'a>, chunk: &[usize], adv: &[f32]) -> Vec<host_grad::Item<'a>> {
+    chunk
+        .iter()
+        .zip(adv)
+        .map(|(&j, &advantage)| {
+            let t = batch.transitions[j];
+            host_grad::Item {
+                features: batch.problems[batch.of_problem[j]].0,
+                obs: &t.obs,
+                action: t.action,
+                old_log_prob: t.log_prob,
+                advantage,
+                ret: batch.returns[j],
+            }
+        })
+        .collect()
+}
+
 /// One optimizer step on the minibatch `chunk`: its gradient, from one pass or from
 /// `cfg.shards` passes on threads of their own, then Adam.
 fn step(
@@ -114,11 +171,7 @@ fn step(
     device: &Device,
 ) -> Result<(Policy, LossStats), RlError> {
     let b = chunk.len();
-    // Advantages are normalized over the whole minibatch, whatever its sharding.
-    let mut adv: Vec<f32> = chunk.iter().map(|&j| batch.advantages[j]).collect();
-    let mean = adv.iter().sum::<f32>() / b as f32;
-    let std = (adv.iter().map(|a| (a - mean).powi(2)).sum::<f32>() / b as f32).sqrt();
-    adv.iter_mut().for_each(|a| *a = (*a - mean) / (std + 1e-8));
+    let adv = normalized(batch, chunk);
     let shards = cfg.shards.clamp(1, b);
     let (grads, stats) = if cfg.engine == Engine::Host {
         host_gradient(&policy, batch, chunk, &adv, cfg)?
@@ -169,22 +222,7 @@ fn host_gradient(
     adv: &[f32],
     cfg: &PpoConfig,
 ) -> Result<(GradientsParams, LossStats), RlError> {
-    let items: Vec<host_grad::Item<'_>> = chunk
-        .iter()
-        .zip(adv)
-        .map(|(&j, &advantage)| {
-            let t = batch.transitions[j];
-            host_grad::Item {
-                features: batch.problems[batch.of_problem[j]].0,
-                obs: &t.obs,
-                action: t.action,
-                old_log_prob: t.log_prob,
-                advantage,
-                ret: batch.returns[j],
-            }
-        })
-        .collect();
-    host_grad::gradient(policy, &items, cfg)
+    host_grad::gradient(policy, &items(batch, chunk, adv), cfg)
 }
 
 /// Maps every parameter to a new autodiff leaf of the same value and id.
@@ -441,6 +479,56 @@ mod tests {
             of_problem,
             advantages,
             returns,
+        }
+    }
+
+    #[test]
+    fn a_host_update_ends_with_burns_optimizers_weights_to_the_bit() {
+        // The same update twice from the same weights and shuffles: the host gradient handed
+        // to burn's clipped Adam at every minibatch, and the host session keeping the weights
+        // and moments itself; then a second update, so that the moments carry over.
+        let cfg = PpoConfig {
+            engine: Engine::Host,
+            epochs: 2,
+            ..PpoConfig::default()
+        };
+        let r = rollouts(crate::rl::features::Inputs::default());
+        let batch = r.batch();
+        let train = Device::flex().autodiff();
+        let start = r.policy.clone().no_grad();
+        let burns = burn::optim::AdamConfig::new()
+            .with_grad_clipping(Some(burn::grad_clipping::GradientClippingConfig::Norm(
+                cfg.max_grad_norm,
+            )))
+            .init();
+        let mut runs = Vec::new();
+        for mut optim in [Optim::Burn(burns), Optim::Host(Moments::default())] {
+            let mut rng = ChaCha8Rng::seed_from_u64(3);
+            let mut policy = start.clone();
+            let mut stats = Vec::new();
+            for _ in 0..2 {
+                let (next, s) = update(policy, &mut optim, &batch, &cfg, &mut rng, &train).unwrap();
+                policy = next;
+                stats.push(s.policy_loss);
+            }
+            let mut w = ReadWeights(Vec::new());
+            policy.visit(&mut w);
+            runs.push((w.0, stats));
+        }
+        assert!(!runs[0].0.is_empty());
+        assert_eq!(runs[0], runs[1]);
+        let mut w = ReadWeights(Vec::new());
+        start.visit(&mut w);
+        assert_ne!(w.0, runs[0].0, "the updates move the weights");
+    }
+
+    /// Every parameter's bits, in module order.
+    struct ReadWeights(Vec<u32>);
+
+    impl ModuleVisitor for ReadWeights {
+        fn visit_float<const D: usize>(&mut self, param: &Param<Tensor<D>>) {
+            let v = param.val().into_data().try_to_vec::<f32>().unwrap();
+            self.0.extend(v.into_iter().map(f32::to_bits));
         }
     }
 

@@ -17,13 +17,13 @@ use std::time::{Instant, SystemTime, UNIX_EPOCH};
 
 use burn::grad_clipping::GradientClippingConfig;
 use burn::module::Module;
-use burn::optim::{AdamConfig, ModuleOptimizer};
+use burn::optim::AdamConfig;
 use burn::prelude::*;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 
-use super::adam::HostAdam;
+use super::adam::Moments;
 use super::average::{blend, newest_weight};
 use super::batch::Structure;
 use super::config::{Advantage, Engine, Keep, PpoConfig, TrainConfig};
@@ -32,7 +32,7 @@ use super::features::ProblemFeatures;
 use super::host::HostPolicy;
 use super::instances::{points, realize, Sampler};
 use super::model::{Policy, PolicyConfig};
-use super::ppo::{gae, group_advantages, update, Batch};
+use super::ppo::{gae, group_advantages, update, Batch, Optim};
 use super::rollout::{self, Choice, Env, Net, Transition};
 use super::tensorboard::EventWriter;
 use super::RlError;
@@ -292,16 +292,25 @@ fn iteration_rng(seed: u64, iteration: usize) -> ChaCha8Rng {
 }
 
 /// Adam with the gradient clipped by its norm, parameter by parameter: burn's own for the
-/// burn engine (whose tensors may live on a GPU), [`HostAdam`] for the host engine, which
-/// computes the same numbers without burn's per-operation cost; both keep burn's state, so
-/// their checkpoints are the same records.
-fn optimizer(cfg: &TrainConfig) -> ModuleOptimizer {
+/// burn engine (whose tensors may live on a GPU), the host's moments for the host engine
+/// (`adam`: the same numbers without burn between its minibatch steps).
+fn optimizer(cfg: &TrainConfig) -> Optim {
     match cfg.ppo.engine {
-        Engine::Host => HostAdam::module_optimizer(cfg.ppo.max_grad_norm),
-        Engine::Burn => AdamConfig::new()
-            .with_grad_clipping(Some(GradientClippingConfig::Norm(cfg.ppo.max_grad_norm)))
-            .init(),
+        Engine::Host => Optim::Host(Moments::default()),
+        Engine::Burn => Optim::Burn(
+            AdamConfig::new()
+                .with_grad_clipping(Some(GradientClippingConfig::Norm(cfg.ppo.max_grad_norm)))
+                .init(),
+        ),
     }
+}
+
+/// The optimizer's file in a checkpoint folder: burn's record, or the host's moments.
+fn optimizer_file(dir: &Path, optim: &Optim) -> PathBuf {
+    dir.join(match optim {
+        Optim::Burn(_) => "optimizer.bpk",
+        Optim::Host(_) => "moments.json",
+    })
 }
 
 fn record_err(path: &Path, e: impl std::fmt::Debug) -> RlError {
@@ -543,7 +552,7 @@ fn save_checkpoint(
     policy: &Policy,
     best: Option<&Policy>,
     average: Option<&Policy>,
-    optim: &ModuleOptimizer,
+    optim: &Optim,
     state: &State,
 ) -> Result<(), RlError> {
     let dir = files.checkpoint();
@@ -562,10 +571,11 @@ fn save_checkpoint(
     if let Some(average) = average {
         save_policy(average, &tmp.join("average.bpk"))?;
     }
-    let opt_path = tmp.join("optimizer.bpk");
-    optim
-        .save(&opt_path)
-        .map_err(|e| record_err(&opt_path, e))?;
+    let opt_path = optimizer_file(&tmp, optim);
+    match optim {
+        Optim::Burn(o) => o.save(&opt_path).map_err(|e| record_err(&opt_path, e))?,
+        Optim::Host(m) => m.save(&opt_path)?,
+    }
     let state_path = tmp.join("state.json");
     let json = serde_json::to_string(state).map_err(|e| RlError::Invalid(e.to_string()))?;
     fs::write(&state_path, json).map_err(RlError::io(&state_path))?;
@@ -590,13 +600,7 @@ pub fn checkpoint_iteration(run_dir: &Path) -> Option<usize> {
 /// What a checkpoint restores: the weights, the best validated weights so far (with `keep =
 /// "best"`), the running average of the weights (with `average` > 0), the optimizer and the
 /// state.
-type Restored = (
-    Policy,
-    Option<Policy>,
-    Option<Policy>,
-    ModuleOptimizer,
-    State,
-);
+type Restored = (Policy, Option<Policy>, Option<Policy>, Optim, State);
 
 fn load_checkpoint(
     files: &RunFiles,
@@ -625,10 +629,13 @@ fn load_checkpoint(
         true => Some(load_policy(net, width, &dir.join("average.bpk"), device)?.valid()),
         false => None,
     };
-    let opt_path = dir.join("optimizer.bpk");
-    let optim = optimizer(cfg)
-        .load(&opt_path)
-        .map_err(|e| record_err(&opt_path, e))?;
+    let optim = match optimizer(cfg) {
+        Optim::Burn(o) => {
+            let path = dir.join("optimizer.bpk");
+            Optim::Burn(o.load(&path).map_err(|e| record_err(&path, e))?)
+        }
+        Optim::Host(_) => Optim::Host(Moments::load(&dir.join("moments.json"))?),
+    };
     Ok((policy, best, average, optim, state))
 }
 
