@@ -6,7 +6,8 @@
 //! from its checkpoint at iteration t continues exactly as the uninterrupted run would.
 //! A killed run loses at most the iterations since its last checkpoint.
 //!
-//! Files in the run folder: `checkpoint/` (policy.bpk, optimizer.bpk, state.json),
+//! Files in the run folder: `checkpoint/` (policy.bpk, optimizer.bpk or with the host engine
+//! moments.json, state.json),
 //! `metrics.csv` and `tensorboard/events.out.tfevents.hrc` (rewritten from the checkpoint on
 //! resume, then appended to).
 
@@ -634,7 +635,18 @@ fn load_checkpoint(
             let path = dir.join("optimizer.bpk");
             Optim::Burn(o.load(&path).map_err(|e| record_err(&path, e))?)
         }
-        Optim::Host(_) => Optim::Host(Moments::load(&dir.join("moments.json"))?),
+        Optim::Host(_) => {
+            let path = dir.join("moments.json");
+            if !path.exists() && dir.join("optimizer.bpk").exists() {
+                return Err(RlError::Invalid(format!(
+                    "{}: the checkpoint holds burn's optimizer state, as earlier versions of \
+                     hrc wrote it for the host engine, and no moments.json; start over without \
+                     --resume",
+                    dir.display()
+                )));
+            }
+            Optim::Host(Moments::load(&path)?)
+        }
     };
     Ok((policy, best, average, optim, state))
 }
@@ -1028,6 +1040,15 @@ mod tests {
     /// A `keep = "best"` job-shop run in Giffler–Thompson mode with the lower-bound reward,
     /// validated every iteration.
     fn best_run(dir: &Path, opts: RunOptions<'_>) -> (Result<Trained, RlError>, TrainConfig) {
+        best_run_on(dir, opts, Engine::Burn)
+    }
+
+    /// [`best_run`] with the PPO gradient by `engine`.
+    fn best_run_on(
+        dir: &Path,
+        opts: RunOptions<'_>,
+        engine: Engine,
+    ) -> (Result<Trained, RlError>, TrainConfig) {
         let mut cfg = TrainConfig {
             iterations: 5,
             envs: 2,
@@ -1042,6 +1063,7 @@ mod tests {
         };
         shops(&mut cfg, Range(3, 5), Range(2, 3));
         cfg.ppo.lr = 3e-3; // so the validation moves within 5 iterations
+        cfg.ppo.engine = engine;
         let (table, executors) = (calibration_table(), ExecutorConfig::default());
         let sampler = Sampler {
             ranges: &cfg.instances,
@@ -1102,6 +1124,29 @@ mod tests {
         assert_eq!(resumed.resumed_from, 3);
         assert_eq!(resumed.selected, whole.selected);
         assert_eq!(weights(&resumed.policy), weights(&whole.policy));
+    }
+
+    #[test]
+    fn a_host_checkpoint_without_its_moments_is_a_clear_error() {
+        let dir = tempfile::tempdir().unwrap();
+        let stop = RunOptions {
+            stop_after: Some(2),
+            ..RunOptions::default()
+        };
+        assert!(best_run_on(dir.path(), stop, Engine::Host).0.is_err());
+        // As an earlier hrc left it: burn's optimizer record in place of the moments.
+        let checkpoint = dir.path().join("checkpoint");
+        let moments = checkpoint.join("moments.json");
+        assert!(moments.is_file());
+        fs::rename(&moments, checkpoint.join("optimizer.bpk")).unwrap();
+        let resume = RunOptions {
+            resume: true,
+            ..RunOptions::default()
+        };
+        let Err(e) = best_run_on(dir.path(), resume, Engine::Host).0 else {
+            panic!("resumed without the moments");
+        };
+        assert!(e.to_string().contains("start over without --resume"), "{e}");
     }
 
     #[test]
