@@ -54,11 +54,14 @@ impl Weights<'_> {
     fn get<const D: usize>(self, p: &Param<Tensor<D>>) -> Result<Vec<f32>, RlError> {
         match self {
             Weights::Module => read(p.val()),
-            Weights::Host(values) => values.get(&p.id).cloned().ok_or_else(|| {
-                RlError::Invalid(format!("no host values for the parameter {}", p.id))
-            }),
+            Weights::Host(values) => values.get(&p.id).cloned().ok_or_else(|| no_values(p.id)),
         }
     }
+}
+
+/// The error of host values that lack a parameter of the module they stand in for.
+pub(super) fn no_values(id: ParamId) -> RlError {
+    RlError::Invalid(format!("no host values for the parameter {id}"))
 }
 
 impl Dense {

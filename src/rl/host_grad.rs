@@ -31,8 +31,8 @@ use super::adam::{self, Moments};
 use super::config::PpoConfig;
 use super::features::{Obs, ProblemFeatures, FD, FE, FP};
 use super::host::{
-    critic, critic_of, mul_add, tanh, Cols, Dense, Edges, HostPolicy, Lists, Matrix, Offsets,
-    Round, RoundTape, Strided, View, Weights,
+    critic, critic_of, mul_add, no_values, tanh, Cols, Dense, Edges, HostPolicy, Lists, Matrix,
+    Offsets, Round, RoundTape, Strided, View, Weights,
 };
 use super::loss::LossStats;
 use super::model::Policy;
@@ -1018,9 +1018,7 @@ impl<'p> Session<'p> {
         }
         moments.time += 1;
         for (k, (id, _, mut grad)) in parts.into_iter().enumerate() {
-            let x = self.values.get_mut(&id).ok_or_else(|| {
-                RlError::Invalid(format!("no host values for the parameter {id}"))
-            })?;
+            let x = self.values.get_mut(&id).ok_or_else(|| no_values(id))?;
             let m = (&mut moments.first[k], &mut moments.second[k]);
             adam::step(x, &mut grad, m, moments.time, cfg.lr, cfg.max_grad_norm);
         }
@@ -1036,9 +1034,7 @@ impl<'p> Session<'p> {
         };
         let policy = self.policy.clone().map(&mut write);
         match write.missing {
-            Some(id) => Err(RlError::Invalid(format!(
-                "no host values for the parameter {id}"
-            ))),
+            Some(id) => Err(no_values(id)),
             None => Ok(policy),
         }
     }

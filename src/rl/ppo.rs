@@ -174,6 +174,8 @@ fn step(
     let adv = normalized(batch, chunk);
     let shards = cfg.shards.clamp(1, b);
     let (grads, stats) = if cfg.engine == Engine::Host {
+        // The host gradient through burn's optimizer: training steps the host engine with
+        // its own moments (`Optim::Host`), and this path is what tests hold that to.
         host_gradient(&policy, batch, chunk, &adv, cfg)?
     } else if shards == 1 {
         gradient(&policy, batch, chunk, &adv, None, cfg, device)?
@@ -511,25 +513,17 @@ mod tests {
                 policy = next;
                 stats.push(s.policy_loss);
             }
-            let mut w = ReadWeights(Vec::new());
-            policy.visit(&mut w);
-            runs.push((w.0, stats));
+            runs.push((bits(&policy), stats));
         }
         assert!(!runs[0].0.is_empty());
         assert_eq!(runs[0], runs[1]);
-        let mut w = ReadWeights(Vec::new());
-        start.visit(&mut w);
-        assert_ne!(w.0, runs[0].0, "the updates move the weights");
+        assert_ne!(bits(&start), runs[0].0, "the updates move the weights");
     }
 
     /// Every parameter's bits, in module order.
-    struct ReadWeights(Vec<u32>);
-
-    impl ModuleVisitor for ReadWeights {
-        fn visit_float<const D: usize>(&mut self, param: &Param<Tensor<D>>) {
-            let v = param.val().into_data().try_to_vec::<f32>().unwrap();
-            self.0.extend(v.into_iter().map(f32::to_bits));
-        }
+    fn bits(policy: &Policy) -> Vec<u32> {
+        let w = crate::rl::train::weights(policy);
+        w.into_iter().map(f32::to_bits).collect()
     }
 
     #[test]
