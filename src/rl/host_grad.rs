@@ -1271,6 +1271,8 @@ fn split(policy: &Policy, net: &Net, g: &Grads) -> Vec<Part> {
 mod tests {
     use super::super::host::{uniform, AttendCase};
     use super::*;
+    use rand::SeedableRng;
+    use rand_chacha::ChaCha8Rng;
 
     #[test]
     fn groups_handed_out_largest_first_come_back_in_their_order() {
@@ -1287,8 +1289,6 @@ mod tests {
         assert_eq!(out, groups.iter().map(|g| g * 10).collect::<Vec<_>>());
         assert!(largest_first(&[] as &[usize], |&g| g, |&g| g).is_empty());
     }
-    use rand::SeedableRng;
-    use rand_chacha::ChaCha8Rng;
 
     #[test]
     fn four_heads_attend_back_to_the_bit_as_any_count_does() {

@@ -306,11 +306,15 @@ fn optimizer(cfg: &TrainConfig) -> Optim {
     }
 }
 
-/// The optimizer's file in a checkpoint folder: burn's record, or the host's moments.
+/// The optimizer's files in a checkpoint folder: burn's record, or the host's moments.
+const BURN_OPTIMIZER: &str = "optimizer.bpk";
+const HOST_MOMENTS: &str = "moments.json";
+
+/// The file in the checkpoint folder `dir` that holds `optim`.
 fn optimizer_file(dir: &Path, optim: &Optim) -> PathBuf {
     dir.join(match optim {
-        Optim::Burn(_) => "optimizer.bpk",
-        Optim::Host(_) => "moments.json",
+        Optim::Burn(_) => BURN_OPTIMIZER,
+        Optim::Host(_) => HOST_MOMENTS,
     })
 }
 
@@ -630,14 +634,12 @@ fn load_checkpoint(
         true => Some(load_policy(net, width, &dir.join("average.bpk"), device)?.valid()),
         false => None,
     };
-    let optim = match optimizer(cfg) {
-        Optim::Burn(o) => {
-            let path = dir.join("optimizer.bpk");
-            Optim::Burn(o.load(&path).map_err(|e| record_err(&path, e))?)
-        }
+    let fresh = optimizer(cfg);
+    let path = optimizer_file(&dir, &fresh);
+    let optim = match fresh {
+        Optim::Burn(o) => Optim::Burn(o.load(&path).map_err(|e| record_err(&path, e))?),
         Optim::Host(_) => {
-            let path = dir.join("moments.json");
-            if !path.exists() && dir.join("optimizer.bpk").exists() {
+            if !path.exists() && dir.join(BURN_OPTIMIZER).exists() {
                 return Err(RlError::Invalid(format!(
                     "{}: the checkpoint holds burn's optimizer state, as earlier versions of \
                      hrc wrote it for the host engine, and no moments.json; start over without \
