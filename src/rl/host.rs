@@ -121,8 +121,17 @@ impl Dense {
         let rows = x.len() / self.d_in;
         y.clear();
         match &self.b {
-            Some(b) => (0..rows).for_each(|_| y.extend_from_slice(b)),
-            None => y.resize(rows * self.d_out, 0.0),
+            // The bias in every row, the rows filled so far copied after themselves: a few
+            // large copies rather than one small copy a row (4% of a training's samples).
+            Some(b) if rows > 0 => {
+                let len = rows * self.d_out;
+                y.reserve(len);
+                y.extend_from_slice(b);
+                while y.len() < len {
+                    y.extend_from_within(..y.len().min(len - y.len()));
+                }
+            }
+            _ => y.resize(rows * self.d_out, 0.0),
         }
         self.add(x, y);
     }
@@ -1334,6 +1343,31 @@ mod tests {
             (bits(&alpha), bits(&mixed))
         };
         assert_eq!(run(true), run(false));
+    }
+
+    #[test]
+    fn a_map_adds_its_bias_to_every_row_to_the_bit() {
+        // Row counts on both sides of the bias rows' doublings, a buffer that held a longer
+        // output before: the output is the product added to the bias copied row by row.
+        use rand::SeedableRng;
+        let mut rng = ChaCha8Rng::seed_from_u64(5);
+        let (d_in, d_out) = (3, 5);
+        let map = Dense {
+            w: uniform(&mut rng, d_in * d_out),
+            b: Some(uniform(&mut rng, d_out)),
+            d_in,
+            d_out,
+        };
+        let mut y = vec![f32::NAN; 40 * d_out];
+        for rows in [0, 1, 2, 3, 4, 5, 7, 8, 9, 16, 17] {
+            let x = uniform(&mut rng, rows * d_in);
+            map.apply(&x, &mut y);
+            let mut each = Vec::new();
+            (0..rows).for_each(|_| each.extend_from_slice(map.b.as_ref().unwrap()));
+            map.add(&x, &mut each);
+            let bits = |v: &[f32]| v.iter().map(|x| x.to_bits()).collect::<Vec<u32>>();
+            assert_eq!(bits(&y), bits(&each), "{rows} rows");
+        }
     }
 
     #[test]
