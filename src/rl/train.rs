@@ -306,8 +306,9 @@ fn optimizer(cfg: &TrainConfig) -> Optim {
     }
 }
 
-/// The optimizer's files in a checkpoint folder: burn's record, or the host's moments.
+/// The checkpoint folder's file of burn's optimizer record (`engine = "burn"`).
 const BURN_OPTIMIZER: &str = "optimizer.bpk";
+/// The checkpoint folder's file of the host's Adam moments (`engine = "host"`).
 const HOST_MOMENTS: &str = "moments.json";
 
 /// The file in the checkpoint folder `dir` that holds `optim`.
@@ -642,7 +643,7 @@ fn load_checkpoint(
             if !path.exists() && dir.join(BURN_OPTIMIZER).exists() {
                 return Err(RlError::Invalid(format!(
                     "{}: the checkpoint holds burn's optimizer state, as earlier versions of \
-                     hrc wrote it for the host engine, and no moments.json; start over without \
+                     hrc wrote it for the host engine, and no {HOST_MOMENTS}; start over without \
                      --resume",
                     dir.display()
                 )));
