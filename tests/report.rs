@@ -252,8 +252,28 @@ fn the_report_agrees_with_the_artifacts_it_cites() {
     {
         assert!(out.join(f.as_str().unwrap()).is_file(), "{f}");
     }
+    // The split task model: the same 2 cases x 3 methods, under SVTNN realizations, each row
+    // paired with the policy's plan on a mesh of more subtasks than Table 1's.
+    let split = report["split"].as_array().unwrap();
+    assert_eq!(split.len(), 6);
+    assert_eq!(report["split_batches"], 3);
+    for r in split {
+        assert_eq!(r["source"], "svtnn");
+        let line = format!("| {:.1} | {:.1} |", num(&r["planned"]), num(&r["mean"]));
+        assert!(md.contains(&line), "{line} not in the report");
+    }
+    assert!(md.contains("From Table 1's task model (section 5) to the split one"));
+    assert!(md.contains("On the split task model: more robust"));
     for section in [
-        "## 1.", "## 2.", "## 3.", "## 4.", "## 5.", "## 6.", "## 7.", "## 8.",
+        "## 1.",
+        "## 2.",
+        "## 3.",
+        "## 4.",
+        "## 5.",
+        "## 6.",
+        "## 7.",
+        "## 8. The split",
+        "## 9. The paper's claims",
     ] {
         assert!(md.contains(section), "{section}");
     }

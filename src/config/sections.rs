@@ -87,6 +87,11 @@ pub struct ReportConfig {
     /// Draws of what is not yet known that the anchored online dispatching judges each
     /// deviation from the fixed plan under (0: at expected durations).
     pub anchor_draws: usize,
+    /// The split task model's section compares the same plans on the pipeline's mesh with
+    /// transport, marking and both bar placings split into this many batches each (`[task]
+    /// transport_batches` etc.), where the work can be shared and a plan can change the
+    /// spread; 1 leaves the section out.
+    pub split_batches: u32,
 }
 
 impl Default for ReportConfig {
@@ -101,6 +106,7 @@ impl Default for ReportConfig {
                 .map(|(_, t)| t.to_string())
                 .collect(),
             anchor_draws: 32,
+            split_batches: 3,
         }
     }
 }

@@ -1,6 +1,6 @@
 //! `hrc report` (`make report`): trains or finds what the report needs (the policy, its λ = 0 and
 //! point-feature ablations, the team study), computes the robustness, ablation and online
-//! comparisons, and stores `report.md`, `report.json` and its figures as the `reports` artifact,
+//! comparisons, the robustness again on the split task model, and stores `report.md`, `report.json` and its figures as the `reports` artifact,
 //! with every artifact it read as upstream.
 
 use anyhow::{bail, Context};
@@ -151,7 +151,7 @@ pub fn report(
         })
         .collect();
 
-    // 5: robustness on each case, 6: ablations, 7: online.
+    // 5: robustness on each case, 6: ablations, 7: online, 8: robustness on the split model.
     let observed = schedule::observed(store, &durations_id)?;
     let bar = progress.bar(cfg.cases.len() as u64, "report", "cases");
     let mut compared = CaseRows::default();
@@ -163,6 +163,7 @@ pub fn report(
         compared.robustness.extend(rows.robustness);
         compared.ablations.extend(rows.ablations);
         compared.online.extend(rows.online);
+        compared.split.extend(rows.split);
         bar.inc(1);
     }
     bar.finish_and_clear();
@@ -199,6 +200,8 @@ pub fn report(
         robustness: compared.robustness,
         ablations: compared.ablations,
         online: compared.online,
+        split: compared.split,
+        split_batches: cfg.split_batches,
         samples: cfg.samples,
         anchor_draws: cfg.anchor_draws,
     };
@@ -215,6 +218,12 @@ fn check(cfg: &ReportConfig) -> anyhow::Result<()> {
         bail!(
             "[report] realizations must be at least 2, found {}",
             cfg.realizations
+        );
+    }
+    if cfg.split_batches == 0 {
+        bail!(
+            "[report] split_batches must be at least 1 (1 leaves the split task model's section \
+             out), found 0"
         );
     }
     if cfg.cases.is_empty() {
@@ -291,17 +300,74 @@ fn spec(pipeline: &Pipeline, sources: &Sources, trained: &[Trained<'_>]) -> Spec
     }
 }
 
-/// The rows one case adds to sections 5–7.
+/// The rows one case adds to sections 5–8.
 #[derive(Default)]
 struct CaseRows {
     robustness: Vec<RobustRow>,
     ablations: Vec<RobustRow>,
     online: Vec<RobustRow>,
+    split: Vec<RobustRow>,
+}
+
+/// The three plans of one case that sections 5 and 8 compare: the policy's best of K, the GA's
+/// and the best rule's, each with its row's method name.
+struct Planned {
+    instance: Instance,
+    team: String,
+    p: Problem,
+    plans: [(String, Schedule); 3],
+}
+
+/// The report's policy planner: the best of `[report] samples` plans of `loaded`.
+fn best_of<'a>(
+    loaded: &'a TrainedPolicy,
+    cfg: &ReportConfig,
+    device: &'a Device,
+) -> PolicyPlanner<'a> {
+    PolicyPlanner {
+        trained: loaded,
+        decode: Decode::best_of(cfg.samples, cfg.seed),
+        device,
+    }
+}
+
+/// Plans one case of `pipeline`'s mesh by the policy (best of `[report] samples`), the GA
+/// (point estimates) and the best dispatching rule.
+fn plan_case(
+    store: &Store,
+    pipeline: &Pipeline,
+    svtnn_id: &str,
+    case: &str,
+    policy: &PolicyPlanner<'_>,
+) -> anyhow::Result<Planned> {
+    let cfg = &pipeline.report;
+    let (instance, team) = schedule::pipeline_instance(store, pipeline, svtnn_id, Some(case))?;
+    let p = Problem::new(&instance)?;
+    let plan =
+        |method, budget, run| schedule::plan(&instance, &team, method, budget, cfg.seed, run);
+    let policy_plan = plan(Method::Policy, Budget::Count(0), Some(policy))?;
+    let ga_plan = plan(Method::Ga, Budget::Count(cfg.ga_budget), None)?;
+    let (rule, _) = best_rule(&p, SimOptions::default())?;
+    let rule_plan = plan(Method::Rule(rule), Budget::Count(0), None)?;
+    Ok(Planned {
+        plans: [
+            (format!("policy (best of {})", cfg.samples), policy_plan),
+            ("ga (point estimates)".into(), ga_plan),
+            (
+                format!("best rule {} (point estimates)", rule.name()),
+                rule_plan,
+            ),
+        ],
+        instance,
+        team,
+        p,
+    })
 }
 
 /// One case (a team on the pipeline's mesh): the policy's best-of-K plan against the GA and
-/// the best rule under SVTNN and observed realizations, the ablations' plans, and online
-/// dispatch against the fixed plan.
+/// the best rule under SVTNN and observed realizations, the ablations' plans, online dispatch
+/// against the fixed plan, and the three plans again on the split task model (SVTNN
+/// realizations) unless `[report] split_batches` is 1.
 fn compare_case(
     store: &Store,
     pipeline: &Pipeline,
@@ -313,42 +379,24 @@ fn compare_case(
 ) -> anyhow::Result<CaseRows> {
     let cfg = &pipeline.report;
     let main = &trained[0].loaded;
-    let (instance, team) = schedule::pipeline_instance(store, pipeline, svtnn_id, Some(case))?;
-    let p = Problem::new(&instance)?;
+    let planner = |loaded| best_of(loaded, cfg, device);
+    let Planned {
+        instance,
+        team,
+        p,
+        plans,
+    } = plan_case(store, pipeline, svtnn_id, case, &planner(main))?;
+    let main_plan = plans[0].1.clone();
     let policy_plan = |loaded: &TrainedPolicy| -> anyhow::Result<Schedule> {
-        let run = PolicyPlanner {
-            trained: loaded,
-            decode: Decode::best_of(cfg.samples, cfg.seed),
-            device,
-        };
-        let s = schedule::plan(
+        Ok(schedule::plan(
             &instance,
             &team,
             Method::Policy,
             Budget::Count(0),
             cfg.seed,
-            Some(&run),
-        )?;
-        Ok(s)
+            Some(&best_of(loaded, cfg, device)),
+        )?)
     };
-    let main_plan = policy_plan(main)?;
-    let ga_plan = schedule::plan(
-        &instance,
-        &team,
-        Method::Ga,
-        Budget::Count(cfg.ga_budget),
-        cfg.seed,
-        None,
-    )?;
-    let (rule, _) = best_rule(&p, SimOptions::default())?;
-    let rule_plan = schedule::plan(
-        &instance,
-        &team,
-        Method::Rule(rule),
-        Budget::Count(0),
-        cfg.seed,
-        None,
-    )?;
     let mc = |source| McConfig {
         realizations: cfg.realizations,
         seed: cfg.seed,
@@ -361,22 +409,24 @@ fn compare_case(
         ("observed", Realizations::Observed(observed)),
     ] {
         let mc = mc(realizations);
-        let runs = [
-            run_plan(
-                &instance,
-                &main_plan,
-                &format!("policy (best of {})", cfg.samples),
-                &mc,
-            )?,
-            run_plan(&instance, &ga_plan, "ga (point estimates)", &mc)?,
-            run_plan(
-                &instance,
-                &rule_plan,
-                &format!("best rule {} (point estimates)", rule.name()),
-                &mc,
-            )?,
-        ];
+        let runs = plans
+            .iter()
+            .map(|(method, s)| run_plan(&instance, s, method, &mc))
+            .collect::<anyhow::Result<Vec<_>>>()?;
         out.robustness.extend(rows(case, source, &runs));
+    }
+    if cfg.split_batches > 1 {
+        let mut split = pipeline.clone();
+        split.task = split.task.batched(cfg.split_batches);
+        let planned = plan_case(store, &split, svtnn_id, case, &planner(main))
+            .context("planning the split task model's case")?;
+        let mc = mc(Realizations::Svtnn);
+        let runs = planned
+            .plans
+            .iter()
+            .map(|(method, s)| run_plan(&planned.instance, s, method, &mc))
+            .collect::<anyhow::Result<Vec<_>>>()?;
+        out.split = rows(case, "svtnn", &runs);
     }
     let mc = mc(Realizations::Svtnn);
     let mut runs = Vec::new();

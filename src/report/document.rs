@@ -150,6 +150,13 @@ pub struct ReportData {
     pub ablations: Vec<RobustRow>,
     /// Online dispatching against the fixed plan (reference: the fixed plan).
     pub online: Vec<RobustRow>,
+    /// Robustness on the split task model (reference: the policy's plan); empty where
+    /// `[report] split_batches` is 1 and in reports written before the section existed.
+    #[serde(default)]
+    pub split: Vec<RobustRow>,
+    /// Batches of transport, marking and each bar placing in the split task model.
+    #[serde(default)]
+    pub split_batches: u32,
     /// Best-of-K sampled plans per policy.
     pub samples: usize,
     /// Draws each anchored online deviation was judged under.
@@ -360,19 +367,98 @@ pub fn render_markdown(d: &ReportData) -> String {
         d.anchor_draws
     );
     robust_table(&mut out, &d.online, "fixed plan");
-    let _ = writeln!(out, "\n## 8. The paper's claims on this data\n");
-    for line in claims(&d.robustness, &d.ablations, &d.online) {
+    let mut section = 8;
+    if !d.split.is_empty() {
+        let _ = writeln!(out, "\n## 8. The split task model\n");
+        let _ = writeln!(
+            out,
+            "The same teams on the same mesh with transport, marking and both bar placings split \
+             into {} batches each (`[task] transport_batches` etc.), so that several executors \
+             can share the work that heads every critical path of Table 1's model, where one \
+             worker transports and marks. The same policy (best of {} samples), the GA and the \
+             best rule plan it; each plan is executed under SVTNN realizations (common random \
+             numbers); \"vs policy\" is against the policy's plan.\n",
+            d.split_batches, d.samples
+        );
+        robust_table(&mut out, &d.split, "policy");
+        let _ = writeln!(out, "\n{}", split_comparison(&d.robustness, &d.split));
+        section = 9;
+    }
+    let _ = writeln!(out, "\n## {section}. The paper's claims on this data\n");
+    for line in claims(&d.robustness, &d.ablations, &d.online, &d.split) {
         let _ = writeln!(out, "- {line}");
     }
     out
 }
 
+/// Means over the teams of the policy's and the GA's plans (SVTNN realizations): E[C] of the
+/// GA's relative to the policy's, Std[C] and RD of each.
+struct Against {
+    teams: usize,
+    ga_vs_policy: f64,
+    std_policy: f64,
+    std_ga: f64,
+    rd_policy: f64,
+    rd_ga: f64,
+}
+
+/// The [`Against`] of one section's rows; None without both methods' rows.
+fn against(rows: &[RobustRow]) -> Option<Against> {
+    let of = |method: &str| -> Vec<&RobustRow> {
+        rows.iter()
+            .filter(|r| r.source == "svtnn" && r.method.starts_with(method))
+            .collect()
+    };
+    let (policy, ga) = (of("policy"), of("ga"));
+    if policy.is_empty() || ga.is_empty() {
+        return None;
+    }
+    let mean = |v: &[&RobustRow], f: fn(&RobustRow) -> f64| {
+        v.iter().map(|r| f(r)).sum::<f64>() / v.len() as f64
+    };
+    Some(Against {
+        teams: policy.len(),
+        ga_vs_policy: mean(&ga, |r| r.vs_reference),
+        std_policy: mean(&policy, |r| r.std),
+        std_ga: mean(&ga, |r| r.std),
+        rd_policy: mean(&policy, |r| r.rd),
+        rd_ga: mean(&ga, |r| r.rd),
+    })
+}
+
+/// How the policy's advantage over the GA in E[C], Std[C] and RD changes from Table 1's task
+/// model (section 5) to the split one (section 8), in words.
+pub fn split_comparison(table1: &[RobustRow], split: &[RobustRow]) -> String {
+    let (Some(t), Some(s)) = (against(table1), against(split)) else {
+        return String::new();
+    };
+    let std_gap = |a: &Against| pct(a.std_policy / a.std_ga - 1.0);
+    format!(
+        "From Table 1's task model (section 5) to the split one, mean over {} teams under SVTNN \
+         realizations: the GA's plan's E[C] relative to the policy's goes from {} to {} \
+         (positive: the policy's plan finishes sooner on average); the policy's Std[C] \
+         relative to the GA's from {} to {}; RD from {:.2}% (policy) against {:.2}% (GA) to \
+         {:.2}% against {:.2}%.",
+        s.teams,
+        pct(t.ga_vs_policy),
+        pct(s.ga_vs_policy),
+        std_gap(&t),
+        std_gap(&s),
+        100.0 * t.rd_policy,
+        100.0 * t.rd_ga,
+        100.0 * s.rd_policy,
+        100.0 * s.rd_ga,
+    )
+}
+
 /// Whether each of the paper's claims holds on the report's data, in words: robustness (RD)
-/// and E[C] against deterministic planning, the λ term, the SVTNN features, adaptivity online.
+/// and E[C] against deterministic planning (on Table 1's task model, then on the split one
+/// where `split` has rows), the λ term, the SVTNN features, adaptivity online.
 pub fn claims(
     robustness: &[RobustRow],
     ablations: &[RobustRow],
     online_rows: &[RobustRow],
+    split: &[RobustRow],
 ) -> Vec<String> {
     let svtnn = |rows: &[RobustRow], method: &str| -> Vec<RobustRow> {
         rows.iter()
@@ -396,12 +482,19 @@ pub fn claims(
         }
     };
     let mut out = Vec::new();
-    let (policy, ga) = (svtnn(robustness, "policy"), svtnn(robustness, "ga"));
-    if !policy.is_empty() && !ga.is_empty() {
+    for (rows, model) in [(robustness, ""), (split, "On the split task model: ")] {
+        let (policy, ga) = (svtnn(rows, "policy"), svtnn(rows, "ga"));
+        if policy.is_empty() || ga.is_empty() {
+            continue;
+        }
         let (rd_p, rd_g) = (mean(&policy, &|r| r.rd), mean(&ga, &|r| r.rd));
+        let (more, a) = match model {
+            "" => ("More", "A"),
+            _ => ("more", "a"),
+        };
         out.push(format!(
-            "More robust than deterministic scheduling (lower RD): {} — RD {:.2}% for the policy's \
-             plan against {:.2}% for the GA's, mean over {} teams.",
+            "{model}{more} robust than deterministic scheduling (lower RD): {} — RD {:.2}% for \
+             the policy's plan against {:.2}% for the GA's, mean over {} teams.",
             word(rd_p < rd_g),
             100.0 * rd_p,
             100.0 * rd_g,
@@ -409,9 +502,9 @@ pub fn claims(
         ));
         let later = mean(&ga, &|r| r.vs_reference);
         out.push(format!(
-            "A lower expected makespan than deterministic scheduling: {} — the GA's plan's E[C] \
-             is {} relative to the policy's on average; significantly later on {} and \
-             significantly sooner on {} of {} teams (paired t-test, p < 0.05).",
+            "{model}{a} lower expected makespan than deterministic scheduling: {} — the GA's \
+             plan's E[C] is {} relative to the policy's on average; significantly later on {} \
+             and significantly sooner on {} of {} teams (paired t-test, p < 0.05).",
             word(later > 0.0),
             pct(later),
             significant(&ga, 1.0),
@@ -571,7 +664,7 @@ mod tests {
             row("online dispatch (policy)", 0.09, -0.004, None),
             row(ANCHORED, 0.09, 0.002, Some(0.01)),
         ];
-        let c = claims(&robust, &ablations, &online);
+        let c = claims(&robust, &ablations, &online, &[]);
         assert_eq!(c.len(), 6, "{c:?}");
         assert!(c[0].contains("**holds**") && c[0].contains("10.00%") && c[0].contains("12.00%"));
         // The GA's plan finishes sooner, significantly on the one team.
@@ -581,5 +674,53 @@ mod tests {
         assert!(c[4].contains("**holds**") && c[4].contains("-0.40%"));
         assert!(c[5].contains("anchored") && c[5].contains("**does not hold**"));
         assert!(c[5].contains("significantly later on 1"), "{}", c[5]);
+
+        // The split task model's rows add its two lines after Table 1's.
+        let split = [
+            row("policy (best of 16)", 0.08, 0.0, None),
+            row("ga (point estimates)", 0.10, 0.02, Some(0.001)),
+        ];
+        let c = claims(&robust, &ablations, &online, &split);
+        assert_eq!(c.len(), 8, "{c:?}");
+        assert!(
+            c[2].starts_with("On the split task model: more robust"),
+            "{}",
+            c[2]
+        );
+        assert!(c[2].contains("**holds**") && c[2].contains("8.00%") && c[2].contains("10.00%"));
+        assert!(
+            c[3].starts_with("On the split task model: a lower"),
+            "{}",
+            c[3]
+        );
+        assert!(
+            c[3].contains("**holds**") && c[3].contains("later on 1 and"),
+            "{}",
+            c[3]
+        );
+        assert!(c[4].starts_with("The uncertainty term"));
+    }
+
+    #[test]
+    fn the_split_comparison_states_both_models() {
+        let mut table1 = [
+            row("policy (best of 16)", 0.16, 0.0, None),
+            row("ga (point estimates)", 0.17, -0.004, Some(0.001)),
+        ];
+        table1[1].std = 10.0 / 0.99;
+        let mut split = [
+            row("policy (best of 16)", 0.20, 0.0, None),
+            row("ga (point estimates)", 0.25, 0.015, Some(0.001)),
+        ];
+        split[1].std = 12.5;
+        let text = split_comparison(&table1, &split);
+        assert!(text.contains("mean over 1 teams"), "{text}");
+        assert!(text.contains("from -0.40% to +1.50%"), "{text}");
+        assert!(text.contains("from -1.00% to -20.00%"), "{text}");
+        assert!(
+            text.contains("RD from 16.00% (policy) against 17.00% (GA) to 20.00% against 25.00%"),
+            "{text}"
+        );
+        assert_eq!(split_comparison(&table1, &[]), "");
     }
 }
