@@ -1,7 +1,8 @@
 //! `hrc report` (`make report`): trains or finds what the report needs (the policy, its λ = 0 and
 //! point-feature ablations, the team study), computes the robustness, ablation and online
-//! comparisons, the robustness again on the split task model, and stores `report.md`, `report.json` and its figures as the `reports` artifact,
-//! with every artifact it read as upstream.
+//! comparisons and the robustness again on the split task model, and stores `report.md`,
+//! `report.json` and its figures as the `reports` artifact, with every artifact it read as
+//! upstream.
 
 use anyhow::{bail, Context};
 use burn::prelude::Device;
@@ -674,5 +675,37 @@ impl RobustRow {
             vs_reference: 0.0,
             p_value: None,
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn settings_the_report_cannot_use_are_refused_by_name() {
+        assert!(check(&ReportConfig::default()).is_ok());
+        let refused = |cfg: ReportConfig| check(&cfg).unwrap_err().to_string();
+        let e = refused(ReportConfig {
+            realizations: 1,
+            ..ReportConfig::default()
+        });
+        assert!(
+            e.contains("[report] realizations") && e.contains("found 1"),
+            "{e}"
+        );
+        let e = refused(ReportConfig {
+            split_batches: 0,
+            ..ReportConfig::default()
+        });
+        assert!(
+            e.contains("[report] split_batches") && e.contains("found 0"),
+            "{e}"
+        );
+        let e = refused(ReportConfig {
+            cases: vec![],
+            ..ReportConfig::default()
+        });
+        assert!(e.contains("[report] cases is empty"), "{e}");
     }
 }

@@ -702,6 +702,54 @@ mod tests {
     }
 
     #[test]
+    fn the_split_section_and_the_claims_number_follow_the_data() {
+        let mut d = ReportData {
+            mesh: "15x15".into(),
+            sources: Sources {
+                durations: "d".into(),
+                svtnn: "s".into(),
+                policy: "p".into(),
+                policy_lambda0: "l".into(),
+                policy_point: "f".into(),
+                teams: "t".into(),
+            },
+            segments: 0,
+            rejected: 0,
+            counts: vec![],
+            svtnn: vec![],
+            histograms: vec![],
+            policies: vec![],
+            training_figures: vec![],
+            teams: vec![],
+            robustness: vec![
+                row("policy (best of 16)", 0.16, 0.0, None),
+                row("ga (point estimates)", 0.17, -0.004, Some(0.001)),
+            ],
+            ablations: vec![],
+            online: vec![],
+            split: vec![],
+            split_batches: 1,
+            samples: 16,
+            anchor_draws: 32,
+        };
+        let md = render_markdown(&d);
+        assert!(
+            md.contains("## 8. The paper's claims") && !md.contains("split"),
+            "{md}"
+        );
+        d.split = vec![
+            row("policy (best of 16)", 0.20, 0.0, None),
+            row("ga (point estimates)", 0.25, 0.015, Some(0.001)),
+        ];
+        d.split_batches = 3;
+        let md = render_markdown(&d);
+        assert!(md.contains("## 8. The split task model"), "{md}");
+        assert!(md.contains("split into 3 batches each"), "{md}");
+        assert!(md.contains("## 9. The paper's claims"), "{md}");
+        assert!(md.contains("On the split task model: a lower"), "{md}");
+    }
+
+    #[test]
     fn the_split_comparison_states_both_models() {
         let mut table1 = [
             row("policy (best of 16)", 0.16, 0.0, None),
