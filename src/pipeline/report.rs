@@ -319,6 +319,16 @@ struct Planned {
     plans: [(String, Schedule); 3],
 }
 
+impl Planned {
+    /// The three plans executed under `mc`'s realizations, in row order.
+    fn runs(&self, mc: &McConfig<'_>) -> anyhow::Result<Vec<Run>> {
+        self.plans
+            .iter()
+            .map(|(method, s)| run_plan(&self.p, s, method, mc))
+            .collect()
+    }
+}
+
 /// The report's policy planner: the best of `[report] samples` plans of `loaded`.
 fn best_of<'a>(
     loaded: &'a TrainedPolicy,
@@ -380,18 +390,13 @@ fn compare_case(
 ) -> anyhow::Result<CaseRows> {
     let cfg = &pipeline.report;
     let main = &trained[0].loaded;
-    let planner = |loaded| best_of(loaded, cfg, device);
-    let Planned {
-        instance,
-        team,
-        p,
-        plans,
-    } = plan_case(store, pipeline, svtnn_id, case, &planner(main))?;
-    let main_plan = plans[0].1.clone();
+    let planned = plan_case(store, pipeline, svtnn_id, case, &best_of(main, cfg, device))?;
+    let (instance, team, p) = (&planned.instance, &planned.team, &planned.p);
+    let main_plan = planned.plans[0].1.clone();
     let policy_plan = |loaded: &TrainedPolicy| -> anyhow::Result<Schedule> {
         Ok(schedule::plan(
-            &instance,
-            &team,
+            instance,
+            team,
             Method::Policy,
             Budget::Count(0),
             cfg.seed,
@@ -409,24 +414,15 @@ fn compare_case(
         ("svtnn", Realizations::Svtnn),
         ("observed", Realizations::Observed(observed)),
     ] {
-        let mc = mc(realizations);
-        let runs = plans
-            .iter()
-            .map(|(method, s)| run_plan(&instance, s, method, &mc))
-            .collect::<anyhow::Result<Vec<_>>>()?;
+        let runs = planned.runs(&mc(realizations))?;
         out.robustness.extend(rows(case, source, &runs));
     }
     if cfg.split_batches > 1 {
         let mut split = pipeline.clone();
         split.task = split.task.batched(cfg.split_batches);
-        let planned = plan_case(store, &split, svtnn_id, case, &planner(main))
-            .context("planning the split task model's case")?;
-        let mc = mc(Realizations::Svtnn);
-        let runs = planned
-            .plans
-            .iter()
-            .map(|(method, s)| run_plan(&planned.instance, s, method, &mc))
-            .collect::<anyhow::Result<Vec<_>>>()?;
+        let runs = plan_case(store, &split, svtnn_id, case, &best_of(main, cfg, device))
+            .context("planning the split task model's case")?
+            .runs(&mc(Realizations::Svtnn))?;
         out.split = rows(case, "svtnn", &runs);
     }
     let mc = mc(Realizations::Svtnn);
@@ -437,24 +433,24 @@ fn compare_case(
         } else {
             policy_plan(loaded)?
         };
-        runs.push(run_plan(&instance, &plan, role, &mc)?);
+        runs.push(run_plan(p, &plan, role, &mc)?);
     }
     out.ablations.extend(rows(case, "svtnn", &runs));
     // The fixed plan and both online dispatchings under the same realizations, drawn per
     // subtask, so the online rows' p-values are paired.
-    let plan = solve::to_plan(&p, &main_plan)?;
-    let draws = draws_by_subtask(&p, cfg.realizations, cfg.seed);
-    let anchored = main.anchored_under(&p, &draws, &plan, cfg.anchor_draws, cfg.seed, device)?;
+    let plan = solve::to_plan(p, &main_plan)?;
+    let draws = draws_by_subtask(p, cfg.realizations, cfg.seed);
+    let anchored = main.anchored_under(p, &draws, &plan, cfg.anchor_draws, cfg.seed, device)?;
     let runs = [
         Run {
             method: "fixed plan (policy)".into(),
             planned: main_plan.makespan,
-            c: makespans_under(&p, &plan, &draws)?,
+            c: makespans_under(p, &plan, &draws)?,
         },
         Run {
             method: ONLINE.into(),
             planned: main_plan.makespan,
-            c: main.online_under(&p, &draws, device)?,
+            c: main.online_under(p, &draws, device)?,
         },
         Run {
             method: ANCHORED.into(),
@@ -588,18 +584,13 @@ fn validation_chart(trained: &[Trained<'_>]) -> anyhow::Result<String> {
     )?)
 }
 
-fn run_plan(
-    instance: &Instance,
-    s: &Schedule,
-    method: &str,
-    mc: &McConfig<'_>,
-) -> anyhow::Result<Run> {
-    let p = Problem::new(instance)?;
-    let plan = solve::to_plan(&p, s)?;
+/// The plan `s` of `p` executed under `mc`'s realizations, as a row's run named `method`.
+fn run_plan(p: &Problem, s: &Schedule, method: &str, mc: &McConfig<'_>) -> anyhow::Result<Run> {
+    let plan = solve::to_plan(p, s)?;
     Ok(Run {
         method: method.to_string(),
         planned: s.makespan,
-        c: makespans(&p, &plan, mc)?,
+        c: makespans(p, &plan, mc)?,
     })
 }
 

@@ -483,11 +483,11 @@ pub fn claims(
     };
     let mut out = Vec::new();
     for (rows, model) in [(robustness, ""), (split, "On the split task model: ")] {
-        let (policy, ga) = (svtnn(rows, "policy"), svtnn(rows, "ga"));
-        if policy.is_empty() || ga.is_empty() {
+        let Some(means) = against(rows) else {
             continue;
-        }
-        let (rd_p, rd_g) = (mean(&policy, &|r| r.rd), mean(&ga, &|r| r.rd));
+        };
+        let ga = svtnn(rows, "ga");
+        let (rd_p, rd_g) = (means.rd_policy, means.rd_ga);
         let (more, a) = match model {
             "" => ("More", "A"),
             _ => ("more", "a"),
@@ -498,9 +498,9 @@ pub fn claims(
             word(rd_p < rd_g),
             100.0 * rd_p,
             100.0 * rd_g,
-            policy.len()
+            means.teams
         ));
-        let later = mean(&ga, &|r| r.vs_reference);
+        let later = means.ga_vs_policy;
         out.push(format!(
             "{model}{a} lower expected makespan than deterministic scheduling: {} — the GA's \
              plan's E[C] is {} relative to the policy's on average; significantly later on {} \
