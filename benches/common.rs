@@ -4,5 +4,5 @@ use hrc::sched::problem::Problem;
 
 /// The default case (27 subtasks, 10 executors), the one the PyTorch twin also runs.
 pub fn rebar15() -> Problem {
-    hrc::rl::twin::benchmark_problem().expect("the benchmark case builds")
+    hrc::rl::train::twin::benchmark_problem().expect("the benchmark case builds")
 }

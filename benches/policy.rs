@@ -7,15 +7,15 @@ mod common;
 use burn::prelude::*;
 use common::rebar15;
 use criterion::{criterion_group, criterion_main, Criterion, Throughput};
-use hrc::rl::batch::{graph, Structure};
-use hrc::rl::config::TrainConfig;
-use hrc::rl::env::Setup;
-use hrc::rl::features::Inputs;
-use hrc::rl::features::ProblemFeatures;
-use hrc::rl::infer::{plan, Decode};
-use hrc::rl::instances::realize;
-use hrc::rl::ppo::{gae, update, Batch};
-use hrc::rl::rollout::{self, Choice, Episodes, Net, Transition};
+use hrc::rl::net::batch::{graph, Structure};
+use hrc::rl::train::config::TrainConfig;
+use hrc::rl::env::episode::Setup;
+use hrc::rl::env::features::Inputs;
+use hrc::rl::env::features::ProblemFeatures;
+use hrc::rl::dispatch::infer::{plan, Decode};
+use hrc::rl::env::realize::realize;
+use hrc::rl::train::ppo::{gae, update, Batch};
+use hrc::rl::net::rollout::{self, Choice, Episodes, Net, Transition};
 use hrc::sched::sim::Mode;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
@@ -40,10 +40,10 @@ fn inference(c: &mut Criterion) {
     // The first decision of a plan (its feasible pairs offered), as the PyTorch twin runs it:
     // with the graph built from the observation each time, and on a prebuilt graph.
     let mut first = f.obs();
-    hrc::rl::env::Episode::new(
+    hrc::rl::env::episode::Episode::new(
         &p,
         &f,
-        &hrc::rl::instances::points(&p),
+        &hrc::rl::env::realize::points(&p),
         &Setup::new(0.5, Mode::Active),
     )
     .expect("episode")
@@ -60,13 +60,13 @@ fn inference(c: &mut Criterion) {
         b.iter(|| black_box(policy.forward(&prebuilt)).values.into_data())
     });
     // The same decision by the actor's host copy (what planning on the CPU runs).
-    let host = hrc::rl::host::HostPolicy::of(&policy).expect("host copy");
+    let host = hrc::rl::net::host::HostPolicy::of(&policy).expect("host copy");
     c.bench_function("policy_host_15x15_first_decision", |b| {
         b.iter(|| black_box(host.log_probs(&[(&f, &first)]).expect("log-probs")))
     });
     // A greedy plan: `plan` on the CPU runs the host copy; burn's network for comparison.
     c.bench_function("policy_greedy_plan_15x15_burn", |b| {
-        let points = vec![hrc::rl::instances::points(&p)];
+        let points = vec![hrc::rl::env::realize::points(&p)];
         b.iter(|| {
             black_box(
                 rollout::run::<ChaCha8Rng>(
@@ -171,7 +171,7 @@ fn ppo_update(c: &mut Criterion) {
     g.sample_size(10);
     // One pass per minibatch, and the minibatch split across 2 shards (`[train.ppo] shards`).
     // And the host's backward pass (`[train.ppo] engine = "host"`).
-    use hrc::rl::config::Engine;
+    use hrc::rl::train::config::Engine;
     for (name, shards, engine) in [
         ("216_transitions_4_epochs_minibatch_64", 1, Engine::Burn),
         (
@@ -185,16 +185,16 @@ fn ppo_update(c: &mut Criterion) {
             Engine::Host,
         ),
     ] {
-        let ppo = hrc::rl::config::PpoConfig {
+        let ppo = hrc::rl::train::config::PpoConfig {
             shards,
             engine,
             ..cfg.ppo.clone()
         };
         g.bench_function(name, |b| {
-            // The host engine keeps its own moments (`rl::adam`); burn's, burn's optimizer.
+            // The host engine keeps its own moments (`rl::train::adam`); burn's, burn's optimizer.
             let mut optim = match engine {
-                Engine::Host => hrc::rl::ppo::Optim::Host(Default::default()),
-                _ => hrc::rl::ppo::Optim::Burn(burn::optim::AdamConfig::new().init()),
+                Engine::Host => hrc::rl::train::ppo::Optim::Host(Default::default()),
+                _ => hrc::rl::train::ppo::Optim::Burn(burn::optim::AdamConfig::new().init()),
             };
             let mut model = Some(policy.clone());
             b.iter(|| {

@@ -156,40 +156,175 @@ fn every_import_goes_down_a_layer() {
     assert!(seen.contains(&("rl".into(), "sched".into())), "{seen:?}");
 }
 
+/// The rooms of the modules that have sub-folders by concern, lowest first. A room imports only
+/// the rooms before it (and the module's own root, `mod.rs`); a new sub-folder gets a row here.
+const ROOMS: &[(&str, &[&str])] = &[("rl", &["env", "net", "train", "dispatch"])];
+
+/// The module path of a file under `src/` (`rl/train/ppo.rs` → `rl::train::ppo`,
+/// `rl/train/mod.rs` → `rl::train`).
+fn module_path(rel: &Path) -> Vec<String> {
+    let mut segs: Vec<String> = rel
+        .iter()
+        .map(|s| s.to_string_lossy().into_owned())
+        .collect();
+    let last = segs.pop().unwrap();
+    let stem = last.trim_end_matches(".rs");
+    if stem != "mod" {
+        segs.push(stem.to_string());
+    }
+    segs
+}
+
+/// The words of an identifier starting at `s`.
+fn ident(s: &str) -> &str {
+    let end = s
+        .find(|c: char| !(c.is_alphanumeric() || c == '_'))
+        .unwrap_or(s.len());
+    &s[..end]
+}
+
+/// Every `crate::…` and `super::…` path of `code`, resolved against the file's module path
+/// `module` into absolute paths (`super::x` in `rl/train/ppo.rs` → `rl::train::x`); a group
+/// `{a::b, c}` gives one path per item, each with its item's first segment.
+fn imports(code: &str, module: &[String]) -> Vec<Vec<String>> {
+    let mut out = Vec::new();
+    let bytes = code.as_bytes();
+    let mut i = 0;
+    while i < code.len() {
+        let rest = &code[i..];
+        let starts = rest.starts_with("crate::") || rest.starts_with("super::");
+        let before_ok = i == 0 || {
+            let b = bytes[i - 1] as char;
+            !(b.is_alphanumeric() || b == '_' || b == ':')
+        };
+        if !(starts && before_ok) {
+            i += rest.chars().next().map_or(1, char::len_utf8);
+            continue;
+        }
+        let mut base: Vec<String>;
+        let mut r = rest;
+        if let Some(x) = r.strip_prefix("crate::") {
+            base = Vec::new();
+            r = x;
+        } else {
+            base = module[..module.len() - 1].to_vec();
+            r = &r["super::".len()..];
+            while let Some(x) = r.strip_prefix("super::") {
+                base.pop();
+                r = x;
+            }
+        }
+        loop {
+            if let Some(group) = r.strip_prefix('{') {
+                let mut depth = 1;
+                let mut item = String::new();
+                let mut items = Vec::new();
+                for c in group.chars() {
+                    match c {
+                        '{' => depth += 1,
+                        '}' => depth -= 1,
+                        ',' if depth == 1 => items.push(std::mem::take(&mut item)),
+                        _ => {}
+                    }
+                    if depth == 0 {
+                        break;
+                    }
+                    item.push(c);
+                }
+                items.push(item);
+                for it in items {
+                    let w = ident(it.trim_start());
+                    if !w.is_empty() && w != "self" {
+                        let mut path = base.clone();
+                        path.push(w.to_string());
+                        out.push(path);
+                    }
+                }
+                break;
+            }
+            let w = ident(r);
+            if w.is_empty() {
+                out.push(base.clone());
+                break;
+            }
+            base.push(w.to_string());
+            r = &r[w.len()..];
+            match r.strip_prefix("::") {
+                Some(x) => r = x,
+                None => {
+                    out.push(base.clone());
+                    break;
+                }
+            }
+        }
+        i += (rest.len() - r.len()).max(1);
+    }
+    out
+}
+
+/// Every folder under `src/` with the import graph between its children (files and
+/// sub-folders): child → the other children its files (at any depth) import.
+fn child_graphs() -> BTreeMap<Vec<String>, BTreeMap<String, BTreeSet<String>>> {
+    let mut graphs: BTreeMap<Vec<String>, BTreeMap<String, BTreeSet<String>>> = BTreeMap::new();
+    let mut dirs = vec![src()];
+    while let Some(d) = dirs.pop() {
+        for entry in std::fs::read_dir(&d).unwrap() {
+            let path = entry.unwrap().path();
+            if path.is_dir() {
+                let rel = path.strip_prefix(src()).unwrap();
+                let key: Vec<String> = rel
+                    .iter()
+                    .map(|s| s.to_string_lossy().into_owned())
+                    .collect();
+                if key.len() == 1 && key[0] == "bin" {
+                    continue;
+                }
+                let children: BTreeMap<String, BTreeSet<String>> = std::fs::read_dir(&path)
+                    .unwrap()
+                    .filter_map(|e| {
+                        let p = e.unwrap().path();
+                        let stem = p.file_stem()?.to_string_lossy().into_owned();
+                        let keep = (p.is_dir() && p.read_dir().unwrap().any(|f| {
+                            f.unwrap().path().extension().is_some_and(|x| x == "rs")
+                        })) || (p.extension().is_some_and(|x| x == "rs")
+                            && stem != "mod"
+                            && !is_test_file(&stem));
+                        keep.then(|| (stem, BTreeSet::new()))
+                    })
+                    .collect();
+                graphs.insert(key, children);
+                dirs.push(path);
+            }
+        }
+    }
+    for (file, code) in sources(&src()) {
+        let module = module_path(Path::new(&file));
+        for (dir, graph) in graphs.iter_mut() {
+            if module.len() <= dir.len() || module[..dir.len()] != dir[..] {
+                continue;
+            }
+            let own = module[dir.len()].clone();
+            for path in imports(&code, &module) {
+                if path.len() > dir.len() && path[..dir.len()] == dir[..] {
+                    let to = &path[dir.len()];
+                    if *to != own && graph.contains_key(to) {
+                        graph.get_mut(&own).unwrap().insert(to.clone());
+                    }
+                }
+            }
+        }
+    }
+    graphs
+}
+
 #[test]
 fn the_files_of_a_module_import_each_other_without_a_cycle() {
     let mut cycles = Vec::new();
     let mut edges_seen = 0;
-    for entry in std::fs::read_dir(src()).unwrap() {
-        let dir = entry.unwrap().path();
-        if !dir.is_dir() {
-            continue;
-        }
-        let module = dir.file_name().unwrap().to_string_lossy().into_owned();
-        let files: BTreeSet<String> = std::fs::read_dir(&dir)
-            .unwrap()
-            .filter_map(|e| {
-                let p = e.unwrap().path();
-                let stem = p.file_stem()?.to_string_lossy().into_owned();
-                (p.extension().is_some_and(|x| x == "rs") && stem != "mod" && !is_test_file(&stem))
-                    .then_some(stem)
-            })
-            .collect();
-        let mut graph: BTreeMap<String, BTreeSet<String>> = BTreeMap::new();
-        for f in &files {
-            let code =
-                production_code(&std::fs::read_to_string(dir.join(format!("{f}.rs"))).unwrap());
-            let mut used = heads(&code, "super::");
-            used.extend(heads(&code, &format!("crate::{module}::")));
-            let targets: BTreeSet<String> = used
-                .into_iter()
-                .filter(|u| u != f && files.contains(u))
-                .collect();
-            edges_seen += targets.len();
-            graph.insert(f.clone(), targets);
-        }
+    for (dir, graph) in child_graphs() {
+        edges_seen += graph.values().map(BTreeSet::len).sum::<usize>();
         if let Some(cycle) = find_cycle(&graph) {
-            cycles.push(format!("src/{module}: {}", cycle.join(" → ")));
+            cycles.push(format!("src/{}: {}", dir.join("/"), cycle.join(" → ")));
         }
     }
     assert!(cycles.is_empty(), "import cycles:\n{}", cycles.join("\n"));
@@ -197,6 +332,38 @@ fn the_files_of_a_module_import_each_other_without_a_cycle() {
         edges_seen > 50,
         "only {edges_seen} file-to-file imports found"
     );
+}
+
+#[test]
+fn the_rooms_of_a_module_import_only_the_rooms_below() {
+    let graphs = child_graphs();
+    let mut wrong = Vec::new();
+    let mut edges = 0;
+    for (module, rooms) in ROOMS {
+        let graph = &graphs[&vec![module.to_string()]];
+        for child in graph.keys() {
+            if !rooms.contains(&child.as_str()) {
+                wrong.push(format!(
+                    "src/{module}/{child}: in no room of ROOMS; give it a place in the order"
+                ));
+            }
+        }
+        for (from, tos) in graph {
+            let Some(a) = rooms.iter().position(|r| r == from) else {
+                continue;
+            };
+            for to in tos {
+                edges += 1;
+                match rooms.iter().position(|r| r == to) {
+                    Some(b) if b < a => {}
+                    _ => wrong.push(format!("src/{module}/{from} imports the room `{to}`")),
+                }
+            }
+        }
+    }
+    assert!(wrong.is_empty(), "rooms out of order:\n{}", wrong.join("\n"));
+    // rl's rooms do use each other: guards against a scan that finds nothing.
+    assert!(edges >= 5, "only {edges} imports between rooms found");
 }
 
 /// A cycle of `graph`, as the files along it with the first repeated at the end.
@@ -254,4 +421,19 @@ fn the_scan_finds_a_cycle_and_a_wrong_import() {
     assert_eq!(heads(&code, "crate::"), ["sched"]);
     assert_eq!(heads(&code, "crate::sched::"), ["plan", "problem"]);
     assert_eq!(heads(&code, "super::"), ["x", "y"]);
+    let module: Vec<String> = ["rl", "train", "ppo"].map(String::from).to_vec();
+    let paths = imports(
+        "use super::{adam::Moments, config};\nuse super::super::net::host;\nuse crate::rl::env::realize::points;",
+        &module,
+    );
+    let joined: Vec<String> = paths.iter().map(|p| p.join("::")).collect();
+    assert_eq!(
+        joined,
+        [
+            "rl::train::adam",
+            "rl::train::config",
+            "rl::net::host",
+            "rl::env::realize::points"
+        ]
+    );
 }

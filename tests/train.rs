@@ -101,15 +101,15 @@ fn train_writes_a_complete_policy_artifact_and_is_then_up_to_date() {
 
 /// A stored policy's parameters by value.
 fn weights(artifact: &std::path::Path) -> Vec<f32> {
-    let meta: hrc::rl::infer::PolicyMeta =
+    let meta: hrc::rl::dispatch::infer::PolicyMeta =
         serde_json::from_str(&std::fs::read_to_string(artifact.join("policy.json")).unwrap())
             .unwrap();
     let device = burn::prelude::Device::flex();
     let width = meta.inputs().task_features();
     let policy =
-        hrc::rl::train::load_policy(&meta.net, width, &artifact.join("policy.bpk"), &device)
+        hrc::rl::train::trainer::load_policy(&meta.net, width, &artifact.join("policy.bpk"), &device)
             .unwrap();
-    hrc::rl::train::weights(&policy)
+    hrc::rl::train::trainer::weights(&policy)
 }
 
 #[test]

@@ -11,8 +11,8 @@ use crate::artifacts::Store;
 use crate::config::Pipeline;
 use crate::pipeline::compare::{self as stage, CompareConfig};
 use crate::pipeline::train;
-use crate::rl::infer::Decode;
-use crate::rl::replan::Deviations;
+use crate::rl::dispatch::infer::Decode;
+use crate::rl::dispatch::replan::Deviations;
 
 /// The flags of `hrc compare`.
 #[derive(Debug, Clone, clap::Args)]
@@ -233,7 +233,7 @@ fn paired_table(human: &mut String, paired: &[stage::Paired]) {
 
 fn fjsp(
     printer: &Printer,
-    loaded: &crate::rl::infer::TrainedPolicy,
+    loaded: &crate::rl::dispatch::infer::TrainedPolicy,
     dir: &Path,
     cfg: &CompareConfig,
     device: &Device,
@@ -292,7 +292,7 @@ fn fjsp(
 fn tune(
     printer: &Printer,
     store: &Store,
-    loaded: &crate::rl::infer::TrainedPolicy,
+    loaded: &crate::rl::dispatch::infer::TrainedPolicy,
     temperatures: &[f64],
     cfg: &CompareConfig,
     device: &Device,

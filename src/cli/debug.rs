@@ -49,7 +49,7 @@ pub fn random_fjsp(
         }
         let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
         rng.set_stream(u64::from(k));
-        let inst = crate::rl::instances::random_fjsp(&mut rng, &name, jobs, machines);
+        let inst = crate::rl::train::instances::random_fjsp(&mut rng, &name, jobs, machines);
         let text = crate::sched::fjsp::to_fjs(&inst).map_err(|e| anyhow::anyhow!("{name}: {e}"))?;
         crate::artifacts::write_file_atomically(&path, text.as_bytes())
             .map_err(|e| anyhow::anyhow!("writing {}: {e}", path.display()))?;
@@ -103,11 +103,11 @@ pub fn write_artifact(
     printer.result("debug write-artifact", &written, &human)
 }
 
-/// Writes the twin's batch (see `rl::twin`) to `out`.
+/// Writes the twin's batch (see `rl::train::twin`) to `out`.
 pub fn export_batch(printer: &Printer, out: &Path) -> anyhow::Result<()> {
     let device = burn::prelude::Device::flex();
-    let p = crate::rl::twin::benchmark_problem()?;
-    let doc = crate::rl::twin::export(&p, &crate::rl::config::TrainConfig::default(), &device)?;
+    let p = crate::rl::train::twin::benchmark_problem()?;
+    let doc = crate::rl::train::twin::export(&p, &crate::rl::train::config::TrainConfig::default(), &device)?;
     crate::artifacts::write_file_atomically(out, serde_json::to_string(&doc)?.as_bytes())
         .map_err(|e| anyhow::anyhow!("writing {}: {e}", out.display()))?;
     let human = format!("wrote {}", out.display());

@@ -26,7 +26,7 @@ mod video;
 use std::path::PathBuf;
 use std::process::ExitCode;
 
-use clap::{Parser, Subcommand};
+use clap::{CommandFactory, FromArgMatches, Parser, Subcommand};
 
 use crate::artifacts::Store;
 use output::{BrokenPipe, Printer};
@@ -60,13 +60,13 @@ pub struct Cli {
     pub command: Command,
 }
 
-/// The verbs, one per pipeline stage plus store and config tools.
+/// The verbs, in the order of the work (the groups of `hrc --help` are [`GROUPS`]).
 #[derive(Debug, Subcommand)]
 pub enum Command {
-    /// Run every stage of a pipeline in order, each skipped when its artifact is up to date.
-    Run(run::RunArgs),
-    /// Generate a synthetic observation campaign (annotations, workers file, ground truth).
-    Synth(synth::SynthArgs),
+    /// Set up a site's field annotations: a folder (exports, workers file, README) and a
+    /// pipeline that ingests it, refits and retrains; given exports are copied in and read for
+    /// their labels and subjects.
+    Init(init::InitArgs),
     /// Decode every video file under a folder and write its `manifest.csv` (fps, frames, size,
     /// codec, constant frame rate, sha256); unreadable files get a status, not a crash.
     Probe(video::ProbeArgs),
@@ -75,28 +75,27 @@ pub enum Command {
     /// Activity profile of a video: proposed segment boundaries as native CSV, and with
     /// --durations, the annotated segments the profile contradicts.
     Suggest(video::SuggestArgs),
-    /// Every team of each size planned by each method and run under Monte Carlo realizations,
-    /// ranked by expected makespan (the `teams` artifact, with a Gantt chart per size).
-    Teams(teams::TeamsArgs),
-    /// The report (`make report`): data, fits, training, best teams, robustness, ablations and
-    /// online dispatch, as `models/reports/<id>/report.md`; trains the ablations it needs.
-    Report(report::ReportArgs),
-    /// Set up a site's field annotations: a folder (exports, workers file, README) and a
-    /// pipeline that ingests it, refits and retrains; given exports are copied in and read for
-    /// their labels and subjects.
-    Init(init::InitArgs),
     /// Read annotation files into a validated duration table (the `durations` artifact).
     Ingest(ingest::IngestArgs),
-    /// Train the GAT-PPO scheduling policy of a pipeline's [train] (the `policies` artifact).
-    Train(train::TrainArgs),
-    /// Compare the trained policy with the baselines on held-out cases (or on Brandimarte).
-    Compare(compare::CompareArgs),
     /// Fit SVTNNs per (subtask, skill) to a duration table (the `svtnn` artifact).
     Fit(fit::FitArgs),
-    /// Plan a schedule with a baseline method (dispatching rule, GA or exact solver).
+    /// Train the GAT-PPO scheduling policy of a pipeline's [train] (the `policies` artifact).
+    Train(train::TrainArgs),
+    /// Plan a schedule with the trained policy, a dispatching rule, the GA + tabu search or
+    /// the exact solver (the `schedules` artifact, with its Gantt chart).
     Schedule(schedule::ScheduleArgs),
     /// Execute a schedule under sampled durations: E[C], Std[C], VaR95, RD, P[C <= Cplan].
     Evaluate(schedule::EvaluateArgs),
+    /// Every team of each size planned by each method and run under Monte Carlo realizations,
+    /// ranked by expected makespan (the `teams` artifact, with a Gantt chart per size).
+    Teams(teams::TeamsArgs),
+    /// Compare the trained policy with the baselines on held-out cases (or on Brandimarte).
+    Compare(compare::CompareArgs),
+    /// The report (`make report`): data, fits, training, best teams, robustness, ablations and
+    /// online dispatch, as `models/reports/<id>/report.md`; trains the ablations it needs.
+    Report(report::ReportArgs),
+    /// Run every stage of a pipeline in order, each skipped when its artifact is up to date.
+    Run(run::RunArgs),
     /// Look at pipeline configs.
     Config {
         /// What to do with the config.
@@ -109,6 +108,8 @@ pub enum Command {
         #[command(subcommand)]
         action: ArtifactsAction,
     },
+    /// Generate a synthetic observation campaign (annotations, workers file, ground truth).
+    Synth(synth::SynthArgs),
     /// Test helpers (hidden).
     #[command(hide = true)]
     Debug {
@@ -116,6 +117,62 @@ pub enum Command {
         #[command(subcommand)]
         action: DebugAction,
     },
+}
+
+/// The headings of `hrc --help` and their verbs, in the order of the work. clap lists a
+/// command's subcommands under one heading, so the top-level help is laid out from this table
+/// ([`grouped_help`]); a test checks that every visible verb is in exactly one group.
+pub const GROUPS: &[(&str, &[&str])] = &[
+    ("Set up a site", &["init"]),
+    ("Footage (OpenCV)", &["probe", "review", "suggest"]),
+    ("Durations and fits", &["ingest", "fit"]),
+    ("Policy and plans", &["train", "schedule", "evaluate"]),
+    ("Studies", &["teams", "compare", "report"]),
+    ("The whole pipeline", &["run"]),
+    ("Tools", &["config", "artifacts", "synth", "help"]),
+];
+
+/// The top-level command with its verbs listed under [`GROUPS`]' headings.
+pub fn grouped_help(cmd: clap::Command) -> clap::Command {
+    const WIDTH: usize = 100;
+    let verbs: Vec<(String, String)> = cmd
+        .get_subcommands()
+        .filter(|c| !c.is_hide_set())
+        .map(|c| {
+            let about = c.get_about().map(|a| a.to_string()).unwrap_or_default();
+            (c.get_name().to_string(), about)
+        })
+        .collect();
+    let name_width = verbs.iter().map(|(n, _)| n.len()).max().unwrap_or(0);
+    let indent = 4 + name_width + 2;
+    let mut text = String::new();
+    for (heading, names) in GROUPS {
+        text.push_str(heading);
+        text.push_str(":\n");
+        for name in *names {
+            let about = verbs
+                .iter()
+                .find(|(n, _)| n == name)
+                .map_or("", |(_, a)| a.as_str());
+            let mut line = format!("    {name:<name_width$}  ");
+            for word in about.split_whitespace() {
+                if line.len() + word.len() + 1 > WIDTH && line.len() > indent {
+                    text.push_str(line.trim_end());
+                    text.push('\n');
+                    line = " ".repeat(indent);
+                }
+                line.push_str(word);
+                line.push(' ');
+            }
+            text.push_str(line.trim_end());
+            text.push('\n');
+        }
+        text.push('\n');
+    }
+    let template = format!(
+        "{{before-help}}{{about-with-newline}}\n{{usage-heading}} {{usage}}\n\n{text}Options:\n{{options}}{{after-help}}"
+    );
+    cmd.help_template(template)
 }
 
 /// `hrc config …`
@@ -233,7 +290,10 @@ fn no_huge_pages() {
 fn entry(run: fn(Cli) -> anyhow::Result<()>) -> ExitCode {
     no_huge_pages();
     install_panic_hook();
-    let cli = match Cli::try_parse() {
+    let parsed = grouped_help(Cli::command())
+        .try_get_matches()
+        .and_then(|m| Cli::from_arg_matches(&m));
+    let cli = match parsed {
         Ok(cli) => cli,
         Err(e) => {
             // clap prints help and version to stdout with code 0, usage errors to stderr with 2.
@@ -341,11 +401,29 @@ fn install_panic_hook() {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use clap::CommandFactory;
 
     #[test]
     fn clap_definition_is_consistent() {
         Cli::command().debug_assert();
+    }
+
+    #[test]
+    fn every_visible_verb_is_in_one_group_in_the_order_of_the_enum() {
+        let cmd = Cli::command();
+        let mut visible: Vec<&str> = cmd
+            .get_subcommands()
+            .filter(|c| !c.is_hide_set())
+            .map(|c| c.get_name())
+            .collect();
+        visible.push("help");
+        let grouped: Vec<&str> = GROUPS.iter().flat_map(|(_, v)| v.iter().copied()).collect();
+        assert_eq!(grouped, visible, "GROUPS and the Command enum disagree");
+        let help = grouped_help(Cli::command()).render_help().to_string();
+        let at = |s: &str| help.find(s).unwrap_or_else(|| panic!("{s:?} not in\n{help}"));
+        assert!(at("Set up a site:") < at("    init "));
+        assert!(at("    ingest ") < at("    train ") && at("    train ") < at("    report "));
+        assert!(at("Options:") > at("    synth "));
+        assert!(help.contains("--quiet"), "{help}");
     }
 
     #[test]

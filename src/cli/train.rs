@@ -113,9 +113,9 @@ struct Trained<'a> {
     dir: &'a std::path::Path,
     /// The iteration a resumed run continued from.
     resumed_from: Option<usize>,
-    validation: Option<&'a crate::rl::train::Validation>,
+    validation: Option<&'a crate::rl::train::trainer::Validation>,
     warm_start: Option<&'a crate::pipeline::train::WarmStart>,
     /// With `keep = "best"`: the iterate shipped and its validation.
     #[serde(skip_serializing_if = "Option::is_none")]
-    selected: Option<&'a crate::rl::train::Selected>,
+    selected: Option<&'a crate::rl::train::trainer::Selected>,
 }

@@ -73,7 +73,7 @@ pub struct Pipeline {
     /// `[schedule]`: how `hrc run` plans the pipeline's case.
     pub schedule: ScheduleConfig,
     /// `[train]`: the GAT-PPO training run.
-    pub train: crate::rl::config::TrainConfig,
+    pub train: crate::rl::train::config::TrainConfig,
     /// `[teams]`: the team composition study.
     pub teams: TeamsConfig,
     /// `[report]`: the comparisons of `hrc report`.

@@ -127,7 +127,7 @@ pub fn run(
         ),
     ));
     let loaded = train::load(store, &trained.artifact.id, device)?;
-    let run = crate::rl::infer::PolicyPlanner {
+    let run = crate::rl::dispatch::infer::PolicyPlanner {
         trained: &loaded,
         decode: pipeline.schedule.decode(),
         device,

@@ -18,10 +18,10 @@ use crate::report::{
     line_chart, render_markdown, CountRow, PolicyRow, ReportData, RobustRow, Series, Sources,
     SvtnnRow, TeamFinding, ANCHORED, ONLINE,
 };
-use crate::rl::features::FeatureView;
-use crate::rl::infer::Decode;
-use crate::rl::infer::{PolicyPlanner, TrainedPolicy};
-use crate::rl::instances::draws_by_subtask;
+use crate::rl::env::features::FeatureView;
+use crate::rl::dispatch::infer::Decode;
+use crate::rl::dispatch::infer::{PolicyPlanner, TrainedPolicy};
+use crate::rl::env::realize::draws_by_subtask;
 use crate::sched::dispatch::best_rule;
 use crate::sched::durations::ObservedTable;
 use crate::sched::evaluate::{

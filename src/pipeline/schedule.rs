@@ -15,7 +15,7 @@ use crate::artifacts::Store;
 use crate::config::Pipeline;
 use crate::config::ScheduleConfig;
 use crate::durations;
-use crate::rl::infer::{Decode, PolicyPlanner};
+use crate::rl::dispatch::infer::{Decode, PolicyPlanner};
 use crate::sched::durations::ObservedTable;
 use crate::sched::fjsp;
 use crate::sched::instance::Instance;

@@ -21,10 +21,10 @@ use crate::config::Pipeline;
 use crate::domain::ExecutorKind;
 use crate::progress::Progress;
 use crate::report::{line_chart, Series};
-use crate::rl::config::{Family, TrainConfig};
-use crate::rl::infer::{PolicyMeta, TrainedPolicy};
-use crate::rl::instances::Sampler;
-use crate::rl::train::{self as rl_train, IterationMetrics, Trained};
+use crate::rl::train::config::{Family, TrainConfig};
+use crate::rl::dispatch::infer::{PolicyMeta, TrainedPolicy};
+use crate::rl::train::instances::Sampler;
+use crate::rl::train::trainer::{self as rl_train, IterationMetrics, Trained};
 use crate::sched::durations::DurationTable;
 use crate::sched::executor::ExecutorConfig;
 
@@ -534,7 +534,7 @@ mod tests {
         let mut field = base.clone();
         field.warm_start = true;
         field.ppo.shards = 2;
-        field.ppo.engine = crate::rl::config::Engine::Host;
+        field.ppo.engine = crate::rl::train::config::Engine::Host;
         assert_eq!(trained_for(&config(&field)), trained_for(&config(&base)));
         let mut other = field.clone();
         other.ppo.lr = 1e-3;

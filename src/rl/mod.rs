@@ -1,43 +1,23 @@
 //! The learned scheduler: a graph-attention actor-critic trained by PPO on the simulator of
 //! `sched` (paper §2.3; DESIGN.md, "Scheduling: MDP, Policy").
 //!
-//! * [`features`] turns a problem and a simulator state into the graph the policy reads;
-//! * [`env`] is one episode: actions, the reward −ΔCmax − λ·ΔU, observations;
-//! * [`model`] is the burn network, [`batch`] stacks observations (of one problem or of
-//!   several, padded) into its tensors; [`host`] is its actor copied to plain Rust, which
-//!   inference on the CPU runs (and `engine = "host"` training), [`host_grad`] the PPO
-//!   loss's gradient written out for that copy;
-//! * [`rollout`] runs the policy over a batch of episodes in lockstep, each on its own problem;
-//! * [`ppo`] is the update ([`adam`] its optimizer's step with the host engine), [`train`] the loop with validation, checkpoints and logs, and
-//!   [`average`] the running average of the weights it may validate and ship instead;
-//! * [`instances`] draws training instances and duration realizations;
-//! * [`infer`] plans and dispatches with a trained policy (and is the `sched::solve::Planner`
-//!   of one); [`replan`] dispatches online by re-planning at every event; [`tensorboard`]
-//!   writes event files;
-//! * [`twin`] exports a batch, the weights and hrc's outputs for the PyTorch twin.
+//! Four rooms, each importing only those listed before it:
+//!
+//! * [`env`]: the MDP over the simulator (episodes, the graph the policy reads, realized
+//!   durations);
+//! * [`net`]: the network, as burn's module and as its host copy, and rollouts of either over
+//!   a batch of episodes;
+//! * [`train`]: PPO (settings, instances, the update on either engine, the loop with
+//!   validation, checkpoints and logs);
+//! * [`dispatch`]: planning and online dispatch with a trained policy.
 //!
 //! `sched` never sees burn: this module adapts the simulator. The device is chosen by the
 //! caller (`cli`) and passed down.
 
-pub mod adam;
-pub mod average;
-pub mod batch;
-pub mod config;
+pub mod dispatch;
 pub mod env;
-pub mod exp;
-pub mod features;
-pub mod host;
-pub mod host_grad;
-pub mod infer;
-pub mod instances;
-pub mod loss;
-pub mod model;
-pub mod ppo;
-pub mod replan;
-pub mod rollout;
-pub mod tensorboard;
+pub mod net;
 pub mod train;
-pub mod twin;
 
 use crate::sched::sim::SimError;
 
@@ -50,7 +30,7 @@ pub enum RlError {
     Sim(#[from] SimError),
     /// A training instance could not be built.
     #[error(transparent)]
-    Instance(#[from] instances::InstanceDrawError),
+    Instance(#[from] train::instances::InstanceDrawError),
     /// A tensor could not be read back from the device.
     #[error("reading a tensor back from the device: {0}")]
     Tensor(String),

@@ -331,7 +331,7 @@ mod tests {
     fn written_files_read_back_as_the_same_shop() {
         use rand::SeedableRng;
         let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(4);
-        let inst = crate::rl::instances::random_fjsp(&mut rng, "r", 6, 4);
+        let inst = crate::rl::train::instances::random_fjsp(&mut rng, "r", 6, 4);
         let text = to_fjs(&inst).unwrap();
         let back = parse_fjs("r", &text).unwrap();
         assert_eq!(to_fjs(&back).unwrap(), text);

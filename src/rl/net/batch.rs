@@ -17,11 +17,11 @@ use std::borrow::Cow;
 use burn::prelude::*;
 use burn::tensor::TensorData;
 
-use super::features::{
+use crate::rl::env::features::{
     Nodes, Obs, ProblemFeatures, FD, FE, FINISHED, FP, FT, SCHEDULED, UNASSIGNED,
 };
 use super::model::{Adjacency, Graph, Neighbours, Precedence, MASKED};
-use super::RlError;
+use crate::rl::RlError;
 
 /// A relation's edges (dst × src per state, row-major) as an [`Adjacency`] of `b` states.
 fn adjacency(edges: &[bool], b: usize, dst: usize, src: usize, device: &Device) -> Adjacency {
@@ -436,10 +436,10 @@ fn stack(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::rl::env::{Episode, Setup};
-    use crate::rl::features::{Inputs, Pool};
-    use crate::rl::instances::points;
-    use crate::rl::model::{Policy, PolicyConfig};
+    use crate::rl::env::episode::{Episode, Setup};
+    use crate::rl::env::features::{Inputs, Pool};
+    use crate::rl::env::realize::points;
+    use crate::rl::net::model::{Policy, PolicyConfig};
     use crate::sched::problem::Problem;
     use crate::sched::sim::Mode;
     use crate::sched::testutil;

@@ -27,9 +27,9 @@ use rayon::prelude::*;
 
 use super::batch::{open, pool_weights, pruned};
 use super::exp::exp;
-use super::features::{Nodes, Obs, ProblemFeatures, FD, FE, FP};
+use crate::rl::env::features::{Nodes, Obs, ProblemFeatures, FD, FE, FP};
 use super::model::{Policy, MASKED};
-use super::{read, RlError};
+use crate::rl::{read, RlError};
 
 /// One linear map `y = x W + b`, weights row-major [d_in, d_out] as burn stores them.
 #[derive(Clone, Debug)]
@@ -698,7 +698,7 @@ thread_local! {
 }
 
 impl Round {
-    pub(super) fn new(l: &crate::rl::model::GatLayer, w: Weights<'_>) -> Result<Round, RlError> {
+    pub(super) fn new(l: &crate::rl::net::model::GatLayer, w: Weights<'_>) -> Result<Round, RlError> {
         let (p, te, et) = (&l.precedence, &l.task_from_exec, &l.exec_from_task);
         let d = |x: &Linear| Dense::from(x, w);
         Ok(Round {
@@ -1066,12 +1066,12 @@ impl HostPolicy {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::rl::batch::{graph, Structure};
-    use crate::rl::env::{Episode, Setup};
-    use crate::rl::features::{Inputs, Pool, FT};
-    use crate::rl::instances::points;
-    use crate::rl::model::PolicyConfig;
-    use crate::rl::rollout::{self, Choice, Episodes, Net};
+    use crate::rl::net::batch::{graph, Structure};
+    use crate::rl::env::episode::{Episode, Setup};
+    use crate::rl::env::features::{Inputs, Pool, FT};
+    use crate::rl::env::realize::points;
+    use crate::rl::net::model::PolicyConfig;
+    use crate::rl::net::rollout::{self, Choice, Episodes, Net};
     use crate::sched::fjsp::parse_fjs;
     use crate::sched::problem::Problem;
     use crate::sched::sim::Mode;
@@ -1180,7 +1180,7 @@ mod tests {
             let o = states(&shop, &f, 1).swap_remove(20);
             let ft = f.ft();
             let closed = (0..f.n)
-                .find(|&i| o.task[i * ft + crate::rl::features::SCHEDULED] == 1.0)
+                .find(|&i| o.task[i * ft + crate::rl::env::features::SCHEDULED] == 1.0)
                 .unwrap();
             let mut changed = o.clone();
             changed.task[closed * ft + 4..closed * ft + 12].fill(3.0);
@@ -1251,7 +1251,7 @@ mod tests {
             ("712be187dad3adb9", &shop, open),
         ] {
             let path = dir.join(id).join("policy.bpk");
-            let policy = crate::rl::train::load_policy(&PolicyConfig::new(), FT, &path, &device)
+            let policy = crate::rl::train::trainer::load_policy(&PolicyConfig::new(), FT, &path, &device)
                 .unwrap_or_else(|e| panic!("the committed policy {id}: {e}"));
             agrees_with(&policy, p, inputs, 1e-5);
         }
@@ -1265,7 +1265,7 @@ mod tests {
         let device = Device::flex();
         let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("models/policies");
         let load = |id: &str| {
-            crate::rl::train::load_policy(
+            crate::rl::train::trainer::load_policy(
                 &PolicyConfig::new(),
                 FT,
                 &dir.join(id).join("policy.bpk"),

@@ -11,7 +11,7 @@
 use burn::module::{Module, ModuleMapper, ModuleVisitor, Param};
 use burn::prelude::*;
 
-use super::model::Policy;
+use crate::rl::net::model::Policy;
 
 /// The weight of the `k`-th update's iterate (k ≥ 1) in an average of decay `beta`.
 pub fn newest_weight(beta: f64, k: usize) -> f64 {
@@ -58,8 +58,8 @@ pub fn blend(average: Policy, live: &Policy, w: f64) -> Policy {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::rl::model::PolicyConfig;
-    use crate::rl::train::weights;
+    use crate::rl::net::model::PolicyConfig;
+    use crate::rl::train::trainer::weights;
 
     #[test]
     fn the_newest_weight_is_a_plain_mean_until_the_decay_takes_over() {

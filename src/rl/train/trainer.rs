@@ -26,17 +26,18 @@ use serde::{Deserialize, Serialize};
 
 use super::adam::Moments;
 use super::average::{blend, newest_weight};
-use super::batch::Structure;
+use crate::rl::net::batch::Structure;
 use super::config::{Advantage, Engine, Keep, PpoConfig, TrainConfig};
-use super::env::{executed_makespan, is_uncertain, Setup};
-use super::features::ProblemFeatures;
-use super::host::HostPolicy;
-use super::instances::{points, realize, Sampler};
-use super::model::{Policy, PolicyConfig};
+use crate::rl::env::episode::{executed_makespan, is_uncertain, Setup};
+use crate::rl::env::features::ProblemFeatures;
+use crate::rl::net::host::HostPolicy;
+use super::instances::Sampler;
+use crate::rl::env::realize::{points, realize};
+use crate::rl::net::model::{Policy, PolicyConfig};
 use super::ppo::{gae, group_advantages, update, Batch, Optim};
-use super::rollout::{self, Choice, Env, Net, Transition};
+use crate::rl::net::rollout::{self, Choice, Env, Net, Transition};
 use super::tensorboard::EventWriter;
-use super::RlError;
+use crate::rl::RlError;
 use crate::sched::dispatch::best_rule;
 use crate::sched::plan::Plan;
 use crate::sched::problem::Problem;
@@ -991,7 +992,7 @@ pub fn train(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::rl::config::{Family, Range};
+    use crate::rl::train::config::{Family, Range};
     use crate::sched::durations::calibration_table;
     use crate::sched::executor::ExecutorConfig;
 
@@ -1060,7 +1061,7 @@ mod tests {
             checkpoint_every: 1,
             validation: 3,
             keep: Keep::Best,
-            reward: super::super::env::Reward::LowerBound,
+            reward: crate::rl::env::episode::Reward::LowerBound,
             mode: Mode::GifflerThompson,
             ..TrainConfig::default()
         };
@@ -1178,7 +1179,7 @@ mod tests {
             checkpoint_every: 2,
             validation: 2,
             realizations,
-            risk: super::super::env::Risk::Pessimistic,
+            risk: crate::rl::env::episode::Risk::Pessimistic,
             ..TrainConfig::default()
         };
         cfg.instances.main_bars = Range(3, 4);

@@ -12,16 +12,16 @@ use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use serde_json::{json, Value};
 
-use super::batch::{graph, Structure};
+use crate::rl::net::batch::{graph, Structure};
 use super::config::TrainConfig;
-use super::env::{Episode, Setup};
-use super::features::{Obs, ProblemFeatures};
-use super::instances::{points, realize};
-use super::model::{Adjacency, Graph, Policy, Precedence};
+use crate::rl::env::episode::{Episode, Setup};
+use crate::rl::env::features::{Obs, ProblemFeatures};
+use crate::rl::env::realize::{points, realize};
+use crate::rl::net::model::{Adjacency, Graph, Policy, Precedence};
 use super::ppo::gae;
-use super::read;
-use super::rollout::{self, Choice, Episodes, Net, Transition};
-use super::RlError;
+use crate::rl::read;
+use crate::rl::net::rollout::{self, Choice, Episodes, Net, Transition};
+use crate::rl::RlError;
 use crate::sched::durations::calibration_table;
 use crate::sched::executor::ExecutorConfig;
 use crate::sched::instance::Instance;
@@ -216,7 +216,7 @@ mod tests {
             .values()
             .map(|v| v["data"].as_array().unwrap().len())
             .sum();
-        assert_eq!(n_params, super::super::train::weights(&cfg_policy()).len());
+        assert_eq!(n_params, crate::rl::train::trainer::weights(&cfg_policy()).len());
         let lp = doc["forward"]["log_probs"]["data"].as_array().unwrap();
         assert_eq!(lp.len(), p.n_tasks() * p.n_execs());
         let actions = doc["update"]["actions"].as_array().unwrap();

@@ -25,7 +25,7 @@ use burn::prelude::*;
 use burn::tensor::activation::{elu, leaky_relu, log_softmax, softmax, tanh};
 use burn::tensor::IndexingUpdateOp;
 
-use super::features::{FD, FE, FP, FT};
+use crate::rl::env::features::{FD, FE, FP, FT};
 
 /// Logit given to infeasible pairs (finite, so 0 · log p stays 0 in the entropy).
 pub const MASKED: f32 = -1.0e9;
@@ -376,8 +376,8 @@ impl Policy {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::rl::batch::{graph, Structure};
-    use crate::rl::features::ProblemFeatures;
+    use crate::rl::net::batch::{graph, Structure};
+    use crate::rl::env::features::ProblemFeatures;
     use crate::sched::instance::Instance;
     use crate::sched::problem::Problem;
 

@@ -1,11 +1,11 @@
 //! `[train]`: everything a training run depends on, so the policy artifact's id is a hash of it
 //! (with the SVTNN artifact it trains on and the code's format version).
 
-use super::features::{FeatureView, Inputs, Nodes, Pool, TimeUnit};
+use crate::rl::env::features::{FeatureView, Inputs, Nodes, Pool, TimeUnit};
 use serde::{Deserialize, Serialize};
 
-use super::env::{Reward, Risk, Setup};
-use super::model::PolicyConfig;
+use crate::rl::env::episode::{Reward, Risk, Setup};
+use crate::rl::net::model::PolicyConfig;
 use crate::sched::sim::Mode;
 
 /// An inclusive range of integers drawn uniformly.
@@ -117,7 +117,7 @@ pub struct PpoConfig {
     #[serde(skip_serializing_if = "crate::elide::one")]
     pub shards: usize,
     /// What computes each minibatch's gradient: burn's autodiff (default) or the host's
-    /// hand-written backward pass (`rl::host_grad`, CPU only; `shards` is then unused, the
+    /// hand-written backward pass (`rl::train::host_grad`, CPU only; `shards` is then unused, the
     /// host runs the states on rayon's pool itself). The same loss; the rounding differs, so a
     /// run's weights depend on it. Left out of serialized configs at burn, so older ids stay.
     #[serde(skip_serializing_if = "crate::elide::default")]
@@ -259,7 +259,7 @@ pub struct TrainConfig {
     /// config when last.
     #[serde(skip_serializing_if = "crate::elide::default")]
     pub keep: Keep,
-    /// Decay β of a running average of the weights over the iterates (`rl::average`): with
+    /// Decay β of a running average of the weights over the iterates (`rl::train::average`): with
     /// β > 0 what is validated, kept and shipped is the average, not the last iterate, while
     /// rollouts sample the live policy (default 0: no average). Left out of the serialized
     /// config when 0.

@@ -19,7 +19,7 @@ use std::path::Path;
 
 use serde::{Deserialize, Serialize};
 
-use super::RlError;
+use crate::rl::RlError;
 
 /// burn's `AdamConfig` defaults: β1, β2 and ε.
 const BETA_1: f32 = 0.9;

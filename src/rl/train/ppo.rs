@@ -11,15 +11,15 @@ use rand::Rng;
 use rayon::prelude::*;
 
 use super::adam::Moments;
-use super::batch::{graph, graph_mixed, Structure};
+use crate::rl::net::batch::{graph, graph_mixed, Structure};
 use super::config::{Engine, PpoConfig};
-use super::features::{Obs, ProblemFeatures};
+use crate::rl::env::features::{Obs, ProblemFeatures};
 use super::host_grad;
 use super::loss::LossStats;
-use super::model::Policy;
-use super::read;
-use super::rollout::Transition;
-use super::RlError;
+use crate::rl::net::model::Policy;
+use crate::rl::read;
+use crate::rl::net::rollout::Transition;
+use crate::rl::RlError;
 
 /// Advantages and returns of one trajectory (the episode ends after its last transition).
 pub fn gae(t: &[Transition], gamma: f32, lambda: f32) -> (Vec<f32>, Vec<f32>) {
@@ -331,10 +331,10 @@ fn gradient(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::rl::config::TrainConfig;
-    use crate::rl::env::Setup;
-    use crate::rl::instances::realize;
-    use crate::rl::rollout::{self, Choice, Episodes, Net};
+    use crate::rl::train::config::TrainConfig;
+    use crate::rl::env::episode::Setup;
+    use crate::rl::env::realize::realize;
+    use crate::rl::net::rollout::{self, Choice, Episodes, Net};
     use crate::sched::fjsp::parse_fjs;
     use crate::sched::problem::Problem;
     use crate::sched::sim::Mode;
@@ -365,7 +365,7 @@ mod tests {
     fn sharded_gradient_is_the_minibatch_gradient() {
         // Transitions of two problems (the 15×15 mesh and mk01), so that shards see one
         // problem or a mix.
-        let r = rollouts(crate::rl::features::Inputs::default());
+        let r = rollouts(crate::rl::env::features::Inputs::default());
         let (policy, batch) = (&r.policy, r.batch());
         let train = Device::flex().autodiff();
         let cfg = PpoConfig::default();
@@ -428,7 +428,7 @@ mod tests {
 
     /// Rollouts of a fresh policy reading `inputs` on the 15×15 mesh (dense precedence in
     /// burn) and mk01 (neighbour lists), as one iteration's batch.
-    fn rollouts(inputs: crate::rl::features::Inputs) -> Rollouts {
+    fn rollouts(inputs: crate::rl::env::features::Inputs) -> Rollouts {
         let device = Device::flex();
         let train = device.clone().autodiff();
         train.seed(9);
@@ -494,7 +494,7 @@ mod tests {
             epochs: 2,
             ..PpoConfig::default()
         };
-        let r = rollouts(crate::rl::features::Inputs::default());
+        let r = rollouts(crate::rl::env::features::Inputs::default());
         let batch = r.batch();
         let train = Device::flex().autodiff();
         let start = r.policy.clone().no_grad();
@@ -522,13 +522,13 @@ mod tests {
 
     /// Every parameter's bits, in module order.
     fn bits(policy: &Policy) -> Vec<u32> {
-        let w = crate::rl::train::weights(policy);
+        let w = crate::rl::train::trainer::weights(policy);
         w.into_iter().map(f32::to_bits).collect()
     }
 
     #[test]
     fn the_host_gradient_is_burns() {
-        use crate::rl::features::{Inputs, Nodes, Pool};
+        use crate::rl::env::features::{Inputs, Nodes, Pool};
         let cfg = PpoConfig {
             engine: Engine::Host,
             ..PpoConfig::default()

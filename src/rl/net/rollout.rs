@@ -14,15 +14,15 @@ use rand::Rng;
 use rayon::prelude::*;
 
 use super::batch::{graph, graph_mixed, Structure};
-use super::env::{Episode, Revision, Setup};
-use super::features::{Obs, ProblemFeatures};
+use crate::rl::env::episode::{Episode, Revision, Setup};
+use crate::rl::env::features::{Obs, ProblemFeatures};
 use super::host::HostPolicy;
 use super::model::Policy;
 use crate::sched::plan::Plan;
 use crate::sched::problem::Problem;
 use crate::sched::sim::SimError;
 
-use super::{read, RlError};
+use crate::rl::{read, RlError};
 
 /// What scores a decision's pairs.
 #[derive(Clone, Copy)]
@@ -430,9 +430,9 @@ mod tests {
         // Three problems of different sizes in one batch (observed and stepped on the pool, the
         // smaller leaving first) against each run alone (observed and stepped in place): the
         // same plans, returns and recorded transitions.
-        use crate::rl::env::Setup;
-        use crate::rl::instances::points;
-        use crate::rl::model::PolicyConfig;
+        use crate::rl::env::episode::Setup;
+        use crate::rl::env::realize::points;
+        use crate::rl::net::model::PolicyConfig;
         use crate::sched::fjsp::parse_fjs;
         use crate::sched::sim::Mode;
         use crate::sched::testutil;

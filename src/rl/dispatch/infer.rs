@@ -5,18 +5,18 @@ use burn::prelude::*;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 
-use super::batch::Structure;
-use super::env::{executed_makespan, is_uncertain, Setup};
-use super::features::{FeatureView, Inputs, Nodes, Pool, ProblemFeatures, TimeUnit};
+use crate::rl::net::batch::Structure;
+use crate::rl::env::episode::{executed_makespan, is_uncertain, Setup};
+use crate::rl::env::features::{FeatureView, Inputs, Nodes, Pool, ProblemFeatures, TimeUnit};
 use serde::{Deserialize, Serialize};
 
-use super::host::HostPolicy;
-use super::instances::{points, realize, realize_by_subtask};
-use super::model::{Policy, PolicyConfig};
+use crate::rl::net::host::HostPolicy;
+use crate::rl::train::instances::{points, realize, realize_by_subtask};
+use crate::rl::net::model::{Policy, PolicyConfig};
 use super::replan;
-use super::rollout::{self, Choice, Episodes, Net};
-use super::train::{Selected, Validation, ValidationSet};
-use super::RlError;
+use crate::rl::net::rollout::{self, Choice, Episodes, Net};
+use crate::rl::train::trainer::{Selected, Validation, ValidationSet};
+use crate::rl::RlError;
 use crate::domain::{ExecutorKind, Subtask};
 use crate::sched::evaluate::{summarize, Robustness};
 use crate::sched::plan::Plan;

@@ -29,14 +29,14 @@ use burn::tensor::TensorData;
 
 use super::adam::{self, Moments};
 use super::config::PpoConfig;
-use super::features::{Obs, ProblemFeatures, FD, FE, FP};
-use super::host::{
+use crate::rl::env::features::{Obs, ProblemFeatures, FD, FE, FP};
+use crate::rl::net::host::{
     critic, critic_of, mul_add, no_values, tanh, Cols, Dense, Edges, HostPolicy, Lists, Matrix,
     Offsets, Round, RoundTape, Strided, View, Weights,
 };
 use super::loss::LossStats;
-use super::model::Policy;
-use super::{read, RlError};
+use crate::rl::net::model::Policy;
+use crate::rl::{read, RlError};
 
 /// States per group: each group's gradient is summed on one thread, the groups' in order.
 const GROUP: usize = 8;
@@ -1269,7 +1269,7 @@ fn split(policy: &Policy, net: &Net, g: &Grads) -> Vec<Part> {
 
 #[cfg(test)]
 mod tests {
-    use super::super::host::{uniform, AttendCase};
+    use crate::rl::net::host::{uniform, AttendCase};
     use super::*;
     use rand::SeedableRng;
     use rand_chacha::ChaCha8Rng;

@@ -393,7 +393,7 @@ impl<'p> Episode<'p> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::rl::instances::points;
+    use crate::rl::env::realize::points;
     use crate::sched::instance::Instance;
 
     /// a → b on M1 or M2, c on M1; workers' pairs fuzzy so U > 0.
@@ -437,7 +437,7 @@ mod tests {
     #[test]
     fn a_policy_reading_bounds_sees_each_subtasks_completion_bound() {
         let p = problem();
-        let inputs = crate::rl::features::Inputs {
+        let inputs = crate::rl::env::features::Inputs {
             bounds: true,
             ..Default::default()
         };
