@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Warm start against training from scratch after a refit (BENCHMARKS.md, "Field loop").
+# Warm start against training from scratch after a refit (docs/experiments/field-loop.md).
 #
 # The field loop's situation: a site has annotated half of its sessions, trained a policy, then
 # annotates the rest. Old data = sessions 01-08 of every worker in annotations/campaign.csv,

@@ -269,7 +269,7 @@ pub fn footage_main() -> ExitCode {
 /// Transparent huge pages off for this process. mimalloc asks for them, so the first touch of
 /// each 2 MB region of its arena zeroes all of it, however little a command uses: about 0.6 ms
 /// of a 7.3 ms `hrc schedule` of a small problem, and a short training's peak memory 114 MB
-/// against 88–91 MB at the same speed (BENCHMARKS.md, "Learner speed", session 18).
+/// against 88–91 MB at the same speed (`docs/experiments/learner-speed.md`, session 18).
 /// mimalloc's own switch (`MIMALLOC_ALLOW_THP=0`) is read before `main` runs, so the flag is
 /// set here; should the call fail, huge pages merely stay on.
 fn no_huge_pages() {

@@ -20,7 +20,7 @@ use crate::config::Pipeline;
 use crate::domain::Skill;
 use crate::rl::train::config::TrainConfig;
 use crate::rl::dispatch::infer::{validate_decode, Decode, TrainedPolicy};
-use crate::rl::env::realize::draws_by_subtask;
+use crate::sched::saa::draws_by_subtask;
 use crate::rl::train::instances::Sampler;
 use crate::rl::dispatch::replan::Deviations;
 use crate::rl::train::trainer::validation_set;

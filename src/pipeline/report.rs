@@ -21,7 +21,7 @@ use crate::report::{
 use crate::rl::env::features::FeatureView;
 use crate::rl::dispatch::infer::Decode;
 use crate::rl::dispatch::infer::{PolicyPlanner, TrainedPolicy};
-use crate::rl::env::realize::draws_by_subtask;
+use crate::sched::saa::draws_by_subtask;
 use crate::sched::dispatch::best_rule;
 use crate::sched::durations::ObservedTable;
 use crate::sched::evaluate::{

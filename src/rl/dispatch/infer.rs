@@ -6,12 +6,12 @@ use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 
 use crate::rl::net::batch::Structure;
-use crate::rl::env::episode::{executed_makespan, is_uncertain, Setup};
+use crate::rl::env::episode::{is_uncertain, Setup};
 use crate::rl::env::features::{FeatureView, Inputs, Nodes, Pool, ProblemFeatures, TimeUnit};
 use serde::{Deserialize, Serialize};
 
 use crate::rl::net::host::HostPolicy;
-use crate::rl::train::instances::{points, realize, realize_by_subtask};
+use crate::rl::env::realize::{points, realize};
 use crate::rl::net::model::{Policy, PolicyConfig};
 use super::replan;
 use crate::rl::net::rollout::{self, Choice, Episodes, Net};
@@ -22,6 +22,7 @@ use crate::sched::evaluate::{summarize, Robustness};
 use crate::sched::plan::Plan;
 use crate::sched::problem::Problem;
 use crate::sched::sim::Mode;
+use crate::sched::saa::{Objective, Saa, JUDGE_SEED};
 use crate::sched::solve::Planner;
 
 /// How to turn the policy's distribution into a plan.
@@ -133,8 +134,8 @@ pub fn plan(
                 "sampling temperature: expected a number > 0, found {temperature}"
             )));
         }
-        // Its own stream, apart from the sampling's and from evaluations' (seed + case).
-        (judge, judge_seed) = (by, seed ^ 0x6a75_6467_6564_0000);
+        // Its own draws, apart from the sampling's and from evaluations' (seed + case).
+        (judge, judge_seed) = (by, seed ^ JUDGE_SEED);
         // Best of the greedy plan and k samples: sampling never makes the plan worse.
         let mut rng = ChaCha8Rng::seed_from_u64(seed);
         let d = vec![points(p); k.max(1)];
@@ -159,15 +160,11 @@ pub fn plan(
     // pair, the differences between candidates drown in the noise of separate draws); ties to
     // the shorter plan.
     let mut scored: Vec<(f64, f64, Plan)> = if judge > 0 && is_uncertain(p) {
-        let draws: Vec<Vec<f64>> = (0..judge)
-            .map(|r| {
-                let mut rng = ChaCha8Rng::seed_from_u64(judge_seed);
-                rng.set_stream(r as u64);
-                realize_by_subtask(p, &mut rng)
-            })
-            .collect();
+        let saa = Saa::new(p, judge, judge_seed, Objective::Mean, "judge")
+            .map_err(|e| RlError::Invalid(e.to_string()))?;
+        let mut buf = saa.buffers(p);
         done.into_iter()
-            .map(|d| (executed_makespan(p, &d.plan, &draws), d.makespan, d.plan))
+            .map(|d| (saa.score(p, &d.plan, &mut buf), d.makespan, d.plan))
             .collect()
     } else {
         done.into_iter()

@@ -182,7 +182,8 @@ fn step(
     } else {
         // Threads over minibatch shards rather than rayon inside burn's kernels: the kernels'
         // tensors here are too small to split (two kernel threads gave 6% on DAN's shape,
-        // BENCHMARKS.md), while a shard's forward and backward pass is a whole stream of them.
+        // docs/experiments/learner-speed.md), while a shard's forward and backward pass is a
+        // whole stream of them.
         // Each shard's loss is weighted by its share, so the summed gradient is the minibatch's.
         // Every shard records on its own copy of the parameters (the same values and parameter
         // ids, fresh autodiff leaves): burn keeps the operations that touch one leaf in one
