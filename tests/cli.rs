@@ -8,15 +8,41 @@ fn help_lists_the_verbs() {
     }
     assert!(out.contains("Exit status"), "{out}");
     // The verbs come in the order of the work, under headings.
-    let at = |s: &str| out.find(s).unwrap_or_else(|| panic!("{s:?} not in --help:\n{out}"));
-    let order = ["    init ", "    probe ", "    ingest ", "    fit ", "    train ", "    schedule ",
-        "    evaluate ", "    teams ", "    compare ", "    report ", "    run ", "    config ",
-        "    artifacts ", "    synth "];
+    let at = |s: &str| {
+        out.find(s)
+            .unwrap_or_else(|| panic!("{s:?} not in --help:\n{out}"))
+    };
+    let order = [
+        "    init ",
+        "    probe ",
+        "    ingest ",
+        "    fit ",
+        "    train ",
+        "    schedule ",
+        "    evaluate ",
+        "    teams ",
+        "    compare ",
+        "    report ",
+        "    run ",
+        "    config ",
+        "    artifacts ",
+        "    synth ",
+    ];
     for w in order.windows(2) {
-        assert!(at(w[0]) < at(w[1]), "{:?} should come before {:?}:\n{out}", w[0], w[1]);
+        assert!(
+            at(w[0]) < at(w[1]),
+            "{:?} should come before {:?}:\n{out}",
+            w[0],
+            w[1]
+        );
     }
-    assert!(at("Set up a site:") < at("Policy and plans:") && at("Policy and plans:") < at("Tools:"));
-    assert!(out.contains("Plan a schedule with the trained policy"), "{out}");
+    assert!(
+        at("Set up a site:") < at("Policy and plans:") && at("Policy and plans:") < at("Tools:")
+    );
+    assert!(
+        out.contains("Plan a schedule with the trained policy"),
+        "{out}"
+    );
     assert!(
         !out.lines().any(|l| l.trim_start().starts_with("debug")),
         "the debug verb should be hidden:\n{out}"

@@ -40,7 +40,7 @@ fn show_lists_the_settings_ids_leave_out_at_their_defaults() {
         "prune = false",
         "transport_batches = 1",
         "batches = [\n    1,\n    1,\n]",
-        "judge = 0",
+        "judge = 100",
     ] {
         assert!(out.contains(line), "{line} missing from\n{out}");
     }

@@ -233,7 +233,7 @@ fn imports(code: &str, module: &[String]) -> Vec<Vec<String>> {
                 }
                 items.push(item);
                 for it in items {
-                    let w = ident(it.trim_start());
+                    let w = ident(it.trim_start_matches(|c: char| c.is_whitespace() || c == ','));
                     if !w.is_empty() && w != "self" {
                         let mut path = base.clone();
                         path.push(w.to_string());
@@ -284,11 +284,13 @@ fn child_graphs() -> BTreeMap<Vec<String>, BTreeMap<String, BTreeSet<String>>> {
                     .filter_map(|e| {
                         let p = e.unwrap().path();
                         let stem = p.file_stem()?.to_string_lossy().into_owned();
-                        let keep = (p.is_dir() && p.read_dir().unwrap().any(|f| {
-                            f.unwrap().path().extension().is_some_and(|x| x == "rs")
-                        })) || (p.extension().is_some_and(|x| x == "rs")
-                            && stem != "mod"
-                            && !is_test_file(&stem));
+                        let keep = (p.is_dir()
+                            && p.read_dir()
+                                .unwrap()
+                                .any(|f| f.unwrap().path().extension().is_some_and(|x| x == "rs")))
+                            || (p.extension().is_some_and(|x| x == "rs")
+                                && stem != "mod"
+                                && !is_test_file(&stem));
                         keep.then(|| (stem, BTreeSet::new()))
                     })
                     .collect();
@@ -361,7 +363,11 @@ fn the_rooms_of_a_module_import_only_the_rooms_below() {
             }
         }
     }
-    assert!(wrong.is_empty(), "rooms out of order:\n{}", wrong.join("\n"));
+    assert!(
+        wrong.is_empty(),
+        "rooms out of order:\n{}",
+        wrong.join("\n")
+    );
     // rl's rooms do use each other: guards against a scan that finds nothing.
     assert!(edges >= 5, "only {edges} imports between rooms found");
 }

@@ -155,3 +155,166 @@ fn scheduling_without_a_fit_says_which_command_makes_one() {
         .user_error();
     assert!(err.contains("hrc fit"), "{err}");
 }
+
+/// The repository's own store, with the committed job-shop policy (read, never written).
+const STORE: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/models");
+
+#[test]
+fn the_ga_seeded_by_the_policy_plans_mk01_no_worse_than_the_policys_best_of_16() {
+    let dir = Dir::new();
+    let run = |method: &str, extra: &[&str]| {
+        let base = [
+            "--json",
+            "--models",
+            STORE,
+            "schedule",
+            "--instance",
+            MK01,
+            "--method",
+            method,
+            "--policy",
+            "887730dd5ecd5e47",
+        ];
+        dir.run(&[&base[..], extra].concat()).json_data()["makespan"]
+            .as_f64()
+            .unwrap()
+    };
+    let policy = run("policy", &["--sample", "16", "--temperature", "0.5"]);
+    let seeded = run(
+        "ga",
+        &[
+            "--seed-from",
+            "policy",
+            "--sample",
+            "16",
+            "--temperature",
+            "0.5",
+            "--time-limit",
+            "0.2",
+        ],
+    );
+    assert!(seeded >= 40.0, "{seeded} beats the best known");
+    assert!(
+        seeded <= policy,
+        "seeded GA {seeded} later than its seed {policy}"
+    );
+}
+
+#[test]
+fn seeding_from_a_policy_needs_a_search_and_a_policy_of_the_instances_kinds() {
+    let dir = Dir::new();
+    let err = dir
+        .run(&[
+            "--models",
+            STORE,
+            "schedule",
+            "--instance",
+            MK01,
+            "--method",
+            "eft",
+            "--seed-from",
+            "policy",
+        ])
+        .user_error();
+    assert!(err.contains("--method ga or robust"), "{err}");
+    let err = dir
+        .run(&[
+            "--models",
+            STORE,
+            "schedule",
+            "--instance",
+            MK01,
+            "--method",
+            "ga",
+            "--seed-from",
+            "nature",
+        ])
+        .user_error();
+    assert!(err.contains("expected policy"), "{err}");
+    // The rebar policy knows workers and robots, not machines: refused as `--method policy` is.
+    let err = dir
+        .run(&[
+            "--models",
+            STORE,
+            "schedule",
+            "--instance",
+            MK01,
+            "--method",
+            "robust",
+            "--seed-from",
+            "policy",
+            "--policy",
+            "e894986d36bcca84",
+            "--time-limit",
+            "0.2",
+        ])
+        .user_error();
+    assert!(err.contains("executor kinds"), "{err}");
+}
+
+#[test]
+fn the_robust_search_plans_the_pipeline_case_and_says_how_it_chose() {
+    let dir = Dir::new();
+    crate::pipeline::small_campaign(&dir);
+    dir.write(
+        "p.toml",
+        "[fit]\nmin_count = 3\n[task]\nmain_bars = 7\ndistribution_bars = 7\n",
+    );
+    dir.run(&["ingest", "annotations/campaign.csv"]).ok();
+    dir.run(&["fit", "--pipeline", "p.toml"]).ok();
+    let base = [
+        "--json",
+        "schedule",
+        "--pipeline",
+        "p.toml",
+        "--team",
+        "2W+1P+2T",
+        "--method",
+        "robust",
+        "--time-limit",
+        "0.5",
+    ];
+    let plan = dir
+        .run(&[&base[..], &["--judge", "40", "--out", "r.json"]].concat())
+        .json_data();
+    let chosen = &plan["chosen"];
+    assert_eq!(chosen["objective"], "mean", "{plan}");
+    assert_eq!(chosen["realizations"], 40, "{plan}");
+    // Six rules and the point GA at least were scored.
+    assert!(chosen["candidates"].as_u64().unwrap() >= 7, "{plan}");
+    assert!(chosen["score"].as_f64().unwrap() >= plan["makespan"].as_f64().unwrap() * 0.5);
+    // The schedule file evaluates like any other (out of sample: its own seed's draws).
+    let r = dir
+        .run(&[
+            "--json",
+            "evaluate",
+            "--pipeline",
+            "p.toml",
+            "--schedule",
+            "r.json",
+            "--realizations",
+            "500",
+        ])
+        .json_data();
+    assert_eq!(r["n"], 500);
+    let var = dir
+        .run(&[&base[..], &["--objective", "var95", "--judge", "40"]].concat())
+        .json_data();
+    assert_eq!(var["chosen"]["objective"], "var95", "{var}");
+    let err = dir
+        .run(&[&base[1..], &["--judge", "0"]].concat())
+        .user_error();
+    assert!(err.contains("--judge") && err.contains("found 0"), "{err}");
+    let err = dir
+        .run(&[
+            "schedule",
+            "--pipeline",
+            "p.toml",
+            "--method",
+            "ga",
+            "--objective",
+            "var95",
+        ])
+        .user_error();
+    assert!(err.contains("--method robust only"), "{err}");
+}

@@ -106,9 +106,13 @@ fn weights(artifact: &std::path::Path) -> Vec<f32> {
             .unwrap();
     let device = burn::prelude::Device::flex();
     let width = meta.inputs().task_features();
-    let policy =
-        hrc::rl::train::trainer::load_policy(&meta.net, width, &artifact.join("policy.bpk"), &device)
-            .unwrap();
+    let policy = hrc::rl::train::trainer::load_policy(
+        &meta.net,
+        width,
+        &artifact.join("policy.bpk"),
+        &device,
+    )
+    .unwrap();
     hrc::rl::train::trainer::weights(&policy)
 }
 
@@ -462,9 +466,10 @@ fn compare_reports_every_method_for_every_team() {
             .map(|s| s["planned"].as_f64().unwrap())
             .collect()
     };
+    // Anchored dispatching follows the judged plan.
     assert_eq!(
         planned("policy online anchored"),
-        planned("policy best of 2")
+        planned("policy best of 2 by E[C]")
     );
     let a = &data["anchored"];
     let count = |k: &str| a[k].as_u64().unwrap();
@@ -473,10 +478,11 @@ fn compare_reports_every_method_for_every_team() {
         "{a}"
     );
     assert!(count("taken") <= count("judged"), "{a}");
-    // Paired tests per team: greedy vs best rule, best of 2 (and judged) vs GA, online and
-    // anchored online vs the best fixed plan and vs GA, each over cases × realizations.
+    // Paired tests per team: greedy vs best rule, best of 2 (and judged) vs GA, the judged
+    // plan vs greedy, online vs the best fixed plan, anchored online vs the judged plan it
+    // follows, both online vs GA, each over cases × realizations.
     let paired = data["paired"].as_array().unwrap();
-    assert_eq!(paired.len(), 2 * 7, "{data}");
+    assert_eq!(paired.len(), 2 * 8, "{data}");
     for t in paired {
         assert_eq!(t["n"], 20, "{t}");
         for p in ["expected_p", "rd_p"] {
@@ -502,7 +508,7 @@ fn compare_reports_every_method_for_every_team() {
         "{pairs:?}"
     );
     assert!(
-        pairs.contains(&("policy online anchored", "policy best of 2")),
+        pairs.contains(&("policy online anchored", "policy best of 2 by E[C]")),
         "{pairs:?}"
     );
 }

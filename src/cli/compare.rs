@@ -13,6 +13,7 @@ use crate::pipeline::compare::{self as stage, CompareConfig};
 use crate::pipeline::train;
 use crate::rl::dispatch::infer::Decode;
 use crate::rl::dispatch::replan::Deviations;
+use crate::sched::solve::DEFAULT_JUDGE;
 
 /// The flags of `hrc compare`.
 #[derive(Debug, Clone, clap::Args)]
@@ -53,10 +54,19 @@ pub struct CompareArgs {
     #[arg(long, default_value_t = 1.0)]
     pub temperature: f64,
     /// Also the best of --samples judged by mean makespan under N realizations of their own
-    /// (not the evaluation's), as `[schedule] judge` plans (0: no such row); with --tune, the
-    /// best of --samples is judged so.
-    #[arg(long, value_name = "N", default_value_t = 0)]
+    /// (not the evaluation's), as `[schedule] judge` plans (0: no such row), which the anchored
+    /// online dispatching then follows; the SAA searches of --budgets score plans under the
+    /// same N; with --tune, the best of --samples is judged so.
+    #[arg(long, value_name = "N", default_value_t = DEFAULT_JUDGE)]
     pub judge: usize,
+    /// Instead of the held-out teams: N cases of the generalization set, each its own random
+    /// mesh (8–24 × 8–24 bars) and team (3–12 executors), skills from a seed training never uses.
+    #[arg(long, value_name = "N", default_value_t = 0, conflicts_with_all = ["tune", "fjsp"])]
+    pub generalization: usize,
+    /// Also the point GA, the SAA GA and the policy-seeded robust search at each of these
+    /// wall-clock budgets (seconds), on every case.
+    #[arg(long, value_delimiter = ',', value_name = "S,S,...")]
+    pub budgets: Vec<f64>,
     /// Instead: the policy's gaps on mk01.fjs … mk10.fjs in this folder.
     #[arg(long, value_name = "DIR")]
     pub fjsp: Option<PathBuf>,
@@ -91,6 +101,9 @@ impl CompareArgs {
         if self.cases == 0 || self.realizations == 0 || self.samples == 0 {
             anyhow::bail!("--cases, --realizations and --samples must be at least 1");
         }
+        if let Some(b) = self.budgets.iter().find(|b| !(b.is_finite() && **b > 0.0)) {
+            anyhow::bail!("--budgets: expected seconds > 0, found {b}");
+        }
         let mut temperatures = std::iter::once(&self.temperature).chain(self.tune.iter().flatten());
         if let Some(t) = temperatures.find(|t| !(t.is_finite() && **t > 0.0)) {
             anyhow::bail!("--temperature and --tune: expected numbers > 0, found {t}");
@@ -108,6 +121,8 @@ impl CompareArgs {
             validation_of: self.validation_of.clone(),
             against: self.against.clone(),
             anchor_draws: self.anchor_draws,
+            generalization: self.generalization,
+            budgets: self.budgets.clone(),
         })
     }
 }
@@ -144,26 +159,33 @@ pub fn compare(
         anchored,
     } = stage::rebar(&pipeline, &table, &loaded, other.as_ref(), &config, device)?;
     spinner.finish_and_clear();
-    let mut human = format!(
-        "policies/{} vs baselines on {}x{} meshes, {} realizations per plan (means over {} cases)\n",
-        loaded.id,
-        pipeline.task.main_bars,
-        pipeline.task.distribution_bars,
-        config.realizations,
-        config.cases
-    );
+    let mut human = if config.generalization > 0 {
+        format!(
+            "policies/{} vs baselines on {} generalization cases (team: case, mesh, team), {} realizations per plan\n",
+            loaded.id, config.generalization, config.realizations
+        )
+    } else {
+        format!(
+            "policies/{} vs baselines on {}x{} meshes, {} realizations per plan (means over {} cases)\n",
+            loaded.id,
+            pipeline.task.main_bars,
+            pipeline.task.distribution_bars,
+            config.realizations,
+            config.cases
+        )
+    };
     if let Some(o) = &other {
         let _ = writeln!(human, "  {}: policies/{}", stage::OTHER, o.id);
     }
     let _ = writeln!(
         human,
-        "  {:<12} {:<26} {:>10} {:>10} {:>8} {:>8}",
+        "  {:<20} {:<26} {:>10} {:>10} {:>8} {:>8}",
         "team", "method", "planned", "E[C]", "Std", "RD"
     );
     for s in &summary {
         let _ = writeln!(
             human,
-            "  {:<12} {:<26} {:>10.1} {:>10.1} {:>8.1} {:>7.2}%",
+            "  {:<20} {:<26} {:>10.1} {:>10.1} {:>8.1} {:>7.2}%",
             s.team,
             s.method,
             s.planned,
@@ -203,7 +225,7 @@ fn paired_table(human: &mut String, paired: &[stage::Paired]) {
     );
     let _ = writeln!(
         human,
-        "  {:<12} {:<26} {:<24} {:>8} {:>9} {:>12} {:>9}",
+        "  {:<20} {:<26} {:<24} {:>8} {:>9} {:>12} {:>9}",
         "team", "method", "against", "E[C]", "p", "RD (rel.)", "p"
     );
     // A p-value below f64's resolution of 1 − CDF prints as a bound, not as 0.
@@ -217,7 +239,7 @@ fn paired_table(human: &mut String, paired: &[stage::Paired]) {
     for t in paired {
         let _ = writeln!(
             human,
-            "  {:<12} {:<26} {:<24} {:>+7.2}% {:>9} {:>+6.2} ({:>5}) {:>9}",
+            "  {:<20} {:<26} {:<24} {:>+7.2}% {:>9} {:>+6.2} ({:>5}) {:>9}",
             t.team,
             t.method,
             t.against,

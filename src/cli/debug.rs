@@ -107,7 +107,11 @@ pub fn write_artifact(
 pub fn export_batch(printer: &Printer, out: &Path) -> anyhow::Result<()> {
     let device = burn::prelude::Device::flex();
     let p = crate::rl::train::twin::benchmark_problem()?;
-    let doc = crate::rl::train::twin::export(&p, &crate::rl::train::config::TrainConfig::default(), &device)?;
+    let doc = crate::rl::train::twin::export(
+        &p,
+        &crate::rl::train::config::TrainConfig::default(),
+        &device,
+    )?;
     crate::artifacts::write_file_atomically(out, serde_json::to_string(&doc)?.as_bytes())
         .map_err(|e| anyhow::anyhow!("writing {}: {e}", out.display()))?;
     let human = format!("wrote {}", out.display());

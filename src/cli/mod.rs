@@ -81,8 +81,9 @@ pub enum Command {
     Fit(fit::FitArgs),
     /// Train the GAT-PPO scheduling policy of a pipeline's [train] (the `policies` artifact).
     Train(train::TrainArgs),
-    /// Plan a schedule with the trained policy, a dispatching rule, the GA + tabu search or
-    /// the exact solver (the `schedules` artifact, with its Gantt chart).
+    /// Plan a schedule with the trained policy, a dispatching rule, the GA + tabu search, the
+    /// robust search (by expected makespan, seeded by the policy) or the exact solver; writes
+    /// its JSON and Gantt chart.
     Schedule(schedule::ScheduleArgs),
     /// Execute a schedule under sampled durations: E[C], Std[C], VaR95, RD, P[C <= Cplan].
     Evaluate(schedule::EvaluateArgs),
@@ -419,7 +420,10 @@ mod tests {
         let grouped: Vec<&str> = GROUPS.iter().flat_map(|(_, v)| v.iter().copied()).collect();
         assert_eq!(grouped, visible, "GROUPS and the Command enum disagree");
         let help = grouped_help(Cli::command()).render_help().to_string();
-        let at = |s: &str| help.find(s).unwrap_or_else(|| panic!("{s:?} not in\n{help}"));
+        let at = |s: &str| {
+            help.find(s)
+                .unwrap_or_else(|| panic!("{s:?} not in\n{help}"))
+        };
         assert!(at("Set up a site:") < at("    init "));
         assert!(at("    ingest ") < at("    train ") && at("    train ") < at("    report "));
         assert!(at("Options:") > at("    synth "));

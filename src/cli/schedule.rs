@@ -13,10 +13,11 @@ use crate::pipeline::schedule::{self as stage, Budget, Source};
 use crate::pipeline::train;
 use crate::rl::dispatch::infer::Decode;
 use crate::rl::dispatch::infer::PolicyPlanner;
-use crate::sched::gantt::{render_svg, GanttOptions};
+use crate::sched::evaluate::paired_p;
 use crate::sched::instance::Instance;
+use crate::sched::saa::Objective;
 use crate::sched::schedule::Schedule;
-use crate::sched::solve::{self, Method};
+use crate::sched::solve::{self, Method, SaaSettings, DEFAULT_JUDGE};
 use burn::prelude::Device;
 
 /// Which instance a scheduling verb works on.
@@ -42,23 +43,37 @@ pub struct ScheduleArgs {
     /// Which instance.
     #[command(flatten)]
     pub instance: InstanceArgs,
-    /// fifo, spt, lpt, mor, mwkr, eft, ga, exact or policy.
+    /// fifo, spt, lpt, mor, mwkr, eft, ga, exact, policy or robust (the GA + tabu search
+    /// scored by --objective over --judge realizations, seeded by the rules' plans, a short
+    /// point GA's and, with --seed-from policy, the policy's).
     #[arg(long, default_value = "ga")]
     pub method: String,
-    /// The `policies` artifact used by `--method policy`.
+    /// The `policies` artifact used by `--method policy` and `--seed-from policy`.
     #[arg(long, default_value = "latest")]
     pub policy: String,
-    /// With `--method policy`: the best of K sampled plans instead of the greedy one.
+    /// With `--method policy`: the best of K sampled plans instead of the greedy one; with
+    /// `--seed-from policy`: the K sampled plans (and the greedy one) the search starts from
+    /// (default 16).
     #[arg(long, value_name = "K")]
     pub sample: Option<usize>,
+    /// With `--method ga` or `robust`: start the search from the plans of this planner
+    /// (`policy`: the --policy's greedy and --sample plans).
+    #[arg(long, value_name = "WHAT")]
+    pub seed_from: Option<String>,
+    /// With `--method robust`: what plans are scored by over the realizations, `mean`
+    /// (E[C]) or `var95` (the 95th percentile of the makespan).
+    #[arg(long, default_value = "mean")]
+    pub objective: String,
     /// With `--sample`: the sampling temperature (1: the policy's own distribution; choose
     /// another with `hrc compare --tune` on validation data).
     #[arg(long, default_value_t = 1.0)]
     pub temperature: f64,
-    /// With `--sample`: judge the plans by their mean makespan executed under N SVTNN
-    /// realizations instead of by their planned makespan (0: planned).
-    #[arg(long, value_name = "N", default_value_t = 0)]
-    pub judge: usize,
+    /// Realizations plans are chosen under (their own, seeded apart from any evaluation's):
+    /// with `--sample`, the best of the candidates by mean makespan executed under N SVTNN
+    /// realizations (0: by their planned makespan); with `--method robust`, the search's
+    /// objective (at least 1). Default 100.
+    #[arg(long, value_name = "N")]
+    pub judge: Option<usize>,
     /// Wall-clock limit of the ga and exact searches, seconds.
     #[arg(long, default_value_t = 10.0)]
     pub time_limit: f64,
@@ -106,19 +121,37 @@ pub fn schedule(
             args.temperature
         );
     }
-    let policy = match method {
-        Method::Policy => {
-            let device = device()?;
-            let loaded = train::load(store, &args.policy, &device)?;
-            Some((loaded, device))
-        }
-        _ => None,
+    let objective: Objective = args.objective.parse().map_err(anyhow::Error::msg)?;
+    if method != Method::Robust && objective != Objective::Mean {
+        anyhow::bail!(
+            "--objective {} applies to --method robust only",
+            args.objective
+        );
+    }
+    let seeded = match args.seed_from.as_deref() {
+        None => false,
+        Some("policy") if matches!(method, Method::Ga | Method::Robust) => true,
+        Some("policy") => anyhow::bail!(
+            "--seed-from policy starts a search from the policy's plans: use it with --method \
+             ga or robust, not {}",
+            args.method
+        ),
+        Some(other) => anyhow::bail!("--seed-from `{other}`: expected policy"),
     };
-    let decode = match args.sample {
-        Some(k) => Decode::best_of(k, args.seed)
+    let judge = args.judge.unwrap_or(DEFAULT_JUDGE);
+    let policy = if method == Method::Policy || seeded {
+        let device = device()?;
+        let loaded = train::load(store, &args.policy, &device)?;
+        Some((loaded, device))
+    } else {
+        None
+    };
+    let decode = match (args.sample, seeded) {
+        (Some(k), false) => Decode::best_of(k, args.seed)
             .at(args.temperature)
-            .judged(args.judge),
-        None => Decode::Greedy,
+            .judged(judge),
+        (k, true) => Decode::best_of(k.unwrap_or(16), args.seed).at(args.temperature),
+        (None, false) => Decode::Greedy,
     };
     let run = policy.as_ref().map(|(loaded, device)| PolicyPlanner {
         trained: loaded,
@@ -135,23 +168,25 @@ pub fn schedule(
     let spinner = printer
         .progress()
         .spinner("schedule", &format!("{} on {}", args.method, instance.name));
-    let schedule = stage::plan(
+    let schedule = stage::plan_with(
         &instance,
         &team,
         method,
         Budget::Time(Duration::from_secs_f64(args.time_limit)),
         args.seed,
         run.as_ref(),
+        SaaSettings {
+            objective,
+            realizations: judge,
+        },
+        seeded,
     )?;
     spinner.finish_and_clear();
     if let Some(path) = &args.out {
         write(path, &schedule.to_json())?;
     }
     if let Some(path) = &args.gantt {
-        write(
-            path,
-            &render_svg(&instance, &schedule, &GanttOptions::default())?,
-        )?;
+        write(path, &stage::gantt_svg(&instance, &schedule, args.seed)?)?;
     }
     if let Some(path) = &args.export_instance {
         write(path, &instance.to_json())?;
@@ -169,6 +204,16 @@ pub fn schedule(
                 "not proved optimal"
             }
         ));
+    }
+    if let Some(c) = &schedule.chosen {
+        human.push_str(&format!(
+            "; {} makespan {:.1} under its {} own realizations (in sample: `hrc evaluate` \
+             measures it on others), from {} of {} candidates",
+            c.objective, c.score, c.realizations, c.from, c.candidates
+        ));
+        if let Some(note) = &c.note {
+            human.push_str(&format!("\n  note: {note}"));
+        }
     }
     for (what, path) in [
         ("schedule", &args.out),
@@ -268,7 +313,7 @@ pub fn evaluate(
         match schedule.as_ref().filter(|_| args.anchor) {
             Some(s) => {
                 let anchor = solve::to_plan(&p, s)?;
-                let (r, a) = loaded.anchored_robustness(
+                let (r, a, fixed) = loaded.anchored_robustness(
                     &p,
                     &anchor,
                     args.realizations,
@@ -276,14 +321,20 @@ pub fn evaluate(
                     args.anchor_draws,
                     &device,
                 )?;
+                let online: Vec<f64> = a.plans.iter().map(|x| x.makespan()).collect();
+                let fixed_mean = fixed.iter().sum::<f64>() / fixed.len().max(1) as f64;
                 let what = format!(
                     "online policy {} anchored on the {} schedule (of {} events, {} judged a \
-                     deviation, {} took it)",
+                     deviation, {} took it; the schedule as a fixed plan under the same \
+                     realizations: E[C] {:.1}, anchored {:+.2}%, paired p {:.2e})",
                     loaded.id,
                     s.method,
                     a.deviations.events,
                     a.deviations.judged,
-                    a.deviations.taken
+                    a.deviations.taken,
+                    fixed_mean,
+                    100.0 * (r.mean - fixed_mean) / fixed_mean,
+                    paired_p(&online, &fixed)
                 );
                 (r, what)
             }

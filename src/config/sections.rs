@@ -4,11 +4,13 @@
 
 use serde::{Deserialize, Serialize};
 
+use crate::sched::solve::DEFAULT_JUDGE;
+
 /// `[schedule]`: how `hrc run` plans the pipeline's case.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct ScheduleConfig {
-    /// fifo, spt, lpt, mor, mwkr, eft, ga, exact or policy (default ga).
+    /// fifo, spt, lpt, mor, mwkr, eft, ga, exact, policy or robust (default ga).
     pub method: String,
     /// Evaluation (GA) or node (exact) budget; a count, not a time, so the artifact is the same
     /// on every machine (default 200000).
@@ -18,8 +20,10 @@ pub struct ScheduleConfig {
     /// With method `policy`: the best of this many sampled plans, or greedy when 0 (default 16).
     pub samples: usize,
     /// With samples: judge the plans by their mean makespan executed under this many SVTNN
-    /// realizations, not by their planned one (default 0: planned). Left out of the
-    /// serialized config when 0.
+    /// realizations of their own, not by their planned one (0: planned); with method
+    /// `robust`, the realizations it scores plans under (default 100,
+    /// `sched::solve::DEFAULT_JUDGE`). Left out of the serialized config when 0, so the ids
+    /// of plans chosen by planned makespan stay what they were.
     #[serde(skip_serializing_if = "crate::elide::default")]
     pub judge: usize,
 }
@@ -31,7 +35,7 @@ impl Default for ScheduleConfig {
             budget: 200_000,
             seed: 0,
             samples: 16,
-            judge: 0,
+            judge: DEFAULT_JUDGE,
         }
     }
 }
@@ -54,6 +58,11 @@ pub struct TeamsConfig {
     pub samples: usize,
     /// Skip teams whose expected-makespan lower bound reaches the best E[C] of their size.
     pub prune: bool,
+    /// Policy plans: the best of the samples by mean makespan under this many realizations of
+    /// their own (0: by planned makespan; default 100, as `[schedule] judge`). Left out of the
+    /// serialized config when 0.
+    #[serde(skip_serializing_if = "crate::elide::default")]
+    pub judge: usize,
 }
 
 impl Default for TeamsConfig {
@@ -66,6 +75,7 @@ impl Default for TeamsConfig {
             ga_budget: 20_000,
             samples: 16,
             prune: true,
+            judge: DEFAULT_JUDGE,
         }
     }
 }

@@ -4,7 +4,15 @@
 //! online); on Brandimarte files, the policy's gaps to the best-known makespans.
 //!
 //! Held-out cases are the pipeline's mesh with each requested team and worker skills drawn from
-//! a seed that training never uses; every plan is executed under the same realizations.
+//! a seed that training never uses; the generalization set (`--generalization N`) is N cases
+//! each of its own random mesh (8–24 × 8–24 bars) and team (3–12 executors, at least one of
+//! each kind), drawn from another such seed. Every plan is executed under the same
+//! realizations, drawn apart from those any plan was chosen under (`saa::JUDGE_SEED`).
+//!
+//! With `budgets`, the searches also run at equal wall time: the point GA, the SAA GA (the
+//! robust search seeded by the rules and a point GA only) and the policy-seeded robust search,
+//! each given the same seconds (the policy's candidates are planned inside the robust search's
+//! seconds).
 
 use std::path::Path;
 
@@ -18,11 +26,10 @@ use super::train;
 use crate::artifacts::{Store, Version};
 use crate::config::Pipeline;
 use crate::domain::Skill;
-use crate::rl::train::config::TrainConfig;
 use crate::rl::dispatch::infer::{validate_decode, Decode, TrainedPolicy};
-use crate::sched::saa::draws_by_subtask;
-use crate::rl::train::instances::Sampler;
 use crate::rl::dispatch::replan::Deviations;
+use crate::rl::train::config::TrainConfig;
+use crate::rl::train::instances::Sampler;
 use crate::rl::train::trainer::validation_set;
 use crate::sched::check::{check, CheckOptions};
 use crate::sched::dispatch::best_rule;
@@ -33,8 +40,12 @@ use crate::sched::fjsp;
 use crate::sched::ga;
 use crate::sched::plan::Plan;
 use crate::sched::problem::Problem;
+use crate::sched::robust::{self, RobustConfig};
+use crate::sched::saa::draws_by_subtask;
+use crate::sched::saa::{Objective, Saa, JUDGE_SEED};
 use crate::sched::schedule::Schedule;
 use crate::sched::sim::SimOptions;
+use crate::sched::task_model::MeshConfig;
 use crate::sched::team::Team;
 
 /// Settings of a rebar comparison.
@@ -68,6 +79,10 @@ pub struct CompareConfig {
     /// Draws of what is not yet known that the anchored online dispatching judges a deviation
     /// from its best fixed plan under (`replan::Judge::draws`; 0: at expected durations).
     pub anchor_draws: usize,
+    /// Cases of the generalization set instead of the held-out teams (0: none).
+    pub generalization: usize,
+    /// Wall-clock seconds of the equal-time searches (empty: none).
+    pub budgets: Vec<f64>,
 }
 
 /// One method on one case.
@@ -156,18 +171,30 @@ pub const ANCHORED: &str = "policy online anchored";
 /// learned scheduler (greedy against the best rule; the sampled plans against the GA;
 /// online dispatch against the policy's own best fixed plan and against the GA), and with
 /// `other`, the policy's greedy and best-of-K plans against the other policy's.
-fn pairs(samples: usize, judged: bool, other: bool) -> Vec<(String, String)> {
+fn pairs(samples: usize, judged: bool, other: bool, budgets: &[f64]) -> Vec<(String, String)> {
     let best = format!("policy best of {samples}");
     let mut out = vec![
         ("policy greedy".to_string(), "best rule".to_string()),
         (best.clone(), "ga".to_string()),
     ];
-    if judged {
-        out.push((format!("{best} by E[C]"), "ga".to_string()));
-    }
-    for online in ["policy online", ANCHORED] {
-        out.push((online.to_string(), best.clone()));
-        out.push((online.to_string(), "ga".to_string()));
+    // The anchored dispatching follows the judged plan when there is one.
+    let followed = if judged {
+        let judged = format!("{best} by E[C]");
+        out.push((judged.clone(), "ga".to_string()));
+        out.push((judged.clone(), "policy greedy".to_string()));
+        judged
+    } else {
+        best.clone()
+    };
+    out.push(("policy online".to_string(), best.clone()));
+    out.push(("policy online".to_string(), "ga".to_string()));
+    out.push((ANCHORED.to_string(), followed));
+    out.push((ANCHORED.to_string(), "ga".to_string()));
+    for b in budgets {
+        let (ga, saa, robust) = budget_names(*b);
+        out.push((robust.clone(), ga.clone()));
+        out.push((robust, saa.clone()));
+        out.push((saa, ga));
     }
     if other {
         out.push(("policy greedy".to_string(), format!("{OTHER} greedy")));
@@ -262,22 +289,20 @@ pub fn rebar(
     if skills.is_empty() {
         bail!("the svtnn artifact has no worker groups");
     }
-    // A stream of its own, apart from training's (seed, iteration) and validation streams.
-    let mut rng = ChaCha8Rng::seed_from_u64(cfg.seed ^ 0x0068_656c_646f_7574);
+    if !cfg.budgets.is_empty() && cfg.judge == 0 {
+        bail!("--budgets: the SAA searches score plans under --judge realizations; give --judge N >= 1");
+    }
     let mut rows = Vec::new();
     let mut samples = Vec::new();
     let mut deviations = Deviations::default();
-    for spec in &cfg.teams {
-        let team: Team = spec.parse()?;
-        for case in 0..cfg.cases {
-            let case_skills: Vec<Skill> = (0..team.workers)
-                .map(|_| skills[rng.random_range(0..skills.len())])
-                .collect();
+    for c in cases(pipeline, &skills, cfg)? {
+        let (spec, case, case_skills) = (&c.label, c.case, &c.skills);
+        {
             let inst = sampler.build(
-                &format!("held-out-{spec}-{case}"),
-                &pipeline.task,
-                &team,
-                &case_skills,
+                &format!("held-out-{spec}-{case}").replace(' ', "-"),
+                &c.mesh,
+                &c.team,
+                case_skills,
             )?;
             let p = Problem::new(&inst)?;
             loaded.check(&p)?;
@@ -293,7 +318,7 @@ pub fn rebar(
                 rows.push(Row {
                     team: spec.clone(),
                     case,
-                    skills: case_skills.clone(),
+                    skills: case_skills.to_vec(),
                     method: method.clone(),
                     planned: r.planned,
                     expected: r.mean,
@@ -329,6 +354,7 @@ pub fn rebar(
             let best = loaded.plan(&p, sampling, device)?;
             let (planned, c) = fixed(&best)?;
             push(format!("policy best of {}", cfg.samples), planned, c);
+            let mut followed = best.clone();
             if cfg.judge > 0 {
                 let judged = loaded.plan(&p, sampling.judged(cfg.judge), device)?;
                 let (planned, c) = fixed(&judged)?;
@@ -337,6 +363,54 @@ pub fn rebar(
                     planned,
                     c,
                 );
+                followed = judged;
+            }
+            for &seconds in &cfg.budgets {
+                let (ga_name, saa_name, robust_name) = budget_names(seconds);
+                let limit = std::time::Duration::from_secs_f64(seconds);
+                let started = std::time::Instant::now();
+                let stop = move || started.elapsed() >= limit;
+                let point = ga::solve(
+                    &p,
+                    &ga::GaConfig {
+                        seed: cfg.seed,
+                        max_evals: u64::MAX,
+                        stop: Some(&stop),
+                        ..Default::default()
+                    },
+                )
+                .plan;
+                let (planned, c) = fixed(&point)?;
+                push(ga_name, planned, c);
+                // The SAA's draws are the judge's, seeded apart from the evaluation's.
+                let saa = Saa::new(&p, cfg.judge, seed ^ JUDGE_SEED, Objective::Mean, "--judge")?;
+                for (name, seeded) in [(saa_name, false), (robust_name, true)] {
+                    let started = std::time::Instant::now();
+                    let stop = move || started.elapsed() >= limit;
+                    let seeds = if seeded {
+                        loaded
+                            .candidates(&p, sampling, device)?
+                            .into_iter()
+                            .enumerate()
+                            .map(|(j, plan)| (format!("policy {j}"), plan))
+                            .collect()
+                    } else {
+                        Vec::new()
+                    };
+                    let r = robust::solve(
+                        &p,
+                        &RobustConfig {
+                            saa: &saa,
+                            seeds,
+                            seed: cfg.seed,
+                            stop: Some(&stop),
+                            max_evals: u64::MAX,
+                            point_evals: 20_000,
+                        },
+                    )?;
+                    let (planned, c) = fixed(&r.plan)?;
+                    push(name, planned, c);
+                }
             }
             if let Some(o) = other {
                 let (planned, c) = fixed(&o.plan(&p, Decode::Greedy, device)?)?;
@@ -347,9 +421,9 @@ pub fn rebar(
             let online = loaded.online_under(&p, &draws, device)?;
             push("policy online".into(), greedy.makespan(), online);
             let anchored =
-                loaded.anchored_under(&p, &draws, &best, cfg.anchor_draws, cfg.seed, device)?;
+                loaded.anchored_under(&p, &draws, &followed, cfg.anchor_draws, cfg.seed, device)?;
             let online = anchored.plans.iter().map(Plan::makespan).collect();
-            push(ANCHORED.into(), best.makespan(), online);
+            push(ANCHORED.into(), followed.makespan(), online);
             deviations.add(anchored.deviations);
             let online = loaded.online_non_delay(&p, &draws, device)?;
             push("policy online non-delay".into(), greedy.makespan(), online);
@@ -358,7 +432,7 @@ pub fn rebar(
     let summary = summarize_rows(&rows);
     let paired = paired_tests(
         &samples,
-        &pairs(cfg.samples, cfg.judge > 0, other.is_some()),
+        &pairs(cfg.samples, cfg.judge > 0, other.is_some(), &cfg.budgets),
     );
     Ok(Compared {
         rows,
@@ -366,6 +440,84 @@ pub fn rebar(
         paired,
         anchored: deviations,
     })
+}
+
+/// The names of the equal-time searches at `seconds`: the point GA, the SAA GA, the
+/// policy-seeded robust search.
+pub fn budget_names(seconds: f64) -> (String, String, String) {
+    (
+        format!("ga {seconds}s"),
+        format!("saa ga {seconds}s"),
+        format!("robust {seconds}s"),
+    )
+}
+
+/// One case of a comparison: its label (the team, or the generalization case), its number
+/// within the label, its mesh, team and worker skills.
+struct Case {
+    label: String,
+    case: usize,
+    mesh: MeshConfig,
+    team: Team,
+    skills: Vec<Skill>,
+}
+
+/// The cases of `cfg`: the held-out teams on the pipeline's mesh, or the generalization set.
+fn cases(pipeline: &Pipeline, skills: &[Skill], cfg: &CompareConfig) -> anyhow::Result<Vec<Case>> {
+    let mut out = Vec::new();
+    if cfg.generalization > 0 {
+        // A stream of its own, apart from training's, validation's and the held-out cases'.
+        let mut rng = ChaCha8Rng::seed_from_u64(cfg.seed ^ 0x0067_656e_6572_616c);
+        for case in 0..cfg.generalization {
+            let mesh = MeshConfig {
+                main_bars: rng.random_range(8..=24),
+                distribution_bars: rng.random_range(8..=24),
+                ..pipeline.task.clone()
+            };
+            let total: u32 = rng.random_range(3..=12);
+            let workers = rng.random_range(1..=total - 2);
+            let placing = rng.random_range(1..=total - workers - 1);
+            let team = Team {
+                workers,
+                placing,
+                tying: total - workers - placing,
+            };
+            let case_skills = (0..workers)
+                .map(|_| skills[rng.random_range(0..skills.len())])
+                .collect();
+            out.push(Case {
+                label: format!(
+                    "g{} {}x{} {team}",
+                    case + 1,
+                    mesh.main_bars,
+                    mesh.distribution_bars
+                ),
+                case: 0,
+                mesh,
+                team,
+                skills: case_skills,
+            });
+        }
+        return Ok(out);
+    }
+    // A stream of its own, apart from training's (seed, iteration) and validation streams.
+    let mut rng = ChaCha8Rng::seed_from_u64(cfg.seed ^ 0x0068_656c_646f_7574);
+    for spec in &cfg.teams {
+        let team: Team = spec.parse()?;
+        for case in 0..cfg.cases {
+            let case_skills: Vec<Skill> = (0..team.workers)
+                .map(|_| skills[rng.random_range(0..skills.len())])
+                .collect();
+            out.push(Case {
+                label: spec.clone(),
+                case,
+                mesh: pipeline.task.clone(),
+                team,
+                skills: case_skills,
+            });
+        }
+    }
+    Ok(out)
 }
 
 /// The method a row is averaged under: the best rule of every case together, whichever rule
@@ -650,7 +802,7 @@ mod tests {
             // A rule row of case 0 only: the greedy pair has no reference there and is left out.
             sample(0, "policy greedy", 90.0, vec![100.0; 50]),
         ];
-        let tests = paired_tests(&samples, &pairs(16, false, false));
+        let tests = paired_tests(&samples, &pairs(16, false, false, &[]));
         assert_eq!(tests.len(), 1, "{tests:?}");
         let t = &tests[0];
         assert_eq!(

@@ -18,10 +18,9 @@ use crate::report::{
     line_chart, render_markdown, CountRow, PolicyRow, ReportData, RobustRow, Series, Sources,
     SvtnnRow, TeamFinding, ANCHORED, ONLINE,
 };
-use crate::rl::env::features::FeatureView;
 use crate::rl::dispatch::infer::Decode;
 use crate::rl::dispatch::infer::{PolicyPlanner, TrainedPolicy};
-use crate::sched::saa::draws_by_subtask;
+use crate::rl::env::features::FeatureView;
 use crate::sched::dispatch::best_rule;
 use crate::sched::durations::ObservedTable;
 use crate::sched::evaluate::{
@@ -30,6 +29,7 @@ use crate::sched::evaluate::{
 use crate::sched::execute::ExecOptions;
 use crate::sched::instance::Instance;
 use crate::sched::problem::Problem;
+use crate::sched::saa::draws_by_subtask;
 use crate::sched::schedule::Schedule;
 use crate::sched::sim::SimOptions;
 use crate::sched::solve::{self, Method};

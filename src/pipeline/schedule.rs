@@ -22,7 +22,7 @@ use crate::sched::instance::Instance;
 use crate::sched::problem::Problem;
 use crate::sched::schedule::Schedule;
 use crate::sched::sim::SimOptions;
-use crate::sched::solve::{solve, Limits, Method, Planner, SolveError};
+use crate::sched::solve::{solve, Limits, Method, Planner, SaaSettings, SolveError};
 use crate::sched::task_model::TaskModel;
 
 /// The instance of a pipeline: its mesh and team, workers timed by the fitted SVTNNs of
@@ -89,6 +89,31 @@ pub fn plan(
     seed: u64,
     planner: Option<&PolicyPlanner<'_>>,
 ) -> Result<Schedule, SolveError> {
+    plan_with(
+        instance,
+        team,
+        method,
+        budget,
+        seed,
+        planner,
+        SaaSettings::default(),
+        false,
+    )
+}
+
+/// [`plan`], with what [`Method::Robust`] scores plans by and whether `ga` and `robust` start
+/// from the planner's plans (`seeded`).
+#[allow(clippy::too_many_arguments)]
+pub fn plan_with(
+    instance: &Instance,
+    team: &str,
+    method: Method,
+    budget: Budget,
+    seed: u64,
+    planner: Option<&PolicyPlanner<'_>>,
+    saa: SaaSettings,
+    seeded: bool,
+) -> Result<Schedule, SolveError> {
     let started = Clock::now();
     let stop = move || matches!(budget, Budget::Time(limit) if started.elapsed() >= limit);
     let limits = Limits {
@@ -98,6 +123,8 @@ pub fn plan(
         },
         stop: Some(&stop),
         seed,
+        saa,
+        seeded,
     };
     solve(
         instance,
@@ -157,7 +184,8 @@ pub fn run_stage(
         kind: super::fit::KIND.into(),
         id: svtnn_id.to_string(),
     }];
-    let policy = if method == Method::Policy {
+    // A robust search starts from the policy's plans too, when the pipeline trains one.
+    let policy = if matches!(method, Method::Policy | Method::Robust) {
         policy
     } else {
         None
@@ -185,19 +213,26 @@ pub fn run_stage(
             best_rule,
         });
     }
-    let schedule = plan(
+    let schedule = plan_with(
         &instance,
         &team,
         method,
         Budget::Count(cfg.budget),
         cfg.seed,
         policy,
-    )?;
-    let svg = crate::sched::gantt::render_svg(
-        &instance,
-        &schedule,
-        &crate::sched::gantt::GanttOptions::default(),
-    )?;
+        SaaSettings {
+            objective: crate::sched::saa::Objective::Mean,
+            realizations: cfg.judge,
+        },
+        method == Method::Robust,
+    )
+    .map_err(|e| match e {
+        SolveError::Saa(_) => anyhow::anyhow!(
+            "[schedule] judge = 0: method robust scores plans under `judge` realizations; set judge >= 1"
+        ),
+        e => e.into(),
+    })?;
+    let svg = gantt_svg(&instance, &schedule, cfg.seed)?;
     let written = store.write(&spec, |dir| -> anyhow::Result<serde_json::Value> {
         std::fs::write(dir.join(SCHEDULE_FILE), schedule.to_json())?;
         std::fs::write(dir.join(INSTANCE_FILE), instance.to_json())?;
@@ -209,6 +244,34 @@ pub fn run_stage(
         makespan: schedule.makespan,
         best_rule,
     })
+}
+
+/// Realizations a Gantt chart's P5–P95 bands are drawn from.
+pub const GANTT_DRAWS: usize = 1000;
+
+/// The Gantt chart of `schedule`: with uncertain durations, each task's P5–P95 band of start
+/// and end and the P95 makespan over [`GANTT_DRAWS`] realizations seeded with `seed` (the
+/// evaluation's draws, not those the plan was chosen under).
+pub fn gantt_svg(instance: &Instance, schedule: &Schedule, seed: u64) -> anyhow::Result<String> {
+    let p = Problem::new(instance)?;
+    let uncertain = (0..p.n_tasks()).any(|i| {
+        p.capable(i)
+            .iter()
+            .any(|&k| p.fuzzy(i, k as usize).is_some())
+    });
+    let bands = if uncertain {
+        let plan = crate::sched::solve::to_plan(&p, schedule)?;
+        let draws = crate::sched::saa::draws_by_subtask(&p, GANTT_DRAWS, seed);
+        Some(crate::sched::evaluate::bands(&p, &plan, &draws)?)
+    } else {
+        None
+    };
+    Ok(crate::sched::gantt::render_svg_banded(
+        instance,
+        schedule,
+        &crate::sched::gantt::GanttOptions::default(),
+        bands.as_ref(),
+    )?)
 }
 
 /// Where realized durations come from in an evaluation.

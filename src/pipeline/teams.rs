@@ -28,7 +28,6 @@ use crate::progress::Progress;
 use crate::rl::dispatch::infer::Decode;
 use crate::rl::dispatch::infer::{PolicyPlanner, TrainedPolicy};
 use crate::sched::bound::lower_bound;
-use crate::sched::gantt::{render_svg, GanttOptions};
 use crate::sched::instance::Instance;
 use crate::sched::problem::Problem;
 use crate::sched::schedule::Schedule;
@@ -217,7 +216,7 @@ pub fn study(
     let bar = progress.bar(total as u64, "teams", "teams");
     let planner = policy.map(|trained| PolicyPlanner {
         trained,
-        decode: Decode::best_of(cfg.samples, cfg.seed),
+        decode: Decode::best_of(cfg.samples, cfg.seed).judged(cfg.judge),
         device: inputs.device,
     });
     let run = SizeRun {
@@ -404,7 +403,7 @@ impl SizeRun<'_> {
             let file = format!("gantt-{size}.svg");
             done.gantt = Some((
                 file.clone(),
-                render_svg(&leader.instance, &leader.schedule, &GanttOptions::default())?,
+                schedule::gantt_svg(&leader.instance, &leader.schedule, cfg.seed)?,
             ));
             let name = done
                 .rows

@@ -262,6 +262,7 @@ mod tests {
             makespan,
             assignments,
             lower_bound: None,
+            chosen: None,
             optimal: None,
         }
     }

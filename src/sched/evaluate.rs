@@ -166,6 +166,21 @@ pub fn makespans_under(
     plan: &Plan,
     realizations: &[Vec<f64>],
 ) -> Result<Vec<f64>, EvalError> {
+    check_under(p, plan, realizations)?;
+    let runner = PlanRunner::new(p, plan, ExecOptions::default());
+    let out = realizations
+        .par_iter()
+        .map_init(
+            || runner.buffers(p),
+            |buf, r| runner.run_realization(p, r, buf),
+        )
+        .collect();
+    Ok(out)
+}
+
+/// What `makespans_under` and `bands` demand of their inputs: at least one realization, a plan of
+/// the problem's size, and a duration for every (task, executor) pair in each realization.
+fn check_under(p: &Problem, plan: &Plan, realizations: &[Vec<f64>]) -> Result<(), EvalError> {
     if realizations.is_empty() {
         return Err(EvalError::NoRealizations);
     }
@@ -182,15 +197,66 @@ pub fn makespans_under(
             found: r.len(),
         });
     }
+    Ok(())
+}
+
+/// P5–P95 bands of a plan executed under realizations: per task (in the problem's task order)
+/// of its realized start and end, and of the makespan. Each `[lo, hi]` is the 5th and the 95th
+/// percentile, the percentile q of n values being their ⌈q·n⌉-th smallest (at least the
+/// smallest), as [`summarize`] computes VaR95, so `makespan[1]` is the `var95` of the same
+/// realizations' makespans.
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
+pub struct Bands {
+    /// `[P5, P95]` of each task's realized start.
+    pub start: Vec<[f64; 2]>,
+    /// `[P5, P95]` of each task's realized end.
+    pub end: Vec<[f64; 2]>,
+    /// `[P5, P95]` of the realized makespan.
+    pub makespan: [f64; 2],
+}
+
+/// The `q`-percentile of sorted `v` as [`summarize`] takes it: the ⌈q·n⌉-th smallest value.
+fn percentile(sorted: &[f64], q: f64) -> f64 {
+    let k = ((q * sorted.len() as f64).ceil() as usize).clamp(1, sorted.len().max(1)) - 1;
+    sorted.get(k).copied().unwrap_or(0.0)
+}
+
+/// `[P5, P95]` of `v` (sorted in place).
+fn band(v: &mut [f64]) -> [f64; 2] {
+    v.sort_by(|a, b| a.partial_cmp(b).unwrap_or(std::cmp::Ordering::Equal));
+    [percentile(v, 0.05), percentile(v, 0.95)]
+}
+
+/// P5–P95 bands of each task's start and end, and of the makespan, of `plan` executed (fixed
+/// assignment and order, semi-active, no fatigue or safety rule) under `realizations`, laid out
+/// and checked as for [`makespans_under`].
+pub fn bands(p: &Problem, plan: &Plan, realizations: &[Vec<f64>]) -> Result<Bands, EvalError> {
+    check_under(p, plan, realizations)?;
+    let n = p.n_tasks();
     let runner = PlanRunner::new(p, plan, ExecOptions::default());
-    let out = realizations
-        .par_iter()
-        .map_init(
+    let mut starts = vec![0.0; realizations.len() * n];
+    let mut ends = vec![0.0; realizations.len() * n];
+    let mut makespans = vec![0.0; realizations.len()];
+    starts
+        .par_chunks_mut(n.max(1))
+        .zip(ends.par_chunks_mut(n.max(1)))
+        .zip(makespans.par_iter_mut())
+        .zip(realizations.par_iter())
+        .for_each_init(
             || runner.buffers(p),
-            |buf, r| runner.run_realization(p, r, buf),
-        )
-        .collect();
-    Ok(out)
+            |buf, (((s, e), c), r)| {
+                *c = runner.run_realization(p, r, buf);
+                s.copy_from_slice(&buf.start);
+                e.copy_from_slice(&buf.end);
+            },
+        );
+    let column =
+        |all: &[f64], i: usize| -> Vec<f64> { all.iter().skip(i).step_by(n).copied().collect() };
+    Ok(Bands {
+        start: (0..n).map(|i| band(&mut column(&starts, i))).collect(),
+        end: (0..n).map(|i| band(&mut column(&ends, i))).collect(),
+        makespan: band(&mut makespans),
+    })
 }
 
 /// Realized makespans, in realization order.
@@ -360,6 +426,65 @@ mod tests {
         table.remove(&(Subtask::TieCorner, Skill::Journeyman));
         let e = monte_carlo(&p, &plan, &cfg(Realizations::Observed(&table))).unwrap_err();
         assert!(e.to_string().contains("tie_corner/journeyman"), "{e}");
+    }
+
+    #[test]
+    fn bands_of_point_durations_are_the_plan() {
+        let (_, p) = rebar_problem(5, "2W+1P+1T");
+        let plan = plan_with_rule(&p, DispatchRule::Mwkr, Default::default()).unwrap();
+        let (n, m) = (p.n_tasks(), p.n_execs());
+        let point: Vec<f64> = (0..n * m).map(|x| p.dur(x / m, x % m)).collect();
+        let b = bands(&p, &plan, &[point.clone(), point]).unwrap();
+        assert_eq!((b.start.len(), b.end.len()), (n, n));
+        for i in 0..n {
+            for (got, want) in [(b.start[i], plan.start[i]), (b.end[i], plan.end[i])] {
+                assert!(
+                    (got[0] - want).abs() < 1e-9 && (got[1] - want).abs() < 1e-9,
+                    "task {i}: {got:?} vs {want}"
+                );
+            }
+        }
+        let c = plan.makespan();
+        assert!((b.makespan[0] - c).abs() < 1e-9 && (b.makespan[1] - c).abs() < 1e-9);
+    }
+
+    #[test]
+    fn bands_match_the_makespans_var95_and_are_ordered() {
+        let (_, p) = rebar_problem(6, "2W+1P+2T");
+        let plan = plan_with_rule(&p, DispatchRule::Mwkr, Default::default()).unwrap();
+        let draws = crate::sched::saa::draws_by_subtask(&p, 301, 3);
+        let b = bands(&p, &plan, &draws).unwrap();
+        let c = makespans_under(&p, &plan, &draws).unwrap();
+        let r = summarize(plan.makespan(), c.clone());
+        assert_eq!(b.makespan[1], r.var95);
+        let mut sorted = c;
+        sorted.sort_by(|a, b| a.partial_cmp(b).unwrap());
+        // ⌈0.05·301⌉ = 16th smallest.
+        assert_eq!(b.makespan[0], sorted[15]);
+        assert!(b.makespan[0] < b.makespan[1], "{:?}", b.makespan);
+        for i in 0..p.n_tasks() {
+            let (s, e) = (b.start[i], b.end[i]);
+            assert!(s[0] <= s[1] && e[0] <= e[1] && s[0] <= e[0] && s[1] <= e[1]);
+            // Every realization's end is at most its makespan, so are their percentiles.
+            assert!(e[1] <= b.makespan[1] && e[0] <= b.makespan[0]);
+        }
+        let bad = Plan {
+            exec: vec![],
+            start: vec![],
+            end: vec![],
+        };
+        assert!(matches!(
+            bands(&p, &plan, &[]),
+            Err(EvalError::NoRealizations)
+        ));
+        assert!(matches!(
+            bands(&p, &bad, &draws),
+            Err(EvalError::PlanSize { .. })
+        ));
+        assert!(matches!(
+            bands(&p, &plan, &[vec![1.0]]),
+            Err(EvalError::RealizationSize { .. })
+        ));
     }
 
     #[test]

@@ -16,9 +16,19 @@
 //!
 //! The search stops after `max_evals` decodings or when the caller's `stop` callback says so;
 //! `sched` reads no clock. Randomness comes from `seed`.
+//!
+//! **Robust mode** (`objective`: an [`Saa`]): a chromosome is ranked by its plan's SAA score
+//! (mean or VaR95 makespan over common realizations), its point makespan breaking ties; the
+//! point makespan screens first, so only a plan within `screen` of the best point makespan
+//! found is executed under the realizations, and the rest rank below every scored one. The
+//! operators, local search and tabu search still move by the point schedule's critical path;
+//! a move is kept only when it improves the rank. `seeds` (say, a policy's sampled plans, the
+//! rules' and the point GA's) enter the first population, encoded as their start order and
+//! assignment. With neither, the search is the point GA, draw for draw.
 
 use super::plan::Plan;
 use super::problem::Problem;
+use super::saa::{Saa, SaaBuffers};
 use super::tabu::{Sequences, Tabu};
 use rand::seq::SliceRandom;
 use rand::{Rng, SeedableRng};
@@ -54,6 +64,13 @@ pub struct GaConfig<'a> {
     pub stop: Option<&'a (dyn Fn() -> bool + Sync)>,
     /// Stop as soon as this makespan is reached (e.g. a known lower bound).
     pub target: Option<f64>,
+    /// Rank by this SAA score instead of the point makespan (robust mode; module doc).
+    pub objective: Option<&'a Saa>,
+    /// In robust mode, only plans whose point makespan is at most `screen` times the best
+    /// point makespan found are scored under the realizations (default 1.15).
+    pub screen: f64,
+    /// Plans put into the first population (at most its size; the rest random as usual).
+    pub seeds: &'a [Plan],
 }
 
 impl Default for GaConfig<'_> {
@@ -72,6 +89,9 @@ impl Default for GaConfig<'_> {
             seed: 0,
             stop: None,
             target: None,
+            objective: None,
+            screen: 1.15,
+            seeds: &[],
         }
     }
 }
@@ -83,8 +103,12 @@ pub struct GaResult {
     pub plan: Plan,
     /// Its makespan.
     pub makespan: f64,
+    /// Its SAA score, in robust mode (infinite if no plan passed the screen).
+    pub objective: Option<f64>,
     /// Decodings used.
     pub evals: u64,
+    /// Plans scored under the realizations (robust mode).
+    pub scored: u64,
 }
 
 #[derive(Clone, Debug, PartialEq)]
@@ -265,6 +289,10 @@ struct Ga<'p, 'c> {
     crit: Vec<u32>,
     ts: Tabu<'p>,
     stopped: bool,
+    /// Robust mode's scratch space, plans scored and best point makespan so far.
+    saa: Option<SaaBuffers>,
+    scored: u64,
+    best_point: f64,
 }
 
 /// Runs the GA on `p`'s point durations.
@@ -283,14 +311,44 @@ pub fn solve(p: &Problem, cfg: &GaConfig<'_>) -> GaResult {
         crit: Vec::new(),
         ts: Tabu::new(p),
         stopped: false,
+        saa: cfg.objective.map(|s| s.buffers(p)),
+        scored: 0,
+        best_point: f64::INFINITY,
     };
     let best = ga.run();
-    ga.dec.decode(&best.os, &best.ms);
+    let (makespan, _) = ga.dec.decode(&best.os, &best.ms);
     GaResult {
         plan: ga.dec.plan(),
-        makespan: best.key.0,
+        makespan,
+        objective: cfg.objective.map(|_| best.key.0),
         evals: ga.dec.evals + ga.ts.evals,
+        scored: ga.scored,
     }
+}
+
+/// A plan as a chromosome: its tasks in start order (ties by topological rank, so
+/// predecessors first) and each task's executor as an index into its capable ones.
+fn encode(p: &Problem, plan: &Plan) -> (Vec<u32>, Vec<u32>) {
+    let mut rank = vec![0u32; p.n_tasks()];
+    for (r, &i) in p.topo().iter().enumerate() {
+        rank[i as usize] = r as u32;
+    }
+    let mut os: Vec<u32> = (0..p.n_tasks() as u32).collect();
+    os.sort_by(|&a, &b| {
+        let (a, b) = (a as usize, b as usize);
+        plan.start[a]
+            .total_cmp(&plan.start[b])
+            .then(rank[a].cmp(&rank[b]))
+    });
+    let ms = (0..p.n_tasks())
+        .map(|i| {
+            p.capable(i)
+                .iter()
+                .position(|&k| k == plan.exec[i])
+                .unwrap_or(0) as u32
+        })
+        .collect();
+    (os, ms)
 }
 
 impl Ga<'_, '_> {
@@ -358,6 +416,20 @@ impl Ga<'_, '_> {
 
     fn eval(&mut self, os: Vec<u32>, ms: Vec<u32>) -> Chrom {
         let key = self.dec.decode(&os, &ms);
+        let key = match (self.cfg.objective, self.saa.as_mut()) {
+            (Some(saa), Some(buf)) => {
+                let point = key.0;
+                self.best_point = self.best_point.min(point);
+                if point <= self.cfg.screen * self.best_point {
+                    self.scored += 1;
+                    let score = saa.score_parts(self.p, &self.dec.exec, &self.dec.start, buf);
+                    (score, point)
+                } else {
+                    (f64::INFINITY, point)
+                }
+            }
+            _ => key,
+        };
         Chrom { os, ms, key }
     }
 
@@ -388,7 +460,18 @@ impl Ga<'_, '_> {
     fn run(&mut self) -> Chrom {
         let size = self.cfg.population.max(4);
         let mut pop: Vec<Chrom> = (0..size).map(|s| self.random(s)).collect();
+        for (slot, plan) in pop.iter_mut().zip(self.cfg.seeds) {
+            let (os, ms) = encode(self.p, plan);
+            *slot = self.eval(os, ms);
+        }
+        // Without seeds the first member, as the point GA always began (its later choices
+        // depend on it); with seeds the best of them.
         let mut best = pop[0].clone();
+        if !self.cfg.seeds.is_empty() {
+            best = pop
+                .iter()
+                .fold(best, |acc, c| if c.key < acc.key { c.clone() } else { acc });
+        }
         let mut since = 0u64;
         while !self.out_of_budget() {
             let mut child = self.breed(&pop);

@@ -28,6 +28,7 @@ pub mod gantt;
 pub mod instance;
 pub mod plan;
 pub mod problem;
+pub mod robust;
 pub mod saa;
 pub mod schedule;
 pub mod sim;

@@ -43,7 +43,9 @@ impl std::str::FromStr for Objective {
         match s.trim().to_ascii_lowercase().as_str() {
             "mean" => Ok(Objective::Mean),
             "var95" => Ok(Objective::Var95),
-            other => Err(format!("unknown objective `{other}`: expected mean or var95")),
+            other => Err(format!(
+                "unknown objective `{other}`: expected mean or var95"
+            )),
         }
     }
 }
@@ -208,37 +210,49 @@ impl Saa {
     /// The plan's objective over the realizations: its assignment and per-executor order
     /// (by planned start, ties by topological rank) executed semi-actively under each.
     pub fn score(&self, p: &Problem, plan: &Plan, buf: &mut SaaBuffers) -> f64 {
-        self.makespans_into(p, plan, buf);
+        self.score_parts(p, &plan.exec, &plan.start, buf)
+    }
+
+    /// [`Saa::score`] of the plan with assignment `exec` and starts `start`.
+    pub fn score_parts(
+        &self,
+        p: &Problem,
+        exec: &[u32],
+        start: &[f64],
+        buf: &mut SaaBuffers,
+    ) -> f64 {
+        self.makespans_into(p, exec, start, buf);
         self.summarize(&mut buf.makespan)
     }
 
     /// The realized makespans of `plan`, one per realization, in realization order.
     pub fn makespans(&self, p: &Problem, plan: &Plan) -> Vec<f64> {
         let mut buf = self.buffers(p);
-        self.makespans_into(p, plan, &mut buf);
+        self.makespans_into(p, &plan.exec, &plan.start, &mut buf);
         buf.makespan.clone()
     }
 
-    fn makespans_into(&self, p: &Problem, plan: &Plan, buf: &mut SaaBuffers) {
+    fn makespans_into(&self, p: &Problem, exec: &[u32], start: &[f64], buf: &mut SaaBuffers) {
         let (n, tasks) = (self.n, p.n_tasks());
         buf.order.clear();
         buf.order.extend(0..tasks as u32);
-        let (start, rank) = (&plan.start, &self.rank);
+        let rank = &self.rank;
         buf.order.sort_by(|&a, &b| {
             let (a, b) = (a as usize, b as usize);
             start[a].total_cmp(&start[b]).then(rank[a].cmp(&rank[b]))
         });
         buf.last.fill(NONE);
         for &i in &buf.order {
-            let k = plan.exec[i as usize] as usize;
+            let k = exec[i as usize] as usize;
             buf.prev[i as usize] = buf.last[k];
             buf.last[k] = i;
         }
         buf.makespan.fill(0.0);
         buf.free.resize(n, 0.0);
-        for &i in &buf.order {
+        let order = std::mem::take(&mut buf.order);
+        for &i in &order {
             let i = i as usize;
-            let k = plan.exec[i] as usize;
+            let k = exec[i] as usize;
             // Ready time per realization: the executor's previous task, then each predecessor.
             let SaaBuffers {
                 end,
@@ -259,12 +273,16 @@ impl Saa {
             }
             let d = &self.table[(i * self.m + k) * n..(i * self.m + k + 1) * n];
             let out = &mut end[i * n..(i + 1) * n];
-            for ((o, (&f, &x)), c) in out.iter_mut().zip(free.iter().zip(d)).zip(makespan.iter_mut())
+            for ((o, (&f, &x)), c) in out
+                .iter_mut()
+                .zip(free.iter().zip(d))
+                .zip(makespan.iter_mut())
             {
                 *o = f + x;
                 *c = c.max(*o);
             }
         }
+        buf.order = order;
     }
 
     fn summarize(&self, c: &mut [f64]) -> f64 {
@@ -329,7 +347,10 @@ mod tests {
     fn objectives_parse_by_name() {
         assert_eq!("mean".parse::<Objective>().unwrap(), Objective::Mean);
         assert_eq!("VaR95".parse::<Objective>().unwrap(), Objective::Var95);
-        assert!("median".parse::<Objective>().unwrap_err().contains("mean or var95"));
+        assert!("median"
+            .parse::<Objective>()
+            .unwrap_err()
+            .contains("mean or var95"));
     }
 
     #[test]

@@ -46,6 +46,28 @@ pub struct Schedule {
     /// Whether the makespan is proven optimal.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub optimal: Option<bool>,
+    /// How the plan was chosen under uncertainty, when it was chosen by an SAA objective.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub chosen: Option<Chosen>,
+}
+
+/// How a plan was chosen by its expected (or VaR95) makespan over common realizations. The
+/// score is in sample: an E[C] to report is measured on other realizations (`hrc evaluate`).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Chosen {
+    /// `mean` or `var95`.
+    pub objective: String,
+    /// Realizations the candidates were scored under.
+    pub realizations: usize,
+    /// The chosen plan's score under them.
+    pub score: f64,
+    /// Where the plan came from (`search`, or a seed such as `rule mwkr` or `policy`).
+    pub from: String,
+    /// Candidates scored (seeds; with a search, plus those it scored).
+    pub candidates: u64,
+    /// A note, e.g. that the budget ended before the search scored a plan.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub note: Option<String>,
 }
 
 /// Error reading a schedule file.
@@ -91,6 +113,7 @@ impl Schedule {
             assignments,
             lower_bound: None,
             optimal: None,
+            chosen: None,
         }
     }
 

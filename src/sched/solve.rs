@@ -1,5 +1,6 @@
 //! One entry point that plans an instance by any method: a dispatching rule, the GA with tabu
-//! search, the exact branch and bound, or a learned policy.
+//! search, the exact branch and bound, a learned policy, or the robust search that scores plans
+//! by their expected (or VaR95) makespan and may start from a policy's plans.
 //!
 //! The learned policy lives above `sched` (in `rl`, which knows burn); it reaches this function
 //! through the small [`Planner`] trait, so `sched` never depends on how a plan was learned.
@@ -18,9 +19,10 @@ use super::fuzzy;
 use super::instance::Instance;
 use super::plan::Plan;
 use super::problem::{Problem, ProblemError};
-use super::schedule::Schedule;
+use super::saa::{Objective, Saa, SaaError, JUDGE_SEED};
+use super::schedule::{Chosen, Schedule};
 use super::sim::{SimError, SimOptions};
-use super::{bnb, ga};
+use super::{bnb, ga, robust};
 
 /// A scheduling method: a dispatching rule, the metaheuristic, the exact solver or a policy.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
@@ -34,6 +36,9 @@ pub enum Method {
     Exact,
     /// A trained policy (greedy, or best of K samples), given as a [`Planner`].
     Policy,
+    /// The GA + tabu search scored by an SAA objective over common realizations, seeded by
+    /// the rules', a point GA's and (with a [`Planner`]) a policy's plans (`robust`).
+    Robust,
 }
 
 impl std::str::FromStr for Method {
@@ -43,6 +48,7 @@ impl std::str::FromStr for Method {
             "ga" => Ok(Method::Ga),
             "exact" => Ok(Method::Exact),
             "policy" => Ok(Method::Policy),
+            "robust" => Ok(Method::Robust),
             other => other
                 .parse::<DispatchRule>()
                 .map(Method::Rule)
@@ -59,6 +65,7 @@ impl Method {
             Method::Ga => "ga",
             Method::Exact => "exact",
             Method::Policy => "policy",
+            Method::Robust => "robust",
         }
     }
 }
@@ -71,7 +78,39 @@ pub trait Planner {
     fn check(&self, p: &Problem) -> Result<(), String>;
     /// Plans the problem on its point durations.
     fn plan(&self, p: &Problem) -> Result<Plan, String>;
+    /// The plans a search may start from (a policy's greedy and sampled plans), named; by
+    /// default the one [`Planner::plan`] gives.
+    fn candidates(&self, p: &Problem) -> Result<Vec<(String, Plan)>, String> {
+        Ok(vec![("policy".to_string(), self.plan(p)?)])
+    }
 }
+
+/// How [`Method::Robust`] scores plans: the objective over `realizations` common draws,
+/// seeded apart from any evaluation's (`saa::JUDGE_SEED`).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SaaSettings {
+    /// Mean or VaR95 makespan.
+    pub objective: Objective,
+    /// Realizations (at least 1).
+    pub realizations: usize,
+}
+
+impl Default for SaaSettings {
+    fn default() -> Self {
+        SaaSettings {
+            objective: Objective::Mean,
+            realizations: DEFAULT_JUDGE,
+        }
+    }
+}
+
+/// The realizations a plan is chosen under when none are given (`--judge`): the N beyond which
+/// the choice among the policy's best-of-16 candidates stops changing on validation problems
+/// (docs/experiments/robust-planning.md).
+pub const DEFAULT_JUDGE: usize = 100;
+
+/// The decodings of the short point GA that seeds a robust search.
+const POINT_SEED_EVALS: u64 = 20_000;
 
 /// When a search stops: after `max_count` evaluations (GA) or nodes (exact), or when `stop`
 /// returns true, whichever comes first. Rules and policies ignore both.
@@ -83,6 +122,11 @@ pub struct Limits<'a> {
     pub stop: Option<&'a (dyn Fn() -> bool + Sync)>,
     /// Seed of the GA.
     pub seed: u64,
+    /// What [`Method::Robust`] scores plans by.
+    pub saa: SaaSettings,
+    /// Whether `ga` and `robust` start from the planner's plans (`--seed-from policy`); a
+    /// planner given for `policy` rows alone seeds nothing.
+    pub seeded: bool,
 }
 
 /// Why an instance could not be planned.
@@ -96,11 +140,16 @@ pub enum SolveError {
     #[error(transparent)]
     Sim(#[from] SimError),
     /// A method name that is none of the known ones.
-    #[error("unknown method `{0}`: expected fifo, spt, lpt, mor, mwkr, eft, ga, exact or policy")]
+    #[error(
+        "unknown method `{0}`: expected fifo, spt, lpt, mor, mwkr, eft, ga, exact, policy or robust"
+    )]
     UnknownMethod(String),
     /// [`Method::Policy`] without a planner.
     #[error("method `policy` needs a trained policy (`hrc train`, then --policy ID|latest)")]
     NoPlanner,
+    /// An SAA objective that cannot be set up (no realizations).
+    #[error(transparent)]
+    Saa(#[from] SaaError),
     /// The learned planner refused the problem or failed.
     #[error("{0}")]
     Planner(String),
@@ -122,16 +171,51 @@ pub fn solve(
     planner: Option<&dyn Planner>,
 ) -> Result<Schedule, SolveError> {
     let p = Problem::new(instance)?;
+    let mut chosen = None;
     let (plan, lower_bound, optimal) = match method {
         Method::Rule(rule) => (plan_with_rule(&p, rule, SimOptions::default())?, None, None),
         Method::Ga => {
+            // With a planner, the GA starts from its plans (`--seed-from policy`).
+            let seeds: Vec<Plan> = seed_plans(&p, planner.filter(|_| limits.seeded))?
+                .into_iter()
+                .map(|(_, plan)| plan)
+                .collect();
             let cfg = ga::GaConfig {
                 seed: limits.seed,
                 stop: limits.stop,
                 max_evals: limits.max_count.unwrap_or(u64::MAX),
+                seeds: &seeds,
                 ..Default::default()
             };
             (ga::solve(&p, &cfg).plan, None, None)
+        }
+        Method::Robust => {
+            let s = limits.saa;
+            let saa = Saa::new(
+                &p,
+                s.realizations,
+                limits.seed ^ JUDGE_SEED,
+                s.objective,
+                "--judge",
+            )?;
+            let cfg = robust::RobustConfig {
+                saa: &saa,
+                seeds: seed_plans(&p, planner.filter(|_| limits.seeded))?,
+                seed: limits.seed,
+                stop: limits.stop,
+                max_evals: limits.max_count.unwrap_or(u64::MAX),
+                point_evals: POINT_SEED_EVALS,
+            };
+            let r = robust::solve(&p, &cfg)?;
+            chosen = Some(Chosen {
+                objective: s.objective.name().to_string(),
+                realizations: s.realizations,
+                score: r.score,
+                from: r.from,
+                candidates: r.seeds as u64 + r.scored,
+                note: r.note,
+            });
+            (r.plan, None, None)
         }
         Method::Exact => {
             let mut cfg = bnb::BnbConfig {
@@ -154,7 +238,20 @@ pub fn solve(
     let mut schedule = Schedule::from_plan(&p, &plan, method.name(), team, times.as_ref());
     schedule.lower_bound = lower_bound;
     schedule.optimal = optimal;
+    schedule.chosen = chosen;
     Ok(schedule)
+}
+
+/// The planner's candidate plans, after it accepts the problem (none without a planner).
+fn seed_plans(
+    p: &Problem,
+    planner: Option<&dyn Planner>,
+) -> Result<Vec<(String, Plan)>, SolveError> {
+    let Some(planner) = planner else {
+        return Ok(Vec::new());
+    };
+    planner.check(p).map_err(SolveError::Planner)?;
+    planner.candidates(p).map_err(SolveError::Planner)
 }
 
 /// Fuzzy completion times when some assigned pair has an SVTNN (workers in rebar instances;
@@ -259,6 +356,7 @@ mod tests {
             Method::Ga,
             Method::Exact,
             Method::Policy,
+            Method::Robust,
         ] {
             assert_eq!(m.name().parse::<Method>().unwrap(), m);
         }
@@ -286,7 +384,12 @@ mod tests {
             max_count: Some(200),
             ..Default::default()
         };
-        for m in [Method::Rule(DispatchRule::Mwkr), Method::Ga, Method::Exact] {
+        for m in [
+            Method::Rule(DispatchRule::Mwkr),
+            Method::Ga,
+            Method::Exact,
+            Method::Robust,
+        ] {
             let s = solve(&inst, "t", m, &limits, None).unwrap();
             let p = Problem::new(&inst).unwrap();
             let plan = to_plan(&p, &s).unwrap();

@@ -5,24 +5,24 @@ use burn::prelude::*;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 
-use crate::rl::net::batch::Structure;
 use crate::rl::env::episode::{is_uncertain, Setup};
 use crate::rl::env::features::{FeatureView, Inputs, Nodes, Pool, ProblemFeatures, TimeUnit};
+use crate::rl::net::batch::Structure;
 use serde::{Deserialize, Serialize};
 
-use crate::rl::net::host::HostPolicy;
-use crate::rl::env::realize::{points, realize};
-use crate::rl::net::model::{Policy, PolicyConfig};
 use super::replan;
+use crate::domain::{ExecutorKind, Subtask};
+use crate::rl::env::realize::{points, realize};
+use crate::rl::net::host::HostPolicy;
+use crate::rl::net::model::{Policy, PolicyConfig};
 use crate::rl::net::rollout::{self, Choice, Episodes, Net};
 use crate::rl::train::trainer::{Selected, Validation, ValidationSet};
 use crate::rl::RlError;
-use crate::domain::{ExecutorKind, Subtask};
-use crate::sched::evaluate::{summarize, Robustness};
+use crate::sched::evaluate::{makespans_under, summarize, Robustness};
 use crate::sched::plan::Plan;
 use crate::sched::problem::Problem;
-use crate::sched::sim::Mode;
 use crate::sched::saa::{Objective, Saa, JUDGE_SEED};
+use crate::sched::sim::Mode;
 use crate::sched::solve::Planner;
 
 /// How to turn the policy's distribution into a plan.
@@ -94,7 +94,9 @@ impl Decode {
     }
 }
 
-/// Plans `p` on its point durations, deciding in `mode` (the policy's training mode).
+/// Plans `p` on its point durations, deciding in `mode` (the policy's training mode): the
+/// best of [`candidates`], by planned makespan or, with `judge` > 0 on a problem with uncertain
+/// durations, by the mean makespan executing each under the same `judge` draws.
 pub fn plan(
     policy: &Policy,
     p: &Problem,
@@ -103,6 +105,46 @@ pub fn plan(
     inputs: Inputs,
     device: &Device,
 ) -> Result<Plan, RlError> {
+    let done = candidates(policy, p, decode, mode, inputs, device)?;
+    let (judge, judge_seed) = match decode {
+        // Its own draws, apart from the sampling's and from evaluations' (seed + case).
+        Decode::Sample { judge, seed, .. } => (judge, seed ^ JUDGE_SEED),
+        Decode::Greedy => (0, 0),
+    };
+    // Judged by execution: every candidate under the same draws, drawn per subtask so that
+    // candidates giving a subtask to different executors meet the same luck of it (drawn per
+    // pair, the differences between candidates drown in the noise of separate draws); ties to
+    // the shorter plan.
+    let mut scored: Vec<(f64, f64, Plan)> = if judge > 0 && is_uncertain(p) {
+        let saa = Saa::new(p, judge, judge_seed, Objective::Mean, "judge")
+            .map_err(|e| RlError::Invalid(e.to_string()))?;
+        let mut buf = saa.buffers(p);
+        done.into_iter()
+            .map(|plan| (saa.score(p, &plan, &mut buf), plan.makespan(), plan))
+            .collect()
+    } else {
+        done.into_iter()
+            .map(|plan| (plan.makespan(), plan.makespan(), plan))
+            .collect()
+    };
+    scored.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.total_cmp(&b.1)));
+    scored
+        .into_iter()
+        .next()
+        .map(|(_, _, plan)| plan)
+        .ok_or_else(|| RlError::Invalid("no plan was produced".into()))
+}
+
+/// The policy's plans of `p` on its point durations: the greedy plan, then with
+/// [`Decode::Sample`] its `k` sampled plans (seeded), in that order.
+pub fn candidates(
+    policy: &Policy,
+    p: &Problem,
+    decode: Decode,
+    mode: Mode,
+    inputs: Inputs,
+    device: &Device,
+) -> Result<Vec<Plan>, RlError> {
     let f = ProblemFeatures::of(p, inputs);
     let s = Structure::new(&f, device);
     let setup = Setup::new(0.0, mode);
@@ -121,12 +163,11 @@ pub fn plan(
         None,
         device,
     )?;
-    let (mut judge, mut judge_seed) = (0, 0);
     if let Decode::Sample {
         k,
         seed,
         temperature,
-        judge: by,
+        ..
     } = decode
     {
         if !(temperature.is_finite() && temperature > 0.0) {
@@ -134,8 +175,6 @@ pub fn plan(
                 "sampling temperature: expected a number > 0, found {temperature}"
             )));
         }
-        // Its own draws, apart from the sampling's and from evaluations' (seed + case).
-        (judge, judge_seed) = (by, seed ^ JUDGE_SEED);
         // Best of the greedy plan and k samples: sampling never makes the plan worse.
         let mut rng = ChaCha8Rng::seed_from_u64(seed);
         let d = vec![points(p); k.max(1)];
@@ -155,28 +194,7 @@ pub fn plan(
             device,
         )?);
     }
-    // Judged by execution: every candidate under the same draws, drawn per subtask so that
-    // candidates giving a subtask to different executors meet the same luck of it (drawn per
-    // pair, the differences between candidates drown in the noise of separate draws); ties to
-    // the shorter plan.
-    let mut scored: Vec<(f64, f64, Plan)> = if judge > 0 && is_uncertain(p) {
-        let saa = Saa::new(p, judge, judge_seed, Objective::Mean, "judge")
-            .map_err(|e| RlError::Invalid(e.to_string()))?;
-        let mut buf = saa.buffers(p);
-        done.into_iter()
-            .map(|d| (saa.score(p, &d.plan, &mut buf), d.makespan, d.plan))
-            .collect()
-    } else {
-        done.into_iter()
-            .map(|d| (d.makespan, d.makespan, d.plan))
-            .collect()
-    };
-    scored.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.total_cmp(&b.1)));
-    scored
-        .into_iter()
-        .next()
-        .map(|(_, _, plan)| plan)
-        .ok_or_else(|| RlError::Invalid("no plan was produced".into()))
+    Ok(done.into_iter().map(|d| d.plan).collect())
 }
 
 /// `decode`'s plans of every validation problem against its best dispatching rule: the mean
@@ -350,6 +368,23 @@ impl TrainedPolicy {
         )
     }
 
+    /// The greedy and sampled plans [`TrainedPolicy::plan`] chooses from.
+    pub fn candidates(
+        &self,
+        p: &Problem,
+        decode: Decode,
+        device: &Device,
+    ) -> Result<Vec<Plan>, RlError> {
+        candidates(
+            &self.policy,
+            p,
+            decode,
+            self.meta.mode,
+            self.meta.inputs(),
+            device,
+        )
+    }
+
     /// Dispatches `p` online under each realization (re-planning at every event when the
     /// policy plans); returns the realized makespans.
     pub fn online(
@@ -450,7 +485,9 @@ impl TrainedPolicy {
 
     /// Anchored online dispatching following `anchor` under `n` SVTNN realizations drawn as
     /// [`TrainedPolicy::online_robustness`] draws them ([`TrainedPolicy::anchored_under`]);
-    /// the robustness against the anchor's planned makespan, and what was judged.
+    /// the robustness against the anchor's planned makespan, what was judged, and the anchor
+    /// executed as a fixed plan under the very same realizations (realization by realization,
+    /// so the two can be compared by a paired test).
     pub fn anchored_robustness(
         &self,
         p: &Problem,
@@ -459,16 +496,20 @@ impl TrainedPolicy {
         seed: u64,
         judge_draws: usize,
         device: &Device,
-    ) -> Result<(Robustness, replan::Anchored), RlError> {
+    ) -> Result<(Robustness, replan::Anchored, Vec<f64>), RlError> {
         self.check(p)?;
         let mut all = replan::Anchored::default();
+        let mut fixed = Vec::with_capacity(n);
         for first in chunk_starts(n)? {
             let draws = drawn(p, first, n, seed);
             let judge = judge_from(judge_draws, seed, first);
             all.extend(self.online_anchored(p, &draws, anchor, judge, device)?);
+            fixed.extend(
+                makespans_under(p, anchor, &draws).map_err(|e| RlError::Invalid(e.to_string()))?,
+            );
         }
         let makespans = all.plans.iter().map(Plan::makespan).collect();
-        Ok((summarize(anchor.makespan(), makespans), all))
+        Ok((summarize(anchor.makespan(), makespans), all, fixed))
     }
 
     /// Online dispatching (re-planning) under the given realizations, in batches: one forward
@@ -514,14 +555,14 @@ impl TrainedPolicy {
 fn judge_from(judge_draws: usize, seed: u64, first: usize) -> replan::Judge {
     replan::Judge {
         draws: judge_draws,
-        seed: seed ^ JUDGE_SEED,
+        seed: seed ^ ANCHOR_JUDGE_SEED,
         stream: first as u64,
     }
 }
 
 /// Mixed into the seed of anchored dispatching's judging draws ("judge"), apart from the
 /// realizations'.
-const JUDGE_SEED: u64 = 0x006a_7564_6765;
+const ANCHOR_JUDGE_SEED: u64 = 0x006a_7564_6765;
 
 /// Realizations dispatched online in one batch.
 const CHUNK: usize = 256;
@@ -565,5 +606,22 @@ impl Planner for PolicyPlanner<'_> {
         self.trained
             .plan(p, self.decode, self.device)
             .map_err(|e| e.to_string())
+    }
+    fn candidates(&self, p: &Problem) -> Result<Vec<(String, Plan)>, String> {
+        let plans = self
+            .trained
+            .candidates(p, self.decode, self.device)
+            .map_err(|e| e.to_string())?;
+        Ok(plans
+            .into_iter()
+            .enumerate()
+            .map(|(j, plan)| {
+                let name = match j {
+                    0 => format!("policy {} greedy", self.trained.id),
+                    j => format!("policy {} sample {j}", self.trained.id),
+                };
+                (name, plan)
+            })
+            .collect())
     }
 }

@@ -17,10 +17,10 @@ use std::borrow::Cow;
 use burn::prelude::*;
 use burn::tensor::TensorData;
 
+use super::model::{Adjacency, Graph, Neighbours, Precedence, MASKED};
 use crate::rl::env::features::{
     Nodes, Obs, ProblemFeatures, FD, FE, FINISHED, FP, FT, SCHEDULED, UNASSIGNED,
 };
-use super::model::{Adjacency, Graph, Neighbours, Precedence, MASKED};
 use crate::rl::RlError;
 
 /// A relation's edges (dst × src per state, row-major) as an [`Adjacency`] of `b` states.
@@ -285,7 +285,7 @@ fn precedence(items: &[(&ProblemFeatures, &Obs)], n: usize, device: &Device) -> 
 }
 
 /// Each subtask of a state: open (neither scheduled nor finished).
-pub(super) fn open(f: &ProblemFeatures, o: &Obs) -> Vec<bool> {
+pub(in crate::rl) fn open(f: &ProblemFeatures, o: &Obs) -> Vec<bool> {
     let ft = f.ft();
     (0..f.n)
         .map(|i| o.task[i * ft + SCHEDULED] == 0.0 && o.task[i * ft + FINISHED] == 0.0)
@@ -314,7 +314,7 @@ fn neighbours<'f>(f: &'f ProblemFeatures, o: &Obs) -> Cow<'f, [Vec<u32>]> {
 /// A state's feasibility edges, n × m: the problem's (borrowed), or with `prune` a scheduled
 /// subtask's only to its own executor, or in a graph of the open subtasks none of a closed
 /// one's.
-pub(super) fn pruned<'f>(f: &'f ProblemFeatures, o: &Obs) -> Cow<'f, [bool]> {
+pub(in crate::rl) fn pruned<'f>(f: &'f ProblemFeatures, o: &Obs) -> Cow<'f, [bool]> {
     if f.inputs.nodes == Nodes::Open {
         let mut cap = f.cap.clone();
         for (row, here) in cap.chunks_exact_mut(f.m).zip(open(f, o)) {
@@ -351,7 +351,7 @@ fn transposed(cap: &[bool], b: usize, n: usize, m: usize) -> Vec<bool> {
 
 /// A state's pooling weights over its own subtasks: 1 / count over the subtasks its policy
 /// pools (all, or the open ones: neither scheduled nor finished; all if none is open).
-pub(super) fn pool_weights(f: &ProblemFeatures, o: &Obs) -> Vec<f32> {
+pub(in crate::rl) fn pool_weights(f: &ProblemFeatures, o: &Obs) -> Vec<f32> {
     let open = open(f, o);
     let only_open = f.inputs.pools_open() && open.iter().any(|&x| x);
     let pooled = |i: usize| !only_open || open[i];

@@ -27,22 +27,22 @@ use rayon::prelude::*;
 
 use super::batch::{open, pool_weights, pruned};
 use super::exp::exp;
-use crate::rl::env::features::{Nodes, Obs, ProblemFeatures, FD, FE, FP};
 use super::model::{Policy, MASKED};
+use crate::rl::env::features::{Nodes, Obs, ProblemFeatures, FD, FE, FP};
 use crate::rl::{read, RlError};
 
 /// One linear map `y = x W + b`, weights row-major [d_in, d_out] as burn stores them.
 #[derive(Clone, Debug)]
-pub(super) struct Dense {
-    pub(super) w: Vec<f32>,
-    pub(super) b: Option<Vec<f32>>,
-    pub(super) d_in: usize,
-    pub(super) d_out: usize,
+pub(in crate::rl) struct Dense {
+    pub(in crate::rl) w: Vec<f32>,
+    pub(in crate::rl) b: Option<Vec<f32>>,
+    pub(in crate::rl) d_in: usize,
+    pub(in crate::rl) d_out: usize,
 }
 
 /// Where a host copy takes its layers' weights from.
 #[derive(Clone, Copy)]
-pub(super) enum Weights<'a> {
+pub(in crate::rl) enum Weights<'a> {
     /// The burn module's own tensors, read back.
     Module,
     /// Host values standing in for them, by parameter: a training update's own
@@ -60,13 +60,13 @@ impl Weights<'_> {
 }
 
 /// The error of host values that lack a parameter of the module they stand in for.
-pub(super) fn no_values(id: ParamId) -> RlError {
+pub(in crate::rl) fn no_values(id: ParamId) -> RlError {
     RlError::Invalid(format!("no host values for the parameter {id}"))
 }
 
 impl Dense {
     /// The host copy of `l` with its weights from `w`.
-    pub(super) fn from(l: &Linear, w: Weights<'_>) -> Result<Dense, RlError> {
+    pub(in crate::rl) fn from(l: &Linear, w: Weights<'_>) -> Result<Dense, RlError> {
         let [d_in, d_out] = l.weight.dims();
         Ok(Dense {
             w: w.get(&l.weight)?,
@@ -117,7 +117,7 @@ impl Dense {
     }
 
     /// `y` (rows × d_out) = `x` (rows × d_in) W + b.
-    pub(super) fn apply(&self, x: &[f32], y: &mut Vec<f32>) {
+    pub(in crate::rl) fn apply(&self, x: &[f32], y: &mut Vec<f32>) {
         let rows = x.len() / self.d_in;
         y.clear();
         match &self.b {
@@ -137,7 +137,7 @@ impl Dense {
     }
 
     /// `y` (rows × d_out) += `x` (rows × d_in) W, without the bias.
-    pub(super) fn add(&self, x: &[f32], y: &mut [f32]) {
+    pub(in crate::rl) fn add(&self, x: &[f32], y: &mut [f32]) {
         let rows = x.len() / self.d_in;
         assert!(
             x.len() == rows * self.d_in && y.len() == rows * self.d_out,
@@ -158,7 +158,7 @@ impl Dense {
 
 /// A read-only matrix in a slice: element (i, j) at `i · row + j · col`.
 #[derive(Clone, Copy)]
-pub(super) struct Matrix<'a> {
+pub(in crate::rl) struct Matrix<'a> {
     data: &'a [f32],
     row: usize,
     col: usize,
@@ -166,7 +166,7 @@ pub(super) struct Matrix<'a> {
 
 impl<'a> Matrix<'a> {
     /// Row-major with `width` columns.
-    pub(super) fn rows(data: &'a [f32], width: usize) -> Matrix<'a> {
+    pub(in crate::rl) fn rows(data: &'a [f32], width: usize) -> Matrix<'a> {
         Matrix {
             data,
             row: width,
@@ -175,7 +175,7 @@ impl<'a> Matrix<'a> {
     }
 
     /// The transpose of a row-major matrix with `width` columns.
-    pub(super) fn transposed(data: &'a [f32], width: usize) -> Matrix<'a> {
+    pub(in crate::rl) fn transposed(data: &'a [f32], width: usize) -> Matrix<'a> {
         Matrix {
             data,
             row: 1,
@@ -190,21 +190,26 @@ impl<'a> Matrix<'a> {
 }
 
 /// A writable row-major matrix in a slice (element (i, j) at `i · row + j`).
-pub(super) struct Strided<'a> {
+pub(in crate::rl) struct Strided<'a> {
     data: &'a mut [f32],
     row: usize,
 }
 
 impl<'a> Strided<'a> {
     /// Row-major with `width` columns.
-    pub(super) fn rows(data: &'a mut [f32], width: usize) -> Strided<'a> {
+    pub(in crate::rl) fn rows(data: &'a mut [f32], width: usize) -> Strided<'a> {
         Strided { data, row: width }
     }
 }
 
 /// `dst` (m × n) += `lhs` (m × k) · `rhs` (k × n), with `gemm`'s small-matrix kernels on the
 /// calling thread. Panics (a bug, not bad input) where a matrix does not fit its slice.
-pub(super) fn mul_add([m, n, k]: [usize; 3], dst: Strided<'_>, lhs: Matrix<'_>, rhs: Matrix<'_>) {
+pub(in crate::rl) fn mul_add(
+    [m, n, k]: [usize; 3],
+    dst: Strided<'_>,
+    lhs: Matrix<'_>,
+    rhs: Matrix<'_>,
+) {
     if m == 0 || n == 0 || k == 0 {
         return;
     }
@@ -241,41 +246,41 @@ pub(super) fn mul_add([m, n, k]: [usize; 3], dst: Strided<'_>, lhs: Matrix<'_>, 
 
 /// Edge lists of one relation built per state: `edges[start[i]..start[i + 1]]` are
 /// destination i's sources.
-pub(super) struct Lists {
-    pub(super) start: Vec<usize>,
-    pub(super) edges: Vec<u32>,
+pub(in crate::rl) struct Lists {
+    pub(in crate::rl) start: Vec<usize>,
+    pub(in crate::rl) edges: Vec<u32>,
 }
 
 impl Lists {
-    pub(super) fn rows(&self) -> usize {
+    pub(in crate::rl) fn rows(&self) -> usize {
         self.start.len() - 1
     }
 
-    pub(super) fn sources(&self, i: usize) -> &[u32] {
+    pub(in crate::rl) fn sources(&self, i: usize) -> &[u32] {
         &self.edges[self.start[i]..self.start[i + 1]]
     }
 }
 
 /// Columns `off..off + width` of a row-major matrix with `stride` columns.
 #[derive(Clone, Copy)]
-pub(super) struct Cols<'a> {
+pub(in crate::rl) struct Cols<'a> {
     data: &'a [f32],
     stride: usize,
     off: usize,
 }
 
 impl<'a> Cols<'a> {
-    pub(super) fn at(data: &'a [f32], stride: usize, off: usize) -> Cols<'a> {
+    pub(in crate::rl) fn at(data: &'a [f32], stride: usize, off: usize) -> Cols<'a> {
         Cols { data, stride, off }
     }
 
     #[inline]
-    pub(super) fn get(&self, row: usize, col: usize) -> f32 {
+    pub(in crate::rl) fn get(&self, row: usize, col: usize) -> f32 {
         self.data[row * self.stride + self.off + col]
     }
 
     #[inline]
-    pub(super) fn slice(&self, row: usize, col: usize, len: usize) -> &'a [f32] {
+    pub(in crate::rl) fn slice(&self, row: usize, col: usize, len: usize) -> &'a [f32] {
         let at = row * self.stride + self.off + col;
         &self.data[at..at + len]
     }
@@ -285,20 +290,20 @@ impl<'a> Cols<'a> {
 /// destinations with lists of 0 to 6 of 30 sources each (repeats among them), 4 heads of 8
 /// columns, scores and values drawn in that order from [-4, 4).
 #[cfg(test)]
-pub(super) struct AttendCase {
-    pub(super) rows: usize,
-    pub(super) sources: usize,
-    pub(super) heads: usize,
-    pub(super) d: usize,
-    pub(super) lists: Lists,
-    pub(super) s_dst: Vec<f32>,
-    pub(super) s_src: Vec<f32>,
-    pub(super) values: Vec<f32>,
+pub(in crate::rl) struct AttendCase {
+    pub(in crate::rl) rows: usize,
+    pub(in crate::rl) sources: usize,
+    pub(in crate::rl) heads: usize,
+    pub(in crate::rl) d: usize,
+    pub(in crate::rl) lists: Lists,
+    pub(in crate::rl) s_dst: Vec<f32>,
+    pub(in crate::rl) s_src: Vec<f32>,
+    pub(in crate::rl) values: Vec<f32>,
 }
 
 #[cfg(test)]
 impl AttendCase {
-    pub(super) fn random(rng: &mut impl rand::Rng) -> AttendCase {
+    pub(in crate::rl) fn random(rng: &mut impl rand::Rng) -> AttendCase {
         let (rows, sources, heads, d) = (40, 30, 4, 32);
         let mut lists = Lists {
             start: vec![0],
@@ -329,7 +334,7 @@ impl AttendCase {
 #[cfg(test)]
 impl AttendCase {
     /// The destination scores, source scores and source values as the loops read them.
-    pub(super) fn cols(&self) -> (Cols<'_>, Cols<'_>, Cols<'_>) {
+    pub(in crate::rl) fn cols(&self) -> (Cols<'_>, Cols<'_>, Cols<'_>) {
         (
             Cols::at(&self.s_dst, self.heads, 0),
             Cols::at(&self.s_src, self.heads, 0),
@@ -340,38 +345,38 @@ impl AttendCase {
 
 /// `len` numbers drawn from [-4, 4).
 #[cfg(test)]
-pub(super) fn uniform(rng: &mut impl rand::Rng, len: usize) -> Vec<f32> {
+pub(in crate::rl) fn uniform(rng: &mut impl rand::Rng, len: usize) -> Vec<f32> {
     (0..len).map(|_| rng.random_range(-4.0..4.0)).collect()
 }
 
 /// The three relations of a state, or of a block-diagonal group of states, as edge lists.
-pub(super) struct Edges {
+pub(in crate::rl) struct Edges {
     /// Subtask ← subtask (precedence neighbours).
-    pub(super) prec: Lists,
+    pub(in crate::rl) prec: Lists,
     /// Subtask ← executor (feasibility, pruned where the policy prunes).
-    pub(super) cap: Lists,
+    pub(in crate::rl) cap: Lists,
     /// Executor ← subtask.
-    pub(super) cap_t: Lists,
+    pub(in crate::rl) cap_t: Lists,
 }
 
 /// The subtask rows one state's pass computes, and its relations among them: every subtask,
 /// or in a graph of the open ones ([`Nodes::Open`]) only those, numbered in order, so that a
 /// decision costs what is left to decide rather than the whole problem.
-pub(super) struct View {
+pub(in crate::rl) struct View {
     /// Each row's subtask.
-    pub(super) rows: Vec<u32>,
+    pub(in crate::rl) rows: Vec<u32>,
     /// Each subtask's row ([`View::OUT`] for one left out).
-    pub(super) row_of: Vec<u32>,
+    pub(in crate::rl) row_of: Vec<u32>,
     /// The relations, in rows.
-    pub(super) edges: Edges,
+    pub(in crate::rl) edges: Edges,
 }
 
 impl View {
     /// [`View::row_of`] of a subtask that is not a node.
-    pub(super) const OUT: u32 = u32::MAX;
+    pub(in crate::rl) const OUT: u32 = u32::MAX;
 
     /// One state's rows and relations (its capability edges pruned where its policy prunes).
-    pub(super) fn of(f: &ProblemFeatures, o: &Obs) -> View {
+    pub(in crate::rl) fn of(f: &ProblemFeatures, o: &Obs) -> View {
         let (n, m) = (f.n, f.m);
         let rows: Vec<u32> = match f.inputs.nodes {
             Nodes::All => (0..n as u32).collect(),
@@ -445,7 +450,7 @@ impl View {
     /// A subtask that a feasible pair of `o` offers but that is no node of its graph (a
     /// scheduled or finished one, in a graph of the open subtasks), if any: a state no
     /// episode gives.
-    pub(super) fn closed_offer(f: &ProblemFeatures, o: &Obs) -> Option<usize> {
+    pub(in crate::rl) fn closed_offer(f: &ProblemFeatures, o: &Obs) -> Option<usize> {
         if f.inputs.nodes != Nodes::Open {
             return None;
         }
@@ -454,7 +459,11 @@ impl View {
     }
 
     /// The subtask features of the rows (`o.task` itself when every subtask is one).
-    pub(super) fn task_inputs<'o>(&self, o: &'o Obs, ft: usize) -> std::borrow::Cow<'o, [f32]> {
+    pub(in crate::rl) fn task_inputs<'o>(
+        &self,
+        o: &'o Obs,
+        ft: usize,
+    ) -> std::borrow::Cow<'o, [f32]> {
         if self.rows.len() * ft == o.task.len() {
             return std::borrow::Cow::Borrowed(&o.task);
         }
@@ -466,7 +475,7 @@ impl View {
     }
 
     /// The pooling weight of each row.
-    pub(super) fn pool_weights(&self, f: &ProblemFeatures, o: &Obs) -> Vec<f32> {
+    pub(in crate::rl) fn pool_weights(&self, f: &ProblemFeatures, o: &Obs) -> Vec<f32> {
         match f.inputs.nodes {
             // Every row is open: `batch::pool_weights`'s 1 / count.
             Nodes::Open => vec![1.0 / self.rows.len() as f32; self.rows.len()],
@@ -485,7 +494,7 @@ impl View {
 /// e) · heads`); a destination with no source gets zeros, so the fuse map gives it its bias
 /// alone, as in burn.
 #[allow(clippy::too_many_arguments)]
-pub(super) fn attend(
+pub(in crate::rl) fn attend(
     lists: &Lists,
     s_dst: Cols<'_>,
     s_src: Cols<'_>,
@@ -616,22 +625,22 @@ fn attend_any(
 }
 
 /// Column offsets of a round's fused projections (the order of `Round::new`).
-pub(super) struct Offsets {
-    pub(super) t_self: usize,
-    pub(super) p_val: usize,
-    pub(super) p_src: usize,
-    pub(super) p_dst: usize,
-    pub(super) te_dst: usize,
-    pub(super) et_val: usize,
-    pub(super) et_src: usize,
-    pub(super) e_self: usize,
-    pub(super) te_val: usize,
-    pub(super) te_src: usize,
-    pub(super) et_dst: usize,
+pub(in crate::rl) struct Offsets {
+    pub(in crate::rl) t_self: usize,
+    pub(in crate::rl) p_val: usize,
+    pub(in crate::rl) p_src: usize,
+    pub(in crate::rl) p_dst: usize,
+    pub(in crate::rl) te_dst: usize,
+    pub(in crate::rl) et_val: usize,
+    pub(in crate::rl) et_src: usize,
+    pub(in crate::rl) e_self: usize,
+    pub(in crate::rl) te_val: usize,
+    pub(in crate::rl) te_src: usize,
+    pub(in crate::rl) et_dst: usize,
 }
 
 impl Offsets {
-    pub(super) fn new(d: usize, h: usize) -> Offsets {
+    pub(in crate::rl) fn new(d: usize, h: usize) -> Offsets {
         Offsets {
             t_self: 0,
             p_val: d,
@@ -652,14 +661,14 @@ impl Offsets {
 /// relation's attention weights and the mixed values. Training's backward pass keeps one per
 /// round (`host_grad`); inference reuses one as scratch.
 #[derive(Default)]
-pub(super) struct RoundTape {
-    pub(super) tp: Vec<f32>,
-    pub(super) ep: Vec<f32>,
-    pub(super) alpha_p: Vec<f32>,
-    pub(super) alpha_te: Vec<f32>,
-    pub(super) alpha_et: Vec<f32>,
-    pub(super) mixed_t: Vec<f32>,
-    pub(super) mixed_e: Vec<f32>,
+pub(in crate::rl) struct RoundTape {
+    pub(in crate::rl) tp: Vec<f32>,
+    pub(in crate::rl) ep: Vec<f32>,
+    pub(in crate::rl) alpha_p: Vec<f32>,
+    pub(in crate::rl) alpha_te: Vec<f32>,
+    pub(in crate::rl) alpha_et: Vec<f32>,
+    pub(in crate::rl) mixed_t: Vec<f32>,
+    pub(in crate::rl) mixed_e: Vec<f32>,
 }
 
 /// One attention round (see `model::GatLayer`) with its projections fused: every map that
@@ -667,19 +676,19 @@ pub(super) struct RoundTape {
 /// executor embeddings; the two fuse maps into the subtasks are one product over both
 /// relations' mixed values side by side.
 #[derive(Clone, Debug)]
-pub(super) struct Round {
+pub(in crate::rl) struct Round {
     /// Subtask rows → [self (with its bias) | precedence values | precedence source scores |
     /// precedence destination scores | executor-relation destination scores | values and
     /// source scores for the executors' relation over subtasks].
-    pub(super) task_proj: Dense,
+    pub(in crate::rl) task_proj: Dense,
     /// Executor rows → [self (with its bias) | values and source scores for the subtasks'
     /// relation over executors | destination scores of the executors' relation].
-    pub(super) exec_proj: Dense,
+    pub(in crate::rl) exec_proj: Dense,
     /// [precedence mixed | executor-relation mixed] → the subtasks' two fused outputs, summed.
-    pub(super) task_fuse: Dense,
+    pub(in crate::rl) task_fuse: Dense,
     /// The executors' mixed values over subtasks → their fused output.
-    pub(super) exec_fuse: Dense,
-    pub(super) heads: usize,
+    pub(in crate::rl) exec_fuse: Dense,
+    pub(in crate::rl) heads: usize,
 }
 
 /// Scratch buffers of one state's pass, kept per thread: a decision on a large shop would
@@ -698,7 +707,10 @@ thread_local! {
 }
 
 impl Round {
-    pub(super) fn new(l: &crate::rl::net::model::GatLayer, w: Weights<'_>) -> Result<Round, RlError> {
+    pub(in crate::rl) fn new(
+        l: &crate::rl::net::model::GatLayer,
+        w: Weights<'_>,
+    ) -> Result<Round, RlError> {
         let (p, te, et) = (&l.precedence, &l.task_from_exec, &l.exec_from_task);
         let d = |x: &Linear| Dense::from(x, w);
         Ok(Round {
@@ -725,7 +737,7 @@ impl Round {
 
     /// The round's new subtask and executor embeddings from `t` (n × D) and `e` (m × D)
     /// over the relations `edges`, into `t2` and `e2`; what it computes on the way in `tape`.
-    pub(super) fn forward(
+    pub(in crate::rl) fn forward(
         &self,
         t: &[f32],
         e: &[f32],
@@ -795,7 +807,7 @@ fn add_cols_from(y: &mut [f32], x: &[f32], stride: usize, off: usize, width: usi
 }
 
 /// The critic's three maps of `policy`, copied to the host.
-pub(super) fn critic_of(policy: &Policy, w: Weights<'_>) -> Result<[Dense; 3], RlError> {
+pub(in crate::rl) fn critic_of(policy: &Policy, w: Weights<'_>) -> Result<[Dense; 3], RlError> {
     Ok([
         Dense::from(&policy.critic_in, w)?,
         Dense::from(&policy.critic_hidden, w)?,
@@ -805,7 +817,7 @@ pub(super) fn critic_of(policy: &Policy, w: Weights<'_>) -> Result<[Dense; 3], R
 
 /// The critic on state embeddings `global` (states × 2D): its two tanh layers' outputs and
 /// the values.
-pub(super) fn critic(
+pub(in crate::rl) fn critic(
     [input, hidden, out]: &[Dense; 3],
     global: &[f32],
 ) -> (Vec<f32>, Vec<f32>, Vec<f32>) {
@@ -821,29 +833,29 @@ pub(super) fn critic(
 /// The actor of a [`Policy`], copied to the host ([`HostPolicy::of`]).
 #[derive(Clone, Debug)]
 pub struct HostPolicy {
-    pub(super) task_in: Dense,
-    pub(super) exec_in: Dense,
-    pub(super) rounds: Vec<Round>,
-    pub(super) actor_task: Dense,
-    pub(super) actor_exec: Dense,
-    pub(super) actor_global: Dense,
-    pub(super) actor_pair: Dense,
-    pub(super) actor_hidden: Dense,
-    pub(super) actor_out: Dense,
+    pub(in crate::rl) task_in: Dense,
+    pub(in crate::rl) exec_in: Dense,
+    pub(in crate::rl) rounds: Vec<Round>,
+    pub(in crate::rl) actor_task: Dense,
+    pub(in crate::rl) actor_exec: Dense,
+    pub(in crate::rl) actor_global: Dense,
+    pub(in crate::rl) actor_pair: Dense,
+    pub(in crate::rl) actor_hidden: Dense,
+    pub(in crate::rl) actor_out: Dense,
     /// The critic's three maps, when copied ([`HostPolicy::with_critic`]: training's rollouts
     /// record each state's value).
-    pub(super) critic: Option<[Dense; 3]>,
+    pub(in crate::rl) critic: Option<[Dense; 3]>,
 }
 
 /// ELU (α = 1). exp(x) − 1 rather than libm's expm1, which costs more: below zero the two
 /// differ by at most 1e-7 absolute (tested), the rounding of exp near 1.
-pub(super) fn elu(x: &mut [f32]) {
+pub(in crate::rl) fn elu(x: &mut [f32]) {
     with_exp(x, 1.0, |v, e| if v <= 0.0 { e - 1.0 } else { v });
 }
 
 /// tanh as 1 − 2 / (e^{2x} + 1), on libm's exp, which is cheaper than tanhf; within 2e-7
 /// absolute of tanhf (tested), and exactly ±1 where e^{2x} overflows or vanishes.
-pub(super) fn tanh(x: &mut [f32]) {
+pub(in crate::rl) fn tanh(x: &mut [f32]) {
     with_exp(x, 2.0, |_, e| 1.0 - 2.0 / (e + 1.0));
 }
 
@@ -866,7 +878,7 @@ impl HostPolicy {
     }
 
     /// The actor of `policy` with its weights from `w`.
-    pub(super) fn from(policy: &Policy, w: Weights<'_>) -> Result<HostPolicy, RlError> {
+    pub(in crate::rl) fn from(policy: &Policy, w: Weights<'_>) -> Result<HostPolicy, RlError> {
         let rounds = policy
             .layers
             .iter()
@@ -1066,10 +1078,10 @@ impl HostPolicy {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::rl::net::batch::{graph, Structure};
     use crate::rl::env::episode::{Episode, Setup};
     use crate::rl::env::features::{Inputs, Pool, FT};
     use crate::rl::env::realize::points;
+    use crate::rl::net::batch::{graph, Structure};
     use crate::rl::net::model::PolicyConfig;
     use crate::rl::net::rollout::{self, Choice, Episodes, Net};
     use crate::sched::fjsp::parse_fjs;
@@ -1251,8 +1263,9 @@ mod tests {
             ("712be187dad3adb9", &shop, open),
         ] {
             let path = dir.join(id).join("policy.bpk");
-            let policy = crate::rl::train::trainer::load_policy(&PolicyConfig::new(), FT, &path, &device)
-                .unwrap_or_else(|e| panic!("the committed policy {id}: {e}"));
+            let policy =
+                crate::rl::train::trainer::load_policy(&PolicyConfig::new(), FT, &path, &device)
+                    .unwrap_or_else(|e| panic!("the committed policy {id}: {e}"));
             agrees_with(&policy, p, inputs, 1e-5);
         }
     }

@@ -50,12 +50,12 @@ pub struct PolicyConfig {
 /// One relation's multi-head attention: destination nodes attend over their source neighbours.
 #[derive(Module, Debug)]
 pub struct Relation {
-    pub(super) value: Linear,
-    pub(super) score_src: Linear,
-    pub(super) score_dst: Linear,
-    pub(super) fuse: Linear,
+    pub(in crate::rl) value: Linear,
+    pub(in crate::rl) score_src: Linear,
+    pub(in crate::rl) score_dst: Linear,
+    pub(in crate::rl) fuse: Linear,
     #[module(skip)]
-    pub(super) heads: usize,
+    pub(in crate::rl) heads: usize,
 }
 
 /// Config of a [`Relation`].
@@ -146,11 +146,11 @@ impl Relation {
 /// One attention round over the three relations.
 #[derive(Module, Debug)]
 pub struct GatLayer {
-    pub(super) task_self: Linear,
-    pub(super) exec_self: Linear,
-    pub(super) precedence: Relation,
-    pub(super) task_from_exec: Relation,
-    pub(super) exec_from_task: Relation,
+    pub(in crate::rl) task_self: Linear,
+    pub(in crate::rl) exec_self: Linear,
+    pub(in crate::rl) precedence: Relation,
+    pub(in crate::rl) task_from_exec: Relation,
+    pub(in crate::rl) exec_from_task: Relation,
 }
 
 impl GatLayer {
@@ -250,18 +250,18 @@ pub struct Graph {
 /// The whole policy: encoder, actor and critic.
 #[derive(Module, Debug)]
 pub struct Policy {
-    pub(super) task_in: Linear,
-    pub(super) exec_in: Linear,
-    pub(super) layers: Vec<GatLayer>,
-    pub(super) actor_task: Linear,
-    pub(super) actor_exec: Linear,
-    pub(super) actor_global: Linear,
-    pub(super) actor_pair: Linear,
-    pub(super) actor_hidden: Linear,
-    pub(super) actor_out: Linear,
-    pub(super) critic_in: Linear,
-    pub(super) critic_hidden: Linear,
-    pub(super) critic_out: Linear,
+    pub(in crate::rl) task_in: Linear,
+    pub(in crate::rl) exec_in: Linear,
+    pub(in crate::rl) layers: Vec<GatLayer>,
+    pub(in crate::rl) actor_task: Linear,
+    pub(in crate::rl) actor_exec: Linear,
+    pub(in crate::rl) actor_global: Linear,
+    pub(in crate::rl) actor_pair: Linear,
+    pub(in crate::rl) actor_hidden: Linear,
+    pub(in crate::rl) actor_out: Linear,
+    pub(in crate::rl) critic_in: Linear,
+    pub(in crate::rl) critic_hidden: Linear,
+    pub(in crate::rl) critic_out: Linear,
 }
 
 impl PolicyConfig {
@@ -376,8 +376,8 @@ impl Policy {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::rl::net::batch::{graph, Structure};
     use crate::rl::env::features::ProblemFeatures;
+    use crate::rl::net::batch::{graph, Structure};
     use crate::sched::instance::Instance;
     use crate::sched::problem::Problem;
 

@@ -14,10 +14,10 @@ use rand::Rng;
 use rayon::prelude::*;
 
 use super::batch::{graph, graph_mixed, Structure};
-use crate::rl::env::episode::{Episode, Revision, Setup};
-use crate::rl::env::features::{Obs, ProblemFeatures};
 use super::host::HostPolicy;
 use super::model::Policy;
+use crate::rl::env::episode::{Episode, Revision, Setup};
+use crate::rl::env::features::{Obs, ProblemFeatures};
 use crate::sched::plan::Plan;
 use crate::sched::problem::Problem;
 use crate::sched::sim::SimError;

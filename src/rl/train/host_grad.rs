@@ -29,12 +29,12 @@ use burn::tensor::TensorData;
 
 use super::adam::{self, Moments};
 use super::config::PpoConfig;
+use super::loss::LossStats;
 use crate::rl::env::features::{Obs, ProblemFeatures, FD, FE, FP};
 use crate::rl::net::host::{
     critic, critic_of, mul_add, no_values, tanh, Cols, Dense, Edges, HostPolicy, Lists, Matrix,
     Offsets, Round, RoundTape, Strided, View, Weights,
 };
-use super::loss::LossStats;
 use crate::rl::net::model::Policy;
 use crate::rl::{read, RlError};
 
@@ -1269,8 +1269,8 @@ fn split(policy: &Policy, net: &Net, g: &Grads) -> Vec<Part> {
 
 #[cfg(test)]
 mod tests {
-    use crate::rl::net::host::{uniform, AttendCase};
     use super::*;
+    use crate::rl::net::host::{uniform, AttendCase};
     use rand::SeedableRng;
     use rand_chacha::ChaCha8Rng;
 

@@ -1,14 +1,14 @@
 //! Training and validation instances: a random mesh and team timed by the fitted SVTNNs, or a
 //! random job shop (its durations' realizations are [`crate::rl::env::realize`]'s).
 
-use rand::{Rng, SeedableRng};
+use rand::Rng;
 
 use super::config::{Family, InstanceRanges, Range};
 use crate::domain::Skill;
 use crate::sched::durations::DurationTable;
 use crate::sched::executor::ExecutorConfig;
 use crate::sched::instance::{Instance, InstanceError};
-use crate::sched::problem::{Problem, ProblemError};
+use crate::sched::problem::ProblemError;
 use crate::sched::task_model::{MeshConfig, TaskModel, TaskModelError};
 use crate::sched::team::{Team, TeamError};
 
@@ -194,7 +194,8 @@ pub fn random_fjsp(rng: &mut impl Rng, name: &str, jobs: u32, machines: u32) -> 
 #[cfg(test)]
 mod tests {
     use super::*;
-    use rand::{Rng, SeedableRng};
+    use crate::sched::problem::Problem;
+    use rand::SeedableRng;
 
     #[test]
     fn batched_meshes_are_drawn_only_when_asked() {

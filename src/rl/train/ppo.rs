@@ -11,14 +11,14 @@ use rand::Rng;
 use rayon::prelude::*;
 
 use super::adam::Moments;
-use crate::rl::net::batch::{graph, graph_mixed, Structure};
 use super::config::{Engine, PpoConfig};
-use crate::rl::env::features::{Obs, ProblemFeatures};
 use super::host_grad;
 use super::loss::LossStats;
+use crate::rl::env::features::{Obs, ProblemFeatures};
+use crate::rl::net::batch::{graph, graph_mixed, Structure};
 use crate::rl::net::model::Policy;
-use crate::rl::read;
 use crate::rl::net::rollout::Transition;
+use crate::rl::read;
 use crate::rl::RlError;
 
 /// Advantages and returns of one trajectory (the episode ends after its last transition).
@@ -332,10 +332,10 @@ fn gradient(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::rl::train::config::TrainConfig;
     use crate::rl::env::episode::Setup;
     use crate::rl::env::realize::realize;
     use crate::rl::net::rollout::{self, Choice, Episodes, Net};
+    use crate::rl::train::config::TrainConfig;
     use crate::sched::fjsp::parse_fjs;
     use crate::sched::problem::Problem;
     use crate::sched::sim::Mode;

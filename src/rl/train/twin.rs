@@ -12,15 +12,15 @@ use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use serde_json::{json, Value};
 
-use crate::rl::net::batch::{graph, Structure};
 use super::config::TrainConfig;
+use super::ppo::gae;
 use crate::rl::env::episode::{Episode, Setup};
 use crate::rl::env::features::{Obs, ProblemFeatures};
 use crate::rl::env::realize::{points, realize};
+use crate::rl::net::batch::{graph, Structure};
 use crate::rl::net::model::{Adjacency, Graph, Policy, Precedence};
-use super::ppo::gae;
-use crate::rl::read;
 use crate::rl::net::rollout::{self, Choice, Episodes, Net, Transition};
+use crate::rl::read;
 use crate::rl::RlError;
 use crate::sched::durations::calibration_table;
 use crate::sched::executor::ExecutorConfig;
@@ -216,7 +216,10 @@ mod tests {
             .values()
             .map(|v| v["data"].as_array().unwrap().len())
             .sum();
-        assert_eq!(n_params, crate::rl::train::trainer::weights(&cfg_policy()).len());
+        assert_eq!(
+            n_params,
+            crate::rl::train::trainer::weights(&cfg_policy()).len()
+        );
         let lp = doc["forward"]["log_probs"]["data"].as_array().unwrap();
         assert_eq!(lp.len(), p.n_tasks() * p.n_execs());
         let actions = doc["update"]["actions"].as_array().unwrap();
