@@ -1,5 +1,6 @@
 //! Hot paths of the scheduling core: simulator decisions on a 15×15 mesh, Monte Carlo evaluation
-//! of a 15×15 plan, and the GA on Brandimarte mk01–mk10 (gaps printed).
+//! of a 15×15 plan, SAA scoring of 15×15 plans (what the robust search does per candidate), and
+//! the GA on Brandimarte mk01–mk10 (gaps printed).
 //!
 //! `GA_SECS` (default 1) sets the GA time per instance; `GA_SECS=10` gives the setting.
 
@@ -13,6 +14,7 @@ use hrc::sched::execute::ExecOptions;
 use hrc::sched::fjsp::parse_fjs;
 use hrc::sched::ga::{solve, GaConfig};
 use hrc::sched::problem::Problem;
+use hrc::sched::saa::{Objective, Saa};
 use hrc::sched::sim::{Mode, Sim, SimOptions};
 use std::hint::black_box;
 use std::time::{Duration, Instant};
@@ -65,6 +67,24 @@ fn monte_carlo(c: &mut Criterion) {
     g.bench_function("10000_realizations", |b| {
         b.iter(|| black_box(makespans(&p, &plan, &cfg).expect("valid plan")))
     });
+    g.finish();
+}
+
+/// One plan scored under 100 common realizations, on one thread (the robust search scores its
+/// candidates one after another); throughput in plans.
+fn saa_score(c: &mut Criterion) {
+    let p = rebar15();
+    let plan = plan_with_rule(&p, DispatchRule::Mwkr, SimOptions::default())
+        .expect("rule plans are total");
+    let mut g = c.benchmark_group("saa_15x15");
+    g.throughput(Throughput::Elements(1));
+    for objective in [Objective::Mean, Objective::Var95] {
+        let saa = Saa::new(&p, 100, 1, objective, "bench").expect("100 realizations");
+        let mut buf = saa.buffers(&p);
+        g.bench_function(format!("{}_100_realizations", objective.name()), |b| {
+            b.iter(|| black_box(saa.score(&p, &plan, &mut buf)))
+        });
+    }
     g.finish();
 }
 
@@ -128,5 +148,5 @@ fn ga_brandimarte(c: &mut Criterion) {
     }
 }
 
-criterion_group!(benches, decisions, monte_carlo, ga_brandimarte);
+criterion_group!(benches, decisions, monte_carlo, saa_score, ga_brandimarte);
 criterion_main!(benches);

@@ -26,6 +26,10 @@ use super::problem::Problem;
 /// evaluation draws of the same seed (stream r of `seed` is realization r of an evaluation).
 pub const JUDGE_SEED: u64 = 0x6a75_6467_6564_0000;
 
+/// Standard errors of the paired differences by which a candidate's mean makespan must be
+/// below the incumbent's for [`Saa::choose`] to take it over the incumbent.
+pub const CONFIDENCE_Z: f64 = 1.0;
+
 /// What a plan is scored by over the realizations.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 #[serde(rename_all = "snake_case")]
@@ -285,6 +289,55 @@ impl Saa {
         buf.order = order;
     }
 
+    /// The index of the plan to use among `plans`: the one of least score (ties to the shorter
+    /// planned makespan), but the `incumbent` (say, the policy's greedy plan) unless that one
+    /// beats it beyond the noise of the draws. For the mean: the paired differences' mean plus
+    /// [`CONFIDENCE_Z`] standard errors below zero; for VaR95, a lower score. Why: among plans
+    /// whose expected makespans differ by less than the noise of N draws, the least in-sample
+    /// score is as often later out of sample as sooner, and the incumbent is the safer choice.
+    pub fn choose(&self, p: &Problem, plans: &[Plan], incumbent: usize) -> usize {
+        let mut buf = self.buffers(p);
+        let runs: Vec<(Vec<f64>, f64)> = plans
+            .iter()
+            .map(|plan| {
+                self.makespans_into(p, &plan.exec, &plan.start, &mut buf);
+                let c = buf.makespan.clone();
+                let score = self.summarize(&mut buf.makespan);
+                (c, score)
+            })
+            .collect();
+        let Some(best) = (0..plans.len()).min_by(|&a, &b| {
+            runs[a]
+                .1
+                .total_cmp(&runs[b].1)
+                .then(plans[a].makespan().total_cmp(&plans[b].makespan()))
+        }) else {
+            return incumbent;
+        };
+        if best == incumbent || incumbent >= plans.len() {
+            return best;
+        }
+        match self.objective {
+            Objective::Var95 => best,
+            Objective::Mean => {
+                let d: Vec<f64> = runs[best]
+                    .0
+                    .iter()
+                    .zip(&runs[incumbent].0)
+                    .map(|(a, b)| a - b)
+                    .collect();
+                let n = d.len() as f64;
+                let mean = d.iter().sum::<f64>() / n;
+                let var = d.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / (n - 1.0).max(1.0);
+                if mean + CONFIDENCE_Z * (var / n).sqrt() < 0.0 {
+                    best
+                } else {
+                    incumbent
+                }
+            }
+        }
+    }
+
     fn summarize(&self, c: &mut [f64]) -> f64 {
         match self.objective {
             Objective::Mean => c.iter().sum::<f64>() / c.len() as f64,
@@ -321,6 +374,40 @@ mod tests {
             mean.makespans(&p, &plan),
             makespans_under(&p, &plan, &draws).unwrap()
         );
+    }
+
+    #[test]
+    fn the_incumbent_stays_unless_beaten_beyond_the_noise() {
+        let (_, p) = testutil::rebar_problem(5, "2W+1P+2T");
+        let plans: Vec<Plan> = DispatchRule::ALL
+            .iter()
+            .map(|&r| plan_with_rule(&p, r, SimOptions::default()).unwrap())
+            .collect();
+        let saa = Saa::new(&p, 200, 3, Objective::Mean, "t").unwrap();
+        let mut buf = saa.buffers(&p);
+        let scores: Vec<f64> = plans.iter().map(|x| saa.score(&p, x, &mut buf)).collect();
+        let best = (0..plans.len())
+            .min_by(|&a, &b| scores[a].total_cmp(&scores[b]))
+            .unwrap();
+        // From the best, nothing moves it; the same plan twice is no reason to move.
+        assert_eq!(saa.choose(&p, &plans, best), best);
+        assert_eq!(saa.choose(&p, &[plans[0].clone(), plans[0].clone()], 1), 1);
+        // From the worst, the best is taken only when it is better beyond 2 standard errors.
+        let worst = (0..plans.len())
+            .max_by(|&a, &b| scores[a].total_cmp(&scores[b]))
+            .unwrap();
+        let chosen = saa.choose(&p, &plans, worst);
+        assert!(chosen == best || chosen == worst, "{chosen}");
+        let d: Vec<f64> = saa
+            .makespans(&p, &plans[best])
+            .iter()
+            .zip(saa.makespans(&p, &plans[worst]))
+            .map(|(a, b)| a - b)
+            .collect();
+        let n = d.len() as f64;
+        let mean = d.iter().sum::<f64>() / n;
+        let se = (d.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / (n - 1.0) / n).sqrt();
+        assert_eq!(chosen == best, mean + CONFIDENCE_Z * se < 0.0);
     }
 
     #[test]

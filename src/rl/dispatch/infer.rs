@@ -30,8 +30,9 @@ use crate::sched::solve::Planner;
 pub enum Decode {
     /// The most probable pair at every decision.
     Greedy,
-    /// The best of the greedy plan and `k` sampled plans (seeded): the shortest, or the one
-    /// of least expected makespan when `judge` > 0.
+    /// The best of the greedy plan and `k` sampled plans (seeded): the shortest, or when
+    /// `judge` > 0 the one of least mean makespan under `judge` draws of its own, a sample
+    /// taken over the greedy plan only when better beyond the draws' noise (`Saa::choose`).
     Sample {
         /// Plans drawn.
         k: usize,
@@ -96,7 +97,8 @@ impl Decode {
 
 /// Plans `p` on its point durations, deciding in `mode` (the policy's training mode): the
 /// best of [`candidates`], by planned makespan or, with `judge` > 0 on a problem with uncertain
-/// durations, by the mean makespan executing each under the same `judge` draws.
+/// durations, by the mean makespan executing each under the same `judge` draws (the greedy
+/// plan kept unless a sample beats it beyond their noise).
 pub fn plan(
     policy: &Policy,
     p: &Problem,
@@ -113,20 +115,22 @@ pub fn plan(
     };
     // Judged by execution: every candidate under the same draws, drawn per subtask so that
     // candidates giving a subtask to different executors meet the same luck of it (drawn per
-    // pair, the differences between candidates drown in the noise of separate draws); ties to
-    // the shorter plan.
-    let mut scored: Vec<(f64, f64, Plan)> = if judge > 0 && is_uncertain(p) {
+    // pair, the differences between candidates drown in the noise of separate draws); the
+    // greedy plan (the first) is kept unless a sample beats it beyond the draws' noise
+    // (`Saa::choose`).
+    if judge > 0 && is_uncertain(p) {
         let saa = Saa::new(p, judge, judge_seed, Objective::Mean, "judge")
             .map_err(|e| RlError::Invalid(e.to_string()))?;
-        let mut buf = saa.buffers(p);
-        done.into_iter()
-            .map(|plan| (saa.score(p, &plan, &mut buf), plan.makespan(), plan))
-            .collect()
-    } else {
-        done.into_iter()
-            .map(|plan| (plan.makespan(), plan.makespan(), plan))
-            .collect()
-    };
+        let chosen = saa.choose(p, &done, 0);
+        return done
+            .into_iter()
+            .nth(chosen)
+            .ok_or_else(|| RlError::Invalid("no plan was produced".into()));
+    }
+    let mut scored: Vec<(f64, f64, Plan)> = done
+        .into_iter()
+        .map(|plan| (plan.makespan(), plan.makespan(), plan))
+        .collect();
     scored.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.total_cmp(&b.1)));
     scored
         .into_iter()

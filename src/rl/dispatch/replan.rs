@@ -30,11 +30,11 @@ use burn::prelude::*;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
-use crate::rl::net::batch::Structure;
 use crate::rl::env::episode::{Revision, Setup, Started};
 use crate::rl::env::features::ProblemFeatures;
-use crate::rl::net::host::HostPolicy;
 use crate::rl::env::realize::points;
+use crate::rl::net::batch::Structure;
+use crate::rl::net::host::HostPolicy;
 use crate::rl::net::model::Policy;
 use crate::rl::net::rollout::{self, Decided, Env, Net};
 use crate::rl::RlError;
@@ -620,10 +620,10 @@ fn execute_with(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::rl::train::config::InstanceRanges;
     use crate::rl::env::realize::realize;
-    use crate::rl::train::instances::Sampler;
     use crate::rl::net::model::PolicyConfig;
+    use crate::rl::train::config::InstanceRanges;
+    use crate::rl::train::instances::Sampler;
     use crate::sched::check::{check, CheckOptions};
     use crate::sched::durations::calibration_table;
     use crate::sched::executor::ExecutorConfig;
