@@ -412,6 +412,99 @@ fn bad_train_settings_are_named() {
 }
 
 #[test]
+fn compare_runs_the_generalization_set_and_the_searches_at_equal_wall_time() {
+    let dir = Dir::new();
+    trained(&dir);
+    let args = [
+        "--json",
+        "compare",
+        "--pipeline",
+        "p.toml",
+        "--generalization",
+        "2",
+        "--realizations",
+        "20",
+        "--samples",
+        "2",
+        "--ga-budget",
+        "500",
+        "--judge",
+        "20",
+        "--budgets",
+        "0.05",
+    ];
+    let data = dir.run(&args).json_data();
+    let summary = data["summary"].as_array().unwrap();
+    let labels: Vec<&str> = summary
+        .iter()
+        .map(|s| s["team"].as_str().unwrap())
+        .collect();
+    // Two cases, each its own mesh and team: "g1 MxN xW+yP+zT".
+    assert!(
+        labels
+            .iter()
+            .all(|l| l.starts_with("g1 ") || l.starts_with("g2 ")),
+        "{labels:?}"
+    );
+    assert!(
+        labels.contains(&labels[0]) && labels.iter().any(|l| *l != labels[0]),
+        "{labels:?}"
+    );
+    for l in &labels {
+        let parts: Vec<&str> = l.split(' ').collect();
+        let (m, n) = parts[1].split_once('x').unwrap();
+        for bars in [m, n] {
+            assert!((8..=24).contains(&bars.parse::<u32>().unwrap()), "{l}");
+        }
+        let team: Vec<u32> = parts[2]
+            .split(['W', 'P', 'T', '+'])
+            .filter(|s| !s.is_empty())
+            .map(|s| s.parse().unwrap())
+            .collect();
+        assert!(
+            (3..=12).contains(&team.iter().sum::<u32>()) && team[0] >= 1,
+            "{l}"
+        );
+    }
+    let methods: Vec<&str> = summary
+        .iter()
+        .map(|s| s["method"].as_str().unwrap())
+        .collect();
+    for m in ["ga 0.05s", "saa ga 0.05s", "robust 0.05s"] {
+        assert_eq!(
+            methods.iter().filter(|x| **x == m).count(),
+            2,
+            "{m}: {methods:?}"
+        );
+    }
+    let paired = data["paired"].as_array().unwrap();
+    for (method, against) in [
+        ("robust 0.05s", "ga 0.05s"),
+        ("robust 0.05s", "saa ga 0.05s"),
+        ("saa ga 0.05s", "ga 0.05s"),
+    ] {
+        assert_eq!(
+            paired
+                .iter()
+                .filter(|t| t["method"] == method && t["against"] == against)
+                .count(),
+            2,
+            "{method} against {against}"
+        );
+    }
+    // The same seed draws the same cases.
+    assert_eq!(
+        dir.run(&args).json_data()["summary"][0]["team"],
+        summary[0]["team"]
+    );
+    // The SAA searches need realizations to score under.
+    let mut zero = args.to_vec();
+    zero[13] = "0";
+    let err = dir.run(&zero[1..]).user_error();
+    assert!(err.contains("--judge"), "{err}");
+}
+
+#[test]
 fn compare_reports_every_method_for_every_team() {
     let dir = Dir::new();
     trained(&dir);

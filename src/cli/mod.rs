@@ -90,7 +90,8 @@ pub enum Command {
     /// Every team of each size planned by each method and run under Monte Carlo realizations,
     /// ranked by expected makespan (the `teams` artifact, with a Gantt chart per size).
     Teams(teams::TeamsArgs),
-    /// Compare the trained policy with the baselines on held-out cases (or on Brandimarte).
+    /// Compare the trained policy with the baselines (rules, the GA, the SAA searches at equal
+    /// wall time) on held-out cases, the generalization set or Brandimarte, with paired tests.
     Compare(compare::CompareArgs),
     /// The report (`make report`): data, fits, training, best teams, robustness, ablations and
     /// online dispatch, as `models/reports/<id>/report.md`; trains the ablations it needs.

@@ -326,7 +326,7 @@ pub fn evaluate(
                 let what = format!(
                     "online policy {} anchored on the {} schedule (of {} events, {} judged a \
                      deviation, {} took it; the schedule as a fixed plan under the same \
-                     realizations: E[C] {:.1}, anchored {:+.2}%, paired p {:.2e})",
+                     realizations: E[C] {:.1}, anchored {:+.2}%, paired p {})",
                     loaded.id,
                     s.method,
                     a.deviations.events,
@@ -334,7 +334,10 @@ pub fn evaluate(
                     a.deviations.taken,
                     fixed_mean,
                     100.0 * (r.mean - fixed_mean) / fixed_mean,
-                    paired_p(&online, &fixed)
+                    match paired_p(&online, &fixed) {
+                        p if p < 1e-15 => "< 1e-15".to_string(),
+                        p => format!("{p:.2e}"),
+                    }
                 );
                 (r, what)
             }
