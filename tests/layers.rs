@@ -35,6 +35,34 @@ fn production_code(text: &str) -> String {
         .join("\n")
 }
 
+/// The items of a `{a::b, c}` group (the text after its `{`), each trimmed of the spaces and
+/// commas before it.
+fn group_items(group: &str) -> Vec<String> {
+    let mut depth = 1;
+    let mut item = String::new();
+    let mut items = Vec::new();
+    for c in group.chars() {
+        match c {
+            '{' => depth += 1,
+            '}' => depth -= 1,
+            ',' if depth == 1 => items.push(std::mem::take(&mut item)),
+            _ => {}
+        }
+        if depth == 0 {
+            break;
+        }
+        item.push(c);
+    }
+    items.push(item);
+    items
+        .into_iter()
+        .map(|it| {
+            it.trim_start_matches(|c: char| c.is_whitespace() || c == ',')
+                .to_string()
+        })
+        .collect()
+}
+
 /// The first path segment after each `prefix` (`prefix{a::b, c}` gives `a` and `c`).
 fn heads(code: &str, prefix: &str) -> Vec<String> {
     let mut out = Vec::new();
@@ -46,39 +74,16 @@ fn heads(code: &str, prefix: &str) -> Vec<String> {
             continue;
         }
         if let Some(group) = rest.strip_prefix('{') {
-            let mut depth = 1;
-            let mut item = String::new();
-            let mut items = Vec::new();
-            for c in group.chars() {
-                match c {
-                    '{' => depth += 1,
-                    '}' => depth -= 1,
-                    ',' if depth == 1 => items.push(std::mem::take(&mut item)),
-                    _ => {}
-                }
-                if depth == 0 {
-                    break;
-                }
-                item.push(c);
-            }
-            items.push(item);
-            for it in items {
-                let word: String = it
-                    .trim_start_matches(|c: char| c.is_whitespace() || c == ',')
-                    .chars()
-                    .take_while(|c| c.is_alphanumeric() || *c == '_')
-                    .collect();
+            for it in group_items(group) {
+                let word = ident(&it);
                 if !word.is_empty() {
-                    out.push(word);
+                    out.push(word.to_string());
                 }
             }
         } else {
-            let word: String = rest
-                .chars()
-                .take_while(|c| c.is_alphanumeric() || *c == '_')
-                .collect();
+            let word = ident(rest);
             if !word.is_empty() {
-                out.push(word);
+                out.push(word.to_string());
             }
         }
     }
@@ -216,24 +221,8 @@ fn imports(code: &str, module: &[String]) -> Vec<Vec<String>> {
         }
         loop {
             if let Some(group) = r.strip_prefix('{') {
-                let mut depth = 1;
-                let mut item = String::new();
-                let mut items = Vec::new();
-                for c in group.chars() {
-                    match c {
-                        '{' => depth += 1,
-                        '}' => depth -= 1,
-                        ',' if depth == 1 => items.push(std::mem::take(&mut item)),
-                        _ => {}
-                    }
-                    if depth == 0 {
-                        break;
-                    }
-                    item.push(c);
-                }
-                items.push(item);
-                for it in items {
-                    let w = ident(it.trim_start_matches(|c: char| c.is_whitespace() || c == ','));
+                for it in group_items(group) {
+                    let w = ident(&it);
                     if !w.is_empty() && w != "self" {
                         let mut path = base.clone();
                         path.push(w.to_string());

@@ -203,52 +203,30 @@ fn the_ga_seeded_by_the_policy_plans_mk01_no_worse_than_the_policys_best_of_16()
 #[test]
 fn seeding_from_a_policy_needs_a_search_and_a_policy_of_the_instances_kinds() {
     let dir = Dir::new();
-    let err = dir
-        .run(&[
+    let refused = |method: &str, seed_from: &str, extra: &[&str]| {
+        let base = [
             "--models",
             STORE,
             "schedule",
             "--instance",
             MK01,
             "--method",
-            "eft",
+            method,
             "--seed-from",
-            "policy",
-        ])
-        .user_error();
+            seed_from,
+        ];
+        dir.run(&[&base[..], extra].concat()).user_error()
+    };
+    let err = refused("eft", "policy", &[]);
     assert!(err.contains("--method ga or robust"), "{err}");
-    let err = dir
-        .run(&[
-            "--models",
-            STORE,
-            "schedule",
-            "--instance",
-            MK01,
-            "--method",
-            "ga",
-            "--seed-from",
-            "nature",
-        ])
-        .user_error();
+    let err = refused("ga", "nature", &[]);
     assert!(err.contains("expected policy"), "{err}");
     // The rebar policy knows workers and robots, not machines: refused as `--method policy` is.
-    let err = dir
-        .run(&[
-            "--models",
-            STORE,
-            "schedule",
-            "--instance",
-            MK01,
-            "--method",
-            "robust",
-            "--seed-from",
-            "policy",
-            "--policy",
-            "e894986d36bcca84",
-            "--time-limit",
-            "0.2",
-        ])
-        .user_error();
+    let err = refused(
+        "robust",
+        "policy",
+        &["--policy", "e894986d36bcca84", "--time-limit", "0.2"],
+    );
     assert!(err.contains("executor kinds"), "{err}");
 }
 
