@@ -615,9 +615,11 @@ impl Ga<'_, '_> {
     }
 
     fn improve(&mut self, cur: &Chrom) -> Option<Chrom> {
-        self.dec.decode(&cur.os, &cur.ms);
+        // The critical path of the point schedule (in robust mode the key's first term is the
+        // SAA score, not the point makespan the path ends at).
+        let (point, _) = self.dec.decode(&cur.os, &cur.ms);
         let mut crit = std::mem::take(&mut self.crit);
-        self.dec.critical(cur.key.0, &mut crit);
+        self.dec.critical(point, &mut crit);
         crit.shuffle(&mut self.rng);
         let moves: Vec<(u32, u32)> = crit
             .iter()
@@ -775,6 +777,41 @@ mod tests {
             );
             assert!(r.makespan >= crate::sched::bound::lower_bound(&p).value);
         }
+    }
+
+    #[test]
+    fn robust_local_search_moves_along_the_point_critical_path() {
+        let (_, p) = rebar_problem(8, "2W+1P+3T");
+        let saa = crate::sched::saa::Saa::new(&p, 32, 1, crate::sched::saa::Objective::Mean, "t")
+            .unwrap();
+        let cfg = GaConfig {
+            objective: Some(&saa),
+            ..Default::default()
+        };
+        let mut ga = Ga {
+            p: &p,
+            cfg: &cfg,
+            rng: ChaCha8Rng::seed_from_u64(3),
+            dec: Decoder::new(&p),
+            n_comp: 1,
+            comp: components(&p),
+            crit: Vec::new(),
+            ts: Tabu::new(&p),
+            stopped: false,
+            saa: Some(saa.buffers(&p)),
+            scored: 0,
+            best_point: f64::INFINITY,
+        };
+        // From a random chromosome some critical move improves the SAA score.
+        let start = ga.random(0);
+        assert!(start.key.0.is_finite() && start.key.0 > start.key.1 * 0.5);
+        let improved = ga.local_search(start.clone());
+        assert!(
+            improved.key < start.key,
+            "{:?} !< {:?}",
+            improved.key,
+            start.key
+        );
     }
 
     #[test]
