@@ -52,8 +52,8 @@ fn an_unknown_method_is_a_clear_error() {
     assert!(err.contains("magic") && err.contains("mwkr"), "{err}");
 }
 
-#[test]
-fn plan_the_pipeline_case_then_evaluate_it_both_ways() {
+/// A store with the small campaign ingested and fitted, and `p.toml` planning a 7×7 mesh.
+fn fitted_7x7() -> Dir {
     let dir = Dir::new();
     crate::pipeline::small_campaign(&dir);
     dir.write(
@@ -62,6 +62,12 @@ fn plan_the_pipeline_case_then_evaluate_it_both_ways() {
     );
     dir.run(&["ingest", "annotations/campaign.csv"]).ok();
     dir.run(&["fit", "--pipeline", "p.toml"]).ok();
+    dir
+}
+
+#[test]
+fn plan_the_pipeline_case_then_evaluate_it_both_ways() {
+    let dir = fitted_7x7();
     let args = [
         "--json",
         "schedule",
@@ -232,14 +238,7 @@ fn seeding_from_a_policy_needs_a_search_and_a_policy_of_the_instances_kinds() {
 
 #[test]
 fn the_robust_search_plans_the_pipeline_case_and_says_how_it_chose() {
-    let dir = Dir::new();
-    crate::pipeline::small_campaign(&dir);
-    dir.write(
-        "p.toml",
-        "[fit]\nmin_count = 3\n[task]\nmain_bars = 7\ndistribution_bars = 7\n",
-    );
-    dir.run(&["ingest", "annotations/campaign.csv"]).ok();
-    dir.run(&["fit", "--pipeline", "p.toml"]).ok();
+    let dir = fitted_7x7();
     let base = [
         "--json",
         "schedule",
