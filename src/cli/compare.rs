@@ -228,14 +228,7 @@ fn paired_table(human: &mut String, paired: &[stage::Paired]) {
         "  {:<20} {:<26} {:<24} {:>8} {:>9} {:>12} {:>9}",
         "team", "method", "against", "E[C]", "p", "RD (rel.)", "p"
     );
-    // A p-value below f64's resolution of 1 − CDF prints as a bound, not as 0.
-    let p = |x: f64| {
-        if x < 1e-15 {
-            "<1e-15".to_string()
-        } else {
-            format!("{x:.2e}")
-        }
-    };
+    let p = super::output::p_value;
     for t in paired {
         let _ = writeln!(
             human,

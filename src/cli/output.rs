@@ -54,6 +54,16 @@ impl Printer {
     }
 }
 
+/// A p-value for a table or a line: below f64's resolution of 1 − CDF it prints as a bound,
+/// not as 0.
+pub fn p_value(x: f64) -> String {
+    if x < 1e-15 {
+        "<1e-15".to_string()
+    } else {
+        format!("{x:.2e}")
+    }
+}
+
 fn write_stdout(text: &str) -> anyhow::Result<()> {
     let mut out = std::io::stdout().lock();
     match writeln!(out, "{text}").and_then(|()| out.flush()) {

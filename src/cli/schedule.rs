@@ -334,10 +334,7 @@ pub fn evaluate(
                     a.deviations.taken,
                     fixed_mean,
                     100.0 * (r.mean - fixed_mean) / fixed_mean,
-                    match paired_p(&online, &fixed) {
-                        p if p < 1e-15 => "< 1e-15".to_string(),
-                        p => format!("{p:.2e}"),
-                    }
+                    super::output::p_value(paired_p(&online, &fixed))
                 );
                 (r, what)
             }

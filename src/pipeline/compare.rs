@@ -26,7 +26,7 @@ use super::train;
 use crate::artifacts::{Store, Version};
 use crate::config::Pipeline;
 use crate::domain::Skill;
-use crate::rl::dispatch::infer::{validate_decode, Decode, TrainedPolicy};
+use crate::rl::dispatch::infer::{validate_decode, Decode, PolicyPlanner, TrainedPolicy};
 use crate::rl::dispatch::replan::Deviations;
 use crate::rl::train::config::TrainConfig;
 use crate::rl::train::instances::Sampler;
@@ -41,10 +41,10 @@ use crate::sched::ga;
 use crate::sched::plan::Plan;
 use crate::sched::problem::Problem;
 use crate::sched::robust::{self, RobustConfig};
-use crate::sched::saa::draws_by_subtask;
-use crate::sched::saa::{Objective, Saa, JUDGE_SEED};
+use crate::sched::saa::{draws_by_subtask, Objective, Saa, JUDGE_SEED};
 use crate::sched::schedule::Schedule;
 use crate::sched::sim::SimOptions;
+use crate::sched::solve::Planner;
 use crate::sched::task_model::MeshConfig;
 use crate::sched::team::Team;
 
@@ -297,137 +297,135 @@ pub fn rebar(
     let mut deviations = Deviations::default();
     for c in cases(pipeline, &skills, cfg)? {
         let (spec, case, case_skills) = (&c.label, c.case, &c.skills);
-        {
-            let inst = sampler.build(
-                &format!("held-out-{spec}-{case}").replace(' ', "-"),
-                &c.mesh,
-                &c.team,
-                case_skills,
-            )?;
-            let p = Problem::new(&inst)?;
-            loaded.check(&p)?;
-            if let Some(o) = other {
-                o.check(&p)?;
-            }
-            // Every plan, fixed or dispatched online, meets the same realizations, each drawn
-            // per subtask (`realize_by_subtask`), so paired differences are the methods' own.
-            let seed = cfg.seed.wrapping_add(case as u64);
-            let draws = draws_by_subtask(&p, cfg.realizations, seed);
-            let mut push = |method: String, planned: f64, makespans: Vec<f64>| {
-                let r = summarize(planned, makespans.clone());
-                rows.push(Row {
-                    team: spec.clone(),
-                    case,
-                    skills: case_skills.to_vec(),
-                    method: method.clone(),
-                    planned: r.planned,
-                    expected: r.mean,
-                    std: r.std,
-                    rd: (r.mean - r.planned) / r.planned,
-                });
-                samples.push(Sample {
-                    team: spec.clone(),
-                    case,
-                    method,
-                    planned,
-                    makespans,
-                });
-            };
-            let fixed = |plan: &Plan| -> anyhow::Result<(f64, Vec<f64>)> {
-                Ok((plan.makespan(), makespans_under(&p, plan, &draws)?))
-            };
-            let (rule, plan) = best_rule(&p, SimOptions::default())?;
-            let (planned, c) = fixed(&plan)?;
-            push(format!("best rule ({})", rule.name()), planned, c);
-            let ga_cfg = ga::GaConfig {
-                seed: cfg.seed,
-                max_evals: cfg.ga_budget,
-                ..Default::default()
-            };
-            let plan = ga::solve(&p, &ga_cfg).plan;
-            let (planned, c) = fixed(&plan)?;
-            push("ga".into(), planned, c);
-            let sampling = Decode::best_of(cfg.samples, cfg.seed).at(cfg.temperature);
-            let greedy = loaded.plan(&p, Decode::Greedy, device)?;
-            let (planned, c) = fixed(&greedy)?;
-            push("policy greedy".into(), planned, c);
-            let best = loaded.plan(&p, sampling, device)?;
-            let (planned, c) = fixed(&best)?;
-            push(format!("policy best of {}", cfg.samples), planned, c);
-            let mut followed = best.clone();
-            if cfg.judge > 0 {
-                let judged = loaded.plan(&p, sampling.judged(cfg.judge), device)?;
-                let (planned, c) = fixed(&judged)?;
-                push(
-                    format!("policy best of {} by E[C]", cfg.samples),
-                    planned,
-                    c,
-                );
-                followed = judged;
-            }
-            for &seconds in &cfg.budgets {
-                let (ga_name, saa_name, robust_name) = budget_names(seconds);
-                let limit = std::time::Duration::from_secs_f64(seconds);
+        let inst = sampler.build(
+            &format!("held-out-{spec}-{case}").replace(' ', "-"),
+            &c.mesh,
+            &c.team,
+            case_skills,
+        )?;
+        let p = Problem::new(&inst)?;
+        loaded.check(&p)?;
+        if let Some(o) = other {
+            o.check(&p)?;
+        }
+        // Every plan, fixed or dispatched online, meets the same realizations, each drawn
+        // per subtask (`realize_by_subtask`), so paired differences are the methods' own.
+        let seed = cfg.seed.wrapping_add(case as u64);
+        let draws = draws_by_subtask(&p, cfg.realizations, seed);
+        let mut push = |method: String, planned: f64, makespans: Vec<f64>| {
+            let r = summarize(planned, makespans.clone());
+            rows.push(Row {
+                team: spec.clone(),
+                case,
+                skills: case_skills.to_vec(),
+                method: method.clone(),
+                planned: r.planned,
+                expected: r.mean,
+                std: r.std,
+                rd: (r.mean - r.planned) / r.planned,
+            });
+            samples.push(Sample {
+                team: spec.clone(),
+                case,
+                method,
+                planned,
+                makespans,
+            });
+        };
+        let fixed = |plan: &Plan| -> anyhow::Result<(f64, Vec<f64>)> {
+            Ok((plan.makespan(), makespans_under(&p, plan, &draws)?))
+        };
+        let (rule, plan) = best_rule(&p, SimOptions::default())?;
+        let (planned, c) = fixed(&plan)?;
+        push(format!("best rule ({})", rule.name()), planned, c);
+        let ga_cfg = ga::GaConfig {
+            seed: cfg.seed,
+            max_evals: cfg.ga_budget,
+            ..Default::default()
+        };
+        let plan = ga::solve(&p, &ga_cfg).plan;
+        let (planned, c) = fixed(&plan)?;
+        push("ga".into(), planned, c);
+        let sampling = Decode::best_of(cfg.samples, cfg.seed).at(cfg.temperature);
+        let greedy = loaded.plan(&p, Decode::Greedy, device)?;
+        let (planned, c) = fixed(&greedy)?;
+        push("policy greedy".into(), planned, c);
+        let best = loaded.plan(&p, sampling, device)?;
+        let (planned, c) = fixed(&best)?;
+        push(format!("policy best of {}", cfg.samples), planned, c);
+        let mut followed = best.clone();
+        if cfg.judge > 0 {
+            let judged = loaded.plan(&p, sampling.judged(cfg.judge), device)?;
+            let (planned, c) = fixed(&judged)?;
+            push(
+                format!("policy best of {} by E[C]", cfg.samples),
+                planned,
+                c,
+            );
+            followed = judged;
+        }
+        for &seconds in &cfg.budgets {
+            let (ga_name, saa_name, robust_name) = budget_names(seconds);
+            let limit = std::time::Duration::from_secs_f64(seconds);
+            let started = std::time::Instant::now();
+            let stop = move || started.elapsed() >= limit;
+            let point = ga::solve(
+                &p,
+                &ga::GaConfig {
+                    seed: cfg.seed,
+                    max_evals: u64::MAX,
+                    stop: Some(&stop),
+                    ..Default::default()
+                },
+            )
+            .plan;
+            let (planned, c) = fixed(&point)?;
+            push(ga_name, planned, c);
+            // The SAA's draws are the judge's, seeded apart from the evaluation's.
+            let saa = Saa::new(&p, cfg.judge, seed ^ JUDGE_SEED, Objective::Mean, "--judge")?;
+            for (name, seeded) in [(saa_name, false), (robust_name, true)] {
                 let started = std::time::Instant::now();
                 let stop = move || started.elapsed() >= limit;
-                let point = ga::solve(
-                    &p,
-                    &ga::GaConfig {
-                        seed: cfg.seed,
-                        max_evals: u64::MAX,
-                        stop: Some(&stop),
-                        ..Default::default()
-                    },
-                )
-                .plan;
-                let (planned, c) = fixed(&point)?;
-                push(ga_name, planned, c);
-                // The SAA's draws are the judge's, seeded apart from the evaluation's.
-                let saa = Saa::new(&p, cfg.judge, seed ^ JUDGE_SEED, Objective::Mean, "--judge")?;
-                for (name, seeded) in [(saa_name, false), (robust_name, true)] {
-                    let started = std::time::Instant::now();
-                    let stop = move || started.elapsed() >= limit;
-                    let seeds = if seeded {
-                        loaded
-                            .candidates(&p, sampling, device)?
-                            .into_iter()
-                            .enumerate()
-                            .map(|(j, plan)| (format!("policy {j}"), plan))
-                            .collect()
-                    } else {
-                        Vec::new()
+                let seeds = if seeded {
+                    let planner = PolicyPlanner {
+                        trained: loaded,
+                        decode: sampling,
+                        device,
                     };
-                    let r = robust::solve(
-                        &p,
-                        &RobustConfig {
-                            saa: &saa,
-                            seeds,
-                            seed: cfg.seed,
-                            stop: Some(&stop),
-                            max_evals: u64::MAX,
-                            point_evals: 20_000,
-                        },
-                    )?;
-                    let (planned, c) = fixed(&r.plan)?;
-                    push(name, planned, c);
-                }
+                    planner.candidates(&p).map_err(anyhow::Error::msg)?
+                } else {
+                    Vec::new()
+                };
+                let r = robust::solve(
+                    &p,
+                    &RobustConfig {
+                        saa: &saa,
+                        seeds,
+                        seed: cfg.seed,
+                        stop: Some(&stop),
+                        max_evals: u64::MAX,
+                        point_evals: robust::POINT_SEED_EVALS,
+                    },
+                )?;
+                let (planned, c) = fixed(&r.plan)?;
+                push(name, planned, c);
             }
-            if let Some(o) = other {
-                let (planned, c) = fixed(&o.plan(&p, Decode::Greedy, device)?)?;
-                push(format!("{OTHER} greedy"), planned, c);
-                let (planned, c) = fixed(&o.plan(&p, sampling, device)?)?;
-                push(format!("{OTHER} best of {}", cfg.samples), planned, c);
-            }
-            let online = loaded.online_under(&p, &draws, device)?;
-            push("policy online".into(), greedy.makespan(), online);
-            let anchored =
-                loaded.anchored_under(&p, &draws, &followed, cfg.anchor_draws, cfg.seed, device)?;
-            let online = anchored.plans.iter().map(Plan::makespan).collect();
-            push(ANCHORED.into(), followed.makespan(), online);
-            deviations.add(anchored.deviations);
-            let online = loaded.online_non_delay(&p, &draws, device)?;
-            push("policy online non-delay".into(), greedy.makespan(), online);
         }
+        if let Some(o) = other {
+            let (planned, c) = fixed(&o.plan(&p, Decode::Greedy, device)?)?;
+            push(format!("{OTHER} greedy"), planned, c);
+            let (planned, c) = fixed(&o.plan(&p, sampling, device)?)?;
+            push(format!("{OTHER} best of {}", cfg.samples), planned, c);
+        }
+        let online = loaded.online_under(&p, &draws, device)?;
+        push("policy online".into(), greedy.makespan(), online);
+        let anchored =
+            loaded.anchored_under(&p, &draws, &followed, cfg.anchor_draws, cfg.seed, device)?;
+        let online = anchored.plans.iter().map(Plan::makespan).collect();
+        push(ANCHORED.into(), followed.makespan(), online);
+        deviations.add(anchored.deviations);
+        let online = loaded.online_non_delay(&p, &draws, device)?;
+        push("policy online non-delay".into(), greedy.makespan(), online);
     }
     let summary = summarize_rows(&rows);
     let paired = paired_tests(

@@ -16,6 +16,7 @@ use crate::config::Pipeline;
 use crate::config::ScheduleConfig;
 use crate::durations;
 use crate::rl::dispatch::infer::{Decode, PolicyPlanner};
+use crate::rl::env::episode::is_uncertain;
 use crate::sched::durations::ObservedTable;
 use crate::sched::fjsp;
 use crate::sched::instance::Instance;
@@ -254,12 +255,7 @@ pub const GANTT_DRAWS: usize = 1000;
 /// evaluation's draws, not those the plan was chosen under).
 pub fn gantt_svg(instance: &Instance, schedule: &Schedule, seed: u64) -> anyhow::Result<String> {
     let p = Problem::new(instance)?;
-    let uncertain = (0..p.n_tasks()).any(|i| {
-        p.capable(i)
-            .iter()
-            .any(|&k| p.fuzzy(i, k as usize).is_some())
-    });
-    let bands = if uncertain {
+    let bands = if is_uncertain(&p) {
         let plan = crate::sched::solve::to_plan(&p, schedule)?;
         let draws = crate::sched::saa::draws_by_subtask(&p, GANTT_DRAWS, seed);
         Some(crate::sched::evaluate::bands(&p, &plan, &draws)?)

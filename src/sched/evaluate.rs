@@ -215,10 +215,18 @@ pub struct Bands {
     pub makespan: [f64; 2],
 }
 
-/// The `q`-percentile of sorted `v` as [`summarize`] takes it: the ⌈q·n⌉-th smallest value.
+/// The index of the `q`-percentile among `n` sorted values: the ⌈q·n⌉-th smallest (at least
+/// the smallest), as VaR95 is taken everywhere in hrc.
+pub fn percentile_index(n: usize, q: f64) -> usize {
+    ((q * n as f64).ceil() as usize).clamp(1, n.max(1)) - 1
+}
+
+/// The `q`-percentile of sorted `v` ([`percentile_index`]).
 fn percentile(sorted: &[f64], q: f64) -> f64 {
-    let k = ((q * sorted.len() as f64).ceil() as usize).clamp(1, sorted.len().max(1)) - 1;
-    sorted.get(k).copied().unwrap_or(0.0)
+    sorted
+        .get(percentile_index(sorted.len(), q))
+        .copied()
+        .unwrap_or(0.0)
 }
 
 /// `[P5, P95]` of `v` (sorted in place).
@@ -293,7 +301,7 @@ pub fn summarize(planned: f64, mut c: Vec<f64>) -> Robustness {
     let mean = c.iter().sum::<f64>() / n;
     let std = (c.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / n).sqrt();
     c.sort_by(|a, b| a.partial_cmp(b).unwrap_or(std::cmp::Ordering::Equal));
-    let q = ((0.95 * c.len() as f64).ceil() as usize).clamp(1, c.len().max(1)) - 1;
+    let q = percentile_index(c.len(), 0.95);
     let var95 = c.get(q).copied().unwrap_or(planned);
     let tail = &c[q.min(c.len())..];
     let cvar95 = if tail.is_empty() {

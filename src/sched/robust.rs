@@ -20,6 +20,9 @@ use super::problem::Problem;
 use super::saa::Saa;
 use super::sim::{SimError, SimOptions};
 
+/// The decodings of the short point GA whose plan seeds a robust search by default.
+pub const POINT_SEED_EVALS: u64 = 20_000;
+
 /// Settings of one robust search.
 pub struct RobustConfig<'a> {
     /// What plans are scored by, over which realizations.

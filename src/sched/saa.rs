@@ -19,6 +19,7 @@
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
+use super::evaluate::percentile_index;
 use super::plan::Plan;
 use super::problem::Problem;
 
@@ -342,8 +343,7 @@ impl Saa {
         match self.objective {
             Objective::Mean => c.iter().sum::<f64>() / c.len() as f64,
             Objective::Var95 => {
-                // As `evaluate::summarize`: the ceil(0.95 n)-th smallest.
-                let q = ((0.95 * c.len() as f64).ceil() as usize).clamp(1, c.len()) - 1;
+                let q = percentile_index(c.len(), 0.95);
                 let (_, x, _) = c.select_nth_unstable_by(q, f64::total_cmp);
                 *x
             }

@@ -109,9 +109,6 @@ impl Default for SaaSettings {
 /// (docs/experiments/robust-planning.md).
 pub const DEFAULT_JUDGE: usize = 100;
 
-/// The decodings of the short point GA that seeds a robust search.
-const POINT_SEED_EVALS: u64 = 20_000;
-
 /// When a search stops: after `max_count` evaluations (GA) or nodes (exact), or when `stop`
 /// returns true, whichever comes first. Rules and policies ignore both.
 #[derive(Clone, Copy, Default)]
@@ -204,7 +201,7 @@ pub fn solve(
                 seed: limits.seed,
                 stop: limits.stop,
                 max_evals: limits.max_count.unwrap_or(u64::MAX),
-                point_evals: POINT_SEED_EVALS,
+                point_evals: robust::POINT_SEED_EVALS,
             };
             let r = robust::solve(&p, &cfg)?;
             chosen = Some(Chosen {
