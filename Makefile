@@ -12,7 +12,7 @@ HRC = $(TARGET_DIR)/debug/hrc
 export RUSTC_WORKSPACE_WRAPPER = clippy-driver
 export CLIPPY_ARGS = -D__CLIPPY_HACKERY__warnings__CLIPPY_HACKERY__
 
-.PHONY: deps test train report bench bench-twin fmt
+.PHONY: deps test test-heavy train report bench bench-twin fmt
 
 ## Install the system packages the build needs (idempotent).
 deps:
@@ -29,6 +29,12 @@ test: deps
 	else \
 		$(CARGO) test --no-fail-fast; \
 	fi
+
+## The heavy tier: the remote store against a local S3 server (moto), a 4-shard team study on a
+## single-node Slurm cluster, the Kubernetes manifests against the API schemas. Installs what it
+## needs (Debian packages, a Python venv; root); run it before calling scale-out work done.
+test-heavy: deps
+	scripts/test-heavy.sh
 
 ## The whole pipeline on the shipped sample data; each stage is skipped when up to date.
 train: deps

@@ -31,5 +31,9 @@ mod train;
 mod field;
 // `hrc teams` and `hrc report` on a tiny trained campaign.
 mod report;
+// A file:// remote store, team-study and comparison shards merged, sweeps.
+mod scale;
+// Heavy tier (ignored unless `make test-heavy`): the remote store against a local S3 server.
+mod heavy_s3;
 // `hrc probe`, `hrc suggest`, `hrc review` on videos the tests write with OpenCV.
 mod video;

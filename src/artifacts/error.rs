@@ -68,6 +68,52 @@ pub enum Error {
         /// The stage's error, with its context.
         message: String,
     },
+    /// A remote URL that cannot be opened.
+    #[error("remote store `{url}`: {why}")]
+    BadRemote {
+        /// The URL, without credentials.
+        url: String,
+        /// What is wrong with it, credentials masked.
+        why: String,
+    },
+    /// An operation on a remote store failed.
+    #[error("remote store `{url}`: {action} `{object}` failed: {message}")]
+    Remote {
+        /// The URL, without credentials.
+        url: String,
+        /// What was being done ("reading", "writing", "listing", …).
+        action: &'static str,
+        /// The object, relative to the remote's prefix.
+        object: String,
+        /// The store's error, credentials masked.
+        message: String,
+    },
+    /// The remote has no (complete) version with this id.
+    #[error("`{version}` is not in the remote store `{url}` (no manifest there; a version whose push did not finish is not one)")]
+    NotInRemote {
+        /// `kind/id`.
+        version: String,
+        /// The URL, without credentials.
+        url: String,
+    },
+    /// An object in the remote does not match its manifest; nothing was written locally.
+    #[error("remote store `{url}`: `{object}` is damaged, nothing was pulled: {why}")]
+    RemoteCorrupt {
+        /// The URL, without credentials.
+        url: String,
+        /// The object, relative to the remote's prefix.
+        object: String,
+        /// What was expected and found.
+        why: String,
+    },
+    /// A local version does not match its manifest, so it is not pushed.
+    #[error(
+        "not pushing a damaged version ({finding}); `hrc artifacts verify` lists what is wrong"
+    )]
+    Damaged {
+        /// The first problem found.
+        finding: String,
+    },
 }
 
 impl Error {

@@ -8,19 +8,27 @@
 //! version most recently written or re-confirmed.
 //!
 //! **Invariant:** a version is never modified or deleted once written; a change means a new id.
+//! A store may have a [`Remote`] (an object-store prefix shared by many machines) under it:
+//! `push` copies versions there, `pull` brings them back verified, and a store opened
+//! [`Store::with_remote`] pulls a version a stage asks for before the stage recomputes it.
+//!
 //! **Invariant:** this module knows nothing of the stages: it stores folders of files.
 
 mod error;
 mod hash;
 mod manifest;
+mod remote;
 mod store;
+mod sync;
 mod verify;
 mod write;
 
 pub use error::Error;
 pub use hash::{sha256_bytes, sha256_file};
 pub use manifest::{code_version, FileHash, Manifest, Spec, Upstream, ID_LEN, MANIFEST_SCHEMA};
+pub use remote::{redact, Remote};
 pub use store::{Lineage, LineageLink, Store, Version, LATEST_FILE, MANIFEST_FILE};
+pub use sync::Synced;
 pub use verify::Finding;
 pub use write::{write_file_atomically, Outcome, Written};
 

@@ -1,8 +1,10 @@
 //! Reading the store: where versions live, `latest`, lookup by id or prefix, listing and lineage.
 
 use std::path::{Path, PathBuf};
+use std::sync::Arc;
 
 use super::manifest::{Manifest, Upstream};
+use super::remote::Remote;
 use super::Error;
 
 /// File name of a version's manifest.
@@ -14,6 +16,8 @@ pub const LATEST_FILE: &str = "latest";
 #[derive(Debug, Clone)]
 pub struct Store {
     root: PathBuf,
+    /// Where a version missing here is looked for before a stage recomputes it.
+    remote: Option<Arc<Remote>>,
 }
 
 /// One stored version, as found on disk.
@@ -53,7 +57,23 @@ pub enum LineageLink {
 impl Store {
     /// A store rooted at `root`; nothing is created until the first write.
     pub fn new(root: impl Into<PathBuf>) -> Store {
-        Store { root: root.into() }
+        Store {
+            root: root.into(),
+            remote: None,
+        }
+    }
+
+    /// The same store, falling back on `remote`: [`Store::existing`] pulls a version this
+    /// store lacks from it (with its upstream closure, verified) instead of reporting it
+    /// missing, so a stage finds work done on another machine.
+    pub fn with_remote(mut self, remote: Remote) -> Store {
+        self.remote = Some(Arc::new(remote));
+        self
+    }
+
+    /// The remote this store falls back on, if any.
+    pub fn remote(&self) -> Option<&Remote> {
+        self.remote.as_deref()
     }
 
     /// The store's root folder.
@@ -99,7 +119,8 @@ impl Store {
         Ok(version)
     }
 
-    /// Finds a version of any kind by full id or unique prefix.
+    /// Finds a version of any kind by full id or unique prefix; a full id this store lacks is
+    /// pulled from the remote, if the store has one.
     pub fn find(&self, reference: &str) -> Result<Version, Error> {
         let not_found = || Error::NotFound {
             id: reference.to_string(),
@@ -118,8 +139,27 @@ impl Store {
         }
         match hits.as_slice() {
             [(kind, id)] => self.load(kind, id),
+            [] => self.pull_by_id(reference)?.ok_or_else(not_found),
             _ => Err(not_found()),
         }
+    }
+
+    /// A full id this store lacks, pulled from its remote (with its upstream, verified) when
+    /// the remote has it under some kind; None without a remote or when it has none.
+    fn pull_by_id(&self, id: &str) -> Result<Option<Version>, Error> {
+        let Some(remote) = self.remote() else {
+            return Ok(None);
+        };
+        if id.len() != super::ID_LEN {
+            return Ok(None);
+        }
+        for kind in remote.children("")? {
+            if remote.exists(&format!("{kind}/{id}/{MANIFEST_FILE}"))? {
+                self.pull(remote, &kind, id)?;
+                return self.load(&kind, id).map(Some);
+            }
+        }
+        Ok(None)
     }
 
     /// Loads one version's manifest.

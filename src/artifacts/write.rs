@@ -24,6 +24,8 @@ pub enum Outcome {
     Created,
     /// A version with this id was already stored; nothing was written.
     Existing,
+    /// The version was not here but in the store's remote, and was pulled from it.
+    Pulled,
 }
 
 /// The result of [`Store::write`].
@@ -39,10 +41,11 @@ pub struct Written {
     pub outcome: Outcome,
 }
 
-static TEMP_COUNTER: AtomicU64 = AtomicU64::new(0);
+pub(super) static TEMP_COUNTER: AtomicU64 = AtomicU64::new(0);
 
 impl Store {
-    /// Whether a version with this spec's id is already stored.
+    /// Whether a version with this spec's id is already stored; with a remote, one stored
+    /// there is pulled (verified, with its upstream) and reported as [`Outcome::Pulled`].
     pub fn existing(&self, spec: &Spec) -> Result<Option<Written>, Error> {
         let id = spec.id();
         let dir = self.kind_dir(&spec.kind).join(&id);
@@ -53,6 +56,17 @@ impl Store {
                 dir,
                 outcome: Outcome::Existing,
             }));
+        }
+        if let Some(remote) = self.remote() {
+            if remote.exists(&format!("{}/{id}/{MANIFEST_FILE}", spec.kind))? {
+                self.pull(remote, &spec.kind, &id)?;
+                return Ok(Some(Written {
+                    kind: spec.kind.clone(),
+                    id,
+                    dir,
+                    outcome: Outcome::Pulled,
+                }));
+            }
         }
         Ok(None)
     }
@@ -200,7 +214,7 @@ fn chain(e: &(dyn std::error::Error + 'static)) -> String {
 }
 
 /// Renames the filled temporary folder into place; `Existing` when another writer got there first.
-fn publish(temp: &Path, target: &Path) -> Result<Outcome, Error> {
+pub(super) fn publish(temp: &Path, target: &Path) -> Result<Outcome, Error> {
     if target.exists() {
         return Ok(Outcome::Existing);
     }
@@ -249,7 +263,7 @@ fn collect_files(base: &Path, dir: &Path, out: &mut Vec<String>) -> Result<(), E
     Ok(())
 }
 
-fn check_name(what: &'static str, name: &str) -> Result<(), Error> {
+pub(super) fn check_name(what: &'static str, name: &str) -> Result<(), Error> {
     let ok = !name.is_empty()
         && !name.starts_with('.')
         && name
@@ -265,7 +279,7 @@ fn check_name(what: &'static str, name: &str) -> Result<(), Error> {
     }
 }
 
-fn write_synced(path: &Path, bytes: &[u8]) -> Result<(), Error> {
+pub(super) fn write_synced(path: &Path, bytes: &[u8]) -> Result<(), Error> {
     use std::io::Write;
     let mut file = std::fs::File::create(path).map_err(|e| Error::io("creating", path, e))?;
     file.write_all(bytes)
@@ -273,7 +287,7 @@ fn write_synced(path: &Path, bytes: &[u8]) -> Result<(), Error> {
         .map_err(|e| Error::io("writing", path, e))
 }
 
-fn sync_file(path: &Path) -> Result<(), Error> {
+pub(super) fn sync_file(path: &Path) -> Result<(), Error> {
     std::fs::File::open(path)
         .and_then(|f| f.sync_all())
         .map_err(|e| Error::io("syncing", path, e))

@@ -3,10 +3,14 @@
 use std::fmt::Write as _;
 use std::path::Path;
 
+use anyhow::Context as _;
 use serde::Serialize;
 
 use super::output::Printer;
-use crate::artifacts::{Finding, Lineage, LineageLink, Store, Version};
+use crate::artifacts::{
+    Finding, Lineage, LineageLink, Outcome, Remote, Store, Synced, Upstream, Version,
+};
+use crate::config::Pipeline;
 
 /// Lists versions, newest last, with `*` on each kind's `latest`.
 pub fn list(printer: &Printer, store: &Store, kind: Option<&str>) -> anyhow::Result<()> {
@@ -194,4 +198,159 @@ struct Shown<'a> {
 struct Verified<'a> {
     checked: usize,
     problems: &'a [Finding],
+}
+
+/// The store's remote, or an error saying how to name one.
+pub fn remote_of(store: &Store) -> anyhow::Result<&Remote> {
+    store.remote().ok_or_else(|| {
+        anyhow::anyhow!(
+            "no remote store: give --remote URL (s3://bucket/prefix, gs://…, az://…, file:///path) \
+             or set HRC_REMOTE"
+        )
+    })
+}
+
+/// `kind/id`, a full id or a unique prefix, among `versions`.
+fn pick<'a>(versions: &'a [Upstream], reference: &str, url: &str) -> anyhow::Result<&'a Upstream> {
+    let (kind, id) = match reference.split_once('/') {
+        Some((k, i)) => (Some(k), i),
+        None => (None, reference),
+    };
+    let hits: Vec<&Upstream> = versions
+        .iter()
+        .filter(|v| kind.is_none_or(|k| v.kind == k) && v.id.starts_with(id))
+        .collect();
+    match hits.as_slice() {
+        [one] if id.len() >= 4 => Ok(one),
+        [] | [_] => anyhow::bail!(
+            "no version `{reference}` in the remote store `{url}` (give kind/id, an id or a prefix of at least 4 digits; `hrc artifacts pull --dry-run` lists them)"
+        ),
+        many => anyhow::bail!(
+            "`{reference}` names {} versions in `{url}`: {}; give more digits",
+            many.len(),
+            many.iter().map(|v| format!("{}/{}", v.kind, v.id)).collect::<Vec<_>>().join(", ")
+        ),
+    }
+}
+
+/// Pushes versions (all when none is named) with their upstream to the store's remote.
+pub fn push(printer: &Printer, store: &Store, refs: &[String]) -> anyhow::Result<()> {
+    let remote = remote_of(store)?;
+    let versions: Vec<Upstream> = if refs.is_empty() {
+        store.list(None)?.into_iter().map(|v| as_ref(&v)).collect()
+    } else {
+        refs.iter()
+            .map(|r| store.find(r).map(|v| as_ref(&v)))
+            .collect::<Result<_, _>>()?
+    };
+    let started = std::time::Instant::now();
+    let synced = store.push(remote, &versions)?;
+    let wall = started.elapsed().as_secs_f64();
+    printer.result(
+        "artifacts push",
+        &synced,
+        &render_synced("pushed", "already in", remote.url(), &synced, wall),
+    )
+}
+
+/// Pulls versions (all the remote has when none is named) with their upstream, verified.
+pub fn pull(
+    printer: &Printer,
+    store: &Store,
+    refs: &[String],
+    dry_run: bool,
+) -> anyhow::Result<()> {
+    let remote = remote_of(store)?;
+    let there = store.remote_versions(remote)?;
+    if dry_run {
+        let mut human = format!("{} version(s) in {}\n", there.len(), remote.url());
+        for v in &there {
+            let _ = writeln!(human, "  {:<10} {}", v.kind, v.id);
+        }
+        return printer.result("artifacts pull", &there, &human);
+    }
+    let wanted: Vec<&Upstream> = if refs.is_empty() {
+        there.iter().collect()
+    } else {
+        refs.iter()
+            .map(|r| pick(&there, r, remote.url()))
+            .collect::<Result<_, _>>()?
+    };
+    let started = std::time::Instant::now();
+    let mut synced: Vec<Synced> = Vec::new();
+    for v in wanted {
+        for s in store.pull(remote, &v.kind, &v.id)? {
+            if !synced.iter().any(|x| x.kind == s.kind && x.id == s.id) {
+                synced.push(s);
+            }
+        }
+    }
+    let wall = started.elapsed().as_secs_f64();
+    printer.result(
+        "artifacts pull",
+        &synced,
+        &render_synced("pulled", "already here", remote.url(), &synced, wall),
+    )
+}
+
+fn as_ref(v: &Version) -> Upstream {
+    Upstream {
+        kind: v.manifest.kind.clone(),
+        id: v.manifest.id.clone(),
+    }
+}
+
+fn render_synced(done: &str, had: &str, url: &str, synced: &[Synced], wall: f64) -> String {
+    let mut out = String::new();
+    let (mut files, mut bytes) = (0, 0);
+    for s in synced {
+        let what = if s.outcome == Outcome::Existing {
+            had.to_string()
+        } else {
+            files += s.files;
+            bytes += s.bytes;
+            format!("{done} ({} files, {} B)", s.files, s.bytes)
+        };
+        let _ = writeln!(out, "  {:<10} {}  {what}", s.kind, s.id);
+    }
+    let _ = writeln!(
+        out,
+        "{} version(s), {files} files, {bytes} B {done} {} {url} in {wall:.2} s",
+        synced.len(),
+        if done == "pushed" { "to" } else { "from" }
+    );
+    out
+}
+
+/// `store`, falling back on the pipeline's `[store] remote` when no `--remote` was given.
+pub fn with_pipeline_remote(store: &Store, pipeline: &Pipeline) -> anyhow::Result<Store> {
+    match (store.remote(), &pipeline.store.remote) {
+        (None, Some(url)) => Ok(store
+            .clone()
+            .with_remote(Remote::open(url).context("in the pipeline's [store] remote")?)),
+        _ => Ok(store.clone()),
+    }
+}
+
+/// `--push`: publishes `made` (as `kind/id`) with its upstream; one line saying what went.
+pub fn push_made(store: &Store, made: &[String]) -> anyhow::Result<String> {
+    let remote = remote_of(store).context("--push")?;
+    let versions: Vec<Upstream> = made
+        .iter()
+        .filter_map(|a| a.split_once('/'))
+        .map(|(kind, id)| Upstream {
+            kind: kind.to_string(),
+            id: id.to_string(),
+        })
+        .collect();
+    let synced = store.push(remote, &versions)?;
+    let copied = synced
+        .iter()
+        .filter(|s| s.outcome == Outcome::Created)
+        .count();
+    Ok(format!(
+        "pushed {copied} version(s) to {} ({} already there)\n",
+        remote.url(),
+        synced.len() - copied
+    ))
 }

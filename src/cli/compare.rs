@@ -1,15 +1,19 @@
 //! `hrc compare`: the trained policy against the baselines on held-out cases, or its gaps on the
 //! Brandimarte benchmark.
 
+use std::collections::BTreeSet;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
+use anyhow::Context as _;
 use burn::prelude::Device;
+use clap::Subcommand;
 
 use super::output::Printer;
-use crate::artifacts::Store;
+use crate::artifacts::{write_file_atomically, Store};
 use crate::config::Pipeline;
 use crate::pipeline::compare::{self as stage, CompareConfig};
+use crate::pipeline::shard::Shard;
 use crate::pipeline::train;
 use crate::rl::dispatch::infer::Decode;
 use crate::rl::dispatch::replan::Deviations;
@@ -93,6 +97,28 @@ pub struct CompareArgs {
     /// of what is not yet known (0: at expected durations).
     #[arg(long, value_name = "N", default_value_t = 32)]
     pub anchor_draws: usize,
+    /// Run only shard I of N (0-based) of the rebar cases, every N-th case, and write its
+    /// samples to --out for `hrc compare merge`.
+    #[arg(long, value_name = "I/N", requires = "out", conflicts_with_all = ["tune", "fjsp"])]
+    pub shard: Option<Shard>,
+    /// With --shard: the file the shard's samples go to.
+    #[arg(long, value_name = "FILE", requires = "shard")]
+    pub out: Option<PathBuf>,
+    /// `merge`: the comparison from its shards' files.
+    #[command(subcommand)]
+    pub action: Option<CompareAction>,
+}
+
+/// `hrc compare …`
+#[derive(Debug, Clone, Subcommand)]
+pub enum CompareAction {
+    /// The comparison from the files of its shards (`--shard I/N --out FILE`), with the same
+    /// tables and paired tests as one machine gives.
+    Merge {
+        /// Every shard's file.
+        #[arg(required = true)]
+        files: Vec<PathBuf>,
+    },
 }
 
 impl CompareArgs {
@@ -134,6 +160,9 @@ pub fn compare(
     args: &CompareArgs,
     device: &Device,
 ) -> anyhow::Result<()> {
+    if let Some(CompareAction::Merge { files }) = &args.action {
+        return merge(printer, files);
+    }
     let config = args.config()?;
     let loaded = train::load(store, &args.policy, device)?;
     if let Some(temperatures) = &args.tune {
@@ -143,7 +172,7 @@ pub fn compare(
         return fjsp(printer, &loaded, dir, &config, device);
     }
     let pipeline = Pipeline::load(&args.pipeline)?;
-    let (table, _) = train::duration_table(store, &args.svtnn)?;
+    let (table, svtnn_id) = train::duration_table(store, &args.svtnn)?;
     let spinner = printer.progress().spinner(
         "compare",
         &format!("{} teams x {} cases", config.teams.len(), config.cases),
@@ -152,30 +181,91 @@ pub fn compare(
         Some(id) => Some(train::load(store, id, device)?),
         None => None,
     };
+    let results = stage::rebar_cases(
+        &pipeline,
+        &table,
+        &loaded,
+        other.as_ref(),
+        &config,
+        device,
+        args.shard,
+    )?;
+    spinner.finish_and_clear();
+    let whole = stage::ShardFile {
+        format: stage::SHARD_FORMAT,
+        shard: args.shard.unwrap_or(Shard { index: 0, count: 1 }),
+        config,
+        policy: loaded.id.clone(),
+        other: other.as_ref().map(|o| o.id.clone()),
+        svtnn: svtnn_id,
+        mesh: [pipeline.task.main_bars, pipeline.task.distribution_bars],
+        results,
+    };
+    if let Some(shard) = args.shard {
+        let Some(out) = &args.out else {
+            anyhow::bail!("--shard needs --out FILE, where the shard's samples go");
+        };
+        let text = serde_json::to_string(&whole)?;
+        write_file_atomically(out, text.as_bytes())
+            .with_context(|| format!("writing {}", out.display()))?;
+        let cases: BTreeSet<usize> = whole.results.samples.iter().map(|s| s.order()).collect();
+        let human = format!(
+            "wrote shard {shard} of the comparison ({} cases) to {}; `hrc compare merge` puts the shards together\n",
+            cases.len(),
+            out.display()
+        );
+        return printer.result(
+            "compare",
+            &serde_json::json!({ "shard": shard.to_string(), "cases": cases.len(), "out": out }),
+            &human,
+        );
+    }
+    render_rebar(printer, whole)
+}
+
+/// `hrc compare merge FILES`: the comparison from its shards, as one machine prints it.
+fn merge(printer: &Printer, files: &[PathBuf]) -> anyhow::Result<()> {
+    let mut read = Vec::new();
+    for path in files {
+        let text =
+            std::fs::read_to_string(path).with_context(|| format!("reading {}", path.display()))?;
+        let f: stage::ShardFile = serde_json::from_str(&text).with_context(|| {
+            format!(
+                "{}: not a comparison shard (hrc compare --shard I/N --out FILE)",
+                path.display()
+            )
+        })?;
+        read.push((path.clone(), f));
+    }
+    render_rebar(printer, stage::merge_shards(read)?)
+}
+
+/// Concludes a comparison's samples and prints its tables.
+fn render_rebar(printer: &Printer, whole: stage::ShardFile) -> anyhow::Result<()> {
+    let config = whole.config.clone();
     let stage::Compared {
         rows,
         summary,
         paired,
         anchored,
-    } = stage::rebar(&pipeline, &table, &loaded, other.as_ref(), &config, device)?;
-    spinner.finish_and_clear();
+    } = stage::conclude(&config, whole.other.is_some(), whole.results);
     let mut human = if config.generalization > 0 {
         format!(
             "policies/{} vs baselines on {} generalization cases (team: case, mesh, team), {} realizations per plan\n",
-            loaded.id, config.generalization, config.realizations
+            whole.policy, config.generalization, config.realizations
         )
     } else {
         format!(
             "policies/{} vs baselines on {}x{} meshes, {} realizations per plan (means over {} cases)\n",
-            loaded.id,
-            pipeline.task.main_bars,
-            pipeline.task.distribution_bars,
+            whole.policy,
+            whole.mesh[0],
+            whole.mesh[1],
             config.realizations,
             config.cases
         )
     };
-    if let Some(o) = &other {
-        let _ = writeln!(human, "  {}: policies/{}", stage::OTHER, o.id);
+    if let Some(o) = &whole.other {
+        let _ = writeln!(human, "  {}: policies/{o}", stage::OTHER);
     }
     let _ = writeln!(
         human,
@@ -206,7 +296,7 @@ pub fn compare(
     printer.result(
         "compare",
         &Compared {
-            policy: &loaded.id,
+            policy: &whole.policy,
             config: &config,
             summary: &summary,
             paired: &paired,

@@ -52,7 +52,7 @@ pub fn render(f: &Fitted) -> String {
             f.durations,
             a.dir.display()
         ),
-        Outcome::Existing => format!(
+        Outcome::Existing | Outcome::Pulled => format!(
             "svtnn/{} is up to date (fitted on durations/{})\n",
             a.id, f.durations
         ),

@@ -64,7 +64,7 @@ pub fn render(done: &durations::Ingested) -> String {
     let a = &done.artifact;
     let head = match a.outcome {
         Outcome::Created => format!("wrote durations/{} ({})", a.id, a.dir.display()),
-        Outcome::Existing => format!(
+        Outcome::Existing | Outcome::Pulled => format!(
             "durations/{} is up to date (sources and config unchanged)",
             a.id
         ),

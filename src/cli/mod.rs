@@ -18,6 +18,7 @@ mod output;
 mod report;
 mod run;
 mod schedule;
+mod sweep;
 mod synth;
 mod teams;
 mod train;
@@ -51,6 +52,12 @@ pub struct Cli {
     /// The artifact store.
     #[arg(long, global = true, value_name = "DIR", default_value = "models")]
     pub models: PathBuf,
+    /// A remote store shared with other machines (s3://bucket/prefix, gs://…, az://…,
+    /// file:///path): versions missing here are pulled from it instead of recomputed, and
+    /// `artifacts push|pull` copy to and from it. Credentials come from the environment
+    /// (AWS_*, GOOGLE_*, AZURE_*). Default: a pipeline's `[store] remote`.
+    #[arg(long, global = true, value_name = "URL", env = "HRC_REMOTE")]
+    pub remote: Option<String>,
     /// Where the policy network runs: cpu (default), or cuda / wgpu in a build with
     /// `--features gpu`. Also read from BURN_DEVICE.
     #[arg(long, global = true, value_name = "NAME")]
@@ -98,6 +105,9 @@ pub enum Command {
     Report(report::ReportArgs),
     /// Run every stage of a pipeline in order, each skipped when its artifact is up to date.
     Run(run::RunArgs),
+    /// Variants of a pipeline over seeds and settings, with a job list of one `hrc run`
+    /// each, for a Slurm array or a Kubernetes Indexed Job (`deploy/`).
+    Sweep(sweep::SweepArgs),
     /// Look at pipeline configs.
     Config {
         /// What to do with the config.
@@ -130,7 +140,7 @@ pub const GROUPS: &[(&str, &[&str])] = &[
     ("Durations and fits", &["ingest", "fit"]),
     ("Policy and plans", &["train", "schedule", "evaluate"]),
     ("Studies", &["teams", "compare", "report"]),
-    ("The whole pipeline", &["run"]),
+    ("The whole pipeline", &["run", "sweep"]),
     ("Tools", &["config", "artifacts", "synth", "help"]),
 ];
 
@@ -205,6 +215,21 @@ pub enum ArtifactsAction {
     Verify {
         /// One id (or unique prefix); all versions when omitted.
         id: Option<String>,
+    },
+    /// Copy versions and their upstream to the remote store (`--remote`): payload first,
+    /// manifest last, so no reader sees a partial version.
+    Push {
+        /// Ids, prefixes or kind/id; every local version when omitted.
+        ids: Vec<String>,
+    },
+    /// Copy versions and their upstream from the remote store, each file verified against
+    /// its manifest; a damaged object is named and nothing is written.
+    Pull {
+        /// Ids, prefixes or kind/id in the remote; every remote version when omitted.
+        ids: Vec<String>,
+        /// Only list what the remote holds.
+        #[arg(long)]
+        dry_run: bool,
     },
 }
 
@@ -317,10 +342,13 @@ fn entry(run: fn(Cli) -> anyhow::Result<()>) -> ExitCode {
 /// Runs one parsed command line.
 pub fn run(cli: Cli) -> anyhow::Result<()> {
     let printer = Printer::new(cli.json, cli.quiet);
-    let store = Store::new(&cli.models);
+    let store = match &cli.remote {
+        Some(url) => Store::new(&cli.models).with_remote(crate::artifacts::Remote::open(url)?),
+        None => Store::new(&cli.models),
+    };
     let device = || device::pick(cli.device.as_deref());
     match cli.command {
-        Command::Run(args) => run::pipeline(&printer, &store, &args.pipeline, &device()?),
+        Command::Run(args) => run::pipeline(&printer, &store, &args, &device()?),
         Command::Train(args) => train::train(&printer, &store, &args, &device()?),
         Command::Teams(args) => teams::teams(&printer, &store, &args, &device()?),
         Command::Report(args) => report::report(&printer, &store, &args, &device()?),
@@ -329,6 +357,7 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
         Command::Probe(_) | Command::Review(_) | Command::Suggest(_) => video::delegate(),
         Command::Init(args) => init::init(&printer, &args),
         Command::Synth(args) => synth::synth(&printer, &args),
+        Command::Sweep(args) => sweep::sweep(&printer, &args),
         Command::Ingest(args) => ingest::ingest(&printer, &store, &args),
         Command::Schedule(args) => schedule::schedule(&printer, &store, &args, &device),
         Command::Evaluate(args) => schedule::evaluate(&printer, &store, &args, &device),
@@ -341,6 +370,10 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
             ArtifactsAction::List { kind } => artifacts::list(&printer, &store, kind.as_deref()),
             ArtifactsAction::Show { id } => artifacts::show(&printer, &store, &id),
             ArtifactsAction::Verify { id } => artifacts::verify(&printer, &store, id.as_deref()),
+            ArtifactsAction::Push { ids } => artifacts::push(&printer, &store, &ids),
+            ArtifactsAction::Pull { ids, dry_run } => {
+                artifacts::pull(&printer, &store, &ids, dry_run)
+            }
         },
         Command::Debug {
             action: DebugAction::ExportBatch { out },

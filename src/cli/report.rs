@@ -38,7 +38,7 @@ pub fn report(
             a.id,
             a.dir.join(crate::pipeline::report::MARKDOWN_FILE).display()
         ),
-        Outcome::Existing => format!(
+        Outcome::Existing | Outcome::Pulled => format!(
             "reports/{} is up to date ({})\n",
             a.id,
             a.dir.join(crate::pipeline::report::MARKDOWN_FILE).display()

@@ -4,7 +4,7 @@
 //! determine (content-derived ids make this a lookup, not a timestamp guess).
 
 use std::fmt::Write as _;
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
 use clap::Args;
 
@@ -19,18 +19,28 @@ pub struct RunArgs {
     /// The pipeline file.
     #[arg(long, short, default_value = "pipelines/default.toml")]
     pub pipeline: PathBuf,
+    /// Publish every version the run made or found to the remote store (`--remote`, or the
+    /// pipeline's `[store] remote`), with its upstream.
+    #[arg(long)]
+    pub push: bool,
 }
 
 /// Runs a pipeline file and prints one line per stage.
 pub fn pipeline(
     printer: &Printer,
     store: &Store,
-    path: &Path,
+    args: &RunArgs,
     device: &burn::prelude::Device,
 ) -> anyhow::Result<()> {
-    let p = Pipeline::load(path)?;
-    let reports = pipeline::run(store, &p, device, printer.progress())?;
-    printer.result("run", &reports, &render(&p, &reports))
+    let p = Pipeline::load(&args.pipeline)?;
+    let store = super::artifacts::with_pipeline_remote(store, &p)?;
+    let reports = pipeline::run(&store, &p, device, printer.progress())?;
+    let mut human = render(&p, &reports);
+    if args.push {
+        let made: Vec<String> = reports.iter().filter_map(|r| r.artifact.clone()).collect();
+        human.push_str(&super::artifacts::push_made(&store, &made)?);
+    }
+    printer.result("run", &reports, &human)
 }
 
 fn render(p: &Pipeline, reports: &[StageReport]) -> String {
@@ -42,6 +52,7 @@ fn render(p: &Pipeline, reports: &[StageReport]) -> String {
         let status = match r.status {
             StageStatus::Created => "created",
             StageStatus::UpToDate => "up to date",
+            StageStatus::Pulled => "pulled",
         };
         let artifact = r.artifact.as_deref().unwrap_or("-");
         let _ = writeln!(

@@ -4,7 +4,7 @@ use std::fmt::Write as _;
 use std::path::PathBuf;
 
 use burn::prelude::Device;
-use clap::Args;
+use clap::{Args, Subcommand};
 
 use super::output::Printer;
 use crate::artifacts::{Outcome, Store};
@@ -16,35 +16,60 @@ use crate::pipeline::train;
 #[derive(Debug, Args)]
 pub struct TeamsArgs {
     /// The pipeline (mesh, executors, worker skills, `[teams]`).
-    #[arg(long, short, default_value = "pipelines/default.toml")]
+    #[arg(long, short, global = true, default_value = "pipelines/default.toml")]
     pub pipeline: PathBuf,
     /// Team sizes, comma-separated (default 5,8,10).
-    #[arg(long, value_delimiter = ',')]
+    #[arg(long, global = true, value_delimiter = ',')]
     pub sizes: Option<Vec<u32>>,
     /// Methods, comma-separated; the first ranks the teams (default policy,ga,mwkr).
-    #[arg(long, value_delimiter = ',')]
+    #[arg(long, global = true, value_delimiter = ',')]
     pub methods: Option<Vec<String>>,
     /// Monte Carlo realizations per plan (default 1000).
-    #[arg(long)]
+    #[arg(long, global = true)]
     pub realizations: Option<usize>,
     /// Seed of planning and realizations.
-    #[arg(long)]
+    #[arg(long, global = true)]
     pub seed: Option<u64>,
     /// GA evaluation budget per team.
-    #[arg(long)]
+    #[arg(long, global = true)]
     pub ga_budget: Option<u64>,
     /// Policy: best of K sampled plans, 0 for greedy.
-    #[arg(long)]
+    #[arg(long, global = true)]
     pub samples: Option<usize>,
     /// Evaluate every team, even those whose bound rules them out.
-    #[arg(long)]
+    #[arg(long, global = true)]
     pub no_prune: bool,
     /// The policy artifact (id, prefix or latest).
-    #[arg(long, default_value = "latest")]
+    #[arg(long, global = true, default_value = "latest")]
     pub policy: String,
     /// The svtnn artifact timing the workers.
-    #[arg(long, default_value = "latest")]
+    #[arg(long, global = true, default_value = "latest")]
     pub svtnn: String,
+    /// Study only shard I of N (0-based): every N-th team, each evaluated whole, stored as a
+    /// `teams-shard` version for `hrc teams merge`. One job of a Slurm array or a Kubernetes
+    /// Indexed Job each.
+    #[arg(long, value_name = "I/N")]
+    pub shard: Option<teams::Shard>,
+    /// Publish the study (or shard) with its upstream to the remote store (`--remote`, or the
+    /// pipeline's `[store] remote`).
+    #[arg(long, global = true)]
+    pub push: bool,
+    /// `merge`: the study from its shards.
+    #[command(subcommand)]
+    pub action: Option<TeamsAction>,
+}
+
+/// `hrc teams …`
+#[derive(Debug, Subcommand)]
+pub enum TeamsAction {
+    /// The study from its N shards (here or in the remote store), pruned and ranked as one
+    /// machine would: the same artifact id and the same bytes. Takes the same flags as the
+    /// shards were run with.
+    Merge {
+        /// How many shards the study was split into.
+        #[arg(long)]
+        shards: u32,
+    },
 }
 
 /// Runs the study and prints the ranking.
@@ -55,6 +80,7 @@ pub fn teams(
     device: &Device,
 ) -> anyhow::Result<()> {
     let pipeline = Pipeline::load(&args.pipeline)?;
+    let store = &super::artifacts::with_pipeline_remote(store, &pipeline)?;
     let mut cfg = pipeline.teams.clone();
     if let Some(v) = &args.sizes {
         cfg.sizes = v.clone();
@@ -87,19 +113,65 @@ pub fn teams(
     } else {
         None
     };
+    let inputs = StudyInputs {
+        pipeline: &pipeline,
+        svtnn: &args.svtnn,
+        policy: loaded.as_ref(),
+        device,
+    };
     let started = std::time::Instant::now();
-    let studied = teams::study(
-        store,
-        &StudyInputs {
-            pipeline: &pipeline,
-            svtnn: &args.svtnn,
-            policy: loaded.as_ref(),
-            device,
-        },
-        &cfg,
-        printer.progress(),
-    )?;
+    if let Some(shard) = args.shard {
+        if args.action.is_some() {
+            anyhow::bail!("--shard and `merge` do not go together: run the shards, then merge");
+        }
+        let done = teams::shard(store, &inputs, &cfg, shard, printer.progress())?;
+        let wall = started.elapsed().as_secs_f64();
+        let a = &done.artifact;
+        let mut human = match a.outcome {
+            Outcome::Created => format!(
+                "wrote teams-shard/{} ({}) in {wall:.1} s: shard {shard}, {} teams evaluated\n",
+                a.id,
+                a.dir.display(),
+                done.payload.teams.len()
+            ),
+            Outcome::Existing | Outcome::Pulled => {
+                format!(
+                    "teams-shard/{} (shard {shard}) is up to date ({})\n",
+                    a.id,
+                    a.dir.display()
+                )
+            }
+        };
+        if args.push {
+            human.push_str(&super::artifacts::push_made(
+                store,
+                &[format!("{}/{}", a.kind, a.id)],
+            )?);
+        }
+        let data = ShardJson {
+            id: &a.id,
+            dir: &a.dir,
+            shard: shard.to_string(),
+            teams: done.payload.teams.len(),
+            wall_s: wall,
+        };
+        return printer.result("teams", &data, &human);
+    }
+    let studied = match &args.action {
+        Some(TeamsAction::Merge { shards }) => {
+            teams::merge(store, &inputs, &cfg, *shards, printer.progress())?
+        }
+        None => teams::study(store, &inputs, &cfg, printer.progress())?,
+    };
     let wall = started.elapsed().as_secs_f64();
+    let mut human = render(&studied, wall);
+    if args.push {
+        let a = &studied.artifact;
+        human.push_str(&super::artifacts::push_made(
+            store,
+            &[format!("{}/{}", a.kind, a.id)],
+        )?);
+    }
     printer.result(
         "teams",
         &StudyJson {
@@ -108,8 +180,18 @@ pub fn teams(
             wall_s: wall,
             study: &studied.study,
         },
-        &render(&studied, wall),
+        &human,
     )
+}
+
+/// `--json` data of `teams --shard`.
+#[derive(serde::Serialize)]
+struct ShardJson<'a> {
+    id: &'a str,
+    dir: &'a std::path::Path,
+    shard: String,
+    teams: usize,
+    wall_s: f64,
 }
 
 fn render(s: &Studied, wall: f64) -> String {
@@ -124,7 +206,9 @@ fn render(s: &Studied, wall: f64) -> String {
             st.pruned_teams,
             st.ranked_by
         ),
-        Outcome::Existing => format!("teams/{} is up to date ({})\n", a.id, a.dir.display()),
+        Outcome::Existing | Outcome::Pulled => {
+            format!("teams/{} is up to date ({})\n", a.id, a.dir.display())
+        }
     };
     let opt = |v: Option<f64>, scale: f64, p: usize| {
         v.map_or("-".to_string(), |x| format!("{:.p$}", x * scale))

@@ -14,6 +14,7 @@ use std::path::{Path, PathBuf};
 use serde::{Deserialize, Serialize};
 
 mod sections;
+pub mod sweep;
 pub use sections::{ReportConfig, ScheduleConfig, TeamsConfig};
 
 /// A problem with a pipeline file.
@@ -78,6 +79,20 @@ pub struct Pipeline {
     pub teams: TeamsConfig,
     /// `[report]`: the comparisons of `hrc report`.
     pub report: ReportConfig,
+    /// `[store]`: a remote store shared with other machines.
+    pub store: StoreConfig,
+}
+
+/// The `[store]` section. Not part of any artifact's id: where a version is kept does not
+/// change what it is.
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct StoreConfig {
+    /// A remote store URL (`s3://bucket/prefix`, `gs://…`, `az://…`, `file:///path`): `hrc run`
+    /// pulls a version found there instead of recomputing it, and `--push` publishes what it
+    /// made. Credentials come from the environment, never from this file.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub remote: Option<String>,
 }
 
 /// The `[pipeline]` section.

@@ -20,7 +20,7 @@ use anyhow::{bail, Context};
 use burn::prelude::Device;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 use super::train;
 use crate::artifacts::{Store, Version};
@@ -49,7 +49,7 @@ use crate::sched::task_model::MeshConfig;
 use crate::sched::team::Team;
 
 /// Settings of a rebar comparison.
-#[derive(Clone, Debug, Serialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct CompareConfig {
     /// Team specs, one group of cases each.
     pub teams: Vec<String>,
@@ -152,13 +152,34 @@ pub struct Paired {
     pub rd_p: f64,
 }
 
-/// One method's realized makespans on one case, kept for the paired tests.
-struct Sample {
+/// One method's realized makespans on one case, kept for the paired tests; what a shard of
+/// a comparison stores, from which [`conclude`] makes the rows, means and tests.
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+pub struct Sample {
+    /// The case's place in the comparison's order (what a shard is cut by).
+    order: usize,
     team: String,
     case: usize,
+    skills: Vec<Skill>,
     method: String,
     planned: f64,
     makespans: Vec<f64>,
+}
+
+impl Sample {
+    /// The case's place in the comparison's order.
+    pub fn order(&self) -> usize {
+        self.order
+    }
+}
+
+/// The samples of the cases of one shard of a comparison (all cases without one), in order.
+#[derive(Clone, Debug, Default, Serialize, Deserialize, PartialEq)]
+pub struct CaseResults {
+    /// Every method on each of the shard's cases.
+    pub samples: Vec<Sample>,
+    /// The anchored online dispatching's deviations over the shard's cases.
+    pub anchored: Deviations,
 }
 
 /// The method names of the other policy's plans (`CompareConfig::against`).
@@ -277,6 +298,54 @@ pub fn rebar(
     cfg: &CompareConfig,
     device: &Device,
 ) -> anyhow::Result<Compared> {
+    let results = rebar_cases(pipeline, table, loaded, other, cfg, device, None)?;
+    Ok(conclude(cfg, other.is_some(), results))
+}
+
+/// The rows, means and paired tests of a comparison's samples (of one machine, or of every
+/// shard put back in order).
+pub fn conclude(cfg: &CompareConfig, other: bool, results: CaseResults) -> Compared {
+    let mut samples = results.samples;
+    samples.sort_by_key(|s| s.order);
+    let rows: Vec<Row> = samples
+        .iter()
+        .map(|s| {
+            let r = summarize(s.planned, s.makespans.clone());
+            Row {
+                team: s.team.clone(),
+                case: s.case,
+                skills: s.skills.clone(),
+                method: s.method.clone(),
+                planned: r.planned,
+                expected: r.mean,
+                std: r.std,
+                rd: (r.mean - r.planned) / r.planned,
+            }
+        })
+        .collect();
+    let summary = summarize_rows(&rows);
+    let paired = paired_tests(
+        &samples,
+        &pairs(cfg.samples, cfg.judge > 0, other, &cfg.budgets),
+    );
+    Compared {
+        rows,
+        summary,
+        paired,
+        anchored: results.anchored,
+    }
+}
+
+/// Every method on the cases of `shard` (all cases when None), in order.
+pub fn rebar_cases(
+    pipeline: &Pipeline,
+    table: &DurationTable,
+    loaded: &TrainedPolicy,
+    other: Option<&TrainedPolicy>,
+    cfg: &CompareConfig,
+    device: &Device,
+    shard: Option<super::shard::Shard>,
+) -> anyhow::Result<CaseResults> {
     let sampler = Sampler {
         ranges: &pipeline.train.instances,
         table,
@@ -292,10 +361,12 @@ pub fn rebar(
     if !cfg.budgets.is_empty() && cfg.judge == 0 {
         bail!("--budgets: the SAA searches score plans under --judge realizations; give --judge N >= 1");
     }
-    let mut rows = Vec::new();
     let mut samples = Vec::new();
     let mut deviations = Deviations::default();
-    for c in cases(pipeline, &skills, cfg)? {
+    for (order, c) in cases(pipeline, &skills, cfg)?.into_iter().enumerate() {
+        if shard.is_some_and(|s| !s.takes(order)) {
+            continue;
+        }
         let (spec, case, case_skills) = (&c.label, c.case, &c.skills);
         let inst = sampler.build(
             &format!("held-out-{spec}-{case}").replace(' ', "-"),
@@ -313,20 +384,11 @@ pub fn rebar(
         let seed = cfg.seed.wrapping_add(case as u64);
         let draws = draws_by_subtask(&p, cfg.realizations, seed);
         let mut push = |method: String, planned: f64, makespans: Vec<f64>| {
-            let r = summarize(planned, makespans.clone());
-            rows.push(Row {
+            samples.push(Sample {
+                order,
                 team: spec.clone(),
                 case,
                 skills: case_skills.to_vec(),
-                method: method.clone(),
-                planned: r.planned,
-                expected: r.mean,
-                std: r.std,
-                rd: (r.mean - r.planned) / r.planned,
-            });
-            samples.push(Sample {
-                team: spec.clone(),
-                case,
                 method,
                 planned,
                 makespans,
@@ -427,16 +489,100 @@ pub fn rebar(
         let online = loaded.online_non_delay(&p, &draws, device)?;
         push("policy online non-delay".into(), greedy.makespan(), online);
     }
-    let summary = summarize_rows(&rows);
-    let paired = paired_tests(
-        &samples,
-        &pairs(cfg.samples, cfg.judge > 0, other.is_some(), &cfg.budgets),
-    );
-    Ok(Compared {
-        rows,
-        summary,
-        paired,
+    Ok(CaseResults {
+        samples,
         anchored: deviations,
+    })
+}
+
+/// Version of [`ShardFile`]'s layout.
+pub const SHARD_FORMAT: u32 = 1;
+
+/// One shard of a rebar comparison, as `hrc compare --shard I/N --out FILE` writes it: what
+/// it was run with and the samples of its cases, for `hrc compare merge`.
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+pub struct ShardFile {
+    /// [`SHARD_FORMAT`].
+    pub format: u32,
+    /// Which shard.
+    pub shard: super::shard::Shard,
+    /// The comparison's settings.
+    pub config: CompareConfig,
+    /// The `policies` version compared.
+    pub policy: String,
+    /// The `--against` policy, if any.
+    pub other: Option<String>,
+    /// The `svtnn` version timing the workers.
+    pub svtnn: String,
+    /// The pipeline's mesh, main × distribution bars.
+    pub mesh: [u32; 2],
+    /// The shard's samples.
+    pub results: CaseResults,
+}
+
+/// Puts the shards of one comparison back together: all made with the same settings and
+/// versions, shards 0..N each exactly once; the samples in the one-machine order.
+pub fn merge_shards(files: Vec<(std::path::PathBuf, ShardFile)>) -> anyhow::Result<ShardFile> {
+    let Some((first_path, first)) = files.first().cloned() else {
+        bail!("`hrc compare merge` needs the shard files (hrc compare --shard I/N --out FILE)");
+    };
+    let count = first.shard.count;
+    let mut seen = vec![None; count as usize];
+    let mut results = CaseResults::default();
+    for (path, f) in files {
+        if f.format != SHARD_FORMAT {
+            bail!(
+                "{}: shard format {}, expected {SHARD_FORMAT} (made by another hrc version)",
+                path.display(),
+                f.format
+            );
+        }
+        let same = f.config == first.config
+            && f.policy == first.policy
+            && f.other == first.other
+            && f.svtnn == first.svtnn
+            && f.mesh == first.mesh
+            && f.shard.count == count;
+        if !same {
+            bail!(
+                "{} and {} are shards of different comparisons (settings, policy, svtnn, mesh or shard count differ)",
+                first_path.display(),
+                path.display()
+            );
+        }
+        let Some(slot) = seen.get_mut(f.shard.index as usize) else {
+            bail!(
+                "{}: shard {} is not one of {count}",
+                path.display(),
+                f.shard
+            );
+        };
+        if let Some(other) = slot.replace(path.clone()) {
+            bail!(
+                "shard {} is given twice: {} and {}",
+                f.shard,
+                other.display(),
+                path.display()
+            );
+        }
+        results.samples.extend(f.results.samples);
+        results.anchored.add(f.results.anchored);
+    }
+    let missing: Vec<String> = (0..count)
+        .filter(|&i| seen[i as usize].is_none())
+        .map(|i| format!("{i}/{count}"))
+        .collect();
+    if !missing.is_empty() {
+        bail!(
+            "shard(s) {} missing: give every shard's file",
+            missing.join(", ")
+        );
+    }
+    results.samples.sort_by_key(|s| s.order);
+    Ok(ShardFile {
+        shard: super::shard::Shard { index: 0, count: 1 },
+        results,
+        ..first
     })
 }
 
@@ -772,12 +918,81 @@ mod tests {
 
     fn sample(case: usize, method: &str, planned: f64, makespans: Vec<f64>) -> Sample {
         Sample {
+            order: case,
             team: "2W+1P+2T".into(),
             case,
+            skills: vec![],
             method: method.into(),
             planned,
             makespans,
         }
+    }
+
+    #[test]
+    fn shards_merge_back_into_the_one_machine_order_and_gaps_or_repeats_are_named() {
+        let cfg = CompareConfig {
+            teams: vec!["2W+1P+2T".into()],
+            cases: 3,
+            realizations: 2,
+            samples: 2,
+            ga_budget: 1,
+            seed: 0,
+            temperature: 1.0,
+            judge: 0,
+            validation: None,
+            validation_of: None,
+            against: None,
+            anchor_draws: 0,
+            generalization: 0,
+            budgets: vec![],
+        };
+        let all: Vec<Sample> = (0..3)
+            .flat_map(|c| {
+                [
+                    sample(c, "ga", 10.0, vec![11.0, 12.0]),
+                    sample(c, "policy greedy", 9.0, vec![10.0, 13.0]),
+                ]
+            })
+            .collect();
+        let file = |index: u32| ShardFile {
+            format: SHARD_FORMAT,
+            shard: crate::pipeline::shard::Shard { index, count: 2 },
+            config: cfg.clone(),
+            policy: "p".into(),
+            other: None,
+            svtnn: "s".into(),
+            mesh: [4, 4],
+            results: CaseResults {
+                samples: all
+                    .iter()
+                    .filter(|s| s.order % 2 == index as usize)
+                    .cloned()
+                    .collect(),
+                anchored: Deviations {
+                    events: index as usize + 1,
+                    judged: 0,
+                    taken: 0,
+                },
+            },
+        };
+        let path = |i: u32| std::path::PathBuf::from(format!("shard-{i}.json"));
+        let merged = merge_shards(vec![(path(1), file(1)), (path(0), file(0))]).unwrap();
+        assert_eq!(merged.results.samples, all);
+        assert_eq!(merged.results.anchored.events, 3);
+        let e = merge_shards(vec![(path(0), file(0))])
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("1/2") && e.contains("missing"), "{e}");
+        let e = merge_shards(vec![(path(0), file(0)), (path(1), file(0))])
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("given twice"), "{e}");
+        let mut other = file(1);
+        other.policy = "q".into();
+        let e = merge_shards(vec![(path(0), file(0)), (path(1), other)])
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("different comparisons"), "{e}");
     }
 
     #[test]

@@ -9,6 +9,7 @@ pub mod fit;
 pub mod footage;
 pub mod report;
 pub mod schedule;
+pub mod shard;
 pub mod site;
 pub mod teams;
 pub mod train;
@@ -45,6 +46,8 @@ pub enum StageStatus {
     Created,
     /// The version was already stored; nothing ran.
     UpToDate,
+    /// The version was in the pipeline's remote store and was pulled; nothing ran.
+    Pulled,
 }
 
 /// Runs every stage of a pipeline in order: ingest, fit, train, schedule.
@@ -157,6 +160,7 @@ fn report(stage: &'static str, w: &Written, note: String) -> StageReport {
         status: match w.outcome {
             Outcome::Created => StageStatus::Created,
             Outcome::Existing => StageStatus::UpToDate,
+            Outcome::Pulled => StageStatus::Pulled,
         },
         artifact: Some(format!("{}/{}", w.kind, w.id)),
         note,

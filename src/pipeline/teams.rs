@@ -19,6 +19,7 @@ use burn::prelude::Device;
 use serde::{Deserialize, Serialize};
 
 use super::schedule::{self, Budget};
+pub use super::shard::Shard;
 use crate::artifacts::{Spec, Store, Upstream, Written};
 use crate::config::Pipeline;
 use crate::config::TeamsConfig;
@@ -195,57 +196,178 @@ pub fn study(
     cfg: &TeamsConfig,
     progress: Progress,
 ) -> anyhow::Result<Studied> {
-    let methods = cfg.check()?;
-    let (_, svtnn_id) = super::train::duration_table(store, inputs.svtnn)?;
-    let uses_policy = methods.contains(&Method::Policy);
-    let policy = match (uses_policy, inputs.policy) {
-        (true, None) => return Err(solve::SolveError::NoPlanner.into()),
-        (true, Some(p)) => Some(p),
-        (false, _) => None,
-    };
-    let spec = spec(inputs.pipeline, cfg, &svtnn_id, policy);
+    let run = Prepared::new(store, inputs, cfg)?;
+    let spec = spec(inputs.pipeline, cfg, &run.svtnn_id, run.policy);
+    if let Some(found) = found_study(store, &spec)? {
+        return Ok(found);
+    }
+    let bar = progress.bar(run.total_teams() as u64, "teams", "teams");
+    let size_run = run.size_run(&bar);
+    let study =
+        size_run.all_sizes(&mut |team, instance, base| size_run.evaluate(team, instance, base))?;
+    bar.finish_and_clear();
+    write_study(store, &spec, study)
+}
+
+/// The artifact kind of one shard of a study.
+pub const SHARD_KIND: &str = "teams-shard";
+/// A shard's payload: its [`ShardPayload`].
+pub const SHARD_FILE: &str = "shard.json";
+
+/// One team planned by every method: its rows (unranked) and the ranking method's plan,
+/// from which the merge draws the best team's Gantt chart.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct Evaluated {
+    /// Executors in the team.
+    pub size: u32,
+    /// The team, e.g. `3W+1P+6T`.
+    pub team: String,
+    /// One row per method, in the order of `methods`.
+    pub rows: Vec<TeamRow>,
+    /// The ranking method's plan.
+    pub schedule: Schedule,
+}
+
+/// What a shard stores.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct ShardPayload {
+    /// Which shard.
+    pub shard: Shard,
+    /// Its teams, each evaluated whole (a shard cannot prune: the best E[C] of a size is
+    /// only known once every shard is done; the merge prunes as the one-machine study does).
+    pub teams: Vec<Evaluated>,
+}
+
+/// A stored shard.
+pub struct Sharded {
+    /// The artifact.
+    pub artifact: Written,
+    /// Its content.
+    pub payload: ShardPayload,
+}
+
+/// Runs (or finds) one shard of the study of `cfg` and stores it as a `teams-shard` version.
+pub fn shard(
+    store: &Store,
+    inputs: &StudyInputs<'_>,
+    cfg: &TeamsConfig,
+    shard: Shard,
+    progress: Progress,
+) -> anyhow::Result<Sharded> {
+    let run = Prepared::new(store, inputs, cfg)?;
+    let spec = shard_spec(inputs.pipeline, cfg, &run.svtnn_id, run.policy, shard);
     if let Some(existing) = store.existing(&spec)? {
-        store.set_latest(KIND, &existing.id)?;
-        let study = read_study(&existing.dir)?;
-        return Ok(Studied {
+        store.set_latest(SHARD_KIND, &existing.id)?;
+        let payload = read_shard(&existing.dir)?;
+        return Ok(Sharded {
             artifact: existing,
-            study,
+            payload,
         });
     }
-    let total: usize = cfg.sizes.iter().map(|&s| compositions(s).len()).sum();
-    let bar = progress.bar(total as u64, "teams", "teams");
-    let planner = policy.map(|trained| PolicyPlanner {
-        trained,
-        decode: Decode::best_of(cfg.samples, cfg.seed).judged(cfg.judge),
-        device: inputs.device,
-    });
-    let run = SizeRun {
-        store,
-        pipeline: inputs.pipeline,
-        svtnn_id: &svtnn_id,
-        cfg,
-        methods: &methods,
-        planner: planner.as_ref(),
-        bar: &bar,
-    };
-    let mut study = Study {
-        ranked_by: cfg.methods[0].clone(),
-        rows: Vec::new(),
-        best: Vec::new(),
-        planned_teams: 0,
-        pruned_teams: 0,
-    };
-    let mut gantts: Vec<(String, String)> = Vec::new();
-    for &size in &cfg.sizes {
-        let done = run.size(size)?;
-        study.rows.extend(done.rows);
-        study.best.extend(done.best);
-        gantts.extend(done.gantt);
-        study.planned_teams += done.planned;
-        study.pruned_teams += done.pruned;
+    let mine: Vec<(u32, Team)> = run
+        .teams_in_order()
+        .enumerate()
+        .filter(|(k, _)| shard.takes(*k))
+        .map(|(_, t)| t)
+        .collect();
+    let bar = progress.bar(mine.len() as u64, "teams", "teams");
+    let size_run = run.size_run(&bar);
+    let mut teams = Vec::with_capacity(mine.len());
+    for (size, team) in mine {
+        bar.set_message(format!("{size} executors: {}", short_name(&team)));
+        let case = size_run.case(size, team)?;
+        teams.push(size_run.evaluate(&case.team, &case.instance, &case.base)?);
+        bar.inc(1);
     }
     bar.finish_and_clear();
+    let payload = ShardPayload { shard, teams };
     let written = store.write(&spec, |dir| -> anyhow::Result<serde_json::Value> {
+        std::fs::write(dir.join(SHARD_FILE), serde_json::to_string(&payload)?)?;
+        Ok(serde_json::json!({ "shard": shard.to_string(), "teams": payload.teams.len() }))
+    })?;
+    Ok(Sharded {
+        artifact: written,
+        payload,
+    })
+}
+
+/// The study of `cfg` from its `count` shards (in this store, or pulled from its remote):
+/// the same pruning and ranking as [`study`] replayed over the shards' rows, so the stored
+/// study is the one-machine study byte for byte, with the same id.
+pub fn merge(
+    store: &Store,
+    inputs: &StudyInputs<'_>,
+    cfg: &TeamsConfig,
+    count: u32,
+    progress: Progress,
+) -> anyhow::Result<Studied> {
+    if count == 0 {
+        bail!("--shards must be at least 1");
+    }
+    let run = Prepared::new(store, inputs, cfg)?;
+    let spec = spec(inputs.pipeline, cfg, &run.svtnn_id, run.policy);
+    if let Some(found) = found_study(store, &spec)? {
+        return Ok(found);
+    }
+    let mut evaluated: BTreeMap<(u32, String), Evaluated> = BTreeMap::new();
+    for index in 0..count {
+        let shard = Shard { index, count };
+        let sspec = shard_spec(inputs.pipeline, cfg, &run.svtnn_id, run.policy, shard);
+        let Some(found) = store.existing(&sspec)? else {
+            bail!(
+                "shard {shard} of this study (teams-shard/{}) is in neither this store nor its remote; \
+                 run `hrc teams --shard {shard}` with the same pipeline and flags first",
+                sspec.id()
+            );
+        };
+        let payload = read_shard(&found.dir)?;
+        if payload.shard != shard {
+            bail!(
+                "{}: holds shard {}, expected {shard}",
+                found.dir.display(),
+                payload.shard
+            );
+        }
+        for e in payload.teams {
+            evaluated.insert((e.size, e.team.clone()), e);
+        }
+    }
+    let bar = progress.bar(run.total_teams() as u64, "teams", "teams");
+    let size_run = run.size_run(&bar);
+    let study = size_run.all_sizes(&mut |_, _, base| {
+        evaluated
+            .remove(&(base.size, base.team.clone()))
+            .with_context(|| {
+                format!(
+                    "no shard of {count} holds team {} of size {}: the shards were made for other settings",
+                    base.team, base.size
+                )
+            })
+    })?;
+    bar.finish_and_clear();
+    write_study(store, &spec, study)
+}
+
+/// The stored study of `spec`, if there is one.
+fn found_study(store: &Store, spec: &Spec) -> anyhow::Result<Option<Studied>> {
+    let Some(existing) = store.existing(spec)? else {
+        return Ok(None);
+    };
+    store.set_latest(KIND, &existing.id)?;
+    let study = read_study(&existing.dir)?;
+    Ok(Some(Studied {
+        artifact: existing,
+        study,
+    }))
+}
+
+/// Stores a study with its Gantt charts.
+fn write_study(
+    store: &Store,
+    spec: &Spec,
+    (study, gantts): (Study, Vec<(String, String)>),
+) -> anyhow::Result<Studied> {
+    let written = store.write(spec, |dir| -> anyhow::Result<serde_json::Value> {
         std::fs::write(dir.join(STUDY_FILE), serde_json::to_string_pretty(&study)?)?;
         write_parquet(&dir.join(TABLE_FILE), &study.rows)?;
         for (file, svg) in &gantts {
@@ -282,6 +404,94 @@ fn spec(p: &Pipeline, cfg: &TeamsConfig, svtnn_id: &str, policy: Option<&Trained
     }
 }
 
+/// A shard's spec: the study's, of its own kind, with the shard in its config.
+fn shard_spec(
+    p: &Pipeline,
+    cfg: &TeamsConfig,
+    svtnn_id: &str,
+    policy: Option<&TrainedPolicy>,
+    shard: Shard,
+) -> Spec {
+    let mut s = spec(p, cfg, svtnn_id, policy);
+    s.kind = SHARD_KIND.into();
+    s.config = serde_json::json!({ "study": s.config, "shard": shard });
+    s
+}
+
+/// Reads a stored shard.
+pub fn read_shard(dir: &Path) -> anyhow::Result<ShardPayload> {
+    let path = &dir.join(SHARD_FILE);
+    let text =
+        std::fs::read_to_string(path).with_context(|| format!("reading {}", path.display()))?;
+    serde_json::from_str(&text)
+        .with_context(|| format!("reading {}: not a team-study shard", path.display()))
+}
+
+/// The checked settings and resolved inputs shared by the study, a shard and the merge.
+struct Prepared<'a> {
+    store: &'a Store,
+    pipeline: &'a Pipeline,
+    cfg: &'a TeamsConfig,
+    methods: Vec<Method>,
+    svtnn_id: String,
+    policy: Option<&'a TrainedPolicy>,
+    planner: Option<PolicyPlanner<'a>>,
+}
+
+impl<'a> Prepared<'a> {
+    fn new(
+        store: &'a Store,
+        inputs: &StudyInputs<'a>,
+        cfg: &'a TeamsConfig,
+    ) -> anyhow::Result<Prepared<'a>> {
+        let methods = cfg.check()?;
+        let (_, svtnn_id) = super::train::duration_table(store, inputs.svtnn)?;
+        let policy = match (methods.contains(&Method::Policy), inputs.policy) {
+            (true, None) => return Err(solve::SolveError::NoPlanner.into()),
+            (true, Some(p)) => Some(p),
+            (false, _) => None,
+        };
+        let planner = policy.map(|trained| PolicyPlanner {
+            trained,
+            decode: Decode::best_of(cfg.samples, cfg.seed).judged(cfg.judge),
+            device: inputs.device,
+        });
+        Ok(Prepared {
+            store,
+            pipeline: inputs.pipeline,
+            cfg,
+            methods,
+            svtnn_id,
+            policy,
+            planner,
+        })
+    }
+
+    /// Every team of the study, sizes as configured, each size's compositions in order.
+    fn teams_in_order(&self) -> impl Iterator<Item = (u32, Team)> + '_ {
+        self.cfg
+            .sizes
+            .iter()
+            .flat_map(|&size| compositions(size).into_iter().map(move |t| (size, t)))
+    }
+
+    fn total_teams(&self) -> usize {
+        self.teams_in_order().count()
+    }
+
+    fn size_run<'b>(&'b self, bar: &'b indicatif::ProgressBar) -> SizeRun<'b> {
+        SizeRun {
+            store: self.store,
+            pipeline: self.pipeline,
+            svtnn_id: &self.svtnn_id,
+            cfg: self.cfg,
+            methods: &self.methods,
+            planner: self.planner.as_ref(),
+            bar,
+        }
+    }
+}
+
 /// What the study of one size needs.
 struct SizeRun<'a> {
     store: &'a Store,
@@ -303,22 +513,132 @@ struct SizeDone {
     pruned: usize,
 }
 
+/// One team to study: its instance, its point bound (the order of study) and its row before
+/// any method has run.
+struct Case {
+    team: Team,
+    instance: Instance,
+    point: f64,
+    base: TeamRow,
+}
+
+/// Where a team's evaluation comes from: planned now, or read from a shard.
+type Source<'s> = dyn FnMut(&Team, &Instance, &TeamRow) -> anyhow::Result<Evaluated> + 's;
+
 impl SizeRun<'_> {
+    /// Every size in order, gathered into the study and its Gantt charts.
+    fn all_sizes(&self, source: &mut Source<'_>) -> anyhow::Result<(Study, Vec<(String, String)>)> {
+        let mut study = Study {
+            ranked_by: self.cfg.methods[0].clone(),
+            rows: Vec::new(),
+            best: Vec::new(),
+            planned_teams: 0,
+            pruned_teams: 0,
+        };
+        let mut gantts: Vec<(String, String)> = Vec::new();
+        for &size in &self.cfg.sizes {
+            let done = self.size(size, source)?;
+            study.rows.extend(done.rows);
+            study.best.extend(done.best);
+            gantts.extend(done.gantt);
+            study.planned_teams += done.planned;
+            study.pruned_teams += done.pruned;
+        }
+        Ok((study, gantts))
+    }
+
+    /// A team's instance, bounds and empty row.
+    fn case(&self, size: u32, team: Team) -> anyhow::Result<Case> {
+        let spec = team.to_string();
+        let (instance, _) =
+            schedule::pipeline_instance(self.store, self.pipeline, self.svtnn_id, Some(&spec))?;
+        let problem = Problem::new(&instance)?;
+        let point = lower_bound(&problem).value;
+        let shortest = lower_bound(&problem.at_mean_draws()).value;
+        let base = TeamRow {
+            size,
+            team: short_name(&team),
+            workers: team.workers,
+            placing: team.placing,
+            tying: team.tying,
+            method: String::new(),
+            rank: None,
+            pruned: false,
+            bound: shortest,
+            planned: None,
+            expected: None,
+            expected_ci: None,
+            std: None,
+            rd: None,
+            var95: None,
+            p_on_time: None,
+            utilization: [None; 3],
+        };
+        Ok(Case {
+            team,
+            instance,
+            point,
+            base,
+        })
+    }
+
+    /// Plans one team by every method and runs each plan under Monte Carlo. Depends on the
+    /// team and the settings only (not on the order of study), so a shard computes the same.
+    fn evaluate(
+        &self,
+        team: &Team,
+        instance: &Instance,
+        base: &TeamRow,
+    ) -> anyhow::Result<Evaluated> {
+        let cfg = self.cfg;
+        let label = team.to_string();
+        let mut rows = Vec::with_capacity(self.methods.len());
+        let mut ranked: Option<Schedule> = None;
+        for (k, method) in self.methods.iter().enumerate() {
+            let s = schedule::plan(
+                instance,
+                &label,
+                *method,
+                Budget::Count(cfg.ga_budget),
+                cfg.seed,
+                self.planner,
+            )
+            .with_context(|| format!("planning {label} with {}", cfg.methods[k]))?;
+            let r = solve::robustness(instance, &s, cfg.realizations, cfg.seed, None)?;
+            rows.push(TeamRow {
+                method: cfg.methods[k].clone(),
+                planned: Some(r.planned),
+                expected: Some(r.mean),
+                expected_ci: Some(r.mean_ci95()),
+                std: Some(r.std),
+                rd: Some(r.rd),
+                var95: Some(r.var95),
+                p_on_time: Some(r.p_on_time),
+                utilization: utilization(instance, &s),
+                ..base.clone()
+            });
+            if k == 0 {
+                ranked = Some(s);
+            }
+        }
+        let schedule = ranked.context("[teams] methods is empty")?;
+        Ok(Evaluated {
+            size: base.size,
+            team: base.team.clone(),
+            rows,
+            schedule,
+        })
+    }
+
     /// Every team of `size`, in order of their point-duration lower bound, so that the Jensen
     /// bound can prune the rest once a good team is known.
-    fn size(&self, size: u32) -> anyhow::Result<SizeDone> {
+    fn size(&self, size: u32, source: &mut Source<'_>) -> anyhow::Result<SizeDone> {
         let cfg = self.cfg;
-        let mut teams: Vec<(Team, Instance, f64, f64)> = Vec::new();
+        let mut cases = Vec::new();
         for team in compositions(size) {
-            let spec = team.to_string();
-            let (instance, _) =
-                schedule::pipeline_instance(self.store, self.pipeline, self.svtnn_id, Some(&spec))?;
-            let problem = Problem::new(&instance)?;
-            let point = lower_bound(&problem).value;
-            let shortest = lower_bound(&problem.at_mean_draws()).value;
-            teams.push((team, instance, point, shortest));
+            cases.push(self.case(size, team)?);
         }
-        teams.sort_by(|a, b| a.2.total_cmp(&b.2));
+        cases.sort_by(|a, b| a.point.total_cmp(&b.point));
         let mut done = SizeDone {
             rows: Vec::new(),
             best: None,
@@ -327,30 +647,17 @@ impl SizeRun<'_> {
             pruned: 0,
         };
         let mut best_here: Option<Leader> = None;
-        for (team, instance, _, shortest) in teams {
+        for case in cases {
+            let Case {
+                team,
+                instance,
+                base,
+                ..
+            } = case;
             self.bar
                 .set_message(format!("{size} executors: {}", short_name(&team)));
-            let base = TeamRow {
-                size,
-                team: short_name(&team),
-                workers: team.workers,
-                placing: team.placing,
-                tying: team.tying,
-                method: String::new(),
-                rank: None,
-                pruned: false,
-                bound: shortest,
-                planned: None,
-                expected: None,
-                expected_ci: None,
-                std: None,
-                rd: None,
-                var95: None,
-                p_on_time: None,
-                utilization: [None; 3],
-            };
             let best_mean = best_here.as_ref().map(|b| b.key.0);
-            if cfg.prune && best_mean.is_some_and(|m| shortest >= m) {
+            if cfg.prune && best_mean.is_some_and(|m| base.bound >= m) {
                 done.pruned += 1;
                 for m in &cfg.methods {
                     done.rows.push(TeamRow {
@@ -363,38 +670,20 @@ impl SizeRun<'_> {
                 continue;
             }
             done.planned += 1;
-            let label = team.to_string();
-            for (k, method) in self.methods.iter().enumerate() {
-                let s = schedule::plan(
-                    &instance,
-                    &label,
-                    *method,
-                    Budget::Count(cfg.ga_budget),
-                    cfg.seed,
-                    self.planner,
-                )
-                .with_context(|| format!("planning {label} with {}", cfg.methods[k]))?;
-                let r = solve::robustness(&instance, &s, cfg.realizations, cfg.seed, None)?;
-                done.rows.push(TeamRow {
-                    method: cfg.methods[k].clone(),
-                    planned: Some(r.planned),
-                    expected: Some(r.mean),
-                    expected_ci: Some(r.mean_ci95()),
-                    std: Some(r.std),
-                    rd: Some(r.rd),
-                    var95: Some(r.var95),
-                    p_on_time: Some(r.p_on_time),
-                    utilization: utilization(&instance, &s),
-                    ..base.clone()
+            let evaluated = source(&team, &instance, &base)?;
+            let first = &evaluated.rows[0];
+            let key = (
+                first.expected.unwrap_or(f64::INFINITY),
+                first.rd.unwrap_or(f64::INFINITY),
+                team.placing + team.tying,
+            );
+            done.rows.extend(evaluated.rows);
+            if best_here.as_ref().is_none_or(|b| key < b.key) {
+                best_here = Some(Leader {
+                    key,
+                    schedule: evaluated.schedule,
+                    instance,
                 });
-                let key = (r.mean, r.rd, team.placing + team.tying);
-                if k == 0 && best_here.as_ref().is_none_or(|b| key < b.key) {
-                    best_here = Some(Leader {
-                        key,
-                        schedule: s,
-                        instance: instance.clone(),
-                    });
-                }
             }
             self.bar.inc(1);
         }

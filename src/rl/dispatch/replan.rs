@@ -313,7 +313,7 @@ impl Anchored {
 }
 
 /// Counts of [`execute_anchored`]'s deviations, over all realizations.
-#[derive(Clone, Copy, Debug, Default, PartialEq, serde::Serialize)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Deviations {
     /// Events at which something could start.
     pub events: usize,

@@ -1,0 +1,32 @@
+#!/bin/bash
+# The heavy tier (`make test-heavy`): what needs real servers and engines, all on this machine.
+#   1. the Kubernetes manifests in deploy/k8s checked against the API schemas (kubernetes-validate);
+#   2. the remote store against a real S3 server (moto's server mode on 127.0.0.1), through the
+#      binary: push, pull, verify, kill -9 in a push, a flipped byte, no credential printed;
+#      and push/pull throughput of the committed store;
+#   3. a single-node Slurm cluster (slurm-wlm, munge) running a 4-shard team study as a job
+#      array against a file:// remote, merged by a dependent job, compared byte for byte with
+#      the one-machine study.
+# Installs what it needs (Debian packages, a Python venv); needs root for apt and Slurm.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+export CARGO_TARGET_DIR=${CARGO_TARGET_DIR:-target}
+venv=${HRC_HEAVY_VENV:-/var/tmp/hrc-heavy-venv}
+if ! "$venv/bin/python" -c 'import moto, kubernetes_validate' 2>/dev/null; then
+    apt-get install -y -qq python3-venv >/dev/null
+    python3 -m venv "$venv"
+    "$venv/bin/pip" install -q -r scripts/heavy/requirements.txt
+fi
+cargo build --all-targets
+
+echo "== 1. Kubernetes manifests"
+"$venv/bin/kubernetes-validate" --strict deploy/k8s/*.yaml
+
+echo "== 2. remote store against moto's S3 server"
+HRC_MOTO_SERVER="$venv/bin/moto_server" cargo nextest run --run-ignored only -E 'test(heavy_s3)'
+HRC_MOTO_SERVER="$venv/bin/moto_server" scripts/heavy/s3-throughput.sh
+
+echo "== 3. a 4-shard team study on a local Slurm cluster"
+scripts/heavy/slurm.sh
+
+echo "heavy tier: all passed"

@@ -1,0 +1,247 @@
+//! Seed and setting sweeps (`hrc sweep`): one pipeline file per combination of a seed and the
+//! values of each swept key, every one checked as a pipeline before any is written, so that a
+//! batch engine runs one `hrc run` per variant and no job fails on a typo.
+
+use std::path::Path;
+
+use super::{Error, Pipeline};
+
+/// A key swept over values: `section.key=v1,v2,…`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Setting {
+    /// The section, e.g. `train`.
+    pub section: String,
+    /// The key inside it, e.g. `lr`.
+    pub key: String,
+    /// The values, as TOML.
+    pub values: Vec<toml::Value>,
+}
+
+impl std::str::FromStr for Setting {
+    type Err = String;
+    /// `section.key=v1,v2`; each value is read as TOML (`3e-4`, `true`, `"text"`), and a
+    /// bare word that is not TOML as a string.
+    fn from_str(text: &str) -> Result<Setting, String> {
+        let bad = |why: &str| {
+            format!("--set `{text}`: {why}; expected section.key=v1,v2,… (e.g. train.lr=3e-4,1e-3)")
+        };
+        let (path, values) = text.split_once('=').ok_or_else(|| bad("no `=`"))?;
+        let (section, key) = path
+            .trim()
+            .split_once('.')
+            .ok_or_else(|| bad("the key needs its section"))?;
+        if section.is_empty() || key.is_empty() || key.contains('.') {
+            return Err(bad("expected one section and one key"));
+        }
+        let values: Vec<toml::Value> = values
+            .split(',')
+            .map(|v| {
+                let v = v.trim();
+                toml::from_str::<toml::Table>(&format!("v = {v}"))
+                    .ok()
+                    .and_then(|mut t| t.remove("v"))
+                    .unwrap_or_else(|| toml::Value::String(v.to_string()))
+            })
+            .collect();
+        if values.iter().any(|v| v.as_str() == Some("")) {
+            return Err(bad("an empty value"));
+        }
+        Ok(Setting {
+            section: section.to_string(),
+            key: key.to_string(),
+            values,
+        })
+    }
+}
+
+/// One pipeline of a sweep.
+#[derive(Debug, Clone, serde::Serialize)]
+pub struct Variant {
+    /// Its `[pipeline] name` and file stem: the base name, the seed and each swept value.
+    pub name: String,
+    /// The seed it sets.
+    pub seed: u64,
+    /// `section.key = value` of each swept key, as TOML.
+    pub settings: Vec<String>,
+    /// The pipeline file's text.
+    #[serde(skip)]
+    pub text: String,
+}
+
+/// Every variant of the pipeline at `path` (text `text`): each seed of `seeds`, written to
+/// `seed_key` (`section.key`), times every combination of `sets`' values.
+pub fn variants(
+    path: &Path,
+    text: &str,
+    seeds: &[u64],
+    seed_key: &str,
+    sets: &[Setting],
+) -> Result<Vec<Variant>, Error> {
+    let invalid = |message: String| Error::Invalid {
+        path: path.to_path_buf(),
+        section: "sweep",
+        key: "set",
+        message,
+    };
+    let base: Pipeline = Pipeline::parse(path, text)?;
+    let table: toml::Table = toml::from_str(text).map_err(|e| invalid(e.to_string()))?;
+    let seed_setting: Setting = format!("{seed_key}=0")
+        .parse()
+        .map_err(|e: String| invalid(e))?;
+    let mut combos: Vec<Vec<(&Setting, &toml::Value)>> = vec![Vec::new()];
+    for s in sets {
+        combos = combos
+            .into_iter()
+            .flat_map(|c| {
+                s.values.iter().map(move |v| {
+                    let mut c = c.clone();
+                    c.push((s, v));
+                    c
+                })
+            })
+            .collect();
+    }
+    let mut out = Vec::new();
+    for &seed in seeds {
+        for combo in &combos {
+            let mut t = table.clone();
+            let mut name = format!("{}-seed{seed}", base.pipeline.name);
+            set(&mut t, &seed_setting, toml::Value::Integer(seed as i64));
+            let mut settings = Vec::new();
+            for (s, v) in combo {
+                set(&mut t, s, (*v).clone());
+                let shown = v.to_string();
+                name.push_str(&format!("-{}={}", s.key, shown.trim_matches('"')));
+                settings.push(format!("{}.{} = {shown}", s.section, s.key));
+            }
+            let name = file_safe(&name);
+            set(
+                &mut t,
+                &Setting {
+                    section: "pipeline".into(),
+                    key: "name".into(),
+                    values: vec![],
+                },
+                toml::Value::String(name.clone()),
+            );
+            let text = format!(
+                "# A variant of {} written by `hrc sweep`: seed {seed}{}.\n{}",
+                path.display(),
+                settings
+                    .iter()
+                    .map(|s| format!(", {s}"))
+                    .collect::<String>(),
+                toml::to_string_pretty(&t).map_err(|e| invalid(e.to_string()))?
+            );
+            // Checked as the pipeline it will be: an unknown key or a bad value fails here,
+            // naming the variant, not in the job that runs it.
+            Pipeline::parse(Path::new(&format!("{name}.toml")), &text)?;
+            out.push(Variant {
+                name,
+                seed,
+                settings,
+                text,
+            });
+        }
+    }
+    Ok(out)
+}
+
+fn set(table: &mut toml::Table, s: &Setting, value: toml::Value) {
+    let section = table
+        .entry(s.section.clone())
+        .or_insert_with(|| toml::Value::Table(toml::Table::new()));
+    if let toml::Value::Table(inner) = section {
+        inner.insert(s.key.clone(), value);
+    }
+}
+
+/// Letters, digits, `-`, `_`, `.` and `=`; anything else becomes `_`.
+fn file_safe(name: &str) -> String {
+    name.chars()
+        .map(|c| {
+            if c.is_ascii_alphanumeric() || matches!(c, '-' | '_' | '.' | '=') {
+                c
+            } else {
+                '_'
+            }
+        })
+        .collect()
+}
+
+/// `A..B` (B excluded) or `A..=B` (B included), or one seed.
+pub fn parse_seeds(text: &str) -> Result<Vec<u64>, String> {
+    let bad = || format!("--seeds: expected A..B, A..=B or one seed, found `{text}`");
+    let num = |s: &str| s.trim().parse::<u64>().map_err(|_| bad());
+    let seeds: Vec<u64> = if let Some((a, b)) = text.split_once("..=") {
+        (num(a)?..=num(b)?).collect()
+    } else if let Some((a, b)) = text.split_once("..") {
+        (num(a)?..num(b)?).collect()
+    } else {
+        vec![num(text)?]
+    };
+    if seeds.is_empty() || seeds.len() > 10_000 {
+        return Err(format!(
+            "--seeds `{text}`: {} seeds; expected 1 to 10000",
+            seeds.len()
+        ));
+    }
+    Ok(seeds)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const BASE: &str = "[pipeline]\nname = \"base\"\n\n[train]\niterations = 40\n";
+
+    #[test]
+    fn a_sweep_is_every_seed_times_every_value_each_a_valid_pipeline() {
+        let sets = vec![
+            "train.iterations=10,20".parse().unwrap(),
+            "teams.realizations=100,200,300".parse().unwrap(),
+        ];
+        let seeds = parse_seeds("1..=2").unwrap();
+        let v = variants(Path::new("base.toml"), BASE, &seeds, "train.seed", &sets).unwrap();
+        assert_eq!(v.len(), 2 * 2 * sets[1].values.len());
+        let first = Pipeline::parse(Path::new("x.toml"), &v[0].text).unwrap();
+        assert_eq!(first.train.seed, 1);
+        assert_eq!(first.train.iterations, 10);
+        assert_eq!(first.pipeline.name, v[0].name);
+        assert!(
+            v[0].name.starts_with("base-seed1-iterations=10"),
+            "{}",
+            v[0].name
+        );
+        let names: std::collections::BTreeSet<&str> = v.iter().map(|x| x.name.as_str()).collect();
+        assert_eq!(names.len(), v.len(), "every variant has its own name");
+    }
+
+    #[test]
+    fn a_swept_key_the_pipeline_does_not_have_fails_before_anything_is_written() {
+        let sets = vec!["train.learning_rat=1e-3".parse().unwrap()];
+        let e = variants(Path::new("base.toml"), BASE, &[1], "train.seed", &sets)
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("learning_rat"), "{e}");
+    }
+
+    #[test]
+    fn seeds_and_settings_parse_or_say_what_is_expected() {
+        assert_eq!(parse_seeds("3..6").unwrap(), [3, 4, 5]);
+        assert_eq!(parse_seeds("3..=4").unwrap(), [3, 4]);
+        assert_eq!(parse_seeds("7").unwrap(), [7]);
+        assert!(parse_seeds("5..5").is_err());
+        assert!(parse_seeds("a..b").is_err());
+        let s: Setting = "train.lr=3e-4,1e-3".parse().unwrap();
+        assert_eq!(
+            s.values,
+            [toml::Value::Float(3e-4), toml::Value::Float(1e-3)]
+        );
+        let s: Setting = "schedule.method=ga,policy".parse().unwrap();
+        assert_eq!(s.values[1], toml::Value::String("policy".into()));
+        for bad in ["lr=1", "train.lr", "a.b.c=1", "train.lr=1,"] {
+            assert!(bad.parse::<Setting>().is_err(), "{bad}");
+        }
+    }
+}
