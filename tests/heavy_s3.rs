@@ -60,17 +60,25 @@ impl Moto {
         text.lines().next().unwrap_or_default().to_string()
     }
 
-    fn get(&self, path: &str) -> Vec<u8> {
-        let mut s = TcpStream::connect(("127.0.0.1", self.port)).unwrap();
-        let head = format!(
-            "GET {path} HTTP/1.1\r\nHost: 127.0.0.1:{}\r\nConnection: close\r\n\r\n",
+    /// Runs `code` in the Python beside the moto server (its venv has boto3) with `s3`, a
+    /// client of this server, defined; returns its stdout.
+    fn python(&self, code: &str) -> String {
+        let program = std::env::var("HRC_MOTO_SERVER").unwrap_or_else(|_| "moto_server".into());
+        let python = std::path::Path::new(&program).with_file_name("python");
+        let script = format!(
+            "import boto3\ns3 = boto3.client('s3', endpoint_url='http://127.0.0.1:{}', region_name='us-east-1', aws_access_key_id='testing', aws_secret_access_key='testing')\n{code}",
             self.port
         );
-        s.write_all(head.as_bytes()).unwrap();
-        let mut answer = Vec::new();
-        s.read_to_end(&mut answer).unwrap();
-        let split = answer.windows(4).position(|w| w == b"\r\n\r\n").unwrap();
-        answer[split + 4..].to_vec()
+        let out = Command::new(&python)
+            .args(["-c", &script])
+            .output()
+            .unwrap();
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        String::from_utf8_lossy(&out.stdout).into_owned()
     }
 
     /// `hrc` in `dir` against this server, with the standard AWS environment.
@@ -164,6 +172,13 @@ fn heavy_s3_a_push_killed_midway_leaves_only_complete_versions() {
     let moto = Moto::start();
     let dir = Dir::new();
     committed_store(&dir);
+    let total = moto
+        .run(&dir, &["--json", "artifacts", "list"])
+        .json_data()
+        .as_array()
+        .unwrap()
+        .len();
+    let mut interrupted = 0;
     for delay_ms in [30u64, 80, 150, 300, 600] {
         let mut child = moto
             .hrc(&dir, &["--quiet", "artifacts", "push"])
@@ -177,6 +192,12 @@ fn heavy_s3_a_push_killed_midway_leaves_only_complete_versions() {
         let fresh = format!("fresh-{delay_ms}");
         let pulled = moto.run(&dir, &["--models", &fresh, "artifacts", "pull"]);
         pulled.ok();
+        let listed = moto
+            .run(&dir, &["--json", "artifacts", "pull", "--dry-run"])
+            .json_data();
+        if listed.as_array().unwrap().len() < total {
+            interrupted += 1;
+        }
         if dir.join(&fresh).exists() {
             let v = moto
                 .run(&dir, &["--models", &fresh, "artifacts", "verify"])
@@ -184,6 +205,7 @@ fn heavy_s3_a_push_killed_midway_leaves_only_complete_versions() {
             assert!(v.contains(" 0 problem(s)"), "{v}");
         }
     }
+    assert!(interrupted > 0, "no kill landed inside a push: the test tested nothing");
     // A push after the kills completes the remote.
     moto.run(&dir, &["artifacts", "push"]).ok();
     let listed = moto
@@ -206,16 +228,15 @@ fn heavy_s3_a_flipped_byte_is_caught_on_pull_and_nothing_is_written() {
     let svtnn = svtnn.trim();
     moto.run(&dir, &["artifacts", "push", &format!("svtnn/{svtnn}")])
         .ok();
-    let manifest: serde_json::Value =
-        serde_json::from_slice(&moto.get(&format!("/hrc/store/svtnn/{svtnn}/manifest.json")))
-            .unwrap();
+    let manifest: serde_json::Value = serde_json::from_str(&moto.python(&format!(
+        "print(s3.get_object(Bucket='hrc', Key='store/svtnn/{svtnn}/manifest.json')['Body'].read().decode())"
+    )))
+    .unwrap();
     let file = manifest["payload"][0]["path"].as_str().unwrap().to_string();
-    let object = format!("/hrc/store/svtnn/{svtnn}/{file}");
-    let mut bytes = moto.get(&object);
-    let mid = bytes.len() / 2;
-    bytes[mid] ^= 0x01;
-    let status = moto.request("PUT", &object, &bytes);
-    assert!(status.contains("200"), "{status}");
+    // One bit flipped in the middle of the object, written back in place.
+    moto.python(&format!(
+        "k = 'store/svtnn/{svtnn}/{file}'\nb = bytearray(s3.get_object(Bucket='hrc', Key=k)['Body'].read())\nb[len(b) // 2] ^= 1\ns3.put_object(Bucket='hrc', Key=k, Body=bytes(b))"
+    ));
     let run = moto.run(&dir, &["--models", "other", "artifacts", "pull", svtnn]);
     no_secret(&run);
     let e = run.user_error();

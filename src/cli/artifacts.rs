@@ -240,7 +240,13 @@ pub fn push(printer: &Printer, store: &Store, refs: &[String]) -> anyhow::Result
         store.list(None)?.into_iter().map(|v| as_ref(&v)).collect()
     } else {
         refs.iter()
-            .map(|r| store.find(r).map(|v| as_ref(&v)))
+            .map(|r| {
+                match r.split_once('/') {
+                    Some((kind, id)) => store.resolve(kind, id, "hrc run"),
+                    None => store.find(r),
+                }
+                .map(|v| as_ref(&v))
+            })
             .collect::<Result<_, _>>()?
     };
     let started = std::time::Instant::now();

@@ -219,7 +219,7 @@ pub enum ArtifactsAction {
     /// Copy versions and their upstream to the remote store (`--remote`): payload first,
     /// manifest last, so no reader sees a partial version.
     Push {
-        /// Ids, prefixes or kind/id; every local version when omitted.
+        /// Ids, prefixes or kind/id (kind/latest too); every local version when omitted.
         ids: Vec<String>,
     },
     /// Copy versions and their upstream from the remote store, each file verified against
