@@ -18,8 +18,9 @@ set -euo pipefail
 : "${POLICY:?set POLICY to the policies id}"
 : "${SVTNN:?set SVTNN to the svtnn id}"
 shards=${SHARDS:-${SLURM_ARRAY_TASK_COUNT:?not in a Slurm array}}
-# A store of this task's own: what it needs comes from the remote, what it makes goes there.
-models=${HRC_MODELS:-${TMPDIR:-/tmp}/hrc-models-${SLURM_ARRAY_JOB_ID}-${SLURM_ARRAY_TASK_ID}}
+# A store of this task's own (HRC_SHARD_MODELS, default in TMPDIR): what it needs comes
+# from the remote, what it makes goes there.
+models=${HRC_SHARD_MODELS:-${TMPDIR:-/tmp}/hrc-models-${SLURM_ARRAY_JOB_ID}-${SLURM_ARRAY_TASK_ID}}
 # shellcheck disable=SC2086 # TEAMS_FLAGS is a list of flags
 exec "${HRC:-hrc}" --quiet --models "$models" teams \
     --pipeline "${PIPELINE:-pipelines/default.toml}" --policy "$POLICY" --svtnn "$SVTNN" \

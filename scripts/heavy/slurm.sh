@@ -4,9 +4,19 @@
 # as a dependent job, and the merged study compared with the one-machine study: the same id
 # and the same payload bytes. Needs root (it installs slurm-wlm and munge and starts them).
 set -euo pipefail
+# The cluster runs in a network namespace of its own with only the loopback interface:
+# slurmctld 22.05 listens on every address, and here every address is on `lo`. A link-local
+# address on `lo` besides 127.0.0.1 only lets getaddrinfo's AI_ADDRCONFIG (which ignores
+# loopback addresses) find IPv4 configured; nothing is sent to it.
+if [ -z "${HRC_SLURM_NETNS:-}" ]; then
+    exec unshare --net env HRC_SLURM_NETNS=1 bash -c \
+        'ip link set lo up && ip addr add 169.254.77.1/32 dev lo && exec "$0" "$@"' "$0" "$@"
+fi
 cd "$(dirname "$0")/../.."
 root=$PWD
-hrc=$root/${CARGO_TARGET_DIR:-target}/debug/hrc
+target=${CARGO_TARGET_DIR:-target}
+[[ $target = /* ]] || target=$root/$target
+hrc=$target/debug/hrc
 [ -x "$hrc" ] || { echo "build hrc first (cargo build)" >&2; exit 1; }
 if ! command -v slurmctld >/dev/null || ! command -v munged >/dev/null; then
     DEBIAN_FRONTEND=noninteractive apt-get install -y -qq slurm-wlm munge >/dev/null
@@ -24,13 +34,19 @@ mkdir -p /run/munge && chown munge:munge /run/munge
 pgrep -x munged >/dev/null || runuser -u munge -- /usr/sbin/munged
 munge -n | unmunge >/dev/null
 
-# slurm.conf for one node, everything on localhost.
+# A slurm.conf of its own for one node, on the namespace's 127.0.0.1 (SLURM_CONF points every Slurm
+# command and daemon at it; /etc/slurm is left alone).
+listening() { ss -ltnH | awk '{print $4}' | grep -qE ':(6817|6818)$'; }
+if listening; then
+    echo "ports 6817/6818 are taken (a Slurm is running here): this test starts its own cluster" >&2
+    exit 1
+fi
 cpus=$(nproc)
 mem=$(( $(awk '/MemTotal/ {print int($2/1024)}' /proc/meminfo) - 2048 ))
-mkdir -p /etc/slurm
-cat > /etc/slurm/slurm.conf <<CONF
+export SLURM_CONF=$work/slurm.conf
+cat > "$SLURM_CONF" <<CONF
 ClusterName=hrc-heavy
-SlurmctldHost=localhost
+SlurmctldHost=localhost(127.0.0.1)
 SlurmUser=root
 SlurmdUser=root
 AuthType=auth/munge
@@ -47,13 +63,18 @@ SlurmctldLogFile=$work/slurmctld.log
 SlurmdLogFile=$work/slurmd.log
 ReturnToService=2
 MpiDefault=none
-NodeName=localhost CPUs=$cpus RealMemory=$mem State=UNKNOWN
+NodeName=localhost NodeAddr=127.0.0.1 CPUs=$cpus RealMemory=$mem State=UNKNOWN
 PartitionName=debug Nodes=localhost Default=YES MaxTime=INFINITE State=UP
 CONF
 cleanup() {
     scancel --user=root >/dev/null 2>&1 || true
-    [ -f "$work/slurmd.pid" ] && kill "$(cat "$work/slurmd.pid")" 2>/dev/null || true
-    [ -f "$work/slurmctld.pid" ] && kill "$(cat "$work/slurmctld.pid")" 2>/dev/null || true
+    # Stops slurmctld and every slurmd of this cluster.
+    scontrol shutdown >/dev/null 2>&1 || true
+    for _ in $(seq 20); do
+        listening || break
+        sleep 0.5
+    done
+    rm -rf "$work"
 }
 trap cleanup EXIT
 slurmctld -i
@@ -70,6 +91,9 @@ export HRC_REMOTE=$remote HRC=$hrc
 export POLICY=$(cat models/policies/latest) SVTNN=$(cat models/svtnn/latest)
 export TEAMS_FLAGS="--sizes 5 --realizations 200 --ga-budget 5000"
 export HRC_MODELS=$work/merged PIPELINE=pipelines/default.toml
+# Each shard's own store goes under TMPDIR (teams-shard.sbatch), removed with the rest.
+export TMPDIR=$work/tmp
+mkdir -p "$TMPDIR"
 "$hrc" --quiet artifacts push "$POLICY"
 cd "$work/out"
 jobs=$(cd "$root" && SHARDS=4 deploy/slurm/submit-teams.sh --chdir="$root" --output="$work/out/%x-%A_%a.out")
@@ -95,4 +119,3 @@ echo "merged study teams/$merged, one-machine study teams/$one"
 [ "$merged" = "$one" ] || { echo "the ids differ" >&2; exit 1; }
 diff -r -x manifest.json "$work/merged/teams/$merged" "$work/one/teams/$one"
 echo "slurm: the 4-shard study is the one-machine study byte for byte"
-rm -rf "$work"
