@@ -4,7 +4,9 @@
 #   2. the remote store against a real S3 server (moto's server mode on 127.0.0.1), through the
 #      binary: push, pull, verify, kill -9 in a push, a flipped byte, no credential printed;
 #      and push/pull throughput of the committed store;
-#   3. a single-node Slurm cluster (slurm-wlm, munge) running a 4-shard team study as a job
+#   3. python/hrc_policy on a policy `hrc export policy` wrote: the same action
+#      log-probabilities as hrc on exported states (`hrc debug export-batch --policy`), to 1e-5;
+#   4. a single-node Slurm cluster (slurm-wlm, munge) running a 4-shard team study as a job
 #      array against a file:// remote, merged by a dependent job, compared byte for byte with
 #      the one-machine study.
 # Installs what it needs (Debian packages, a Python venv); needs root for apt and Slurm.
@@ -12,7 +14,7 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 export CARGO_TARGET_DIR=${CARGO_TARGET_DIR:-target}
 venv=${HRC_HEAVY_VENV:-/var/tmp/hrc-heavy-venv}
-if ! "$venv/bin/python" -c 'import moto, kubernetes_validate' 2>/dev/null; then
+if ! "$venv/bin/python" -c 'import moto, kubernetes_validate, numpy, safetensors, pytest' 2>/dev/null; then
     apt-get install -y -qq python3-venv >/dev/null
     python3 -m venv "$venv"
     "$venv/bin/pip" install -q -r scripts/heavy/requirements.txt
@@ -26,7 +28,11 @@ echo "== 2. remote store against moto's S3 server"
 HRC_MOTO_SERVER="$venv/bin/moto_server" cargo nextest run --run-ignored only -E 'test(heavy_s3)'
 HRC_MOTO_SERVER="$venv/bin/moto_server" scripts/heavy/s3-throughput.sh
 
-echo "== 3. a 4-shard team study on a local Slurm cluster"
+echo "== 3. the exported policy in Python: hrc's log-probabilities to 1e-5"
+target=$CARGO_TARGET_DIR; [[ $target = /* ]] || target=$PWD/$target
+HRC_BIN=$target/debug/hrc "$venv/bin/python" -m pytest -q python/tests
+
+echo "== 4. a 4-shard team study on a local Slurm cluster"
 scripts/heavy/slurm.sh
 
 echo "heavy tier: all passed"

@@ -205,7 +205,10 @@ fn heavy_s3_a_push_killed_midway_leaves_only_complete_versions() {
             assert!(v.contains(" 0 problem(s)"), "{v}");
         }
     }
-    assert!(interrupted > 0, "no kill landed inside a push: the test tested nothing");
+    assert!(
+        interrupted > 0,
+        "no kill landed inside a push: the test tested nothing"
+    );
     // A push after the kills completes the remote.
     moto.run(&dir, &["artifacts", "push"]).ok();
     let listed = moto

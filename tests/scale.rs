@@ -314,3 +314,38 @@ fn a_sweep_writes_checked_variants_and_one_job_per_line_and_never_overwrites() {
     assert!(e.contains("iteratons"), "{e}");
     assert!(!dir.join("s2/jobs.txt").exists());
 }
+
+#[test]
+fn an_exported_policy_is_safetensors_with_its_spec_and_is_never_overwritten() {
+    let dir = Dir::new();
+    campaign(&dir);
+    let out = dir
+        .run(&["--json", "export", "policy", "latest", "--out", "exp"])
+        .json_data();
+    let bytes = std::fs::read(dir.join("exp/model.safetensors")).unwrap();
+    let tensors = safetensors::SafeTensors::deserialize(&bytes).unwrap();
+    let spec: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("exp/policy.json")).unwrap())
+            .unwrap();
+    let listed = spec["tensors"].as_array().unwrap();
+    assert_eq!(tensors.len(), listed.len());
+    assert_eq!(out["tensors"].as_u64().unwrap() as usize, listed.len());
+    let mut total = 0;
+    for t in listed {
+        let view = tensors.tensor(t["name"].as_str().unwrap()).unwrap();
+        assert_eq!(view.dtype(), safetensors::Dtype::F32);
+        let shape: Vec<usize> = serde_json::from_value(t["shape"].clone()).unwrap();
+        assert_eq!(view.shape(), shape.as_slice());
+        total += shape.iter().product::<usize>();
+    }
+    assert_eq!(out["parameters"].as_u64().unwrap() as usize, total);
+    assert_eq!(spec["policy"], out["policy"]);
+    // The same export again is a no-op; a file changed by hand is not overwritten.
+    dir.run(&["export", "policy", "latest", "--out", "exp"])
+        .ok();
+    std::fs::write(dir.join("exp/policy.json"), "{}").unwrap();
+    let e = dir
+        .run(&["export", "policy", "latest", "--out", "exp"])
+        .user_error();
+    assert!(e.contains("not overwriting"), "{e}");
+}

@@ -104,14 +104,30 @@ pub fn write_artifact(
 }
 
 /// Writes the twin's batch (see `rl::train::twin`) to `out`.
-pub fn export_batch(printer: &Printer, out: &Path) -> anyhow::Result<()> {
+pub fn export_batch(
+    printer: &Printer,
+    store: &crate::artifacts::Store,
+    out: &Path,
+    policy: Option<&str>,
+) -> anyhow::Result<()> {
+    use crate::pipeline::train;
     let device = burn::prelude::Device::flex();
     let p = crate::rl::train::twin::benchmark_problem()?;
-    let doc = crate::rl::train::twin::export(
-        &p,
-        &crate::rl::train::config::TrainConfig::default(),
-        &device,
-    )?;
+    let doc = match policy {
+        Some(reference) => {
+            let version = store.resolve(train::KIND, reference, "hrc train")?;
+            let loaded = train::load(store, &version.manifest.id, &device)?;
+            let cfg = train::train_config(&version)?;
+            loaded.check(&p)?;
+            crate::rl::train::twin::export(&p, &cfg, Some(&loaded.policy), &device)?
+        }
+        None => crate::rl::train::twin::export(
+            &p,
+            &crate::rl::train::config::TrainConfig::default(),
+            None,
+            &device,
+        )?,
+    };
     crate::artifacts::write_file_atomically(out, serde_json::to_string(&doc)?.as_bytes())
         .map_err(|e| anyhow::anyhow!("writing {}: {e}", out.display()))?;
     let human = format!("wrote {}", out.display());

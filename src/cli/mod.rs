@@ -11,6 +11,7 @@ mod compare;
 mod config;
 mod debug;
 mod device;
+mod export;
 mod fit;
 mod ingest;
 mod init;
@@ -94,6 +95,13 @@ pub enum Command {
     Schedule(schedule::ScheduleArgs),
     /// Execute a schedule under sampled durations: E[C], Std[C], VaR95, RD, P[C <= Cplan].
     Evaluate(schedule::EvaluateArgs),
+    /// Write an artifact in a format other tools read: a policy's weights as safetensors
+    /// with the network's spec (for PyTorch, JAX or numpy; `python/hrc_policy`).
+    Export {
+        /// What to export.
+        #[command(subcommand)]
+        action: ExportAction,
+    },
     /// Every team of each size planned by each method and run under Monte Carlo realizations,
     /// ranked by expected makespan (the `teams` artifact, with a Gantt chart per size).
     Teams(teams::TeamsArgs),
@@ -138,7 +146,10 @@ pub const GROUPS: &[(&str, &[&str])] = &[
     ("Set up a site", &["init"]),
     ("Footage (OpenCV)", &["probe", "review", "suggest"]),
     ("Durations and fits", &["ingest", "fit"]),
-    ("Policy and plans", &["train", "schedule", "evaluate"]),
+    (
+        "Policy and plans",
+        &["train", "schedule", "evaluate", "export"],
+    ),
     ("Studies", &["teams", "compare", "report"]),
     ("The whole pipeline", &["run", "sweep"]),
     ("Tools", &["config", "artifacts", "synth", "help"]),
@@ -233,6 +244,20 @@ pub enum ArtifactsAction {
     },
 }
 
+/// `hrc export …`
+#[derive(Debug, Subcommand)]
+pub enum ExportAction {
+    /// A policy: `model.safetensors` (every parameter by its module path) and `policy.json`
+    /// (the network's sizes, inputs and training settings).
+    Policy {
+        /// The policies id, a unique prefix, or latest.
+        id: String,
+        /// The folder to write (created; a file there with other content is not overwritten).
+        #[arg(long)]
+        out: PathBuf,
+    },
+}
+
 /// `hrc debug …` (for tests and the PyTorch twin).
 #[derive(Debug, Subcommand)]
 pub enum DebugAction {
@@ -242,6 +267,10 @@ pub enum DebugAction {
         /// The JSON file to write.
         #[arg(long)]
         out: PathBuf,
+        /// With this trained policy's weights and settings (default: a seeded untrained
+        /// network of the default `[train]`).
+        #[arg(long)]
+        policy: Option<String>,
     },
     /// Write random flexible job shops of the training generator (Song et al. 2022: 4–6
     /// operations per job, 1–5 eligible machines, times 1–20) as `.fjs` files, for checks of
@@ -362,6 +391,9 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
         Command::Schedule(args) => schedule::schedule(&printer, &store, &args, &device),
         Command::Evaluate(args) => schedule::evaluate(&printer, &store, &args, &device),
         Command::Compare(args) => compare::compare(&printer, &store, &args, &device()?),
+        Command::Export {
+            action: ExportAction::Policy { id, out },
+        } => export::policy(&printer, &store, &id, &out, &device()?),
         Command::Fit(args) => fit::fit(&printer, &store, &args),
         Command::Config {
             action: ConfigAction::Show { pipeline },
@@ -376,8 +408,8 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
             }
         },
         Command::Debug {
-            action: DebugAction::ExportBatch { out },
-        } => debug::export_batch(&printer, &out),
+            action: DebugAction::ExportBatch { out, policy },
+        } => debug::export_batch(&printer, &store, &out, policy.as_deref()),
         Command::Debug {
             action:
                 DebugAction::RandomFjsp {

@@ -9,8 +9,8 @@ use anyhow::Context as _;
 use clap::Args;
 
 use super::output::Printer;
-use crate::artifacts::write_file_atomically;
 use crate::config::sweep::{parse_seeds, variants, Setting};
+use crate::pipeline::export::write_new;
 
 /// The job list's file name in the sweep's folder.
 pub const JOBS_FILE: &str = "jobs.txt";
@@ -58,7 +58,7 @@ pub fn sweep(printer: &Printer, args: &SweepArgs) -> anyhow::Result<()> {
     let mut files = Vec::new();
     for v in &all {
         let path = dir.join(format!("{}.toml", v.name));
-        write_new(&path, &v.text)?;
+        write_new(&path, v.text.as_bytes())?;
         let _ = writeln!(
             jobs,
             "hrc run --pipeline {}{}",
@@ -68,7 +68,7 @@ pub fn sweep(printer: &Printer, args: &SweepArgs) -> anyhow::Result<()> {
         files.push(path);
     }
     let jobs_path = dir.join(JOBS_FILE);
-    write_new(&jobs_path, &jobs)?;
+    write_new(&jobs_path, jobs.as_bytes())?;
     let mut human = format!(
         "wrote {} variant(s) of {} to {} and the job list {} (one `hrc run` per line)\n",
         all.len(),
@@ -88,18 +88,4 @@ pub fn sweep(printer: &Printer, args: &SweepArgs) -> anyhow::Result<()> {
     let data =
         serde_json::json!({ "dir": dir, "jobs": jobs_path, "variants": all, "files": files });
     printer.result("sweep", &data, &human)
-}
-
-/// Writes `text` to `path` unless the same text is there; other content is refused by name.
-fn write_new(path: &std::path::Path, text: &str) -> anyhow::Result<()> {
-    match std::fs::read_to_string(path) {
-        Ok(old) if old == text => Ok(()),
-        Ok(_) => anyhow::bail!(
-            "{} exists with other content: not overwriting it (give another --out, or remove the file)",
-            path.display()
-        ),
-        Err(e) if e.kind() == std::io::ErrorKind::NotFound => write_file_atomically(path, text.as_bytes())
-            .with_context(|| format!("writing {}", path.display())),
-        Err(e) => Err(e).with_context(|| format!("reading {}", path.display())),
-    }
 }

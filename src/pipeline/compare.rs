@@ -23,12 +23,11 @@ use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 
 use super::train;
-use crate::artifacts::{Store, Version};
+use crate::artifacts::Store;
 use crate::config::Pipeline;
 use crate::domain::Skill;
 use crate::rl::dispatch::infer::{validate_decode, Decode, PolicyPlanner, TrainedPolicy};
 use crate::rl::dispatch::replan::Deviations;
-use crate::rl::train::config::TrainConfig;
 use crate::rl::train::instances::Sampler;
 use crate::rl::train::trainer::validation_set;
 use crate::sched::check::{check, CheckOptions};
@@ -766,13 +765,13 @@ pub fn tune_temperature(
     device: &Device,
 ) -> anyhow::Result<Vec<TemperatureRow>> {
     let (samples, seed, judge) = (settings.samples, settings.seed, settings.judge);
-    let mut cfg = train_config(&store.resolve(train::KIND, &loaded.id, "hrc train")?)?;
+    let mut cfg = train::train_config(&store.resolve(train::KIND, &loaded.id, "hrc train")?)?;
     // The problems (and the svtnn and executors that time them) come from the reference's
     // training distribution and validation stream; the features from the tuned policy's own
     // inputs, which it was trained on.
     let reference = settings.validation_of.as_deref().unwrap_or(&loaded.id);
     let version = store.resolve(train::KIND, reference, "hrc train")?;
-    let of = train_config(&version)?;
+    let of = train::train_config(&version)?;
     cfg.instances = of.instances;
     cfg.seed = of.seed;
     // More problems of the same stream: the first `of.validation` are its training's own.
@@ -827,14 +826,6 @@ pub fn tune_temperature(
 }
 
 /// The `[train]` section a `policies` version was trained with.
-fn train_config(version: &Version) -> anyhow::Result<TrainConfig> {
-    let path = version.dir.join(train::CONFIG_FILE);
-    let text =
-        std::fs::read_to_string(&path).with_context(|| format!("reading {}", path.display()))?;
-    serde_json::from_str(&text)
-        .with_context(|| format!("{}: not a [train] section", path.display()))
-}
-
 /// Greedy and best-of-`samples` gaps of the policy on `mk01.fjs` … `mk10.fjs` in `dir`.
 pub fn fjsp_gaps(
     dir: &Path,

@@ -5,6 +5,7 @@
 //! outputs to the store, so no stage library needs to know about another's artifact.
 
 pub mod compare;
+pub mod export;
 pub mod fit;
 pub mod footage;
 pub mod report;

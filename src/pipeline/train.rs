@@ -16,7 +16,7 @@ use anyhow::{bail, Context};
 use burn::prelude::Device;
 use serde::{Deserialize, Serialize};
 
-use crate::artifacts::{Spec, Store, Upstream, Written};
+use crate::artifacts::{Spec, Store, Upstream, Version, Written};
 use crate::config::Pipeline;
 use crate::domain::ExecutorKind;
 use crate::progress::Progress;
@@ -464,6 +464,15 @@ fn read_meta(dir: &Path) -> anyhow::Result<PolicyMeta> {
         .with_context(|| format!("reading {}", meta_path.display()))?;
     serde_json::from_str(&text)
         .with_context(|| format!("{}: not a policy description", meta_path.display()))
+}
+
+/// The `[train]` settings a stored policy was trained with (its `train.json`).
+pub fn train_config(version: &Version) -> anyhow::Result<TrainConfig> {
+    let path = version.dir.join(CONFIG_FILE);
+    let text =
+        std::fs::read_to_string(&path).with_context(|| format!("reading {}", path.display()))?;
+    serde_json::from_str(&text)
+        .with_context(|| format!("{}: not a [train] section", path.display()))
 }
 
 /// Loads a policy artifact (`latest` or an id) onto `device`.

@@ -64,14 +64,21 @@ fn int(t: Tensor<1, Int>) -> Result<Value, RlError> {
     Ok(json!({ "shape": shape, "data": data }))
 }
 
-/// Every float parameter of `policy` by its module path (`layers.0.precedence.value.weight`).
-fn params(policy: &Policy) -> Result<Value, RlError> {
-    /// Module path as entered so far, and the parameters found: matrices and vectors.
-    struct Named(
-        Vec<String>,
-        Vec<(String, Tensor<2>)>,
-        Vec<(String, Tensor<1>)>,
-    );
+/// One parameter of a policy: its module path (`layers.0.precedence.value.weight`), its shape
+/// (a linear layer's weight is `[in, out]`: y = x·W + b) and its values, row-major.
+pub struct NamedParam {
+    /// Module path.
+    pub name: String,
+    /// Shape.
+    pub shape: Vec<usize>,
+    /// Values, row-major.
+    pub data: Vec<f32>,
+}
+
+/// Every float parameter of `policy` by its module path, in the module's own order.
+pub fn named_params(policy: &Policy) -> Result<Vec<NamedParam>, RlError> {
+    /// Module path as entered so far, and the parameters found.
+    struct Named(Vec<String>, Vec<(String, Vec<usize>, Tensor<1>)>);
     impl ModuleVisitor for Named {
         fn enter_module(&mut self, name: &str, _container: &str) {
             self.0.push(name.to_string());
@@ -80,30 +87,37 @@ fn params(policy: &Policy) -> Result<Value, RlError> {
             self.0.pop();
         }
         fn visit_float<const D: usize>(&mut self, param: &Param<Tensor<D>>) {
-            let name = self.0.join(".");
             let tensor = param.val();
-            let dims = tensor.dims();
-            match D {
-                2 => self.1.push((name, tensor.reshape([dims[0], dims[1]]))),
-                _ => self
-                    .2
-                    .push((name, tensor.reshape([dims.iter().product::<usize>()]))),
-            }
+            let dims = tensor.dims().to_vec();
+            let flat = tensor.reshape([dims.iter().product::<usize>()]);
+            self.1.push((self.0.join("."), dims, flat));
         }
     }
-    let mut named = Named(Vec::new(), Vec::new(), Vec::new());
+    let mut named = Named(Vec::new(), Vec::new());
     policy.visit(&mut named);
-    let mut out = serde_json::Map::new();
-    for (name, t) in named.1 {
-        out.insert(name, float(t)?);
-    }
-    for (name, t) in named.2 {
-        out.insert(name, float(t)?);
-    }
-    if out.is_empty() {
+    if named.1.is_empty() {
         return Err(RlError::Invalid(
             "the policy has no parameters to export".into(),
         ));
+    }
+    named
+        .1
+        .into_iter()
+        .map(|(name, shape, t)| {
+            Ok(NamedParam {
+                name,
+                shape,
+                data: read(t)?,
+            })
+        })
+        .collect()
+}
+
+/// Every float parameter of `policy` as `{"shape", "data"}` by its module path.
+fn params(policy: &Policy) -> Result<Value, RlError> {
+    let mut out = serde_json::Map::new();
+    for p in named_params(policy)? {
+        out.insert(p.name, json!({ "shape": p.shape, "data": p.data }));
     }
     Ok(Value::Object(out))
 }
@@ -137,10 +151,19 @@ fn graph_json(g: &Graph) -> Result<Value, RlError> {
     }))
 }
 
-/// The forward case and the update case of `p` (see the module doc), as one JSON document.
-pub fn export(p: &Problem, cfg: &TrainConfig, device: &Device) -> Result<Value, RlError> {
+/// The forward case and the update case of `p` (see the module doc), as one JSON document,
+/// with `trained`'s weights (trained under `cfg`), or a policy seeded 0 of `cfg`'s network.
+pub fn export(
+    p: &Problem,
+    cfg: &TrainConfig,
+    trained: Option<&Policy>,
+    device: &Device,
+) -> Result<Value, RlError> {
     device.seed(0);
-    let policy = cfg.policy().init(device);
+    let policy = match trained {
+        Some(t) => t.clone(),
+        None => cfg.policy().init(device),
+    };
     let f = ProblemFeatures::of(p, cfg.inputs());
     let s = Structure::new(&f, device);
     // The forward case: the first decision of a plan on point durations.
@@ -204,7 +227,7 @@ mod tests {
     #[test]
     fn the_export_names_every_parameter_and_holds_both_cases() {
         let (_, p) = testutil::rebar_problem(3, "1W+1P+1T");
-        let doc = export(&p, &TrainConfig::default(), &Device::flex()).unwrap();
+        let doc = export(&p, &TrainConfig::default(), None, &Device::flex()).unwrap();
         let params = doc["params"].as_object().unwrap();
         assert!(
             params.contains_key("layers.0.precedence.value.weight"),
