@@ -6,6 +6,8 @@
 #      and push/pull throughput of the committed store;
 #   3. python/hrc_policy on a policy `hrc export policy` wrote: the same action
 #      log-probabilities as hrc on exported states (`hrc debug export-batch --policy`), to 1e-5;
+#      a schedule's Microsoft Project XML read back by MPXJ (Java): tasks, resources,
+#      assignments, links and times against the schedule JSON;
 #   4. a single-node Slurm cluster (slurm-wlm, munge) running a 4-shard team study as a job
 #      array against a file:// remote, merged by a dependent job, compared byte for byte with
 #      the one-machine study.
@@ -14,7 +16,8 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 export CARGO_TARGET_DIR=${CARGO_TARGET_DIR:-target}
 venv=${HRC_HEAVY_VENV:-/var/tmp/hrc-heavy-venv}
-if ! "$venv/bin/python" -c 'import moto, kubernetes_validate, numpy, safetensors, pytest' 2>/dev/null; then
+command -v java >/dev/null || apt-get install -y -qq default-jre-headless >/dev/null
+if ! "$venv/bin/python" -c 'import moto, kubernetes_validate, numpy, safetensors, pytest, mpxj, jpype' 2>/dev/null; then
     apt-get install -y -qq python3-venv >/dev/null
     python3 -m venv "$venv"
     "$venv/bin/pip" install -q -r scripts/heavy/requirements.txt
@@ -28,7 +31,7 @@ echo "== 2. remote store against moto's S3 server"
 HRC_MOTO_SERVER="$venv/bin/moto_server" cargo nextest run --run-ignored only -E 'test(heavy_s3)'
 HRC_MOTO_SERVER="$venv/bin/moto_server" scripts/heavy/s3-throughput.sh
 
-echo "== 3. the exported policy in Python: hrc's log-probabilities to 1e-5"
+echo "== 3. the exported policy in Python (hrc's log-probabilities to 1e-5); MSPDI read by MPXJ"
 target=$CARGO_TARGET_DIR; [[ $target = /* ]] || target=$PWD/$target
 HRC_BIN=$target/debug/hrc "$venv/bin/python" -m pytest -q python/tests
 

@@ -349,3 +349,65 @@ fn an_exported_policy_is_safetensors_with_its_spec_and_is_never_overwritten() {
         .user_error();
     assert!(e.contains("not overwriting"), "{e}");
 }
+
+#[test]
+fn a_schedule_exports_as_microsoft_project_xml_with_every_task_resource_and_link() {
+    let dir = Dir::new();
+    campaign(&dir);
+    let out = dir
+        .run(&[
+            "schedule",
+            "--pipeline",
+            "p.toml",
+            "--method",
+            "mwkr",
+            "--out",
+            "s.json",
+            "--export-instance",
+            "i.json",
+            "--export",
+            "mspdi",
+            "s.xml",
+        ])
+        .ok();
+    assert!(out.contains("mspdi: s.xml"), "{out}");
+    let xml = std::fs::read_to_string(dir.join("s.xml")).unwrap();
+    let schedule: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("s.json")).unwrap()).unwrap();
+    let instance: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("i.json")).unwrap()).unwrap();
+    let count = |tag: &str| xml.matches(&format!("<{tag}>")).count();
+    let tasks = schedule["assignments"].as_array().unwrap().len();
+    assert_eq!(count("Task"), tasks + 1);
+    assert_eq!(count("Assignment"), tasks);
+    assert_eq!(
+        count("Resource"),
+        instance["executors"].as_array().unwrap().len()
+    );
+    let links: usize = instance["tasks"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|t| t["predecessors"].as_array().map_or(0, Vec::len))
+        .sum();
+    assert_eq!(count("PredecessorLink"), links);
+    assert_eq!(
+        count("Value"),
+        tasks,
+        "a P95 finish per task under the SVTNNs"
+    );
+    assert!(xml.contains("<StartDate>2026-01-05T08:00:00</StartDate>"));
+    let e = dir
+        .run(&[
+            "schedule",
+            "--pipeline",
+            "p.toml",
+            "--method",
+            "mwkr",
+            "--export",
+            "mpp",
+            "x",
+        ])
+        .user_error();
+    assert!(e.contains("expected mspdi"), "{e}");
+}

@@ -89,6 +89,18 @@ pub struct ScheduleArgs {
     /// Write the instance JSON here (for independent checkers).
     #[arg(long, value_name = "FILE")]
     pub export_instance: Option<PathBuf>,
+    /// Write the schedule in a planning tool's format: `mspdi FILE` (Microsoft Project XML,
+    /// which MS Project and ProjectLibre open: tasks, executors as resources, assignments,
+    /// links, and each task's P95 finish as Text1 "P95 finish").
+    #[arg(long, num_args = 2, value_names = ["FORMAT", "FILE"])]
+    pub export: Option<Vec<String>>,
+    /// With --export: the date and time the plan starts at (its time 0).
+    #[arg(
+        long,
+        value_name = "YYYY-MM-DDTHH:MM:SS",
+        default_value = "2026-01-05T08:00:00"
+    )]
+    pub project_start: jiff::civil::DateTime,
 }
 
 fn load_instance(store: &Store, args: &InstanceArgs) -> anyhow::Result<(Instance, String)> {
@@ -191,6 +203,22 @@ pub fn schedule(
     if let Some(path) = &args.export_instance {
         write(path, &instance.to_json())?;
     }
+    let exported = match args.export.as_deref() {
+        Some([format, file]) if format == "mspdi" => {
+            let path = PathBuf::from(file);
+            write(
+                &path,
+                &stage::mspdi(&instance, &schedule, args.project_start, args.seed)?,
+            )?;
+            Some(path)
+        }
+        Some([format, _]) => {
+            anyhow::bail!(
+                "--export {format}: unknown format; expected mspdi (Microsoft Project XML)"
+            )
+        }
+        _ => None,
+    };
     let mut human = format!(
         "{} on {} with {}: makespan {:.1} {}",
         schedule.method, schedule.instance, schedule.team, schedule.makespan, instance.time_unit
@@ -219,6 +247,7 @@ pub fn schedule(
         ("schedule", &args.out),
         ("gantt", &args.gantt),
         ("instance", &args.export_instance),
+        ("mspdi", &exported),
     ] {
         if let Some(p) = path {
             human.push_str(&format!("\n  {what}: {}", p.display()));

@@ -270,6 +270,31 @@ pub fn gantt_svg(instance: &Instance, schedule: &Schedule, seed: u64) -> anyhow:
     )?)
 }
 
+/// The schedule as Microsoft Project XML (MSPDI), the project starting at `start`, each task's
+/// P95 finish from the same draws as the Gantt chart's bands (none for crisp durations).
+pub fn mspdi(
+    instance: &Instance,
+    schedule: &Schedule,
+    start: jiff::civil::DateTime,
+    seed: u64,
+) -> anyhow::Result<String> {
+    let p = Problem::new(instance)?;
+    let p95: Option<Vec<f64>> = if is_uncertain(&p) {
+        let plan = crate::sched::solve::to_plan(&p, schedule)?;
+        let draws = crate::sched::saa::draws_by_subtask(&p, GANTT_DRAWS, seed);
+        let bands = crate::sched::evaluate::bands(&p, &plan, &draws)?;
+        Some(bands.end.iter().map(|b| b[1]).collect())
+    } else {
+        None
+    };
+    Ok(crate::sched::mspdi::to_mspdi(
+        instance,
+        schedule,
+        start,
+        p95.as_deref(),
+    )?)
+}
+
 /// Where realized durations come from in an evaluation.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Source {

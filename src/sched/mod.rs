@@ -26,6 +26,7 @@ pub mod fuzzy;
 pub mod ga;
 pub mod gantt;
 pub mod instance;
+pub mod mspdi;
 pub mod plan;
 pub mod problem;
 pub mod robust;
