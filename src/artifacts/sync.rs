@@ -435,6 +435,39 @@ mod tests {
     }
 
     #[test]
+    fn two_pushes_of_one_version_at_once_are_harmless() {
+        let tmp = tempfile::tempdir().unwrap();
+        let (local, policy) = chain(&tmp.path().join("a"));
+        let url = format!("file://{}", tmp.path().join("remote").display());
+        std::thread::scope(|s| {
+            let pushes: Vec<_> = (0..4)
+                .map(|_| {
+                    let (local, policy, url) = (&local, &policy, &url);
+                    s.spawn(move || {
+                        local
+                            .push(&Remote::open(url).unwrap(), std::slice::from_ref(policy))
+                            .unwrap()
+                    })
+                })
+                .collect();
+            for p in pushes {
+                assert_eq!(p.join().unwrap().len(), 3);
+            }
+        });
+        let other = Store::new(tmp.path().join("b"));
+        other
+            .pull(
+                &remote(&tmp.path().join("remote")),
+                &policy.kind,
+                &policy.id,
+            )
+            .unwrap();
+        for v in other.list(None).unwrap() {
+            assert!(other.verify(&v).unwrap().is_empty());
+        }
+    }
+
+    #[test]
     fn manifest_paths_outside_the_folder_are_refused() {
         assert!(safe_relative("w/model.bin").is_some());
         for bad in ["", "../x", "/etc/passwd", "a/../../b"] {
