@@ -287,20 +287,6 @@ pub struct Compared {
     pub anchored: Deviations,
 }
 
-/// Runs the comparison on held-out cases of `pipeline`'s mesh; `other` (the policy
-/// `cfg.against` names) plans each case beside `loaded`.
-pub fn rebar(
-    pipeline: &Pipeline,
-    table: &DurationTable,
-    loaded: &TrainedPolicy,
-    other: Option<&TrainedPolicy>,
-    cfg: &CompareConfig,
-    device: &Device,
-) -> anyhow::Result<Compared> {
-    let results = rebar_cases(pipeline, table, loaded, other, cfg, device, None)?;
-    Ok(conclude(cfg, other.is_some(), results))
-}
-
 /// The rows, means and paired tests of a comparison's samples (of one machine, or of every
 /// shard put back in order).
 pub fn conclude(cfg: &CompareConfig, other: bool, results: CaseResults) -> Compared {
@@ -335,7 +321,9 @@ pub fn conclude(cfg: &CompareConfig, other: bool, results: CaseResults) -> Compa
     }
 }
 
-/// Every method on the cases of `shard` (all cases when None), in order.
+/// Every method on the held-out cases of `pipeline`'s mesh (or the generalization set) that
+/// `shard` takes (all of them when None), in order; `other` (the policy `cfg.against` names)
+/// plans each case beside `loaded`. [`conclude`] makes the tables of the samples.
 pub fn rebar_cases(
     pipeline: &Pipeline,
     table: &DurationTable,
