@@ -28,7 +28,7 @@ pub use hash::{sha256_bytes, sha256_file};
 pub use manifest::{code_version, FileHash, Manifest, Spec, Upstream, ID_LEN, MANIFEST_SCHEMA};
 pub use remote::{redact, Remote};
 pub use store::{Lineage, LineageLink, Store, Version, LATEST_FILE, MANIFEST_FILE};
-pub use sync::Synced;
+pub use sync::{read_remote_manifest, Synced};
 pub use verify::Finding;
 pub use write::{write_file_atomically, Outcome, Written};
 

@@ -178,20 +178,11 @@ impl Store {
             version: format!("{kind}/{id}"),
             url: remote.url().to_string(),
         })?;
-        let corrupt = |why: String| Error::RemoteCorrupt {
+        let m = read_remote_manifest(&raw, kind, id).map_err(|why| Error::RemoteCorrupt {
             url: remote.url().to_string(),
             object: at.clone(),
             why,
-        };
-        let m: Manifest = serde_json::from_slice(&raw)
-            .map_err(|e| corrupt(format!("not a valid manifest: {e}")))?;
-        let recomputed = m.spec().id();
-        if m.kind != kind || m.id != id || recomputed != id {
-            return Err(corrupt(format!(
-                "it describes {}/{} whose contents hash to id {recomputed}, expected {kind}/{id}",
-                m.kind, m.id
-            )));
-        }
+        })?;
         for up in &m.upstream {
             self.remote_closure(remote, &up.kind, &up.id, seen, needed)?;
         }
@@ -275,6 +266,39 @@ impl Store {
         }
         Ok(out)
     }
+}
+
+/// The manifest of `kind/id` as a remote holds it (`raw`: untrusted bytes), checked before
+/// anything is downloaded: valid JSON of a manifest, of that kind and id, its id recomputed
+/// from its contents, upstream names and payload paths that stay inside a version folder (no
+/// `..`, no root, no manifest among the payload). The error says what is wrong.
+pub fn read_remote_manifest(raw: &[u8], kind: &str, id: &str) -> Result<Manifest, String> {
+    let m: Manifest =
+        serde_json::from_slice(raw).map_err(|e| format!("not a valid manifest: {e}"))?;
+    let recomputed = m.spec().id();
+    if m.kind != kind || m.id != id || recomputed != id {
+        return Err(format!(
+            "it describes {}/{} whose contents hash to id {recomputed}, expected {kind}/{id}",
+            m.kind, m.id
+        ));
+    }
+    for up in &m.upstream {
+        if check_name("kind", &up.kind).is_err() || check_name("id", &up.id).is_err() {
+            return Err(format!(
+                "its upstream `{}/{}` is not a kind and an id",
+                up.kind, up.id
+            ));
+        }
+    }
+    for file in &m.payload {
+        if safe_relative(&file.path).is_none() || file.path == MANIFEST_FILE {
+            return Err(format!(
+                "it lists the payload file `{}`, a path outside its folder",
+                file.path
+            ));
+        }
+    }
+    Ok(m)
 }
 
 /// `rel` as a relative path of normal components only (no `..`, no root), or None.
@@ -464,6 +488,30 @@ mod tests {
             .unwrap();
         for v in other.list(None).unwrap() {
             assert!(other.verify(&v).unwrap().is_empty());
+        }
+    }
+
+    #[test]
+    fn a_remote_manifest_that_escapes_its_folder_or_lies_about_its_id_is_refused() {
+        let tmp = tempfile::tempdir().unwrap();
+        let (local, policy) = chain(&tmp.path().join("a"));
+        let dir = local.kind_dir("policies").join(&policy.id);
+        let raw = std::fs::read(dir.join(MANIFEST_FILE)).unwrap();
+        assert!(read_remote_manifest(&raw, "policies", &policy.id).is_ok());
+        let e = read_remote_manifest(&raw, "policies", "0123456789abcdef").unwrap_err();
+        assert!(e.contains("expected policies/0123456789abcdef"), "{e}");
+        let text = String::from_utf8(raw)
+            .unwrap()
+            .replace("w/model.bin", "../../../etc/x");
+        let e = read_remote_manifest(text.as_bytes(), "policies", &policy.id).unwrap_err();
+        assert!(e.contains("outside its folder"), "{e}");
+        assert!(read_remote_manifest(b"\xff{", "policies", &policy.id).is_err());
+    }
+
+    proptest::proptest! {
+        #[test]
+        fn any_bytes_as_a_remote_manifest_are_an_answer_not_a_panic(raw in proptest::collection::vec(proptest::prelude::any::<u8>(), 0..400)) {
+            let _ = read_remote_manifest(&raw, "policies", "0123456789abcdef");
         }
     }
 
