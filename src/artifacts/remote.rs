@@ -90,7 +90,11 @@ impl Remote {
         Error::Remote {
             url: self.url.clone(),
             action,
-            object: rel.to_string(),
+            object: if rel.is_empty() {
+                "/".to_string()
+            } else {
+                rel.to_string()
+            },
             message: redact(&e.to_string()),
         }
     }
