@@ -57,7 +57,8 @@ impl std::str::FromStr for Setting {
 /// One pipeline of a sweep.
 #[derive(Debug, Clone, serde::Serialize)]
 pub struct Variant {
-    /// Its `[pipeline] name` and file stem: the base name, the seed and each swept value.
+    /// Its `[pipeline] name` and file stem: the base name, the seed and each swept key and
+    /// value (`default-seed3-lr-0.001`).
     pub name: String,
     /// The seed it sets.
     pub seed: u64,
@@ -111,7 +112,7 @@ pub fn variants(
             for (s, v) in combo {
                 set(&mut t, s, (*v).clone());
                 let shown = v.to_string();
-                name.push_str(&format!("-{}={}", s.key, shown.trim_matches('"')));
+                name.push_str(&format!("-{}-{}", s.key, shown.trim_matches('"')));
                 settings.push(format!("{}.{} = {shown}", s.section, s.key));
             }
             let name = file_safe(&name);
@@ -156,11 +157,12 @@ fn set(table: &mut toml::Table, s: &Setting, value: toml::Value) {
     }
 }
 
-/// Letters, digits, `-`, `_`, `.` and `=`; anything else becomes `_`.
+/// Letters, digits, `-`, `_` and `.`, what a file name, a shell word and a Kubernetes
+/// ConfigMap key all take; anything else becomes `_`.
 fn file_safe(name: &str) -> String {
     name.chars()
         .map(|c| {
-            if c.is_ascii_alphanumeric() || matches!(c, '-' | '_' | '.' | '=') {
+            if c.is_ascii_alphanumeric() || matches!(c, '-' | '_' | '.') {
                 c
             } else {
                 '_'
@@ -209,7 +211,7 @@ mod tests {
         assert_eq!(first.train.iterations, 10);
         assert_eq!(first.pipeline.name, v[0].name);
         assert!(
-            v[0].name.starts_with("base-seed1-iterations=10"),
+            v[0].name.starts_with("base-seed1-iterations-10"),
             "{}",
             v[0].name
         );
