@@ -110,8 +110,6 @@ impl Store {
     /// Pulls one version and its upstream closure from `remote` into this store, verified;
     /// `latest` of its kind then names it.
     pub fn pull(&self, remote: &Remote, kind: &str, id: &str) -> Result<Vec<Synced>, Error> {
-        check_name("kind", kind)?;
-        check_name("id", id)?;
         let mut needed = Vec::new();
         let mut seen = BTreeSet::new();
         self.remote_closure(remote, kind, id, &mut seen, &mut needed)?;
@@ -168,11 +166,11 @@ impl Store {
         seen: &mut BTreeSet<(String, String)>,
         needed: &mut Vec<(Manifest, Vec<u8>)>,
     ) -> Result<(), Error> {
+        check_name("kind", kind)?;
+        check_name("id", id)?;
         if !seen.insert((kind.to_string(), id.to_string())) || self.load(kind, id).is_ok() {
             return Ok(());
         }
-        check_name("kind", kind)?;
-        check_name("id", id)?;
         let at = object(kind, id, MANIFEST_FILE);
         let raw = remote.get(&at)?.ok_or_else(|| Error::NotInRemote {
             version: format!("{kind}/{id}"),

@@ -58,14 +58,20 @@ impl Store {
             }));
         }
         if let Some(remote) = self.remote() {
-            if remote.exists(&format!("{}/{id}/{MANIFEST_FILE}", spec.kind))? {
-                self.pull(remote, &spec.kind, &id)?;
-                return Ok(Some(Written {
-                    kind: spec.kind.clone(),
-                    id,
-                    dir,
-                    outcome: Outcome::Pulled,
-                }));
+            let version = format!("{}/{id}", spec.kind);
+            match self.pull(remote, &spec.kind, &id) {
+                Ok(_) => {
+                    return Ok(Some(Written {
+                        kind: spec.kind.clone(),
+                        id,
+                        dir,
+                        outcome: Outcome::Pulled,
+                    }))
+                }
+                // Only this version missing means "not made yet"; a missing upstream of a
+                // version that is there is an error.
+                Err(Error::NotInRemote { version: v, .. }) if v == version => {}
+                Err(e) => return Err(e),
             }
         }
         Ok(None)

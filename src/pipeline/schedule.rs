@@ -254,20 +254,29 @@ pub const GANTT_DRAWS: usize = 1000;
 /// and end and the P95 makespan over [`GANTT_DRAWS`] realizations seeded with `seed` (the
 /// evaluation's draws, not those the plan was chosen under).
 pub fn gantt_svg(instance: &Instance, schedule: &Schedule, seed: u64) -> anyhow::Result<String> {
-    let p = Problem::new(instance)?;
-    let bands = if is_uncertain(&p) {
-        let plan = crate::sched::solve::to_plan(&p, schedule)?;
-        let draws = crate::sched::saa::draws_by_subtask(&p, GANTT_DRAWS, seed);
-        Some(crate::sched::evaluate::bands(&p, &plan, &draws)?)
-    } else {
-        None
-    };
+    let bands = bands(instance, schedule, seed)?;
     Ok(crate::sched::gantt::render_svg_banded(
         instance,
         schedule,
         &crate::sched::gantt::GanttOptions::default(),
         bands.as_ref(),
     )?)
+}
+
+/// Each task's P5–P95 start and end under `GANTT_DRAWS` realizations seeded by `seed`, which
+/// the Gantt chart and the MSPDI export show; none for crisp durations.
+fn bands(
+    instance: &Instance,
+    schedule: &Schedule,
+    seed: u64,
+) -> anyhow::Result<Option<crate::sched::evaluate::Bands>> {
+    let p = Problem::new(instance)?;
+    if !is_uncertain(&p) {
+        return Ok(None);
+    }
+    let plan = crate::sched::solve::to_plan(&p, schedule)?;
+    let draws = crate::sched::saa::draws_by_subtask(&p, GANTT_DRAWS, seed);
+    Ok(Some(crate::sched::evaluate::bands(&p, &plan, &draws)?))
 }
 
 /// The schedule as Microsoft Project XML (MSPDI), the project starting at `start`, each task's
@@ -278,15 +287,8 @@ pub fn mspdi(
     start: jiff::civil::DateTime,
     seed: u64,
 ) -> anyhow::Result<String> {
-    let p = Problem::new(instance)?;
-    let p95: Option<Vec<f64>> = if is_uncertain(&p) {
-        let plan = crate::sched::solve::to_plan(&p, schedule)?;
-        let draws = crate::sched::saa::draws_by_subtask(&p, GANTT_DRAWS, seed);
-        let bands = crate::sched::evaluate::bands(&p, &plan, &draws)?;
-        Some(bands.end.iter().map(|b| b[1]).collect())
-    } else {
-        None
-    };
+    let p95: Option<Vec<f64>> =
+        bands(instance, schedule, seed)?.map(|b| b.end.iter().map(|e| e[1]).collect());
     Ok(crate::sched::mspdi::to_mspdi(
         instance,
         schedule,
