@@ -388,6 +388,13 @@ impl<'p> Sim<'p> {
         Ok(())
     }
 
+    /// Active modes: executor `k` takes no work before `t` (it is away until then, when a plan
+    /// is revised during execution).
+    pub fn hold(&mut self, k: usize, t: f64) {
+        self.free[k] = self.free[k].max(t);
+        self.refresh();
+    }
+
     /// Active modes: from now on no pair starts before `t` (the time a plan is revised at).
     pub fn not_before(&mut self, t: f64) {
         self.floor = self.floor.max(t);

@@ -43,29 +43,45 @@ use crate::sched::problem::Problem;
 use crate::sched::sim::{Mode, SimError};
 use crate::svtnn::Svtnn;
 
-/// One realization in execution.
-struct Execution<'d> {
-    /// Base durations of this realization (task × executor, task-major), revealed at completion.
-    realized: &'d [f64],
-    /// Work started, in start order, with realized durations.
-    started: Vec<Started>,
+/// What is known of an execution at a time: the work started (finished work with its
+/// realized duration), when finished work ended, which executors are away. The simulator's
+/// realizations ([`Execution`]) and a live site ([`super::live`]) keep one each, so both are
+/// planned and judged by the same code.
+pub(super) struct State {
+    /// Work started, in start order: finished work with its realized duration (a realization
+    /// knows every duration; only a finished one is read).
+    pub(super) started: Vec<Started>,
     /// Whether each task has started.
-    begun: Vec<bool>,
-    /// Realized end of each started task.
-    end: Vec<f64>,
-    /// Realized end of the last task started on each executor (one runs at a time).
-    free: Vec<f64>,
-    now: f64,
+    pub(super) begun: Vec<bool>,
+    /// End of each started task: realized, or infinite while a live task runs.
+    pub(super) end: Vec<f64>,
+    /// End of the last task started on each executor (one runs at a time).
+    pub(super) free: Vec<f64>,
+    /// Executors away (a worker left, a robot broke down) and when each is assumed back.
+    pub(super) away: Vec<Option<f64>>,
+    pub(super) now: f64,
 }
 
-impl Execution<'_> {
-    fn done(&self) -> bool {
+impl State {
+    /// Nothing started at time 0.
+    pub(super) fn new(p: &Problem) -> State {
+        State {
+            started: Vec::with_capacity(p.n_tasks()),
+            begun: vec![false; p.n_tasks()],
+            end: vec![0.0; p.n_tasks()],
+            free: vec![0.0; p.n_execs()],
+            away: vec![None; p.n_execs()],
+            now: 0.0,
+        }
+    }
+
+    pub(super) fn done(&self) -> bool {
         self.started.len() == self.begun.len()
     }
 
     /// What the planner knows now: finished work as it ran, running work at its expected
-    /// duration given its elapsed time.
-    fn revision(&self, p: &Problem) -> Revision {
+    /// duration given its elapsed time, executors away until they are assumed back.
+    pub(super) fn revision(&self, p: &Problem) -> Revision {
         let started = self
             .started
             .iter()
@@ -83,7 +99,15 @@ impl Execution<'_> {
         Revision {
             started,
             now: self.now,
+            held: self.held(),
         }
+    }
+
+    /// The executors away, each with the time it is assumed back (now at the earliest).
+    fn held(&self) -> Vec<(u32, f64)> {
+        (0..self.away.len())
+            .filter_map(|k| self.away[k].map(|until| (k as u32, until.max(self.now))))
+            .collect()
     }
 
     /// The expected whole duration of running work `w` given how long it has lasted (a
@@ -97,13 +121,13 @@ impl Execution<'_> {
         expected.max(self.now - w.start)
     }
 
-    /// Whether executor `k` is idle now.
-    fn idle(&self, k: usize) -> bool {
-        self.free[k] <= self.now
+    /// Whether executor `k` is idle now: present and not running work.
+    pub(super) fn idle(&self, k: usize) -> bool {
+        self.free[k] <= self.now && self.away[k].is_none()
     }
 
     /// Whether task `i` can start now: not started, its predecessors finished.
-    fn ready(&self, p: &Problem, i: usize) -> bool {
+    pub(super) fn ready(&self, p: &Problem, i: usize) -> bool {
         !self.begun[i]
             && p.preds(i).iter().all(|&j| {
                 let j = j as usize;
@@ -113,39 +137,20 @@ impl Execution<'_> {
 
     /// Whether anything could start now: a ready task with an idle capable executor. When
     /// nothing can, a re-plan would start nothing, so time moves on without one.
-    fn decidable(&self, p: &Problem) -> bool {
+    pub(super) fn decidable(&self, p: &Problem) -> bool {
         (0..p.n_tasks())
             .any(|i| self.ready(p, i) && p.capable(i).iter().any(|&k| self.idle(k as usize)))
     }
 
-    /// The next completion after now (infinite when nothing runs).
-    fn next_completion(&self) -> f64 {
-        self.started
-            .iter()
-            .map(|w| self.end[w.task as usize])
-            .filter(|&e| e > self.now)
-            .fold(f64::INFINITY, f64::min)
-    }
-
-    /// Moves through completions until a decision is due or all work has started. False when
-    /// nothing runs and nothing can start (a stall).
-    fn skip_to_decision(&mut self, p: &Problem) -> bool {
-        while !self.done() && !self.decidable(p) {
-            let next = self.next_completion();
-            if !next.is_finite() {
-                return false;
-            }
-            self.now = next;
-        }
-        true
-    }
-
-    /// Starts the planned pairs due now (`planned`: each subtask's executor and start, where
-    /// the re-plan decided them) whose predecessors have finished and whose executor is idle;
-    /// when the plan starts nothing now (it waits for running work), moves to the next
-    /// completion. Then on to the next decision; false on a stall.
-    fn advance(&mut self, p: &Problem, rank: &[usize], planned: &[Option<(u32, f64)>]) -> bool {
-        let m = p.n_execs();
+    /// The pairs of `planned` (each subtask's executor and start, where a re-plan decided
+    /// them) that start now: due by now, ready, on an idle executor, in topological order
+    /// (`rank`), one per executor.
+    pub(super) fn due(
+        &self,
+        p: &Problem,
+        rank: &[usize],
+        planned: &[Option<(u32, f64)>],
+    ) -> Vec<(u32, u32)> {
         let now = self.now;
         let mut due: Vec<(usize, usize)> = (0..p.n_tasks())
             .filter(|&i| !self.begun[i])
@@ -155,37 +160,37 @@ impl Execution<'_> {
             })
             .collect();
         due.sort_by_key(|&(i, _)| rank[i]);
-        let mut started_any = false;
-        for (i, k) in due {
-            if self.idle(k) && self.ready(p, i) {
-                let d = self.realized[i * m + k];
-                self.started.push(Started {
-                    task: i as u32,
-                    executor: k as u32,
-                    start: now,
-                    duration: d,
-                });
-                self.begun[i] = true;
-                self.end[i] = now + d;
-                self.free[k] = now + d;
-                started_any = true;
-            }
-        }
-        if !started_any {
-            let next = self.next_completion();
-            if !next.is_finite() {
-                return false;
-            }
-            self.now = next;
-        }
-        self.skip_to_decision(p)
+        let mut claimed = vec![false; p.n_execs()];
+        due.into_iter()
+            .filter(|&(i, k)| {
+                let free = self.idle(k) && !claimed[k] && self.ready(p, i);
+                claimed[k] |= free;
+                free
+            })
+            .map(|(i, k)| (i as u32, k as u32))
+            .collect()
+    }
+
+    /// Starts task `i` on executor `k` now for `duration` (infinite while a live task's end is
+    /// unknown).
+    pub(super) fn begin(&mut self, i: usize, k: usize, duration: f64) {
+        let now = self.now;
+        self.started.push(Started {
+            task: i as u32,
+            executor: k as u32,
+            start: now,
+            duration,
+        });
+        self.begun[i] = true;
+        self.end[i] = now + duration;
+        self.free[k] = now + duration;
     }
 
     /// Times going on from now with assignment `exec` and the not-started tasks in `order`
     /// (a plan as [`Followed`] keeps it), each semi-actively: after its predecessors, its
-    /// executor's previous task and now. `running(w)` is the end assumed for started work not
-    /// finished, `dur(i, k)` the duration assumed for a task not started. Fills `t.start` for
-    /// the tasks not started; returns the makespan.
+    /// executor's previous task, its executor's return and now. `running(w)` is the end
+    /// assumed for started work not finished, `dur(i, k)` the duration assumed for a task not
+    /// started. Fills `t.start` for the tasks not started; returns the makespan.
     fn continuation(
         &self,
         p: &Problem,
@@ -195,6 +200,9 @@ impl Execution<'_> {
         t: &mut Times,
     ) -> f64 {
         t.free.fill(self.now);
+        for (k, until) in self.held() {
+            t.free[k as usize] = until;
+        }
         let mut makespan: f64 = 0.0;
         for w in &self.started {
             let i = w.task as usize;
@@ -226,9 +234,14 @@ impl Execution<'_> {
         makespan
     }
 
-    /// [`Execution::continuation`] as planned: running work at its expected duration given
+    /// [`State::continuation`] as planned: running work at its expected duration given
     /// its elapsed time, the rest at point durations.
-    fn expected_continuation(&self, p: &Problem, plan: (&[u32], &[u32]), t: &mut Times) -> f64 {
+    pub(super) fn expected_continuation(
+        &self,
+        p: &Problem,
+        plan: (&[u32], &[u32]),
+        t: &mut Times,
+    ) -> f64 {
         self.continuation(
             p,
             plan,
@@ -238,8 +251,35 @@ impl Execution<'_> {
         )
     }
 
-    /// The executed schedule (realized times).
-    fn plan(&self, p: &Problem) -> Plan {
+    /// [`State::continuation`] under one draw of what is not yet known (`u`: one uniform per
+    /// subtask): running work's duration given how long it has lasted, the rest's duration.
+    pub(super) fn drawn_continuation(
+        &self,
+        p: &Problem,
+        plan: (&[u32], &[u32]),
+        u: &[f64],
+        t: &mut Times,
+    ) -> f64 {
+        self.continuation(
+            p,
+            plan,
+            |w| {
+                let (i, k) = (w.task as usize, w.executor as usize);
+                match p.fuzzy(i, k) {
+                    Some(x) => w.start + x.quantile_beyond(self.now - w.start, u[i]),
+                    None => w.start + p.dur(i, k),
+                }
+            },
+            |i, k| match p.fuzzy(i, k) {
+                Some(x) => x.inverse_cdf(u[i]),
+                None => p.dur(i, k),
+            },
+            t,
+        )
+    }
+
+    /// The executed schedule (realized times; a live task still running ends at infinity).
+    pub(super) fn plan(&self, p: &Problem) -> Plan {
         let n = p.n_tasks();
         let mut plan = Plan {
             exec: vec![crate::sched::plan::NONE; n],
@@ -251,6 +291,71 @@ impl Execution<'_> {
             plan.start[w.task as usize] = w.start;
         }
         plan
+    }
+}
+
+/// One realization in execution: what is known of it, and its durations, revealed at
+/// completion.
+struct Execution<'d> {
+    /// Base durations of this realization (task × executor, task-major).
+    realized: &'d [f64],
+    state: State,
+}
+
+impl Execution<'_> {
+    /// The next completion after now (infinite when nothing runs).
+    fn next_completion(&self) -> f64 {
+        let s = &self.state;
+        s.started
+            .iter()
+            .map(|w| s.end[w.task as usize])
+            .filter(|&e| e > s.now)
+            .fold(f64::INFINITY, f64::min)
+    }
+
+    /// Moves through completions until a decision is due or all work has started. False when
+    /// nothing runs and nothing can start (a stall).
+    fn skip_to_decision(&mut self, p: &Problem) -> bool {
+        while !self.state.done() && !self.state.decidable(p) {
+            let next = self.next_completion();
+            if !next.is_finite() {
+                return false;
+            }
+            self.state.now = next;
+        }
+        true
+    }
+
+    /// Starts the planned pairs due now ([`State::due`]); when the plan starts nothing now
+    /// (it waits for running work), moves to the next completion. Then on to the next
+    /// decision; false on a stall.
+    fn advance(&mut self, p: &Problem, rank: &[usize], planned: &[Option<(u32, f64)>]) -> bool {
+        let (m, now) = (p.n_execs(), self.state.now);
+        let mut due: Vec<(usize, usize)> = (0..p.n_tasks())
+            .filter(|&i| !self.state.begun[i])
+            .filter_map(|i| match planned[i] {
+                Some((k, start)) if start <= now => Some((i, k as usize)),
+                _ => None,
+            })
+            .collect();
+        due.sort_by_key(|&(i, _)| rank[i]);
+        // One at a time, as [`State::due`] picks them (a zero duration frees its executor and
+        // successors at once, which only a realization knows).
+        let mut started_any = false;
+        for (i, k) in due {
+            if self.state.idle(k) && self.state.ready(p, i) {
+                self.state.begin(i, k, self.realized[i * m + k]);
+                started_any = true;
+            }
+        }
+        if !started_any {
+            let next = self.next_completion();
+            if !next.is_finite() {
+                return false;
+            }
+            self.state.now = next;
+        }
+        self.skip_to_decision(p)
     }
 }
 
@@ -291,7 +396,7 @@ fn execute_planning_until(
     horizon: impl Fn(f64) -> f64,
     device: &Device,
 ) -> Result<Vec<Plan>, RlError> {
-    let take = |_: usize, _: &Execution<'_>, planned: Decided| planned;
+    let take = |_: usize, _: &State, planned: Decided| planned;
     execute_with(policy, p, f, mode, realizations, horizon, take, device)
 }
 
@@ -372,68 +477,16 @@ pub fn execute_anchored(
         )));
     }
     let rank = topological_rank(p);
-    let n = p.n_tasks();
     let (seed, stream) = judge.map_or((0, 0), |j| (j.seed, j.stream));
-    let order = ordered(&anchor.start, &rank);
     let mut followed: Vec<Followed> = (0..realizations.len())
-        .map(|r| {
-            let mut rng = ChaCha8Rng::seed_from_u64(seed);
-            rng.set_stream(stream + r as u64);
-            Followed {
-                exec: anchor.exec.clone(),
-                order: order.clone(),
-                rng,
-            }
-        })
+        .map(|r| Followed::new(anchor, &rank, seed, stream + r as u64))
         .collect();
     let mut counts = Deviations::default();
-    let (mut times, mut u) = (Times::new(p), vec![0.0; n]);
-    let choose = |r: usize, run: &Execution<'_>, replan: Decided| {
-        let fol = &mut followed[r];
-        counts.events += 1;
-        let kept = fol.timed(p, run, &mut times);
-        let Some(judge) = judge else {
-            return kept;
-        };
-        let now = |d: &Decided, i: usize| match d[i] {
-            Some((k, s)) if !run.begun[i] && s <= run.now => Some(k),
-            _ => None,
-        };
-        if (0..n).all(|i| now(&kept, i) == now(&replan, i)) {
-            return kept;
-        }
-        // The deviation: the re-plan's pairs due now first, then the followed order.
-        let mut first: Vec<(usize, u32)> = (0..n)
-            .filter_map(|i| now(&replan, i).map(|k| (i, k)))
-            .collect();
-        first.sort_by_key(|&(i, _)| rank[i]);
-        let mut exec = fol.exec.clone();
-        for &(i, k) in &first {
-            exec[i] = k;
-        }
-        let mut order: Vec<u32> = first.iter().map(|&(i, _)| i as u32).collect();
-        order.extend(
-            fol.order
-                .iter()
-                .filter(|&&i| now(&replan, i as usize).is_none()),
-        );
-        counts.judged += 1;
-        let (challenger, incumbent) = ((&exec[..], &order[..]), (&fol.exec[..], &fol.order[..]));
-        if !judge.better(
-            p,
-            run,
-            challenger,
-            incumbent,
-            &mut fol.rng,
-            &mut times,
-            &mut u,
-        ) {
-            return kept;
-        }
-        counts.taken += 1;
-        fol.exec = exec;
-        fol.order = order;
-        fol.timed(p, run, &mut times)
+    let mut scratch = Scratch::new(p);
+    let choose = |r: usize, run: &State, replan: Decided| {
+        followed[r]
+            .choose(p, run, &rank, replan, judge, &mut scratch, &mut counts)
+            .0
     };
     let plans = execute_with(policy, p, f, mode, realizations, |now| now, choose, device)?;
     Ok(Anchored {
@@ -442,15 +495,42 @@ pub fn execute_anchored(
     })
 }
 
+/// What [`Followed::choose`] decided at an event, beyond the pairs: whether a deviation was
+/// judged, and the deviation taken (the re-plan's pairs due now, in topological order) when it
+/// was. [`Followed::apply`] replays it without the policy.
+#[derive(Clone, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct Choice {
+    /// Whether the re-plan started other pairs now than the plan followed (so that the
+    /// judge drew its draws).
+    pub judged: bool,
+    /// The deviation taken: (subtask, executor) pairs, now first in the followed order.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub taken: Option<Vec<(u32, u32)>>,
+}
+
+/// Scratch space of judging: one continuation's times, one draw's uniforms.
+pub(super) struct Scratch {
+    times: Times,
+    u: Vec<f64>,
+}
+
+impl Scratch {
+    pub(super) fn new(p: &Problem) -> Scratch {
+        Scratch {
+            times: Times::new(p),
+            u: vec![0.0; p.n_tasks()],
+        }
+    }
+}
 /// Scratch times of one continuation: each subtask's start and end, each executor's free time.
-struct Times {
-    start: Vec<f64>,
-    end: Vec<f64>,
+pub(super) struct Times {
+    pub(super) start: Vec<f64>,
+    pub(super) end: Vec<f64>,
     free: Vec<f64>,
 }
 
 impl Times {
-    fn new(p: &Problem) -> Times {
+    pub(super) fn new(p: &Problem) -> Times {
         Times {
             start: vec![0.0; p.n_tasks()],
             end: vec![0.0; p.n_tasks()],
@@ -461,15 +541,137 @@ impl Times {
 
 /// The plan a realization follows in [`execute_anchored`]: an assignment and the order of all
 /// subtasks (by planned start, ties by topological rank), and the realization's judging draws.
-struct Followed {
+pub(super) struct Followed {
     exec: Vec<u32>,
     order: Vec<u32>,
     rng: ChaCha8Rng,
 }
 
 impl Followed {
+    /// `anchor` to follow (its assignment, its subtasks by planned start), with judging draws
+    /// from ChaCha8 seeded with `seed`, stream `stream`.
+    pub(super) fn new(anchor: &Plan, rank: &[usize], seed: u64, stream: u64) -> Followed {
+        let mut rng = ChaCha8Rng::seed_from_u64(seed);
+        rng.set_stream(stream);
+        Followed {
+            exec: anchor.exec.clone(),
+            order: ordered(&anchor.start, rank),
+            rng,
+        }
+    }
+
+    /// The plan followed from now on: `exec` and `order` replace this one's (its draws go on).
+    pub(super) fn replace(&mut self, exec: Vec<u32>, order: Vec<u32>) {
+        self.exec = exec;
+        self.order = order;
+    }
+
+    /// The plan followed, as (assignment, order of every subtask).
+    pub(super) fn plan(&self) -> (&[u32], &[u32]) {
+        (&self.exec, &self.order)
+    }
+
+    /// At an event: the followed plan's pairs, or where `replan` starts other pairs now and
+    /// `judge` finds the deviation (those pairs now, then the followed order) better in
+    /// expectation, the deviation's, which is followed from then on. Without a judge, the
+    /// followed plan's.
+    #[allow(clippy::too_many_arguments)]
+    pub(super) fn choose(
+        &mut self,
+        p: &Problem,
+        run: &State,
+        rank: &[usize],
+        replan: Decided,
+        judge: Option<Judge>,
+        scratch: &mut Scratch,
+        counts: &mut Deviations,
+    ) -> (Decided, Choice) {
+        let n = p.n_tasks();
+        counts.events += 1;
+        let kept = self.timed(p, run, &mut scratch.times);
+        let Some(judge) = judge else {
+            return (kept, Choice::default());
+        };
+        let now = |d: &Decided, i: usize| match d[i] {
+            Some((k, s)) if !run.begun[i] && s <= run.now => Some(k),
+            _ => None,
+        };
+        if (0..n).all(|i| now(&kept, i) == now(&replan, i)) {
+            return (kept, Choice::default());
+        }
+        let mut first: Vec<(u32, u32)> = (0..n)
+            .filter_map(|i| now(&replan, i).map(|k| (i as u32, k)))
+            .collect();
+        first.sort_by_key(|&(i, _)| rank[i as usize]);
+        let (exec, order) = self.deviation(&first);
+        counts.judged += 1;
+        let (challenger, incumbent) = ((&exec[..], &order[..]), (&self.exec[..], &self.order[..]));
+        let better = judge.better(
+            p,
+            run,
+            challenger,
+            incumbent,
+            &mut self.rng,
+            &mut scratch.times,
+            &mut scratch.u,
+        );
+        if !better {
+            let choice = Choice {
+                judged: true,
+                taken: None,
+            };
+            return (kept, choice);
+        }
+        counts.taken += 1;
+        self.replace(exec, order);
+        let choice = Choice {
+            judged: true,
+            taken: Some(first),
+        };
+        (self.timed(p, run, &mut scratch.times), choice)
+    }
+
+    /// What [`Followed::choose`] did, again, without the policy: the judge's draws consumed,
+    /// a deviation taken.
+    pub(super) fn apply(
+        &mut self,
+        p: &Problem,
+        choice: &Choice,
+        judge: Option<Judge>,
+        counts: &mut Deviations,
+    ) {
+        counts.events += 1;
+        if !choice.judged {
+            return;
+        }
+        counts.judged += 1;
+        let draws = judge.map_or(0, |j| j.draws);
+        for _ in 0..draws * p.n_tasks() {
+            let _: f64 = self.rng.random();
+        }
+        if let Some(first) = &choice.taken {
+            counts.taken += 1;
+            let (exec, order) = self.deviation(first);
+            self.replace(exec, order);
+        }
+    }
+
+    /// The plan of a deviation: `first` (pairs due now, in topological order) now, then the
+    /// followed order for the rest.
+    fn deviation(&self, first: &[(u32, u32)]) -> (Vec<u32>, Vec<u32>) {
+        let mut exec = self.exec.clone();
+        let mut moved = vec![false; exec.len()];
+        for &(i, k) in first {
+            exec[i as usize] = k;
+            moved[i as usize] = true;
+        }
+        let mut order: Vec<u32> = first.iter().map(|&(i, _)| i).collect();
+        order.extend(self.order.iter().filter(|&&i| !moved[i as usize]));
+        (exec, order)
+    }
+
     /// The plan's pairs of the subtasks not started, timed from now at expected durations.
-    fn timed(&self, p: &Problem, run: &Execution<'_>, t: &mut Times) -> Decided {
+    pub(super) fn timed(&self, p: &Problem, run: &State, t: &mut Times) -> Decided {
         run.expected_continuation(p, (&self.exec, &self.order), t);
         (0..t.start.len())
             .map(|i| (!run.begun[i]).then(|| (self.exec[i], t.start[i])))
@@ -479,7 +681,7 @@ impl Followed {
 
 /// Subtasks by `key`, ties by topological rank: an order in which every subtask comes after
 /// its predecessors when `key` is a feasible plan's starts.
-fn ordered(key: &[f64], rank: &[usize]) -> Vec<u32> {
+pub(super) fn ordered(key: &[f64], rank: &[usize]) -> Vec<u32> {
     let mut order: Vec<u32> = (0..key.len() as u32).collect();
     order.sort_by(|&a, &b| {
         let (a, b) = (a as usize, b as usize);
@@ -489,7 +691,7 @@ fn ordered(key: &[f64], rank: &[usize]) -> Vec<u32> {
 }
 
 /// Each subtask's position in the problem's topological order.
-fn topological_rank(p: &Problem) -> Vec<usize> {
+pub(super) fn topological_rank(p: &Problem) -> Vec<usize> {
     let mut rank = vec![0usize; p.n_tasks()];
     for (r, &i) in p.topo().iter().enumerate() {
         rank[i as usize] = r;
@@ -504,7 +706,7 @@ impl Judge {
     fn better(
         &self,
         p: &Problem,
-        run: &Execution<'_>,
+        run: &State,
         challenger: (&[u32], &[u32]),
         incumbent: (&[u32], &[u32]),
         rng: &mut ChaCha8Rng,
@@ -515,24 +717,7 @@ impl Judge {
             return run.expected_continuation(p, challenger, t)
                 < run.expected_continuation(p, incumbent, t);
         }
-        let mut score = |plan, u: &[f64]| {
-            run.continuation(
-                p,
-                plan,
-                |w| {
-                    let (i, k) = (w.task as usize, w.executor as usize);
-                    match p.fuzzy(i, k) {
-                        Some(x) => w.start + x.quantile_beyond(run.now - w.start, u[i]),
-                        None => w.start + p.dur(i, k),
-                    }
-                },
-                |i, k| match p.fuzzy(i, k) {
-                    Some(x) => x.inverse_cdf(u[i]),
-                    None => p.dur(i, k),
-                },
-                t,
-            )
-        };
+        let mut score = |plan, u: &[f64]| run.drawn_continuation(p, plan, u, t);
         let (mut c, mut f) = (0.0, 0.0);
         for _ in 0..self.draws {
             u.iter_mut().for_each(|x| *x = rng.random());
@@ -554,7 +739,7 @@ fn execute_with(
     mode: Mode,
     realizations: &[Vec<f64>],
     horizon: impl Fn(f64) -> f64,
-    mut choose: impl FnMut(usize, &Execution<'_>, Decided) -> Decided,
+    mut choose: impl FnMut(usize, &State, Decided) -> Decided,
     device: &Device,
 ) -> Result<Vec<Plan>, RlError> {
     let s = Structure::new(f, device);
@@ -566,17 +751,13 @@ fn execute_with(
         .iter()
         .map(|r| Execution {
             realized: r,
-            started: Vec::with_capacity(p.n_tasks()),
-            begun: vec![false; p.n_tasks()],
-            end: vec![0.0; p.n_tasks()],
-            free: vec![0.0; p.n_execs()],
-            now: 0.0,
+            state: State::new(p),
         })
         .collect();
     let setup = Setup::new(0.0, mode);
     let stalled = |r: &Execution<'_>| SimError::Stalled {
-        time: r.now,
-        left: p.n_tasks() - r.started.len(),
+        time: r.state.now,
+        left: p.n_tasks() - r.state.started.len(),
     };
     for r in runs.iter_mut() {
         if !r.skip_to_decision(p) {
@@ -586,11 +767,11 @@ fn execute_with(
     // Every round starts a task or reaches a completion.
     let limit = 2 * p.n_tasks() + 2;
     for _ in 0..limit {
-        let open: Vec<usize> = (0..runs.len()).filter(|&r| !runs[r].done()).collect();
+        let open: Vec<usize> = (0..runs.len()).filter(|&r| !runs[r].state.done()).collect();
         if open.is_empty() {
             break;
         }
-        let revisions: Vec<Revision> = open.iter().map(|&r| runs[r].revision(p)).collect();
+        let revisions: Vec<Revision> = open.iter().map(|&r| runs[r].state.revision(p)).collect();
         let envs: Vec<Env<'_>> = revisions
             .iter()
             .map(|rev| Env {
@@ -602,19 +783,19 @@ fn execute_with(
             })
             .collect();
         // Only the pairs each re-plan starts now are needed: its decisions stop there.
-        let until: Vec<f64> = open.iter().map(|&r| horizon(runs[r].now)).collect();
+        let until: Vec<f64> = open.iter().map(|&r| horizon(runs[r].state.now)).collect();
         let plans = rollout::plan_until(net, &envs, &setup, &until, device)?;
         for (&r, planned) in open.iter().zip(plans) {
-            let planned = choose(r, &runs[r], planned);
+            let planned = choose(r, &runs[r].state, planned);
             if !runs[r].advance(p, &rank, &planned) {
                 return Err(stalled(&runs[r]).into());
             }
         }
     }
-    if let Some(r) = runs.iter().find(|r| !r.done()) {
+    if let Some(r) = runs.iter().find(|r| !r.state.done()) {
         return Err(stalled(r).into());
     }
-    Ok(runs.iter().map(|r| r.plan(p)).collect())
+    Ok(runs.iter().map(|r| r.state.plan(p)).collect())
 }
 
 #[cfg(test)]

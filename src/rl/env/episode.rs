@@ -133,6 +133,8 @@ pub struct Revision {
     pub started: Vec<Started>,
     /// The time of the revision: nothing else starts before it.
     pub now: f64,
+    /// Executors away (unavailable) and the time each is assumed back: none starts work before.
+    pub held: Vec<(u32, f64)>,
 }
 
 /// An episode in progress.
@@ -206,6 +208,12 @@ impl<'p> Episode<'p> {
             self.fuzzy_makespan = self.fuzzy_makespan.max_vertex(&end);
             self.expected_free[k] = self.expected_free[k].max(w.start + w.duration);
             self.expected_worked[k] += w.duration;
+        }
+        for &(k, until) in &revision.held {
+            let k = k as usize;
+            self.sim.hold(k, until);
+            self.expected_free[k] = self.expected_free[k].max(until);
+            self.fuzzy_free[k] = self.fuzzy_free[k].max_vertex(&crisp(until));
         }
         self.sim.not_before(revision.now);
         self.cmax = self.sim.partial_makespan();
