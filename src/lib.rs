@@ -55,6 +55,7 @@ pub mod progress;
 pub mod report;
 pub mod rl;
 pub mod sched;
+pub mod serve;
 pub mod svtnn;
 pub mod synth;
 pub mod video;

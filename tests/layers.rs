@@ -14,6 +14,7 @@ const LAYERS: &[&[&str]] = &[
     &["rl"],
     &["config"],
     &["pipeline"],
+    &["serve"],
     &["cli"],
 ];
 

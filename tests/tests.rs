@@ -33,6 +33,8 @@ mod field;
 mod report;
 // A file:// remote store, team-study and comparison shards merged, sweeps.
 mod scale;
+// `hrc serve` through real HTTP: replay equivalence with `hrc evaluate`, kill -9, refusals.
+mod serve;
 // Heavy tier (ignored unless `make test-heavy`): the remote store against a local S3 server.
 mod heavy_s3;
 // `hrc probe`, `hrc suggest`, `hrc review` on videos the tests write with OpenCV.

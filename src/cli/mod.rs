@@ -19,6 +19,7 @@ mod output;
 mod report;
 mod run;
 mod schedule;
+mod serve;
 mod sweep;
 mod synth;
 mod teams;
@@ -116,6 +117,10 @@ pub enum Command {
     /// Variants of a pipeline over seeds and settings, with a job list of one `hrc run`
     /// each, for a Slurm array or a Kubernetes Indexed Job (`deploy/`).
     Sweep(sweep::SweepArgs),
+    /// Serve the policy to a site over HTTP: runs that follow a schedule, events posted as
+    /// they happen (fsynced to a log replayed on start), what each idle executor starts now,
+    /// the state with its expected completion, a live Gantt chart.
+    Serve(serve::ServeArgs),
     /// Look at pipeline configs.
     Config {
         /// What to do with the config.
@@ -395,6 +400,7 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
             action: ExportAction::Policy { id, out },
         } => export::policy(&printer, &store, &id, &out, &device()?),
         Command::Fit(args) => fit::fit(&printer, &store, &args),
+        Command::Serve(args) => serve::serve(&store, &args, device()?),
         Command::Config {
             action: ConfigAction::Show { pipeline },
         } => config::show(&printer, &pipeline),

@@ -555,8 +555,9 @@ impl TrainedPolicy {
 
 /// The judge of a batch of anchored dispatching whose first realization is number `first`:
 /// `judge_draws` draws, realization r's from ChaCha8 seeded with `seed` mixed with a constant
-/// of its own, stream r.
-fn judge_from(judge_draws: usize, seed: u64, first: usize) -> replan::Judge {
+/// of its own, stream r. A live run judging as realization `first` of `hrc evaluate --online
+/// --anchor --seed seed` does takes this judge.
+pub fn judge_from(judge_draws: usize, seed: u64, first: usize) -> replan::Judge {
     replan::Judge {
         draws: judge_draws,
         seed: seed ^ ANCHOR_JUDGE_SEED,

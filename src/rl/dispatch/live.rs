@@ -136,7 +136,9 @@ impl Planning {
     }
 }
 
-/// A run on a site, following a plan.
+/// A run on a site, following a plan (cheap to clone: a copy is changed, then kept once
+/// what changed is on the disk).
+#[derive(Clone)]
 pub struct LiveRun {
     state: State,
     followed: Followed,

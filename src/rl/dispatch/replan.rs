@@ -47,6 +47,7 @@ use crate::svtnn::Svtnn;
 /// realized duration), when finished work ended, which executors are away. The simulator's
 /// realizations ([`Execution`]) and a live site ([`super::live`]) keep one each, so both are
 /// planned and judged by the same code.
+#[derive(Clone)]
 pub(super) struct State {
     /// Work started, in start order: finished work with its realized duration (a realization
     /// knows every duration; only a finished one is read).
@@ -509,6 +510,7 @@ pub struct Choice {
 }
 
 /// Scratch space of judging: one continuation's times, one draw's uniforms.
+#[derive(Clone)]
 pub(super) struct Scratch {
     times: Times,
     u: Vec<f64>,
@@ -523,6 +525,7 @@ impl Scratch {
     }
 }
 /// Scratch times of one continuation: each subtask's start and end, each executor's free time.
+#[derive(Clone)]
 pub(super) struct Times {
     pub(super) start: Vec<f64>,
     pub(super) end: Vec<f64>,
@@ -541,6 +544,7 @@ impl Times {
 
 /// The plan a realization follows in [`execute_anchored`]: an assignment and the order of all
 /// subtasks (by planned start, ties by topological rank), and the realization's judging draws.
+#[derive(Clone)]
 pub(super) struct Followed {
     exec: Vec<u32>,
     order: Vec<u32>,

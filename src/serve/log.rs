@@ -1,0 +1,165 @@
+//! A run's durable log: one JSON record per line, appended and fsynced before the service
+//! answers, read back whole on start.
+//!
+//! Why a line-per-record file and not a database: a run is a few hundred records, written by
+//! one process, read back once; a line is appended with one `write` and made durable with one
+//! `fdatasync`, and a person can read the file. A crash can only tear the last line (the
+//! records before it were fsynced); a torn last line was never acknowledged, so reading drops
+//! it and cuts the file back to the last whole record.
+//!
+//! **Invariant:** a record is acknowledged only after [`RunLog::append`] returned, which is
+//! after the bytes reached the disk.
+
+use std::fs::{File, OpenOptions};
+use std::io::Write;
+use std::path::{Path, PathBuf};
+
+use anyhow::{bail, Context};
+use serde::de::DeserializeOwned;
+use serde::Serialize;
+
+/// An open log, positioned at its end.
+pub struct RunLog {
+    path: PathBuf,
+    file: File,
+    /// Bytes of whole records: a failed append is cut back to it.
+    len: u64,
+}
+
+impl RunLog {
+    /// Creates a new log with its first record; refuses a path that exists.
+    pub fn create<R: Serialize>(path: &Path, first: &R) -> anyhow::Result<RunLog> {
+        let file = OpenOptions::new()
+            .append(true)
+            .create_new(true)
+            .open(path)
+            .with_context(|| format!("creating the run log {}", path.display()))?;
+        let mut log = RunLog {
+            path: path.to_path_buf(),
+            file,
+            len: 0,
+        };
+        log.append(first)?;
+        // The folder's entry too, so the new file survives a crash.
+        if let Some(dir) = path.parent() {
+            File::open(dir)
+                .and_then(|d| d.sync_all())
+                .with_context(|| format!("syncing the folder {}", dir.display()))?;
+        }
+        Ok(log)
+    }
+
+    /// Opens a log and reads its records; a torn last line (a crash during an append that was
+    /// never acknowledged) is cut off. A malformed line before the last is an error naming it.
+    pub fn open<R: DeserializeOwned>(path: &Path) -> anyhow::Result<(RunLog, Vec<R>)> {
+        let bytes = std::fs::read(path)
+            .with_context(|| format!("reading the run log {}", path.display()))?;
+        let mut records = Vec::new();
+        let mut good = 0usize;
+        let mut line_no = 0usize;
+        let mut rest = &bytes[..];
+        while !rest.is_empty() {
+            line_no += 1;
+            let Some(nl) = rest.iter().position(|&b| b == b'\n') else {
+                tracing::warn!(
+                    "{}: line {line_no} is torn (no newline; a crash during a write that was \
+                     never acknowledged); cutting it off",
+                    path.display()
+                );
+                break;
+            };
+            let line = &rest[..nl];
+            match serde_json::from_slice::<R>(line) {
+                Ok(r) => records.push(r),
+                Err(e) if rest.len() == nl + 1 => {
+                    tracing::warn!(
+                        "{}: the last line {line_no} does not parse ({e}); cutting it off",
+                        path.display()
+                    );
+                    break;
+                }
+                Err(e) => bail!(
+                    "{}: line {line_no}: expected a run record, found {:?}: {e}; the log is \
+                     damaged, move it aside to start without this run",
+                    path.display(),
+                    String::from_utf8_lossy(&line[..line.len().min(120)])
+                ),
+            }
+            good += nl + 1;
+            rest = &rest[nl + 1..];
+        }
+        let file = OpenOptions::new()
+            .append(true)
+            .open(path)
+            .with_context(|| format!("opening the run log {}", path.display()))?;
+        if good < bytes.len() {
+            file.set_len(good as u64)
+                .and_then(|()| file.sync_data())
+                .with_context(|| format!("cutting the torn line off {}", path.display()))?;
+        }
+        Ok((
+            RunLog {
+                path: path.to_path_buf(),
+                file,
+                len: good as u64,
+            },
+            records,
+        ))
+    }
+
+    /// Appends one record and waits until it is on the disk.
+    pub fn append<R: Serialize>(&mut self, record: &R) -> anyhow::Result<()> {
+        let mut line = serde_json::to_vec(record).context("serializing a run record")?;
+        line.push(b'\n');
+        match self
+            .file
+            .write_all(&line)
+            .and_then(|()| self.file.sync_data())
+        {
+            Ok(()) => {
+                self.len += line.len() as u64;
+                Ok(())
+            }
+            Err(e) => {
+                // What reached the file of this record is cut off, so the next append starts
+                // on a line of its own.
+                let _ = self.file.set_len(self.len);
+                Err(e).with_context(|| format!("appending to the run log {}", self.path.display()))
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn records_come_back_and_a_torn_last_line_is_cut_off() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("r.jsonl");
+        let mut log = RunLog::create(&path, &serde_json::json!({"n": 0})).unwrap();
+        log.append(&serde_json::json!({"n": 1})).unwrap();
+        drop(log);
+        assert!(RunLog::create(&path, &serde_json::json!({})).is_err());
+        let whole = std::fs::read(&path).unwrap();
+        std::fs::OpenOptions::new()
+            .append(true)
+            .open(&path)
+            .unwrap()
+            .write_all(b"{\"n\": 2")
+            .unwrap();
+        let (mut log, r) = RunLog::open::<serde_json::Value>(&path).unwrap();
+        assert_eq!(r.len(), 2);
+        assert_eq!(std::fs::read(&path).unwrap(), whole);
+        log.append(&serde_json::json!({"n": 3})).unwrap();
+        let (_, r) = RunLog::open::<serde_json::Value>(&path).unwrap();
+        assert_eq!(r[2]["n"], 3);
+        // A damaged line before the last is refused, named.
+        let mut bad = b"{\"n\":0}\nnot json\n".to_vec();
+        bad.extend_from_slice(b"{\"n\":1}\n");
+        std::fs::write(&path, &bad).unwrap();
+        let err = RunLog::open::<serde_json::Value>(&path).err().unwrap();
+        assert!(format!("{err:#}").contains("line 2"), "{err:#}");
+    }
+}
