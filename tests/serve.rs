@@ -2,21 +2,15 @@
 //! dispatched as `hrc evaluate --online --anchor` dispatches them; `kill -9` during a stream of
 //! events loses nothing acknowledged; every refusal; the field annotations close the loop.
 
-use std::io::{BufRead, BufReader};
 use std::path::Path;
-use std::process::{Child, Command, Stdio};
+use std::process::Command;
 use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::Arc;
 
-use rand::SeedableRng;
-use rand_chacha::ChaCha8Rng;
 use serde_json::{json, Value};
 
+use crate::serve_site::{copy_dir, drive, realization, Server, SCHEDULE};
 use crate::util::Dir;
-
-/// The committed schedule the runs follow (15×15 mesh, 3W+1P+6T, planned by the shipped
-/// policy, which is its upstream).
-const SCHEDULE: &str = "157ded48bf31e414";
 
 /// Copies the repository's committed store into `dir/models`.
 fn committed_store(dir: &Dir) {
@@ -24,209 +18,24 @@ fn committed_store(dir: &Dir) {
     copy_dir(&from, &dir.join("models"));
 }
 
-fn copy_dir(from: &Path, to: &Path) {
-    std::fs::create_dir_all(to).unwrap();
-    for e in std::fs::read_dir(from).unwrap() {
-        let e = e.unwrap();
-        let target = to.join(e.file_name());
-        if e.file_type().unwrap().is_dir() {
-            copy_dir(&e.path(), &target);
-        } else {
-            std::fs::copy(e.path(), target).unwrap();
-        }
-    }
+/// `hrc serve ARGS --listen 127.0.0.1:0` in `dir`.
+fn start(dir: &Dir, args: &[&str], token: Option<&str>) -> Server {
+    let mut cmd = dir.hrc();
+    cmd.args(["serve", "--listen", "127.0.0.1:0"]).args(args);
+    Server::spawn(cmd, token)
 }
 
-/// A running `hrc serve`, killed when dropped.
-struct Server {
-    child: Child,
-    base: String,
-    token: Option<String>,
-    agent: ureq::Agent,
+/// Without a token, state in `state/`, field annotations in `field/`.
+fn local(dir: &Dir) -> Server {
+    start(
+        dir,
+        &["--insecure-local", "--state", "state", "--field", "field"],
+        None,
+    )
 }
 
-impl Server {
-    /// Starts `hrc serve ARGS --listen 127.0.0.1:0` in `dir` and reads the address it prints.
-    fn start(dir: &Dir, args: &[&str], token: Option<&str>) -> Server {
-        let mut child = dir
-            .hrc()
-            .args(["serve", "--listen", "127.0.0.1:0"])
-            .args(args)
-            .stdout(Stdio::piped())
-            .stderr(Stdio::inherit())
-            .spawn()
-            .expect("starting hrc serve");
-        let mut line = String::new();
-        BufReader::new(child.stdout.take().unwrap())
-            .read_line(&mut line)
-            .unwrap();
-        let base = line
-            .split_whitespace()
-            .find(|w| w.starts_with("http://"))
-            .unwrap_or_else(|| panic!("no address in {line:?}"))
-            .to_string();
-        let agent: ureq::Agent = ureq::Agent::config_builder()
-            .http_status_as_error(false)
-            .build()
-            .into();
-        Server {
-            child,
-            base,
-            token: token.map(str::to_string),
-            agent,
-        }
-    }
-
-    fn local(dir: &Dir) -> Server {
-        Server::start(
-            dir,
-            &["--insecure-local", "--state", "state", "--field", "field"],
-            None,
-        )
-    }
-
-    fn get(&self, path: &str) -> (u16, Value) {
-        let mut req = self.agent.get(format!("{}{path}", self.base));
-        if let Some(t) = &self.token {
-            req = req.header("Authorization", format!("Bearer {t}"));
-        }
-        read(req.call())
-    }
-
-    fn post(&self, path: &str, body: &Value) -> (u16, Value) {
-        let mut req = self.agent.post(format!("{}{path}", self.base));
-        if let Some(t) = &self.token {
-            req = req.header("Authorization", format!("Bearer {t}"));
-        }
-        read(req.send_json(body))
-    }
-
-    fn kill(&mut self) {
-        let _ = self.child.kill();
-        let _ = self.child.wait();
-    }
-}
-
-impl Drop for Server {
-    fn drop(&mut self) {
-        self.kill();
-    }
-}
-
-fn read(r: Result<ureq::http::Response<ureq::Body>, ureq::Error>) -> (u16, Value) {
-    match r {
-        Ok(mut resp) => {
-            let status = resp.status().as_u16();
-            let text = resp.body_mut().read_to_string().unwrap_or_default();
-            (
-                status,
-                serde_json::from_str(&text).unwrap_or(Value::String(text)),
-            )
-        }
-        Err(e) => (0, Value::String(e.to_string())),
-    }
-}
-
-/// The problem of the committed schedule, for drawing realizations as `hrc evaluate` does.
 fn problem(dir: &Dir) -> hrc::sched::problem::Problem {
-    let text =
-        std::fs::read_to_string(dir.join(&format!("models/schedules/{SCHEDULE}/instance.json")))
-            .unwrap();
-    let instance = hrc::sched::instance::Instance::from_json(&text).unwrap();
-    hrc::sched::problem::Problem::new(&instance).unwrap()
-}
-
-/// Realization `r` of `hrc evaluate --seed seed` (ChaCha8 seeded with `seed`, stream r).
-fn realization(p: &hrc::sched::problem::Problem, seed: u64, r: u64) -> Vec<f64> {
-    let mut rng = ChaCha8Rng::seed_from_u64(seed);
-    rng.set_stream(r);
-    hrc::rl::env::realize::realize(p, &mut rng)
-}
-
-/// A site carrying out realization `d` on run `run`: asks what to start, starts it, and when
-/// nothing starts reports the next completions. Event ids are `e<n>` in order; `acked` counts
-/// the acknowledged events. Resumes from the run's state (work started and finished); returns
-/// the makespan, or None when the service went away.
-fn drive(
-    s: &Server,
-    run: &str,
-    p: &hrc::sched::problem::Problem,
-    d: &[f64],
-    acked: &AtomicUsize,
-) -> Option<f64> {
-    let m = p.n_execs();
-    let index = |ids: &[String], id: &str| ids.iter().position(|x| x == id);
-    let task_index = |id: &str| p.task_ids.iter().position(|x| x.as_str() == id).unwrap();
-    let (status, state) = s.get(&format!("/runs/{run}"));
-    if status != 200 {
-        return None;
-    }
-    let mut ends: Vec<(f64, String)> = Vec::new();
-    for w in state["work"].as_array().unwrap() {
-        if w["end"].is_null() {
-            let i = task_index(w["task"].as_str().unwrap());
-            let k = index(&p.exec_ids, w["executor"].as_str().unwrap()).unwrap();
-            ends.push((
-                w["start"].as_f64().unwrap() + d[i * m + k],
-                p.task_ids[i].to_string(),
-            ));
-        }
-    }
-    let mut n = state["version"].as_u64().unwrap() as usize;
-    let mut post = |e: Value| -> Option<()> {
-        n += 1;
-        let mut e = e;
-        e["event_id"] = json!(format!("e{n}"));
-        let (status, body) = s.post(&format!("/runs/{run}/events"), &e);
-        if status == 0 {
-            return None;
-        }
-        assert_eq!(status, 200, "{e}: {body}");
-        acked.fetch_add(1, Ordering::SeqCst);
-        Some(())
-    };
-    loop {
-        let (status, next) = s.get(&format!("/runs/{run}/next"));
-        if status == 0 {
-            return None;
-        }
-        assert_eq!(status, 200, "{next}");
-        if next["done"] == json!(true) {
-            let (_, state) = s.get(&format!("/runs/{run}"));
-            let makespan = state["work"]
-                .as_array()
-                .unwrap()
-                .iter()
-                .map(|w| w["end"].as_f64().unwrap())
-                .fold(0.0, f64::max);
-            return Some(makespan);
-        }
-        let now = next["now"].as_f64().unwrap();
-        let start = next["start"].as_array().unwrap();
-        if !start.is_empty() {
-            for st in start {
-                let (task, executor) = (
-                    st["task"].as_str().unwrap(),
-                    st["executor"].as_str().unwrap(),
-                );
-                post(json!({"t": now, "kind": "started", "task": task, "executor": executor}))?;
-                let (i, k) = (task_index(task), index(&p.exec_ids, executor).unwrap());
-                ends.push((now + d[i * m + k], task.to_string()));
-            }
-            continue;
-        }
-        let t = ends.iter().map(|e| e.0).fold(f64::INFINITY, f64::min);
-        assert!(t.is_finite(), "nothing runs and nothing starts at {now}");
-        let done: Vec<String> = ends
-            .iter()
-            .filter(|e| e.0 == t)
-            .map(|e| e.1.clone())
-            .collect();
-        for task in done {
-            post(json!({"t": t, "kind": "finished", "task": task}))?;
-        }
-        ends.retain(|e| e.0 != t);
-    }
+    crate::serve_site::problem(&dir.join("models"))
 }
 
 fn new_run(s: &Server, body: Value) -> String {
@@ -241,14 +50,14 @@ fn a_site_replaying_realizations_through_http_is_dispatched_as_hrc_evaluate_onli
     committed_store(&dir);
     let p = problem(&dir);
     let (seed, n, draws) = (11u64, 4u64, 8);
-    let s = Server::local(&dir);
+    let s = local(&dir);
     let acked = AtomicUsize::new(0);
     let mut makespans = Vec::new();
     for r in 0..n {
         let body = json!({"schedule": SCHEDULE, "judge_draws": draws, "seed": seed, "stream": r});
         let run = new_run(&s, body);
         let d = realization(&p, seed, r);
-        makespans.push(drive(&s, &run, &p, &d, &acked).expect("the service answers"));
+        makespans.push(drive(&s, &run, &p, &d, &acked, &|| {}).expect("the service answers"));
     }
     let schedule = format!("models/schedules/{SCHEDULE}/schedule.json");
     let instance = format!("models/schedules/{SCHEDULE}/instance.json");
@@ -357,17 +166,17 @@ fn kill_9_during_a_stream_of_events_loses_nothing_acknowledged() {
     let other = Dir::new();
     committed_store(&other);
     let whole = {
-        let s = Server::local(&other);
+        let s = local(&other);
         let run = new_run(&s, body.clone());
-        drive(&s, &run, &p, &d, &AtomicUsize::new(0)).unwrap()
+        drive(&s, &run, &p, &d, &AtomicUsize::new(0), &|| {}).unwrap()
     };
-    let mut s = Server::local(&dir);
+    let mut s = local(&dir);
     let run = new_run(&s, body);
     let acked = Arc::new(AtomicUsize::new(0));
     let mut kills = 0;
     let makespan = loop {
         let shared = std::thread::scope(|scope| {
-            let driver = scope.spawn(|| drive(&s, &run, &p, &d, &acked));
+            let driver = scope.spawn(|| drive(&s, &run, &p, &d, &acked, &|| {}));
             let before = acked.load(Ordering::SeqCst);
             while acked.load(Ordering::SeqCst) < before + 9 && !driver.is_finished() {
                 std::thread::yield_now();
@@ -385,7 +194,7 @@ fn kill_9_during_a_stream_of_events_loses_nothing_acknowledged() {
             (true, None) => {
                 kills += 1;
                 s.kill();
-                s = Server::local(&dir);
+                s = local(&dir);
                 let (status, state) = s.get(&format!("/runs/{run}"));
                 assert_eq!(status, 200, "{state}");
                 let version = state["version"].as_u64().unwrap() as usize;
@@ -416,13 +225,14 @@ fn events_that_contradict_the_run_are_refused_and_change_nothing() {
         "serve.toml",
         "[serve]\ntoken_file = \"token\"\nstate = \"state\"\nmax_body = 2048\n",
     );
-    let mut s = Server::start(&dir, &["--config", "serve.toml"], Some(token));
+    let mut s = start(&dir, &["--config", "serve.toml"], Some(token));
     // No token, a wrong token.
     let anonymous = Server {
         child: Command::new("true").spawn().unwrap(),
         base: s.base.clone(),
         token: None,
         agent: s.agent.clone(),
+        timings: None,
     };
     assert_eq!(anonymous.get("/runs").0, 401);
     let wrong = Server {
@@ -430,6 +240,7 @@ fn events_that_contradict_the_run_are_refused_and_change_nothing() {
         base: s.base.clone(),
         token: Some("0123456789abcdef0124".into()),
         agent: s.agent.clone(),
+        timings: None,
     };
     assert_eq!(wrong.post("/runs", &json!({})).0, 401);
     assert_eq!(anonymous.get("/health").0, 200);

@@ -35,6 +35,8 @@ mod report;
 mod scale;
 // `hrc serve` through real HTTP: replay equivalence with `hrc evaluate`, kill -9, refusals.
 mod serve;
+// The site's HTTP client the serve tests and the load benchmark share.
+mod serve_site;
 // Heavy tier (ignored unless `make test-heavy`): the remote store against a local S3 server.
 mod heavy_s3;
 // `hrc probe`, `hrc suggest`, `hrc review` on videos the tests write with OpenCV.

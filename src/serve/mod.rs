@@ -144,6 +144,9 @@ pub fn serve(opts: &ServeOptions, store: Store, device: Device) -> anyhow::Resul
     let replayed = service.replay_all()?;
     let runtime = tokio::runtime::Builder::new_multi_thread()
         .worker_threads(opts.threads.max(1))
+        // The re-plans and fsyncs run here: as many as two per thread, so a hundred runs at
+        // once queue for the cores instead of a hundred threads (and their heaps) sharing them.
+        .max_blocking_threads(2 * opts.threads.max(1))
         .enable_io()
         .build()
         .context("starting the HTTP runtime")?;
