@@ -54,40 +54,7 @@ impl RunLog {
     pub fn open<R: DeserializeOwned>(path: &Path) -> anyhow::Result<(RunLog, Vec<R>)> {
         let bytes = std::fs::read(path)
             .with_context(|| format!("reading the run log {}", path.display()))?;
-        let mut records = Vec::new();
-        let mut good = 0usize;
-        let mut line_no = 0usize;
-        let mut rest = &bytes[..];
-        while !rest.is_empty() {
-            line_no += 1;
-            let Some(nl) = rest.iter().position(|&b| b == b'\n') else {
-                tracing::warn!(
-                    "{}: line {line_no} is torn (no newline; a crash during a write that was \
-                     never acknowledged); cutting it off",
-                    path.display()
-                );
-                break;
-            };
-            let line = &rest[..nl];
-            match serde_json::from_slice::<R>(line) {
-                Ok(r) => records.push(r),
-                Err(e) if rest.len() == nl + 1 => {
-                    tracing::warn!(
-                        "{}: the last line {line_no} does not parse ({e}); cutting it off",
-                        path.display()
-                    );
-                    break;
-                }
-                Err(e) => bail!(
-                    "{}: line {line_no}: expected a run record, found {:?}: {e}; the log is \
-                     damaged, move it aside to start without this run",
-                    path.display(),
-                    String::from_utf8_lossy(&line[..line.len().min(120)])
-                ),
-            }
-            good += nl + 1;
-            rest = &rest[nl + 1..];
-        }
+        let (records, good) = parse(path, &bytes)?;
         let file = OpenOptions::new()
             .append(true)
             .open(path)
@@ -130,6 +97,46 @@ impl RunLog {
     }
 }
 
+/// The records of a log's bytes (read from `path`, for messages), and how many bytes they
+/// take: a torn last line is left out; a malformed line before the last is an error.
+pub fn parse<R: DeserializeOwned>(path: &Path, bytes: &[u8]) -> anyhow::Result<(Vec<R>, usize)> {
+    let mut records = Vec::new();
+    let mut good = 0usize;
+    let mut line_no = 0usize;
+    let mut rest = bytes;
+    while !rest.is_empty() {
+        line_no += 1;
+        let Some(nl) = rest.iter().position(|&b| b == b'\n') else {
+            tracing::warn!(
+                "{}: line {line_no} is torn (no newline; a crash during a write that was \
+                 never acknowledged); cutting it off",
+                path.display()
+            );
+            break;
+        };
+        let line = &rest[..nl];
+        match serde_json::from_slice::<R>(line) {
+            Ok(r) => records.push(r),
+            Err(e) if rest.len() == nl + 1 => {
+                tracing::warn!(
+                    "{}: the last line {line_no} does not parse ({e}); cutting it off",
+                    path.display()
+                );
+                break;
+            }
+            Err(e) => bail!(
+                "{}: line {line_no}: expected a run record, found {:?}: {e}; the log is \
+                 damaged, move it aside to start without this run",
+                path.display(),
+                String::from_utf8_lossy(&line[..line.len().min(120)])
+            ),
+        }
+        good += nl + 1;
+        rest = &rest[nl + 1..];
+    }
+    Ok((records, good))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -161,5 +168,30 @@ mod tests {
         std::fs::write(&path, &bad).unwrap();
         let err = RunLog::open::<serde_json::Value>(&path).err().unwrap();
         assert!(format!("{err:#}").contains("line 2"), "{err:#}");
+    }
+
+    /// The fuzz target's body (`fuzz/fuzz_targets/serve_requests.rs`) on a few inputs, so
+    /// it compiles and holds where cargo-fuzz is not installed.
+    #[test]
+    fn what_the_service_reads_never_panics() {
+        let inputs: [&[u8]; 6] = [
+            b"",
+            b"\n\n",
+            b"{\"record\":\"run\"}\n{",
+            b"{\"record\":\"decision\",\"version\":1,\"decision\":{\"start\":[[0,1]]}}\n",
+            b"{\"event_id\":\"a\",\"t\":1e308,\"kind\":\"started\"}",
+            b"\xff\xfe\n{}\n",
+        ];
+        for data in inputs {
+            let _ = serde_json::from_slice::<crate::serve::site::Event>(data);
+            let _ = serde_json::from_slice::<crate::serve::NewRun>(data);
+            if let Ok((records, good)) =
+                parse::<crate::serve::site::Record>(Path::new("run.jsonl"), data)
+            {
+                assert!(good <= data.len());
+                assert!(good == 0 || data[good - 1] == b'\n');
+                assert!(records.len() <= data.iter().filter(|&&b| b == b'\n').count());
+            }
+        }
     }
 }
