@@ -157,6 +157,7 @@ pub const GROUPS: &[(&str, &[&str])] = &[
     ),
     ("Studies", &["teams", "compare", "report"]),
     ("The whole pipeline", &["run", "sweep"]),
+    ("On site", &["serve"]),
     ("Tools", &["config", "artifacts", "synth", "help"]),
 ];
 
