@@ -19,13 +19,14 @@
 //! * [`video`] reads the videos manifest and converts frames to time.
 //! * [`report`] draws plots; [`pipeline`] wires stages to the store and runs them in order.
 //!
-//! Imports go down only: `cli` → `pipeline` → `config` → `rl` → `sched`, `report`, `durations`
+//! Imports go down only: `cli` → `serve` → `pipeline` → `config` → `rl` → `sched`, `report`, `durations`
 //! → `svtnn`, `ingest`, `video`, `synth` → `domain`, `artifacts`, `progress` (checked by
 //! `tests/layers.rs`; ARCHITECTURE.md draws it).
 //! * [`artifacts`] is the content-addressed store every stage writes to (`models/<kind>/<id>/`).
 //! * [`config`] reads `pipelines/*.toml` into one checked [`config::Pipeline`].
 //! * [`progress`] hands out the progress bars the stages tick.
 //! * [`cli`] is the command line; `src/main.rs` only calls [`cli::main`].
+//! * [`serve`] is `hrc serve`: the policy dispatching a site's runs over HTTP, beside `cli`.
 //!
 //! Storing a result and finding it again by content:
 //!
