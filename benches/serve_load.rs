@@ -39,7 +39,9 @@ fn main() {
         &dir.path().join("models"),
     );
     let p = problem(&dir.path().join("models"));
-    let mut cmd = Command::new(env!("CARGO_BIN_EXE_hrc"));
+    // HRC_BIN: another build of hrc to load (to compare two builds back to back).
+    let bin = std::env::var("HRC_BIN").unwrap_or_else(|_| env!("CARGO_BIN_EXE_hrc").to_string());
+    let mut cmd = Command::new(bin);
     cmd.current_dir(dir.path()).args([
         "serve",
         "--listen",

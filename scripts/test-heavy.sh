@@ -7,7 +7,8 @@
 #   3. python/hrc_policy on a policy `hrc export policy` wrote: the same action
 #      log-probabilities as hrc on exported states (`hrc debug export-batch --policy`), to 1e-5;
 #      a schedule's Microsoft Project XML read back by MPXJ (Java): tasks, resources,
-#      assignments, links and times against the schedule JSON;
+#      assignments, links and times against the schedule JSON; `hrc serve` driven by a
+#      Python client (standard library), through kill -9 and a restart;
 #   4. a single-node Slurm cluster (slurm-wlm, munge) running a 4-shard team study as a job
 #      array against a file:// remote, merged by a dependent job, compared byte for byte with
 #      the one-machine study.
@@ -31,7 +32,7 @@ echo "== 2. remote store against moto's S3 server"
 HRC_MOTO_SERVER="$venv/bin/moto_server" cargo nextest run --run-ignored only -E 'test(heavy_s3)'
 HRC_MOTO_SERVER="$venv/bin/moto_server" scripts/heavy/s3-throughput.sh
 
-echo "== 3. the exported policy in Python (hrc's log-probabilities to 1e-5); MSPDI read by MPXJ"
+echo "== 3. the exported policy in Python (hrc's log-probabilities to 1e-5); MSPDI read by MPXJ; hrc serve from Python"
 target=$CARGO_TARGET_DIR; [[ $target = /* ]] || target=$PWD/$target
 HRC_BIN=$target/debug/hrc "$venv/bin/python" -m pytest -q python/tests
 
