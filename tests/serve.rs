@@ -253,46 +253,50 @@ fn events_that_contradict_the_run_are_refused_and_change_nothing() {
         let msg = answer["error"].as_str().unwrap_or_default();
         assert!(msg.contains(says), "{body}: {msg}");
     };
-    refused(
-        json!({"event_id": "a", "t": 0, "kind": "finished", "task": "S21"}),
-        409,
-        "finished before it started",
-    );
-    refused(
-        json!({"event_id": "b", "t": 0, "kind": "started", "task": "S99", "executor": "W1"}),
-        422,
-        "unknown subtask `S99`",
-    );
-    refused(
-        json!({"event_id": "c", "t": 0, "kind": "started", "task": "S41", "executor": "W1"}),
-        409,
-        "predecessor",
-    );
-    refused(
-        json!({"event_id": "d", "t": 0, "kind": "started", "task": "S21", "executor": "T1"}),
-        422,
-        "cannot carry out",
-    );
-    refused(
-        json!({"event_id": "e", "t": 0, "kind": "jumped", "task": "S21"}),
-        422,
-        "expected an event",
-    );
-    refused(
-        json!({"event_id": "f", "t": 0, "kind": "started", "task": "S21"}),
-        422,
-        "needs an `executor`",
-    );
-    refused(
-        json!({"event_id": "../../x", "t": -1, "kind": "executor_available", "executor": "W1"}),
-        422,
-        "finite number",
-    );
-    refused(
-        json!({"event_id": "g", "t": 0, "kind": "executor_available", "executor": "W1"}),
-        409,
-        "not away",
-    );
+    for (body, status, says) in [
+        (
+            json!({"event_id": "a", "t": 0, "kind": "finished", "task": "S21"}),
+            409,
+            "finished before it started",
+        ),
+        (
+            json!({"event_id": "b", "t": 0, "kind": "started", "task": "S99", "executor": "W1"}),
+            422,
+            "unknown subtask `S99`",
+        ),
+        (
+            json!({"event_id": "c", "t": 0, "kind": "started", "task": "S41", "executor": "W1"}),
+            409,
+            "predecessor",
+        ),
+        (
+            json!({"event_id": "d", "t": 0, "kind": "started", "task": "S21", "executor": "T1"}),
+            422,
+            "cannot carry out",
+        ),
+        (
+            json!({"event_id": "e", "t": 0, "kind": "jumped", "task": "S21"}),
+            422,
+            "expected an event",
+        ),
+        (
+            json!({"event_id": "f", "t": 0, "kind": "started", "task": "S21"}),
+            422,
+            "needs an `executor`",
+        ),
+        (
+            json!({"event_id": "../../x", "t": -1, "kind": "executor_available", "executor": "W1"}),
+            422,
+            "finite number",
+        ),
+        (
+            json!({"event_id": "g", "t": 0, "kind": "executor_available", "executor": "W1"}),
+            409,
+            "not away",
+        ),
+    ] {
+        refused(body, status, says);
+    }
     let (_, after) = s.get(&format!("/runs/{run}"));
     assert_eq!(before, after, "refusals changed the state");
     // Accepted, then the conflicts it makes.
@@ -304,36 +308,40 @@ fn events_that_contradict_the_run_are_refused_and_change_nothing() {
         (200, first),
         "a repeated POST is a no-op"
     );
-    refused(
-        json!({"event_id": "h", "t": 10, "kind": "started", "task": "S11", "executor": "W2"}),
-        409,
-        "already used",
-    );
-    refused(
-        json!({"event_id": "i", "t": 11, "kind": "started", "task": "S11", "executor": "W1"}),
-        409,
-        "busy with subtask S21",
-    );
-    refused(
-        json!({"event_id": "j", "t": 12, "kind": "started", "task": "S21", "executor": "W2"}),
-        409,
-        "already started",
-    );
-    refused(
-        json!({"event_id": "k", "t": 5, "kind": "finished", "task": "S21"}),
-        409,
-        "time goes backwards",
-    );
-    refused(
-        json!({"event_id": "l", "t": 12, "kind": "executor_unavailable", "executor": "W1"}),
-        409,
-        "running subtask S21",
-    );
-    refused(
-        json!({"event_id": "m", "t": 12, "kind": "finished", "task": "S21", "executor": "W2"}),
-        409,
-        "runs on W1",
-    );
+    for (body, status, says) in [
+        (
+            json!({"event_id": "h", "t": 10, "kind": "started", "task": "S11", "executor": "W2"}),
+            409,
+            "already used",
+        ),
+        (
+            json!({"event_id": "i", "t": 11, "kind": "started", "task": "S11", "executor": "W1"}),
+            409,
+            "busy with subtask S21",
+        ),
+        (
+            json!({"event_id": "j", "t": 12, "kind": "started", "task": "S21", "executor": "W2"}),
+            409,
+            "already started",
+        ),
+        (
+            json!({"event_id": "k", "t": 5, "kind": "finished", "task": "S21"}),
+            409,
+            "time goes backwards",
+        ),
+        (
+            json!({"event_id": "l", "t": 12, "kind": "executor_unavailable", "executor": "W1"}),
+            409,
+            "running subtask S21",
+        ),
+        (
+            json!({"event_id": "m", "t": 12, "kind": "finished", "task": "S21", "executor": "W2"}),
+            409,
+            "runs on W1",
+        ),
+    ] {
+        refused(body, status, says);
+    }
     // An executor away gets nothing to start; back, it may.
     let away = json!({"event_id": "n", "t": 12, "kind": "executor_unavailable", "executor": "W2", "until": 600});
     assert_eq!(s.post(&events, &away).0, 200);

@@ -20,7 +20,8 @@ use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
 use super::replan::{
-    ordered, topological_rank, Choice, Deviations, Followed, Judge, Scratch, State, Times,
+    check_anchor, ordered, topological_rank, Choice, Deviations, Followed, Judge, Scratch, State,
+    Times,
 };
 use crate::rl::env::episode::Setup;
 use crate::rl::env::features::ProblemFeatures;
@@ -153,13 +154,7 @@ pub struct LiveRun {
 impl LiveRun {
     /// A run of `p` following `anchor`, each deviation judged by `judge`.
     pub fn new(p: &Problem, anchor: &Plan, judge: Judge) -> Result<LiveRun, RlError> {
-        if anchor.exec.len() != p.n_tasks() {
-            return Err(RlError::Invalid(format!(
-                "the plan to follow has {} subtasks, the problem {}",
-                anchor.exec.len(),
-                p.n_tasks()
-            )));
-        }
+        check_anchor(p, anchor)?;
         let rank = topological_rank(p);
         Ok(LiveRun {
             state: State::new(p),

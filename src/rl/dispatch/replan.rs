@@ -470,13 +470,7 @@ pub fn execute_anchored(
     judge: Option<Judge>,
     device: &Device,
 ) -> Result<Anchored, RlError> {
-    if anchor.exec.len() != p.n_tasks() {
-        return Err(RlError::Invalid(format!(
-            "the plan to follow has {} subtasks, the problem {}",
-            anchor.exec.len(),
-            p.n_tasks()
-        )));
-    }
+    check_anchor(p, anchor)?;
     let rank = topological_rank(p);
     let (seed, stream) = judge.map_or((0, 0), |j| (j.seed, j.stream));
     let mut followed: Vec<Followed> = (0..realizations.len())
@@ -681,6 +675,18 @@ impl Followed {
             .map(|i| (!run.begun[i]).then(|| (self.exec[i], t.start[i])))
             .collect()
     }
+}
+
+/// Refuses a plan to follow that is not one of `p`'s.
+pub(super) fn check_anchor(p: &Problem, anchor: &Plan) -> Result<(), RlError> {
+    if anchor.exec.len() != p.n_tasks() {
+        return Err(RlError::Invalid(format!(
+            "the plan to follow has {} subtasks, the problem {}",
+            anchor.exec.len(),
+            p.n_tasks()
+        )));
+    }
+    Ok(())
 }
 
 /// Subtasks by `key`, ties by topological rank: an order in which every subtask comes after
