@@ -8,7 +8,8 @@
 //! it and cuts the file back to the last whole record.
 //!
 //! **Invariant:** a record is acknowledged only after [`RunLog::append`] returned, which is
-//! after the bytes reached the disk.
+//! after the bytes reached the disk. A record written by [`RunLog::append_lazily`] reaches it
+//! with the next `append`; the service writes so only what it can make again.
 
 use std::fs::{File, OpenOptions};
 use std::io::Write;
@@ -76,13 +77,22 @@ impl RunLog {
 
     /// Appends one record and waits until it is on the disk.
     pub fn append<R: Serialize>(&mut self, record: &R) -> anyhow::Result<()> {
+        self.write(record, true)
+    }
+
+    /// Appends one record without waiting for the disk: it is there once a later
+    /// [`RunLog::append`] returns (one file, written in order), and a crash before that loses
+    /// it whole or leaves it torn at the end, which [`RunLog::open`] cuts off. For a record
+    /// the service can make again from the records before it.
+    pub fn append_lazily<R: Serialize>(&mut self, record: &R) -> anyhow::Result<()> {
+        self.write(record, false)
+    }
+
+    fn write<R: Serialize>(&mut self, record: &R, sync: bool) -> anyhow::Result<()> {
         let mut line = serde_json::to_vec(record).context("serializing a run record")?;
         line.push(b'\n');
-        match self
-            .file
-            .write_all(&line)
-            .and_then(|()| self.file.sync_data())
-        {
+        let written = self.file.write_all(&line);
+        match written.and_then(|()| if sync { self.file.sync_data() } else { Ok(()) }) {
             Ok(()) => {
                 self.len += line.len() as u64;
                 Ok(())
@@ -159,9 +169,10 @@ mod tests {
         let (mut log, r) = RunLog::open::<serde_json::Value>(&path).unwrap();
         assert_eq!(r.len(), 2);
         assert_eq!(std::fs::read(&path).unwrap(), whole);
-        log.append(&serde_json::json!({"n": 3})).unwrap();
+        log.append_lazily(&serde_json::json!({"n": 3})).unwrap();
+        log.append(&serde_json::json!({"n": 4})).unwrap();
         let (_, r) = RunLog::open::<serde_json::Value>(&path).unwrap();
-        assert_eq!(r[2]["n"], 3);
+        assert_eq!((r[2]["n"].clone(), r[3]["n"].clone()), (3.into(), 4.into()));
         // A damaged line before the last is refused, named.
         let mut bad = b"{\"n\":0}\nnot json\n".to_vec();
         bad.extend_from_slice(b"{\"n\":1}\n");

@@ -420,12 +420,15 @@ impl SiteRun {
                     Ok(d) => d,
                     Err(e) => return (500, json!({"error": format!("re-planning: {e}")})),
                 };
+                // Not fsynced: lost in a crash, the decision is made again, the same, from the
+                // records before it (it is a function of them); the next event's fsync makes
+                // it durable before anything after it is acknowledged.
                 if let Some(d) = &d {
                     let record = Record::Decision {
                         version: self.version,
                         decision: d.clone(),
                     };
-                    if let Err(e) = self.log.append(&record) {
+                    if let Err(e) = self.log.append_lazily(&record) {
                         return (500, json!({"error": format!("{e:#}; nothing was decided")}));
                     }
                 }
