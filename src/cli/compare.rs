@@ -64,7 +64,8 @@ pub struct CompareArgs {
     #[arg(long, value_name = "N", default_value_t = DEFAULT_JUDGE)]
     pub judge: usize,
     /// Instead of the held-out teams: N cases of the generalization set, each its own random
-    /// mesh (8–24 × 8–24 bars) and team (3–12 executors), skills from a seed training never uses.
+    /// mesh (8–24 × 8–24 bars) and team (3–12 executors, at least one worker), skills from a
+    /// seed training never uses.
     #[arg(long, value_name = "N", default_value_t = 0, conflicts_with_all = ["tune", "fjsp"])]
     pub generalization: usize,
     /// Also the point GA, the SAA GA and the policy-seeded robust search at each of these

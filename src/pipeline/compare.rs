@@ -5,8 +5,8 @@
 //!
 //! Held-out cases are the pipeline's mesh with each requested team and worker skills drawn from
 //! a seed that training never uses; the generalization set (`--generalization N`) is N cases
-//! each of its own random mesh (8–24 × 8–24 bars) and team (3–12 executors, at least one of
-//! each kind), drawn from another such seed. Every plan is executed under the same
+//! each of its own random mesh (8–24 × 8–24 bars) and team (3–12 executors, at least one
+//! worker), drawn from another such seed. Every plan is executed under the same
 //! realizations, drawn apart from those any plan was chosen under (`saa::JUDGE_SEED`).
 //!
 //! With `budgets`, the searches also run at equal wall time: the point GA, the SAA GA (the
@@ -605,9 +605,10 @@ fn cases(pipeline: &Pipeline, skills: &[Skill], cfg: &CompareConfig) -> anyhow::
                 distribution_bars: rng.random_range(8..=24),
                 ..pipeline.task.clone()
             };
+            // At least one worker; the robots' kinds may be missing (as in training's teams).
             let total: u32 = rng.random_range(3..=12);
-            let workers = rng.random_range(1..=total - 2);
-            let placing = rng.random_range(1..=total - workers - 1);
+            let workers = rng.random_range(1..=total);
+            let placing = rng.random_range(0..=total - workers);
             let team = Team {
                 workers,
                 placing,
