@@ -365,6 +365,14 @@ fn events_that_contradict_the_run_are_refused_and_change_nothing() {
     assert_eq!(s.get("/runs/run-9999").0, 404);
     assert_eq!(s.get("/runs/..%2F..%2Fetc/next").0, 404);
     assert_eq!(s.post("/runs", &json!({"schedule": "../policies"})).0, 422);
+    // A second service on the same state folder does not start.
+    let second = dir.run(&["serve", "--config", "serve.toml", "--listen", "127.0.0.1:0"]);
+    assert_ne!(second.code(), 0);
+    assert!(
+        second.stderr().contains("holds the state folder"),
+        "{}",
+        second.stderr()
+    );
     s.kill();
     // Without a token, the service does not start; --insecure-local binds loopback only.
     let refuses = |args: &[&str], says: &str| {

@@ -130,6 +130,7 @@ pub fn serve(opts: &ServeOptions, store: Store, device: Device) -> anyhow::Resul
     let runs_dir = opts.state_dir.join("runs");
     std::fs::create_dir_all(&runs_dir)
         .with_context(|| format!("creating the state folder {}", runs_dir.display()))?;
+    let _held = hold(&opts.state_dir)?;
     let service = Arc::new(Service {
         store,
         device,
@@ -165,6 +166,33 @@ pub fn serve(opts: &ServeOptions, store: Store, device: Device) -> anyhow::Resul
         let app = http::router(service, opts.max_body);
         axum::serve(listener, app).await.context("serving HTTP")
     })
+}
+
+/// Holds the state folder for this process (until it exits, however it exits): a second
+/// service on the same folder would append to the same logs.
+fn hold(dir: &Path) -> anyhow::Result<std::fs::File> {
+    let path = dir.join("lock");
+    let file = std::fs::OpenOptions::new()
+        .create(true)
+        .truncate(false)
+        .write(true)
+        .open(&path)
+        .with_context(|| format!("opening {}", path.display()))?;
+    #[cfg(target_os = "linux")]
+    {
+        use std::os::fd::AsRawFd;
+        // SAFETY: flock(2) on a descriptor `file` owns and keeps open; no memory is passed.
+        let held = unsafe { libc::flock(file.as_raw_fd(), libc::LOCK_EX | libc::LOCK_NB) } == 0;
+        if !held {
+            bail!(
+                "another hrc serve holds the state folder {} ({}); stop it, or give this one \
+                 another --state",
+                dir.display(),
+                std::io::Error::last_os_error()
+            );
+        }
+    }
+    Ok(file)
 }
 
 /// The token in `path`, trimmed; refused when short.

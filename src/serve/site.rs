@@ -293,34 +293,26 @@ impl SiteRun {
                 );
             }
         }
-        let refuse = |status: u16, msg: String| (status, json!({"error": msg}));
-        let answer = match self.happened(&e) {
-            Err(r) => Some(refusal(r)),
-            Ok(what) => {
-                let mut next = self.live.clone();
-                match next.apply(&self.p, e.t, what) {
-                    Err(r) => Some(refusal(r)),
-                    Ok(()) => match self.log.append(&Record::Event(e.clone())) {
-                        Err(err) => {
-                            return refuse(500, format!("{err:#}; the event was not taken"));
-                        }
-                        Ok(()) => {
-                            self.live = next;
-                            self.version += 1;
-                            None
-                        }
-                    },
-                }
-            }
-        };
-        let answer = match answer {
-            Some(refused) => {
+        let checked = self.happened(&e).and_then(|what| {
+            let mut next = self.live.clone();
+            next.apply(&self.p, e.t, what).map(|()| next)
+        });
+        let next = match checked {
+            Ok(next) => next,
+            Err(r) => {
+                let refused = refusal(r);
                 self.refused
                     .insert(e.event_id.clone(), (e, refused.clone()));
                 return refused;
             }
-            None => self.accepted_answer(&e),
         };
+        if let Err(err) = self.log.append(&Record::Event(e.clone())) {
+            let msg = format!("{err:#}; the event was not taken");
+            return (500, json!({"error": msg}));
+        }
+        self.live = next;
+        self.version += 1;
+        let answer = self.accepted_answer(&e);
         if e.kind == Kind::Finished {
             self.write_field();
         }
