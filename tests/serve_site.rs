@@ -212,7 +212,10 @@ pub fn drive(
         }
         assert_eq!(status, 200, "{next}");
         if next["done"] == json!(true) {
-            let (_, state) = s.get(&format!("/runs/{run}"));
+            let (status, state) = s.get(&format!("/runs/{run}"));
+            if status == 0 {
+                return None;
+            }
             let makespan = state["work"]
                 .as_array()
                 .unwrap()
