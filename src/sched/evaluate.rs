@@ -230,7 +230,7 @@ fn percentile(sorted: &[f64], q: f64) -> f64 {
 }
 
 /// `[P5, P95]` of `v` (sorted in place).
-fn band(v: &mut [f64]) -> [f64; 2] {
+pub fn band(v: &mut [f64]) -> [f64; 2] {
     v.sort_by(|a, b| a.partial_cmp(b).unwrap_or(std::cmp::Ordering::Equal));
     [percentile(v, 0.05), percentile(v, 0.95)]
 }

@@ -267,6 +267,7 @@ impl Service {
             .or(upstream)
             .unwrap_or_else(latest);
         Ok(Followed {
+            id: version.manifest.id.clone(),
             schedule: plan,
             instance,
             policy: self.policy(&policy)?,
@@ -324,14 +325,9 @@ impl Service {
         }
         let _creating = self.creating.lock().unwrap_or_else(|e| e.into_inner());
         let run = self.next_run_id();
-        let schedule_id = self
-            .store
-            .resolve(crate::pipeline::schedule::KIND, &req.schedule, "hrc run")?
-            .manifest
-            .id;
         let header = RunHeader {
             run: run.clone(),
-            schedule: schedule_id,
+            schedule: followed.id.clone(),
             policy: followed.policy.id.clone(),
             judge_draws: req.judge_draws,
             seed: req.seed,

@@ -23,7 +23,6 @@ use crate::domain::ExecutorKind;
 use crate::rl::dispatch::infer::TrainedPolicy;
 use crate::rl::dispatch::live::{Decision, Happened, LiveRun, Planning, Refusal};
 use crate::rl::env::features::ProblemFeatures;
-use crate::sched::evaluate::Bands;
 use crate::sched::instance::Instance;
 use crate::sched::problem::Problem;
 use crate::sched::schedule::Schedule;
@@ -111,6 +110,8 @@ const FORECAST_DRAWS: usize = 200;
 
 /// What a run follows, loaded from the store.
 pub struct Followed {
+    /// The `schedules` version's id.
+    pub id: String,
     /// The schedule.
     pub schedule: Schedule,
     /// Its instance.
@@ -218,6 +219,7 @@ impl SiteRun {
             schedule,
             instance,
             policy,
+            ..
         } = followed;
         let p = Problem::new(&instance)?;
         policy.check(&p)?;
@@ -313,12 +315,26 @@ impl SiteRun {
         self.live = next;
         self.version += 1;
         let answer = self.accepted_answer(&e);
-        if e.kind == Kind::Finished {
+        if e.kind == Kind::Finished && self.ran_on_worker(&e) {
             self.write_field();
         }
         self.accepted
             .insert(e.event_id.clone(), (e, answer.clone()));
         answer
+    }
+
+    /// Whether the subtask of event `e` ran on a worker: only workers' work is annotated, so
+    /// a robot finishing leaves the field file as it is.
+    fn ran_on_worker(&self, e: &Event) -> bool {
+        let task = e
+            .task
+            .as_deref()
+            .and_then(|t| self.task_index.get(t))
+            .copied();
+        self.live.started().any(|(i, k, _, _)| {
+            Some(i as usize) == task
+                && self.instance.executors[k as usize].kind == ExecutorKind::Worker
+        })
     }
 
     fn accepted_answer(&self, e: &Event) -> Answer {
@@ -429,22 +445,13 @@ impl SiteRun {
                 d
             }
         };
-        let away = self.live.away();
-        let busy: Vec<bool> = {
-            let mut busy = vec![false; self.p.n_execs()];
-            for (_, k, _, end) in self.live.started() {
-                if end.is_none() {
-                    busy[k as usize] = true;
-                }
-            }
-            busy
-        };
+        let idle = self.live.idle();
         let start: Vec<(u32, u32)> = decision
             .as_ref()
             .map(|d| d.start.clone())
             .unwrap_or_default();
         let executors: Vec<Value> = (0..self.p.n_execs())
-            .filter(|&k| !away[k] && !busy[k])
+            .filter(|&k| idle[k])
             .map(|k| {
                 let task = start
                     .iter()
@@ -538,7 +545,7 @@ impl SiteRun {
                 "away": away,
                 "planned_makespan": self.schedule.makespan,
                 "expected_makespan": f.makespan,
-                "completion": {"mean": f.mean, "p5": f.p5, "p95": f.p95, "draws": FORECAST_DRAWS},
+                "completion": {"mean": f.mean, "p5": f.bands.makespan[0], "p95": f.bands.makespan[1], "draws": FORECAST_DRAWS},
                 "deviations": {"events": d.events, "judged": d.judged, "taken": d.taken},
                 "work": work,
             }),
@@ -561,16 +568,11 @@ impl SiteRun {
             None,
         );
         schedule.instance = self.instance.name.clone();
-        let bands = Bands {
-            start: f.bands.iter().map(|b| [b[0], b[1]]).collect(),
-            end: f.bands.iter().map(|b| [b[2], b[3]]).collect(),
-            makespan: [f.p5, f.p95],
-        };
         Ok(crate::sched::gantt::render_svg_banded(
             &self.instance,
             &schedule,
             &crate::sched::gantt::GanttOptions::default(),
-            Some(&bands),
+            Some(&f.bands),
         )?)
     }
 

@@ -31,6 +31,7 @@ use crate::rl::net::host::HostPolicy;
 use crate::rl::net::model::Policy;
 use crate::rl::net::rollout::{self, Env, Net};
 use crate::rl::RlError;
+use crate::sched::evaluate::{band, Bands};
 use crate::sched::plan::Plan;
 use crate::sched::problem::Problem;
 use crate::sched::sim::Mode;
@@ -96,16 +97,12 @@ pub struct Forecast {
     /// Each subtask's start and end at expected durations (realized where finished; running
     /// work at its expected duration given how long it has lasted).
     pub expected: Plan,
-    /// Each subtask's P5 and P95 start, and P5 and P95 end, over the draws.
-    pub bands: Vec<[f64; 4]>,
     /// The makespan at expected durations.
     pub makespan: f64,
-    /// Mean, P5 and P95 of the makespan over the draws.
+    /// The mean makespan over the draws.
     pub mean: f64,
-    /// P5 of the makespan.
-    pub p5: f64,
-    /// P95 of the makespan.
-    pub p95: f64,
+    /// P5–P95 of each subtask's start and end, and of the makespan, over the draws.
+    pub bands: Bands,
 }
 
 /// What the policy needs to re-plan one problem: its host copy, the problem's structure
@@ -188,6 +185,13 @@ impl LiveRun {
             let end = self.state.end[w.task as usize];
             (w.task, w.executor, w.start, end.is_finite().then_some(end))
         })
+    }
+
+    /// Whether each executor is idle now: present and running nothing.
+    pub fn idle(&self) -> Vec<bool> {
+        (0..self.state.free.len())
+            .map(|k| self.state.idle(k))
+            .collect()
     }
 
     /// Whether each executor is away.
@@ -421,9 +425,9 @@ impl LiveRun {
     }
 
     /// What the run expects from now on under the plan it follows, with bands over `draws`
-    /// draws of what is not yet known (ChaCha8 seeded with `seed`).
+    /// draws of what is not yet known (at least one; ChaCha8 seeded with `seed`).
     pub fn forecast(&self, p: &Problem, draws: usize, seed: u64) -> Forecast {
-        let n = p.n_tasks();
+        let (n, draws) = (p.n_tasks(), draws.max(1));
         let s = &self.state;
         let mut t = Times::new(p);
         let plan = self.followed.plan();
@@ -431,33 +435,35 @@ impl LiveRun {
         let expected = self.timed(&t);
         let mut rng = ChaCha8Rng::seed_from_u64(seed);
         let mut u = vec![0.0; n];
-        let mut samples: Vec<Vec<f64>> = vec![Vec::with_capacity(draws); 2 * n];
+        let (mut starts, mut ends) = (
+            vec![Vec::with_capacity(draws); n],
+            vec![Vec::with_capacity(draws); n],
+        );
         let mut makespans = Vec::with_capacity(draws);
         for _ in 0..draws {
             u.iter_mut().for_each(|x| *x = rng.random());
             makespans.push(s.drawn_continuation(p, plan, &u, &mut t));
-            let drawn = self.timed(&t);
             for i in 0..n {
-                samples[2 * i].push(drawn.start[i]);
-                samples[2 * i + 1].push(drawn.end[i]);
+                // Started work keeps its start; the continuation times only the rest.
+                let start = if s.begun[i] {
+                    expected.start[i]
+                } else {
+                    t.start[i]
+                };
+                starts[i].push(start);
+                ends[i].push(t.end[i]);
             }
         }
-        let bands = (0..n)
-            .map(|i| {
-                let (a, b) = band(&mut samples[2 * i]);
-                let (c, d) = band(&mut samples[2 * i + 1]);
-                [a, b, c, d]
-            })
-            .collect();
-        let mean = makespans.iter().sum::<f64>() / draws.max(1) as f64;
-        let (p5, p95) = band(&mut makespans);
+        let mean = makespans.iter().sum::<f64>() / draws as f64;
         Forecast {
             expected,
-            bands,
             makespan,
-            mean: if draws == 0 { makespan } else { mean },
-            p5: if draws == 0 { makespan } else { p5 },
-            p95: if draws == 0 { makespan } else { p95 },
+            mean,
+            bands: Bands {
+                start: starts.iter_mut().map(|v| band(v)).collect(),
+                end: ends.iter_mut().map(|v| band(v)).collect(),
+                makespan: band(&mut makespans),
+            },
         }
     }
 
@@ -492,16 +498,6 @@ fn left_alone(p: &Problem, s: &State) -> f64 {
         .filter(|d| d.is_finite())
         .sum::<f64>()
         .max(1.0)
-}
-
-/// The P5 and P95 of `x` (nearest rank; sorts it); (NaN, NaN) when empty.
-fn band(x: &mut [f64]) -> (f64, f64) {
-    if x.is_empty() {
-        return (f64::NAN, f64::NAN);
-    }
-    x.sort_by(f64::total_cmp);
-    let at = |q: f64| x[((q * x.len() as f64).ceil() as usize).clamp(1, x.len()) - 1];
-    (at(0.05), at(0.95))
 }
 
 #[cfg(test)]

@@ -152,17 +152,9 @@ impl State {
         rank: &[usize],
         planned: &[Option<(u32, f64)>],
     ) -> Vec<(u32, u32)> {
-        let now = self.now;
-        let mut due: Vec<(usize, usize)> = (0..p.n_tasks())
-            .filter(|&i| !self.begun[i])
-            .filter_map(|i| match planned[i] {
-                Some((k, start)) if start <= now => Some((i, k as usize)),
-                _ => None,
-            })
-            .collect();
-        due.sort_by_key(|&(i, _)| rank[i]);
         let mut claimed = vec![false; p.n_execs()];
-        due.into_iter()
+        self.planned_now(rank, planned)
+            .into_iter()
             .filter(|&(i, k)| {
                 let free = self.idle(k) && !claimed[k] && self.ready(p, i);
                 claimed[k] |= free;
@@ -170,6 +162,20 @@ impl State {
             })
             .map(|(i, k)| (i as u32, k as u32))
             .collect()
+    }
+
+    /// The (subtask, executor) pairs of `planned` not started and planned to start by now, in
+    /// topological order (`rank`): what [`State::due`] and a realization's advance start from.
+    fn planned_now(&self, rank: &[usize], planned: &[Option<(u32, f64)>]) -> Vec<(usize, usize)> {
+        let mut now: Vec<(usize, usize)> = (0..planned.len())
+            .filter(|&i| !self.begun[i])
+            .filter_map(|i| match planned[i] {
+                Some((k, start)) if start <= self.now => Some((i, k as usize)),
+                _ => None,
+            })
+            .collect();
+        now.sort_by_key(|&(i, _)| rank[i]);
+        now
     }
 
     /// Starts task `i` on executor `k` now for `duration` (infinite while a live task's end is
@@ -331,19 +337,11 @@ impl Execution<'_> {
     /// (it waits for running work), moves to the next completion. Then on to the next
     /// decision; false on a stall.
     fn advance(&mut self, p: &Problem, rank: &[usize], planned: &[Option<(u32, f64)>]) -> bool {
-        let (m, now) = (p.n_execs(), self.state.now);
-        let mut due: Vec<(usize, usize)> = (0..p.n_tasks())
-            .filter(|&i| !self.state.begun[i])
-            .filter_map(|i| match planned[i] {
-                Some((k, start)) if start <= now => Some((i, k as usize)),
-                _ => None,
-            })
-            .collect();
-        due.sort_by_key(|&(i, _)| rank[i]);
+        let m = p.n_execs();
         // One at a time, as [`State::due`] picks them (a zero duration frees its executor and
         // successors at once, which only a realization knows).
         let mut started_any = false;
-        for (i, k) in due {
+        for (i, k) in self.state.planned_now(rank, planned) {
             if self.state.idle(k) && self.state.ready(p, i) {
                 self.state.begin(i, k, self.realized[i * m + k]);
                 started_any = true;
