@@ -68,6 +68,22 @@ pub struct CompareArgs {
     /// seed training never uses.
     #[arg(long, value_name = "N", default_value_t = 0, conflicts_with_all = ["tune", "fjsp"])]
     pub generalization: usize,
+    /// Instead of the held-out teams: the first N problems of the policy's own validation set
+    /// (its training distribution and validation stream, as `[train]` draws them), pooled in
+    /// one row per method: where search and planning settings are chosen, never on a case
+    /// that is reported. --pipeline must be the one that trained --policy.
+    #[arg(
+        long,
+        value_name = "N",
+        default_value_t = 0,
+        conflicts_with_all = ["tune", "fjsp", "generalization"]
+    )]
+    pub validation_cases: usize,
+    /// With --budgets: also each policy-seeded robust search's plan of least score under its
+    /// own draws, without the final choice under fresh ones (`robust S s in-sample`), paired
+    /// with its answer.
+    #[arg(long, requires = "budgets")]
+    pub selection_ablation: bool,
     /// Also the point GA, the SAA GA and the policy-seeded robust search at each of these
     /// wall-clock budgets (seconds), on every case.
     #[arg(long, value_delimiter = ',', value_name = "S,S,...")]
@@ -150,6 +166,8 @@ impl CompareArgs {
             anchor_draws: self.anchor_draws,
             generalization: self.generalization,
             budgets: self.budgets.clone(),
+            validation_cases: self.validation_cases,
+            selection_ablation: self.selection_ablation,
         })
     }
 }
@@ -173,6 +191,9 @@ pub fn compare(
         return fjsp(printer, &loaded, dir, &config, device);
     }
     let pipeline = Pipeline::load(&args.pipeline)?;
+    if config.validation_cases > 0 {
+        same_training(store, &loaded.id, &pipeline, &args.pipeline)?;
+    }
     let (table, svtnn_id) = train::duration_table(store, &args.svtnn)?;
     let spinner = printer.progress().spinner(
         "compare",
@@ -224,6 +245,26 @@ pub fn compare(
     render_rebar(printer, whole)
 }
 
+/// Refuses validation cases drawn from a pipeline's `[train]` other than the one `policy` was
+/// trained with: they would not be its validation set.
+fn same_training(
+    store: &Store,
+    policy: &str,
+    pipeline: &Pipeline,
+    path: &Path,
+) -> anyhow::Result<()> {
+    let trained = train::train_config(&store.resolve(train::KIND, policy, "hrc train")?)?;
+    if trained.instances != pipeline.train.instances || trained.seed != pipeline.train.seed {
+        anyhow::bail!(
+            "--validation-cases: policies/{policy} was trained with other [train] instances or \
+             seed than {}'s, so its cases would not be the policy's validation set; pass the \
+             pipeline that trained it",
+            path.display()
+        );
+    }
+    Ok(())
+}
+
 /// `hrc compare merge FILES`: the comparison from its shards, as one machine prints it.
 fn merge(printer: &Printer, files: &[PathBuf]) -> anyhow::Result<()> {
     let mut read = Vec::new();
@@ -250,7 +291,13 @@ fn render_rebar(printer: &Printer, whole: stage::ShardFile) -> anyhow::Result<()
         paired,
         anchored,
     } = stage::conclude(&config, whole.other.is_some(), whole.results);
-    let mut human = if config.generalization > 0 {
+    let mut human = if config.validation_cases > 0 {
+        format!(
+            "policies/{} vs baselines on the first {} problems of its validation set (one row per \
+             method over all of them), {} realizations per plan\n",
+            whole.policy, config.validation_cases, config.realizations
+        )
+    } else if config.generalization > 0 {
         format!(
             "policies/{} vs baselines on {} generalization cases (team: case, mesh, team), {} realizations per plan\n",
             whole.policy, config.generalization, config.realizations

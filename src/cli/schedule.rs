@@ -239,6 +239,13 @@ pub fn schedule(
              measures it on others), from {} of {} candidates",
             c.objective, c.score, c.realizations, c.from, c.candidates
         ));
+        if let Some(sel) = &c.selection {
+            human.push_str(&format!(
+                "; chosen among the search's best and the seeds ({} plans) under {} fresh \
+                 realizations ({} {:.1})",
+                sel.finalists, sel.realizations, c.objective, sel.score
+            ));
+        }
         if let Some(note) = &c.note {
             human.push_str(&format!("\n  note: {note}"));
         }

@@ -29,7 +29,7 @@ use crate::domain::Skill;
 use crate::rl::dispatch::infer::{validate_decode, Decode, PolicyPlanner, TrainedPolicy};
 use crate::rl::dispatch::replan::Deviations;
 use crate::rl::train::instances::Sampler;
-use crate::rl::train::trainer::validation_set;
+use crate::rl::train::trainer::{validation_set, validation_stream};
 use crate::sched::check::{check, CheckOptions};
 use crate::sched::dispatch::best_rule;
 use crate::sched::durations::DurationTable;
@@ -82,6 +82,15 @@ pub struct CompareConfig {
     pub generalization: usize,
     /// Wall-clock seconds of the equal-time searches (empty: none).
     pub budgets: Vec<f64>,
+    /// Cases of the policy's own training distribution, drawn as its validation set is
+    /// (its first problems), instead of the held-out teams (0: none): where search and
+    /// planning settings are chosen, never on a case that is reported.
+    #[serde(default)]
+    pub validation_cases: usize,
+    /// Also each robust search's plan of least score under its own draws, without the final
+    /// choice under fresh ones (`robust S s in-sample`): that choice's effect, paired.
+    #[serde(default)]
+    pub selection_ablation: bool,
 }
 
 /// One method on one case.
@@ -187,11 +196,21 @@ pub const OTHER: &str = "other policy";
 /// The method name of online dispatching anchored on the policy's best fixed plan.
 pub const ANCHORED: &str = "policy online anchored";
 
+/// What the name of a robust search's row gains for its plan without the final choice under
+/// fresh draws (`CompareConfig::selection_ablation`).
+pub const IN_SAMPLE: &str = "in-sample";
+
 /// The pairs `hrc compare` tests, (method, reference) by family name: the targets of the
 /// learned scheduler (greedy against the best rule; the sampled plans against the GA;
 /// online dispatch against the policy's own best fixed plan and against the GA), and with
 /// `other`, the policy's greedy and best-of-K plans against the other policy's.
-fn pairs(samples: usize, judged: bool, other: bool, budgets: &[f64]) -> Vec<(String, String)> {
+fn pairs(
+    samples: usize,
+    judged: bool,
+    other: bool,
+    budgets: &[f64],
+    ablation: bool,
+) -> Vec<(String, String)> {
     let best = format!("policy best of {samples}");
     let mut out = vec![
         ("policy greedy".to_string(), "best rule".to_string()),
@@ -213,8 +232,11 @@ fn pairs(samples: usize, judged: bool, other: bool, budgets: &[f64]) -> Vec<(Str
     for b in budgets {
         let (ga, saa, robust) = budget_names(*b);
         out.push((robust.clone(), ga.clone()));
-        out.push((robust, saa.clone()));
+        out.push((robust.clone(), saa.clone()));
         out.push((saa, ga));
+        if ablation {
+            out.push((robust.clone(), format!("{robust} {IN_SAMPLE}")));
+        }
     }
     if other {
         out.push(("policy greedy".to_string(), format!("{OTHER} greedy")));
@@ -311,7 +333,13 @@ pub fn conclude(cfg: &CompareConfig, other: bool, results: CaseResults) -> Compa
     let summary = summarize_rows(&rows);
     let paired = paired_tests(
         &samples,
-        &pairs(cfg.samples, cfg.judge > 0, other, &cfg.budgets),
+        &pairs(
+            cfg.samples,
+            cfg.judge > 0,
+            other,
+            &cfg.budgets,
+            cfg.selection_ablation,
+        ),
     );
     Compared {
         rows,
@@ -350,13 +378,20 @@ pub fn rebar_cases(
     }
     let mut samples = Vec::new();
     let mut deviations = Deviations::default();
-    for (order, c) in cases(pipeline, &skills, cfg)?.into_iter().enumerate() {
+    for (order, c) in cases(pipeline, &sampler, &skills, cfg)?
+        .into_iter()
+        .enumerate()
+    {
         if shard.is_some_and(|s| !s.takes(order)) {
             continue;
         }
         let (spec, case, case_skills) = (&c.label, c.case, &c.skills);
         let inst = sampler.build(
-            &format!("held-out-{spec}-{case}").replace(' ', "-"),
+            &if cfg.validation_cases > 0 {
+                format!("validation-{case}")
+            } else {
+                format!("held-out-{spec}-{case}").replace(' ', "-")
+            },
             &c.mesh,
             &c.team,
             case_skills,
@@ -432,6 +467,7 @@ pub fn rebar_cases(
             push(ga_name, planned, c);
             // The SAA's draws are the judge's, seeded apart from the evaluation's.
             let saa = Saa::new(&p, cfg.judge, seed ^ JUDGE_SEED, Objective::Mean, "--judge")?;
+            let select = robust::selection(&p, Objective::Mean, cfg.judge, seed)?;
             for (name, seeded) in [(saa_name, false), (robust_name, true)] {
                 let started = std::time::Instant::now();
                 let stop = move || started.elapsed() >= limit;
@@ -449,6 +485,7 @@ pub fn rebar_cases(
                     &p,
                     &RobustConfig {
                         saa: &saa,
+                        select: Some(&select),
                         seeds,
                         seed: cfg.seed,
                         stop: Some(&stop),
@@ -457,6 +494,10 @@ pub fn rebar_cases(
                     },
                 )?;
                 let (planned, c) = fixed(&r.plan)?;
+                if seeded && cfg.selection_ablation {
+                    let (planned, c) = fixed(&r.in_sample.0)?;
+                    push(format!("{name} {IN_SAMPLE}"), planned, c);
+                }
                 push(name, planned, c);
             }
         }
@@ -593,9 +634,33 @@ struct Case {
     skills: Vec<Skill>,
 }
 
-/// The cases of `cfg`: the held-out teams on the pipeline's mesh, or the generalization set.
-fn cases(pipeline: &Pipeline, skills: &[Skill], cfg: &CompareConfig) -> anyhow::Result<Vec<Case>> {
+/// The label of every validation case (one, so that the paired tests pool them).
+pub const VALIDATION: &str = "validation";
+
+/// The cases of `cfg`: the held-out teams on the pipeline's mesh, the generalization set, or
+/// the validation cases (`sampler` draws them as the pipeline's `[train]` draws its
+/// validation problems).
+fn cases(
+    pipeline: &Pipeline,
+    sampler: &Sampler<'_>,
+    skills: &[Skill],
+    cfg: &CompareConfig,
+) -> anyhow::Result<Vec<Case>> {
     let mut out = Vec::new();
+    if cfg.validation_cases > 0 {
+        let mut rng = validation_stream(pipeline.train.seed);
+        for case in 0..cfg.validation_cases {
+            let (mesh, team, skills) = sampler.draw_rebar(&mut rng)?;
+            out.push(Case {
+                label: VALIDATION.to_string(),
+                case,
+                mesh,
+                team,
+                skills,
+            });
+        }
+        return Ok(out);
+    }
     if cfg.generalization > 0 {
         // A stream of its own, apart from training's, validation's and the held-out cases'.
         let mut rng = ChaCha8Rng::seed_from_u64(cfg.seed ^ 0x0067_656e_6572_616c);
@@ -925,6 +990,8 @@ mod tests {
             anchor_draws: 0,
             generalization: 0,
             budgets: vec![],
+            validation_cases: 0,
+            selection_ablation: false,
         };
         let all: Vec<Sample> = (0..3)
             .flat_map(|c| {
@@ -995,7 +1062,7 @@ mod tests {
             // A rule row of case 0 only: the greedy pair has no reference there and is left out.
             sample(0, "policy greedy", 90.0, vec![100.0; 50]),
         ];
-        let tests = paired_tests(&samples, &pairs(16, false, false, &[]));
+        let tests = paired_tests(&samples, &pairs(16, false, false, &[], false));
         assert_eq!(tests.len(), 1, "{tests:?}");
         let t = &tests[0];
         assert_eq!(

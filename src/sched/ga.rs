@@ -71,6 +71,10 @@ pub struct GaConfig<'a> {
     pub screen: f64,
     /// Plans put into the first population (at most its size; the rest random as usual).
     pub seeds: &'a [Plan],
+    /// In robust mode, how many of the best distinct plans scored under the realizations the
+    /// result lists besides its best ([`GaResult::archive`]; default 0), for a choice among
+    /// them under draws the search never saw.
+    pub archive: usize,
 }
 
 impl Default for GaConfig<'_> {
@@ -92,6 +96,7 @@ impl Default for GaConfig<'_> {
             objective: None,
             screen: 1.15,
             seeds: &[],
+            archive: 0,
         }
     }
 }
@@ -109,6 +114,9 @@ pub struct GaResult {
     pub evals: u64,
     /// Plans scored under the realizations (robust mode).
     pub scored: u64,
+    /// Robust mode: up to [`GaConfig::archive`] distinct plans of least SAA score found, best
+    /// first (the best is `plan`'s chromosome, decoded alike).
+    pub archive: Vec<Plan>,
 }
 
 #[derive(Clone, Debug, PartialEq)]
@@ -293,6 +301,8 @@ struct Ga<'p, 'c> {
     saa: Option<SaaBuffers>,
     scored: u64,
     best_point: f64,
+    /// Robust mode's best distinct scored chromosomes, best first (`cfg.archive` at most).
+    archive: Vec<Chrom>,
 }
 
 /// Runs the GA on `p`'s point durations.
@@ -314,15 +324,25 @@ pub fn solve(p: &Problem, cfg: &GaConfig<'_>) -> GaResult {
         saa: cfg.objective.map(|s| s.buffers(p)),
         scored: 0,
         best_point: f64::INFINITY,
+        archive: Vec::new(),
     };
     let best = ga.run();
+    let evals = ga.dec.evals + ga.ts.evals;
+    let archive = std::mem::take(&mut ga.archive)
+        .iter()
+        .map(|c| {
+            ga.dec.decode(&c.os, &c.ms);
+            ga.dec.plan()
+        })
+        .collect();
     let (makespan, _) = ga.dec.decode(&best.os, &best.ms);
     GaResult {
         plan: ga.dec.plan(),
         makespan,
         objective: cfg.objective.map(|_| best.key.0),
-        evals: ga.dec.evals + ga.ts.evals,
+        evals,
         scored: ga.scored,
+        archive,
     }
 }
 
@@ -423,7 +443,9 @@ impl Ga<'_, '_> {
                 if point <= self.cfg.screen * self.best_point {
                     self.scored += 1;
                     let score = saa.score_parts(self.p, &self.dec.exec, &self.dec.start, buf);
-                    (score, point)
+                    let key = (score, point);
+                    self.remember(&os, &ms, key);
+                    key
                 } else {
                     (f64::INFINITY, point)
                 }
@@ -431,6 +453,28 @@ impl Ga<'_, '_> {
             _ => key,
         };
         Chrom { os, ms, key }
+    }
+
+    /// Keeps a scored chromosome among the archive's best distinct ones (by key, as
+    /// [`Ga::replace`] tells duplicates).
+    fn remember(&mut self, os: &[u32], ms: &[u32], key: (f64, f64)) {
+        let cap = self.cfg.archive;
+        if cap == 0 || (self.archive.len() == cap && key >= self.archive[cap - 1].key) {
+            return;
+        }
+        if self.archive.iter().any(|c| c.key == key) {
+            return;
+        }
+        let at = self.archive.partition_point(|c| c.key < key);
+        self.archive.insert(
+            at,
+            Chrom {
+                os: os.to_vec(),
+                ms: ms.to_vec(),
+                key,
+            },
+        );
+        self.archive.truncate(cap);
     }
 
     fn random(&mut self, style: usize) -> Chrom {
@@ -801,6 +845,7 @@ mod tests {
             saa: Some(saa.buffers(&p)),
             scored: 0,
             best_point: f64::INFINITY,
+            archive: Vec::new(),
         };
         // From a random chromosome some critical move improves the SAA score.
         let start = ga.random(0);
@@ -812,6 +857,45 @@ mod tests {
             improved.key,
             start.key
         );
+    }
+
+    #[test]
+    fn the_robust_archive_holds_the_best_distinct_scored_plans_best_first() {
+        let (_, p) = rebar_problem(8, "2W+1P+3T");
+        let saa = crate::sched::saa::Saa::new(&p, 16, 4, crate::sched::saa::Objective::Mean, "t")
+            .unwrap();
+        let r = solve(
+            &p,
+            &GaConfig {
+                objective: Some(&saa),
+                max_evals: 5_000,
+                archive: 8,
+                seed: 4,
+                ..Default::default()
+            },
+        );
+        assert_eq!(r.archive.len(), 8);
+        let mut buf = saa.buffers(&p);
+        let scores: Vec<f64> = r
+            .archive
+            .iter()
+            .map(|x| saa.score(&p, x, &mut buf))
+            .collect();
+        assert!(scores.windows(2).all(|w| w[0] <= w[1]), "{scores:?}");
+        assert!(scores[0] <= r.objective.unwrap() + 1e-9, "{scores:?}");
+        for (a, x) in r.archive.iter().enumerate() {
+            assert!(r.archive[..a].iter().all(|y| y != x), "plan {a} twice");
+        }
+        // Off by default: the point GA keeps none.
+        let point = solve(
+            &p,
+            &GaConfig {
+                max_evals: 2_000,
+                archive: 8,
+                ..Default::default()
+            },
+        );
+        assert!(point.archive.is_empty());
     }
 
     #[test]

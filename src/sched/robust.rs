@@ -7,8 +7,16 @@
 //! Why seeded? On rebar meshes the point GA's plan is tight where the uncertain workers are,
 //! and a search from random chromosomes spends most of a short budget getting back to plans
 //! of that quality; the policy's samples and the rules' plans are already there, and differ
-//! in where they leave slack. The answer is never worse under the SAA than the best seed: each
-//! seed is scored as it is, and kept if the search finds nothing better.
+//! in where they leave slack. Each seed is scored as it is, and kept if the search finds nothing
+//! better.
+//!
+//! **The final choice is made under fresh draws.** Among thousands of plans whose expected
+//! makespans differ by less than the noise of N draws, the one of least score under those N is
+//! chosen partly for its luck on them (the winner's curse): out of sample it is often later than
+//! a seed it beat in sample. So, given `select` (M ≥ 1000 realizations seeded apart from the
+//! search's and from any evaluation's, [`selection`]), the answer is the plan of least score
+//! under M among the [`ARCHIVE`] best distinct plans the search scored and every seed. It is
+//! never worse under the selection draws than any seed.
 //!
 //! `sched` reads no clock: the caller's `stop` callback ends the search (a wall-clock limit),
 //! and the best plan so far is returned.
@@ -17,16 +25,43 @@ use super::dispatch::{plan_with_rule, DispatchRule};
 use super::ga::{self, GaConfig};
 use super::plan::Plan;
 use super::problem::Problem;
-use super::saa::Saa;
+use super::saa::{Objective, Saa, SaaError, SELECT_SEED};
 use super::sim::{SimError, SimOptions};
 
 /// The decodings of the short point GA whose plan seeds a robust search by default.
 pub const POINT_SEED_EVALS: u64 = 20_000;
 
+/// The best distinct plans of the search that the final choice weighs beside the seeds.
+pub const ARCHIVE: usize = 16;
+
+/// Realizations the final choice is made under, at least (ten times the default `--judge`).
+pub const SELECT_DRAWS: usize = 1000;
+
+/// The draws a robust search's final choice is made under, for a search scoring plans under
+/// `search_draws` realizations with `seed`: max([`SELECT_DRAWS`], `search_draws`) of them,
+/// seeded apart ([`SELECT_SEED`]) from the search's and any evaluation's.
+pub fn selection(
+    p: &Problem,
+    objective: Objective,
+    search_draws: usize,
+    seed: u64,
+) -> Result<Saa, SaaError> {
+    Saa::new(
+        p,
+        SELECT_DRAWS.max(search_draws),
+        seed ^ SELECT_SEED,
+        objective,
+        "the selection draws",
+    )
+}
+
 /// Settings of one robust search.
 pub struct RobustConfig<'a> {
     /// What plans are scored by, over which realizations.
     pub saa: &'a Saa,
+    /// The draws the final choice is made under ([`selection`]; None: the least score under
+    /// `saa` is the answer).
+    pub select: Option<&'a Saa>,
     /// The caller's seed plans, each with a name for the report (e.g. `policy sample 3`).
     pub seeds: Vec<(String, Plan)>,
     /// Seed of the GA's draws.
@@ -42,11 +77,19 @@ pub struct RobustConfig<'a> {
 /// What a robust search found.
 #[derive(Clone, Debug)]
 pub struct RobustResult {
-    /// The plan of least SAA score found.
+    /// The plan chosen: of least score under the selection draws, or without them under the
+    /// search's.
     pub plan: Plan,
-    /// Its SAA score.
+    /// Its score under the search's draws.
     pub score: f64,
-    /// Where it came from: `search`, or the name of the seed no searched plan beat.
+    /// Its score under the selection draws, when the choice was made under them.
+    pub selected: Option<f64>,
+    /// Plans the final choice was made among (archive and seeds; 1 without selection draws).
+    pub finalists: usize,
+    /// The plan of least score under the search's draws, and that score (`plan` when no
+    /// selection draws were given): what the search alone would answer.
+    pub in_sample: (Plan, f64),
+    /// Where the chosen plan came from: `search`, or the name of a seed.
     pub from: String,
     /// Seeds scored (the caller's, the rules', the point GA's).
     pub seeds: usize,
@@ -91,56 +134,76 @@ pub fn solve(p: &Problem, cfg: &RobustConfig<'_>) -> Result<RobustResult, SimErr
     scored.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
     let (best_score, best_j) = scored[0];
     let best_seed = (seeds[best_j].0.clone(), best_score);
-    let seed_result = |note: Option<String>, scored_n: u64, evals: u64| RobustResult {
+    let mut result = RobustResult {
         plan: seeds[best_j].1.clone(),
         score: best_score,
+        selected: None,
+        finalists: 1,
+        in_sample: (seeds[best_j].1.clone(), best_score),
         from: seeds[best_j].0.clone(),
         seeds: seeds.len(),
-        best_seed: best_seed.clone(),
-        scored: scored_n,
-        evals,
-        note,
+        best_seed,
+        scored: 0,
+        evals: 0,
+        note: None,
     };
+    let mut archive = Vec::new();
     if cfg.stop.is_some_and(|f| f()) {
-        return Ok(seed_result(
-            Some(format!(
-                "the budget ended before the search scored a plan of its own; this is the best \
-                 of the {} seeds ({})",
-                seeds.len(),
-                seeds[best_j].0
-            )),
-            0,
-            0,
+        result.note = Some(format!(
+            "the budget ended before the search scored a plan of its own; this is the best of \
+             the {} seeds ({})",
+            seeds.len(),
+            seeds[best_j].0
         ));
-    }
-    let ordered: Vec<Plan> = scored.iter().map(|&(_, j)| seeds[j].1.clone()).collect();
-    let r = ga::solve(
-        p,
-        &GaConfig {
-            seed: cfg.seed,
-            stop: cfg.stop,
-            max_evals: cfg.max_evals,
-            objective: Some(cfg.saa),
-            seeds: &ordered,
-            ..Default::default()
-        },
-    );
-    // The search's plan as decoded, scored as every seed was (its decoding may re-time a seed).
-    let searched = cfg.saa.score(p, &r.plan, &mut buf);
-    if searched < best_score {
-        Ok(RobustResult {
-            plan: r.plan,
-            score: searched,
-            from: "search".to_string(),
-            seeds: seeds.len(),
-            best_seed,
-            scored: r.scored,
-            evals: r.evals,
-            note: None,
-        })
     } else {
-        Ok(seed_result(None, r.scored, r.evals))
+        let ordered: Vec<Plan> = scored.iter().map(|&(_, j)| seeds[j].1.clone()).collect();
+        let r = ga::solve(
+            p,
+            &GaConfig {
+                seed: cfg.seed,
+                stop: cfg.stop,
+                max_evals: cfg.max_evals,
+                objective: Some(cfg.saa),
+                seeds: &ordered,
+                archive: if cfg.select.is_some() { ARCHIVE } else { 0 },
+                ..Default::default()
+            },
+        );
+        (result.scored, result.evals) = (r.scored, r.evals);
+        // The search's plan as decoded, scored as every seed was (its decoding may re-time a
+        // seed).
+        let searched = cfg.saa.score(p, &r.plan, &mut buf);
+        if searched < best_score {
+            result.in_sample = (r.plan.clone(), searched);
+            (result.plan, result.score, result.from) = (r.plan, searched, "search".to_string());
+        }
+        archive = r.archive;
     }
+    let Some(select) = cfg.select else {
+        return Ok(result);
+    };
+    // The final choice under fresh draws: the search's best distinct plans, then every seed
+    // (ties to the earlier, so to the in-sample best).
+    let finalists: Vec<(&str, &Plan)> =
+        std::iter::once((result.from.as_str(), &result.in_sample.0))
+            .chain(archive.iter().map(|plan| ("search", plan)))
+            .chain(seeds.iter().map(|(n, plan)| (n.as_str(), plan)))
+            .collect();
+    let mut sbuf = select.buffers(p);
+    let mut best: Option<(f64, usize)> = None;
+    for (k, (_, plan)) in finalists.iter().enumerate() {
+        let s = select.score(p, plan, &mut sbuf);
+        if best.is_none_or(|(b, _)| s < b) {
+            best = Some((s, k));
+        }
+    }
+    let (selected, k) = best.expect("the finalists hold the in-sample best");
+    let (name, plan) = finalists[k];
+    let (name, plan, n) = (name.to_string(), plan.clone(), finalists.len());
+    result.score = cfg.saa.score(p, &plan, &mut buf);
+    (result.plan, result.from) = (plan, name);
+    (result.finalists, result.selected) = (n, Some(selected));
+    Ok(result)
 }
 
 #[cfg(test)]
@@ -159,6 +222,7 @@ mod tests {
             &p,
             &RobustConfig {
                 saa: &saa,
+                select: None,
                 seeds: vec![],
                 seed: 5,
                 stop: None,
@@ -202,6 +266,7 @@ mod tests {
             &p,
             &RobustConfig {
                 saa: &saa,
+                select: None,
                 seeds: vec![],
                 seed: 0,
                 stop: Some(&stop),
@@ -219,14 +284,59 @@ mod tests {
     }
 
     #[test]
+    fn under_selection_draws_the_answer_is_the_finalist_they_score_least() {
+        let (inst, p) = rebar_problem(8, "2W+1P+3T");
+        let saa = Saa::new(&p, 16, 7 ^ JUDGE_SEED, Objective::Mean, "t").unwrap();
+        let select = selection(&p, Objective::Mean, 16, 7).unwrap();
+        assert_eq!(select.realizations(), SELECT_DRAWS);
+        let r = solve(
+            &p,
+            &RobustConfig {
+                saa: &saa,
+                select: Some(&select),
+                seeds: vec![],
+                seed: 7,
+                stop: None,
+                max_evals: 6_000,
+                point_evals: 1_000,
+            },
+        )
+        .unwrap();
+        assert!(check(
+            &inst,
+            &Schedule::from_plan(&p, &r.plan, "robust", "2W+1P+3T", None),
+            CheckOptions::default()
+        )
+        .is_empty());
+        let mut sbuf = select.buffers(&p);
+        let mut buf = saa.buffers(&p);
+        let chosen = r.selected.unwrap();
+        assert!((select.score(&p, &r.plan, &mut sbuf) - chosen).abs() < 1e-9);
+        assert!((saa.score(&p, &r.plan, &mut buf) - r.score).abs() < 1e-9);
+        // No worse under the selection draws than what the search alone answers, or any seed.
+        assert!(chosen <= select.score(&p, &r.in_sample.0, &mut sbuf) + 1e-9);
+        for rule in DispatchRule::ALL {
+            let plan = plan_with_rule(&p, rule, SimOptions::default()).unwrap();
+            assert!(chosen <= select.score(&p, &plan, &mut sbuf) + 1e-9);
+        }
+        // The search alone answers the least in-sample score, no worse than the best seed's.
+        assert!(r.in_sample.1 <= r.best_seed.1 + 1e-9);
+        assert!(r.in_sample.1 <= r.score + 1e-9);
+        // The archive's plans and the seeds were all weighed.
+        assert!(r.finalists > r.seeds + 1, "{} finalists", r.finalists);
+    }
+
+    #[test]
     fn the_same_inputs_and_seed_give_the_same_plan() {
         let (_, p) = rebar_problem(6, "2W+1P+2T");
         let saa = Saa::new(&p, 32, 2, Objective::Mean, "t").unwrap();
+        let select = selection(&p, Objective::Mean, 32, 2).unwrap();
         let run = || {
             solve(
                 &p,
                 &RobustConfig {
                     saa: &saa,
+                    select: Some(&select),
                     seeds: vec![],
                     seed: 9,
                     stop: None,

@@ -27,6 +27,11 @@ use super::problem::Problem;
 /// evaluation draws of the same seed (stream r of `seed` is realization r of an evaluation).
 pub const JUDGE_SEED: u64 = 0x6a75_6467_6564_0000;
 
+/// Mixed into a seed for the draws a robust search's final choice is made under
+/// ([`robust::selection`](super::robust::selection)), apart from the search's ([`JUDGE_SEED`])
+/// and any evaluation's.
+pub const SELECT_SEED: u64 = 0x7365_6c65_6374_0000;
+
 /// Standard errors of the paired differences by which a candidate's mean makespan must be
 /// below the incumbent's for [`Saa::choose`] to take it over the incumbent.
 pub const CONFIDENCE_Z: f64 = 1.0;
@@ -419,13 +424,18 @@ mod tests {
     }
 
     #[test]
-    fn the_judges_draws_are_not_the_evaluations_draws() {
+    fn the_judges_and_the_selections_draws_are_not_the_evaluations_draws() {
         let (_, p) = testutil::rebar_problem(4, "2W+1P+2T");
         let seed = 11;
         let eval = draws_by_subtask(&p, 50, seed);
         let judge = draws_by_subtask(&p, 50, seed ^ JUDGE_SEED);
+        let select = draws_by_subtask(&p, 50, seed ^ SELECT_SEED);
         for j in &judge {
             assert!(!eval.contains(j), "a judging draw is an evaluation draw");
+            assert!(!select.contains(j), "a judging draw is a selection draw");
+        }
+        for s in &select {
+            assert!(!eval.contains(s), "a selection draw is an evaluation draw");
         }
         assert_eq!(eval, draws_by_subtask(&p, 50, seed), "draws are seeded");
     }

@@ -65,9 +65,24 @@ pub struct Chosen {
     pub from: String,
     /// Candidates scored (seeds; with a search, plus those it scored).
     pub candidates: u64,
+    /// The robust search's final choice among its best plans and the seeds, under fresh draws
+    /// (none: the least score above was the answer).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub selection: Option<Selection>,
     /// A note, e.g. that the budget ended before the search scored a plan.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub note: Option<String>,
+}
+
+/// A final choice under draws of its own (`robust::selection`), still in sample for its score.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Selection {
+    /// Realizations of the selection draws.
+    pub realizations: usize,
+    /// Plans weighed (the search's best distinct ones and every seed).
+    pub finalists: usize,
+    /// The chosen plan's score under them.
+    pub score: f64,
 }
 
 /// Error reading a schedule file.

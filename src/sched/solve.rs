@@ -20,7 +20,7 @@ use super::instance::Instance;
 use super::plan::Plan;
 use super::problem::{Problem, ProblemError};
 use super::saa::{Objective, Saa, SaaError, JUDGE_SEED};
-use super::schedule::{Chosen, Schedule};
+use super::schedule::{Chosen, Schedule, Selection};
 use super::sim::{SimError, SimOptions};
 use super::{bnb, ga, robust};
 
@@ -195,8 +195,10 @@ pub fn solve(
                 s.objective,
                 "--judge",
             )?;
+            let select = robust::selection(&p, s.objective, s.realizations, limits.seed)?;
             let cfg = robust::RobustConfig {
                 saa: &saa,
+                select: Some(&select),
                 seeds: seed_plans(&p, planner.filter(|_| limits.seeded))?,
                 seed: limits.seed,
                 stop: limits.stop,
@@ -210,6 +212,11 @@ pub fn solve(
                 score: r.score,
                 from: r.from,
                 candidates: r.seeds as u64 + r.scored,
+                selection: r.selected.map(|score| Selection {
+                    realizations: select.realizations(),
+                    finalists: r.finalists,
+                    score,
+                }),
                 note: r.note,
             });
             (r.plan, None, None)

@@ -91,6 +91,16 @@ impl Sampler<'_> {
 
     /// A random mesh and team.
     pub fn rebar(&self, rng: &mut impl Rng, name: &str) -> Result<Instance, InstanceDrawError> {
+        let (mesh, team, worker_skills) = self.draw_rebar(rng)?;
+        self.build(name, &mesh, &team, &worker_skills)
+    }
+
+    /// What [`Sampler::rebar`] draws, before it is built: the mesh, the team and its workers'
+    /// skills (the same draws from the same stream).
+    pub fn draw_rebar(
+        &self,
+        rng: &mut impl Rng,
+    ) -> Result<(MeshConfig, Team, Vec<Skill>), InstanceDrawError> {
         let mut mesh = MeshConfig {
             main_bars: draw(rng, self.ranges.main_bars),
             distribution_bars: draw(rng, self.ranges.distribution_bars),
@@ -111,7 +121,7 @@ impl Sampler<'_> {
                     .unwrap_or_default()
             })
             .collect();
-        self.build(name, &mesh, &team, &worker_skills)
+        Ok((mesh, team, worker_skills))
     }
 
     /// The instance of a given mesh and team.

@@ -181,6 +181,12 @@ impl ValidationSet {
     }
 }
 
+/// The stream a training run of `seed` draws its validation problems from, one after another
+/// (`hrc compare --validation-cases` draws the same ones).
+pub fn validation_stream(seed: u64) -> ChaCha8Rng {
+    ChaCha8Rng::seed_from_u64(seed ^ 0x7661_6c69_6461_7465)
+}
+
 /// The fixed validation instances of a config: drawn from its training distribution with a
 /// seed of their own. With `by_execution`, plans of uncertain problems are scored by their
 /// mean makespan under fixed draws, as training scores them when `realizations` > 0 (the
@@ -190,7 +196,7 @@ pub fn validation_set(
     sampler: &Sampler<'_>,
     by_execution: bool,
 ) -> Result<ValidationSet, RlError> {
-    let mut rng = ChaCha8Rng::seed_from_u64(cfg.seed ^ 0x7661_6c69_6461_7465);
+    let mut rng = validation_stream(cfg.seed);
     let problems = (0..cfg.validation)
         .map(|v| {
             let inst = sampler.instance(&mut rng, &format!("validation-{v}"))?;
