@@ -14,6 +14,8 @@ samples = 2
 realizations = 80
 ga_budget = 400
 samples = 2
+judge = 8
+budgets = [0.05]
 cases = [\"2W+1P+2T\", \"1W+1P+1T\"]
 ";
 
@@ -262,6 +264,33 @@ fn the_report_agrees_with_the_artifacts_it_cites() {
         let line = format!("| {:.1} | {:.1} |", num(&r["planned"]), num(&r["mean"]));
         assert!(md.contains(&line), "{line} not in the report");
     }
+    // The searches at equal wall time: per case and model, the point GA, the SAA GA and the
+    // robust search, paired with the point GA, the robust one with the SAA GA too.
+    for key in ["equal_time", "split_equal_time"] {
+        let rows = report[key].as_array().unwrap();
+        assert_eq!(rows.len(), 2 * 3, "{key}");
+        for r in rows {
+            assert_eq!(r["seconds"], 0.05);
+            let robust = r["method"] == "robust (policy-seeded)";
+            assert_eq!(r["p_saa"].is_number(), robust, "{r}");
+            assert_eq!(
+                r["p_ga"].is_number(),
+                r["method"] != "ga (point estimates)",
+                "{r}"
+            );
+            let line = format!("| {:.1} | {:.1} |", num(&r["planned"]), num(&r["mean"]));
+            assert!(md.contains(&line), "{line} not in the report");
+        }
+    }
+    assert_eq!(report["judge"], 8);
+    assert!(
+        md.contains("policy (best of 2 by E[C])"),
+        "the judged policy row"
+    );
+    assert!(
+        md.contains("- Uncertainty-aware planning beats deterministic planning at equal wall time")
+    );
+    assert!(md.contains("- On the split task model: The policy's plans help the search"));
     assert!(md.contains("From Table 1's task model (section 5) to the split one"));
     assert!(md.contains("On the split task model: more robust"));
     for section in [

@@ -84,6 +84,11 @@ pub struct CompareArgs {
     /// with its answer.
     #[arg(long, requires = "budgets")]
     pub selection_ablation: bool,
+    /// With --budgets: the share of each SAA search's seconds that its point GA seed gets,
+    /// instead of the default (0: a short point GA of fixed length); to choose the default
+    /// on --validation-cases.
+    #[arg(long, value_name = "F", requires = "budgets")]
+    pub point_share: Option<f64>,
     /// Also the point GA, the SAA GA and the policy-seeded robust search at each of these
     /// wall-clock budgets (seconds), on every case.
     #[arg(long, value_delimiter = ',', value_name = "S,S,...")]
@@ -144,6 +149,9 @@ impl CompareArgs {
         if self.cases == 0 || self.realizations == 0 || self.samples == 0 {
             anyhow::bail!("--cases, --realizations and --samples must be at least 1");
         }
+        if let Some(f) = self.point_share.filter(|f| !(0.0..1.0).contains(f)) {
+            anyhow::bail!("--point-share: expected a share in [0, 1), found {f}");
+        }
         if let Some(b) = self.budgets.iter().find(|b| !(b.is_finite() && **b > 0.0)) {
             anyhow::bail!("--budgets: expected seconds > 0, found {b}");
         }
@@ -168,6 +176,7 @@ impl CompareArgs {
             budgets: self.budgets.clone(),
             validation_cases: self.validation_cases,
             selection_ablation: self.selection_ablation,
+            point_share: self.point_share,
         })
     }
 }

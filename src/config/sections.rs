@@ -102,6 +102,14 @@ pub struct ReportConfig {
     /// transport_batches` etc.), where the work can be shared and a plan can change the
     /// spread; 1 leaves the section out.
     pub split_batches: u32,
+    /// Realizations the policy's best of `samples` is judged under by its mean makespan
+    /// (as `[schedule] judge`; 0: by planned makespan), and the SAA searches of `budgets`
+    /// score plans under.
+    pub judge: usize,
+    /// Wall-clock seconds at which sections 5 and 8 also run the point GA, the SAA GA without
+    /// policy seeds and the policy-seeded robust search, each given the same time, on every
+    /// case (empty: none). Each budget costs three times its seconds per case and model.
+    pub budgets: Vec<f64>,
 }
 
 impl Default for ReportConfig {
@@ -117,6 +125,8 @@ impl Default for ReportConfig {
                 .collect(),
             anchor_draws: 32,
             split_batches: 3,
+            judge: crate::sched::solve::DEFAULT_JUDGE,
+            budgets: vec![1.0, 10.0, 60.0],
         }
     }
 }

@@ -91,6 +91,10 @@ pub struct CompareConfig {
     /// choice under fresh ones (`robust S s in-sample`): that choice's effect, paired.
     #[serde(default)]
     pub selection_ablation: bool,
+    /// The share of each SAA search's seconds its point GA seed gets (None: the default,
+    /// `robust::POINT_SHARE`), to choose that default on validation cases.
+    #[serde(default)]
+    pub point_share: Option<f64>,
 }
 
 /// One method on one case.
@@ -468,9 +472,11 @@ pub fn rebar_cases(
             // The SAA's draws are the judge's, seeded apart from the evaluation's.
             let saa = Saa::new(&p, cfg.judge, seed ^ JUDGE_SEED, Objective::Mean, "--judge")?;
             let select = robust::selection(&p, Objective::Mean, cfg.judge, seed)?;
+            let share = cfg.point_share.unwrap_or(robust::POINT_SHARE);
             for (name, seeded) in [(saa_name, false), (robust_name, true)] {
                 let started = std::time::Instant::now();
                 let stop = move || started.elapsed() >= limit;
+                let point_stop = move || started.elapsed() >= limit.mul_f64(share);
                 let seeds = if seeded {
                     let planner = PolicyPlanner {
                         trained: loaded,
@@ -490,7 +496,8 @@ pub fn rebar_cases(
                         seed: cfg.seed,
                         stop: Some(&stop),
                         max_evals: u64::MAX,
-                        point_evals: robust::POINT_SEED_EVALS,
+                        point_evals: robust::point_evals(None, share, true),
+                        point_stop: (share > 0.0).then_some(&point_stop as _),
                     },
                 )?;
                 let (planned, c) = fixed(&r.plan)?;
@@ -992,6 +999,7 @@ mod tests {
             budgets: vec![],
             validation_cases: 0,
             selection_ablation: false,
+            point_share: None,
         };
         let all: Vec<Sample> = (0..3)
             .flat_map(|c| {

@@ -14,9 +14,10 @@ use crate::artifacts::{Spec, Store, Upstream, Written};
 use crate::config::{Pipeline, ReportConfig};
 use crate::durations;
 use crate::progress::Progress;
+use crate::report::equal_time::{POINT_GA, ROBUST, SAA_GA};
 use crate::report::{
-    line_chart, render_markdown, CountRow, PolicyRow, ReportData, RobustRow, Series, Sources,
-    SvtnnRow, TeamFinding, ANCHORED, ONLINE,
+    line_chart, render_markdown, CountRow, EqualTimeRow, PolicyRow, ReportData, RobustRow, Series,
+    Sources, SvtnnRow, TeamFinding, ANCHORED, ONLINE,
 };
 use crate::rl::dispatch::infer::Decode;
 use crate::rl::dispatch::infer::{PolicyPlanner, TrainedPolicy};
@@ -29,10 +30,10 @@ use crate::sched::evaluate::{
 use crate::sched::execute::ExecOptions;
 use crate::sched::instance::Instance;
 use crate::sched::problem::Problem;
-use crate::sched::saa::draws_by_subtask;
+use crate::sched::saa::{draws_by_subtask, Objective};
 use crate::sched::schedule::Schedule;
 use crate::sched::sim::SimOptions;
-use crate::sched::solve::{self, Method};
+use crate::sched::solve::{self, Method, SaaSettings};
 
 /// The artifact kind.
 pub const KIND: &str = "reports";
@@ -165,6 +166,8 @@ pub fn report(
         compared.ablations.extend(rows.ablations);
         compared.online.extend(rows.online);
         compared.split.extend(rows.split);
+        compared.equal_time.extend(rows.equal_time);
+        compared.split_equal_time.extend(rows.split_equal_time);
         bar.inc(1);
     }
     bar.finish_and_clear();
@@ -205,6 +208,10 @@ pub fn report(
         split_batches: cfg.split_batches,
         samples: cfg.samples,
         anchor_draws: cfg.anchor_draws,
+        judge: cfg.judge,
+        realizations: cfg.realizations,
+        equal_time: compared.equal_time,
+        split_equal_time: compared.split_equal_time,
     };
     let written = write(store, &spec, &data, &svtnn_version.dir, &trained, &studied)?;
     Ok(Reported {
@@ -229,6 +236,15 @@ fn check(cfg: &ReportConfig) -> anyhow::Result<()> {
     }
     if cfg.cases.is_empty() {
         bail!("[report] cases is empty: give the teams to compare on, e.g. [\"3W+1P+6T\"]");
+    }
+    if let Some(b) = cfg.budgets.iter().find(|b| !(b.is_finite() && **b > 0.0)) {
+        bail!("[report] budgets: expected seconds > 0, found {b}");
+    }
+    if !cfg.budgets.is_empty() && cfg.judge == 0 {
+        bail!(
+            "[report] judge = 0 with budgets: the SAA searches score plans under `judge` \
+             realizations; set judge >= 1 or budgets = []"
+        );
     }
     Ok(())
 }
@@ -308,6 +324,8 @@ struct CaseRows {
     ablations: Vec<RobustRow>,
     online: Vec<RobustRow>,
     split: Vec<RobustRow>,
+    equal_time: Vec<EqualTimeRow>,
+    split_equal_time: Vec<EqualTimeRow>,
 }
 
 /// The three plans of one case that sections 5 and 8 compare: the policy's best of K, the GA's
@@ -329,7 +347,8 @@ impl Planned {
     }
 }
 
-/// The report's policy planner: the best of `[report] samples` plans of `loaded`.
+/// The report's policy planner: the best of `[report] samples` plans of `loaded`, judged by
+/// their mean makespan under `[report] judge` realizations of their own.
 fn best_of<'a>(
     loaded: &'a TrainedPolicy,
     cfg: &ReportConfig,
@@ -337,9 +356,82 @@ fn best_of<'a>(
 ) -> PolicyPlanner<'a> {
     PolicyPlanner {
         trained: loaded,
-        decode: Decode::best_of(cfg.samples, cfg.seed),
+        decode: Decode::best_of(cfg.samples, cfg.seed).judged(cfg.judge),
         device,
     }
+}
+
+/// The name of the policy's row in sections 5 and 8.
+fn policy_method(cfg: &ReportConfig) -> String {
+    if cfg.judge > 0 {
+        format!("policy (best of {} by E[C])", cfg.samples)
+    } else {
+        format!("policy (best of {})", cfg.samples)
+    }
+}
+
+/// The point GA, the SAA GA and the policy-seeded robust search at each of `[report] budgets`
+/// on `planned`'s case, executed under `mc`; `policy` is the run of the policy's plan under
+/// the same realizations.
+fn equal_time(
+    planned: &Planned,
+    case: &str,
+    cfg: &ReportConfig,
+    policy: (&PolicyPlanner<'_>, &Run),
+    mc: &McConfig<'_>,
+) -> anyhow::Result<Vec<EqualTimeRow>> {
+    let (planner, reference) = policy;
+    let saa = SaaSettings {
+        objective: Objective::Mean,
+        realizations: cfg.judge,
+    };
+    let mut out = Vec::new();
+    for &seconds in &cfg.budgets {
+        let budget = Budget::Time(std::time::Duration::from_secs_f64(seconds));
+        let plan = |method, planner, seeded| {
+            schedule::plan_with(
+                &planned.instance,
+                &planned.team,
+                method,
+                budget,
+                cfg.seed,
+                planner,
+                saa,
+                seeded,
+            )
+        };
+        let runs = [
+            (POINT_GA, plan(Method::Ga, None, false)?),
+            (SAA_GA, plan(Method::Robust, None, false)?),
+            (ROBUST, plan(Method::Robust, Some(planner), true)?),
+        ]
+        .into_iter()
+        .map(|(method, s)| run_plan(&planned.p, &s, method, mc))
+        .collect::<anyhow::Result<Vec<Run>>>()?;
+        let mean = |c: &[f64]| c.iter().sum::<f64>() / c.len() as f64;
+        let change = |a: &Run, b: &Run| (mean(&a.c) - mean(&b.c)) / mean(&b.c);
+        let (ga, saa_ga) = (&runs[0], &runs[1]);
+        for r in &runs {
+            let stats = summarize(r.planned, r.c.clone());
+            let robust = r.method == ROBUST;
+            out.push(EqualTimeRow {
+                team: case.to_string(),
+                seconds,
+                method: r.method.clone(),
+                planned: r.planned,
+                mean: stats.mean,
+                std: stats.std,
+                rd: stats.rd,
+                vs_ga: change(r, ga),
+                p_ga: (r.method != POINT_GA).then(|| paired_p(&r.c, &ga.c)),
+                vs_saa: robust.then(|| change(r, saa_ga)),
+                p_saa: robust.then(|| paired_p(&r.c, &saa_ga.c)),
+                vs_policy: change(r, reference),
+                p_policy: paired_p(&r.c, &reference.c),
+            });
+        }
+    }
+    Ok(out)
 }
 
 /// Plans one case of `pipeline`'s mesh by the policy (best of `[report] samples`), the GA
@@ -362,7 +454,7 @@ fn plan_case(
     let rule_plan = plan(Method::Rule(rule), Budget::Count(0), None)?;
     Ok(Planned {
         plans: [
-            (format!("policy (best of {})", cfg.samples), policy_plan),
+            (policy_method(cfg), policy_plan),
             ("ga (point estimates)".into(), ga_plan),
             (
                 format!("best rule {} (point estimates)", rule.name()),
@@ -390,7 +482,8 @@ fn compare_case(
 ) -> anyhow::Result<CaseRows> {
     let cfg = &pipeline.report;
     let main = &trained[0].loaded;
-    let planned = plan_case(store, pipeline, svtnn_id, case, &best_of(main, cfg, device))?;
+    let planner = best_of(main, cfg, device);
+    let planned = plan_case(store, pipeline, svtnn_id, case, &planner)?;
     let (instance, team, p) = (&planned.instance, &planned.team, &planned.p);
     let main_plan = planned.plans[0].1.clone();
     let policy_plan = |loaded: &TrainedPolicy| -> anyhow::Result<Schedule> {
@@ -414,16 +507,23 @@ fn compare_case(
         ("svtnn", Realizations::Svtnn),
         ("observed", Realizations::Observed(observed)),
     ] {
-        let runs = planned.runs(&mc(realizations))?;
+        let mc = mc(realizations);
+        let runs = planned.runs(&mc)?;
         out.robustness.extend(rows(case, source, &runs));
+        if source == "svtnn" {
+            out.equal_time = equal_time(&planned, case, cfg, (&planner, &runs[0]), &mc)?;
+        }
     }
     if cfg.split_batches > 1 {
         let mut split = pipeline.clone();
         split.task = split.task.batched(cfg.split_batches);
-        let runs = plan_case(store, &split, svtnn_id, case, &best_of(main, cfg, device))
-            .context("planning the split task model's case")?
-            .runs(&mc(Realizations::Svtnn))?;
+        let planned = plan_case(store, &split, svtnn_id, case, &planner)
+            .context("planning the split task model's case")?;
+        let mc = mc(Realizations::Svtnn);
+        let runs = planned.runs(&mc)?;
         out.split = rows(case, "svtnn", &runs);
+        out.split_equal_time = equal_time(&planned, case, cfg, (&planner, &runs[0]), &mc)
+            .context("the split task model's searches at equal wall time")?;
     }
     let mc = mc(Realizations::Svtnn);
     let mut runs = Vec::new();

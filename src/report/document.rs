@@ -5,6 +5,8 @@ use std::fmt::Write as _;
 
 use serde::{Deserialize, Serialize};
 
+use super::equal_time::{self, EqualTimeRow};
+
 /// The artifacts a report was computed from.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Sources {
@@ -162,6 +164,19 @@ pub struct ReportData {
     /// Draws each anchored online deviation was judged under.
     #[serde(default)]
     pub anchor_draws: usize,
+    /// Realizations the policies' best of K were judged under by mean makespan (0: by
+    /// planned makespan, as reports before `[report] judge` chose).
+    #[serde(default)]
+    pub judge: usize,
+    /// Realizations each plan of sections 5–8 was executed under per source.
+    #[serde(default)]
+    pub realizations: usize,
+    /// Section 5's searches at equal wall time (empty without `[report] budgets`).
+    #[serde(default)]
+    pub equal_time: Vec<EqualTimeRow>,
+    /// Section 8's searches at equal wall time, on the split task model.
+    #[serde(default)]
+    pub split_equal_time: Vec<EqualTimeRow>,
 }
 
 fn pct(x: f64) -> String {
@@ -342,6 +357,10 @@ pub fn render_markdown(d: &ReportData) -> String {
     );
     robust_table(&mut out, &d.robustness, "policy");
     let _ = writeln!(out, "\n{}\n", headline(&d.robustness));
+    equal_time::render(&mut out, &d.equal_time, d.realizations, d.judge);
+    if !d.equal_time.is_empty() {
+        let _ = writeln!(out);
+    }
 
     let _ = writeln!(out, "## 6. Ablations\n");
     let _ = writeln!(
@@ -382,10 +401,21 @@ pub fn render_markdown(d: &ReportData) -> String {
         );
         robust_table(&mut out, &d.split, "policy");
         let _ = writeln!(out, "\n{}", split_comparison(&d.robustness, &d.split));
+        if !d.split_equal_time.is_empty() {
+            let _ = writeln!(out);
+            equal_time::render(&mut out, &d.split_equal_time, d.realizations, d.judge);
+        }
         section = 9;
     }
     let _ = writeln!(out, "\n## {section}. The paper's claims on this data\n");
-    for line in claims(&d.robustness, &d.ablations, &d.online, &d.split) {
+    let searched = [
+        equal_time::claims(&d.equal_time, ""),
+        equal_time::claims(&d.split_equal_time, "On the split task model: "),
+    ];
+    for line in claims(&d.robustness, &d.ablations, &d.online, &d.split)
+        .into_iter()
+        .chain(searched.into_iter().flatten())
+    {
         let _ = writeln!(out, "- {line}");
     }
     out
@@ -731,6 +761,10 @@ mod tests {
             split_batches: 1,
             samples: 16,
             anchor_draws: 32,
+            judge: 0,
+            realizations: 100,
+            equal_time: vec![],
+            split_equal_time: vec![],
         };
         let md = render_markdown(&d);
         assert!(

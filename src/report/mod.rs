@@ -3,6 +3,7 @@
 
 mod curves;
 mod document;
+pub mod equal_time;
 mod svtnn_plot;
 
 pub use curves::{line_chart, Series};
@@ -10,6 +11,7 @@ pub use document::{
     headline, render_markdown, CountRow, PolicyRow, ReportData, RobustRow, Sources, SvtnnRow,
     TeamFinding, ANCHORED, ONLINE,
 };
+pub use equal_time::EqualTimeRow;
 pub use svtnn_plot::{svtnn_histograms, Panel};
 
 /// A plotting failure (plotters reports drawing errors as text).

@@ -28,8 +28,25 @@ use super::problem::Problem;
 use super::saa::{Objective, Saa, SaaError, SELECT_SEED};
 use super::sim::{SimError, SimOptions};
 
-/// The decodings of the short point GA whose plan seeds a robust search by default.
+/// The decodings of the short point GA whose plan seeds a robust search without a share of
+/// the budget ([`point_evals`]).
 pub const POINT_SEED_EVALS: u64 = 20_000;
+
+/// The share of a robust search's budget (decodings or seconds) its point GA seed gets.
+pub const POINT_SHARE: f64 = 0.0;
+
+/// The point GA seed's decodings in a search of at most `max_count` decodings (None: a time
+/// limit) whose point GA gets `share` of the budget: that share of `max_count`; unbounded
+/// under a time limit when the caller ends the point GA by its own clock (`point_stop`);
+/// [`POINT_SEED_EVALS`] where `share` is 0 or nothing else would bound it.
+pub fn point_evals(max_count: Option<u64>, share: f64, point_stop: bool) -> u64 {
+    match max_count {
+        _ if share <= 0.0 => POINT_SEED_EVALS,
+        Some(n) => (n as f64 * share.min(1.0)) as u64,
+        None if point_stop => u64::MAX,
+        None => POINT_SEED_EVALS,
+    }
+}
 
 /// The best distinct plans of the search that the final choice weighs beside the seeds.
 pub const ARCHIVE: usize = 16;
@@ -72,6 +89,9 @@ pub struct RobustConfig<'a> {
     pub max_evals: u64,
     /// Decodings of the short point GA whose plan is one more seed (0: none).
     pub point_evals: u64,
+    /// Polled during the point GA besides `stop`; true ends it (a caller's clock at the
+    /// point GA's share of a time limit).
+    pub point_stop: Option<&'a (dyn Fn() -> bool + Sync)>,
 }
 
 /// What a robust search found.
@@ -113,11 +133,12 @@ pub fn solve(p: &Problem, cfg: &RobustConfig<'_>) -> Result<RobustResult, SimErr
         ));
     }
     if cfg.point_evals > 0 {
+        let stop = || cfg.point_stop.is_some_and(|f| f()) || cfg.stop.is_some_and(|f| f());
         let point = ga::solve(
             p,
             &GaConfig {
                 seed: cfg.seed,
-                stop: cfg.stop,
+                stop: Some(&stop),
                 max_evals: cfg.point_evals.min(cfg.max_evals),
                 ..Default::default()
             },
@@ -228,6 +249,7 @@ mod tests {
                 stop: None,
                 max_evals: 4_000,
                 point_evals: 2_000,
+                point_stop: None,
             },
         )
         .unwrap();
@@ -272,6 +294,7 @@ mod tests {
                 stop: Some(&stop),
                 max_evals: u64::MAX,
                 point_evals: 0,
+                point_stop: None,
             },
         )
         .unwrap();
@@ -299,6 +322,7 @@ mod tests {
                 stop: None,
                 max_evals: 6_000,
                 point_evals: 1_000,
+                point_stop: None,
             },
         )
         .unwrap();
@@ -342,6 +366,7 @@ mod tests {
                     stop: None,
                     max_evals: 3_000,
                     point_evals: 500,
+                    point_stop: None,
                 },
             )
             .unwrap()
