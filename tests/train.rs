@@ -505,6 +505,71 @@ fn compare_runs_the_generalization_set_and_the_searches_at_equal_wall_time() {
 }
 
 #[test]
+fn compare_on_validation_cases_pools_them_and_pairs_the_final_choice_with_the_search_alone() {
+    let dir = Dir::new();
+    trained(&dir);
+    let args = [
+        "--json",
+        "compare",
+        "--pipeline",
+        "p.toml",
+        "--validation-cases",
+        "3",
+        "--realizations",
+        "20",
+        "--samples",
+        "2",
+        "--ga-budget",
+        "500",
+        "--judge",
+        "20",
+        "--budgets",
+        "0.05",
+        "--selection-ablation",
+    ];
+    let data = dir.run(&args).json_data();
+    let summary = data["summary"].as_array().unwrap();
+    // One row per method over the three cases.
+    assert!(
+        summary.iter().all(|s| s["team"] == "validation"),
+        "{summary:?}"
+    );
+    let rows = data["rows"].as_array().unwrap();
+    let of = |m: &str| rows.iter().filter(|r| r["method"] == m).count();
+    assert_eq!(of("robust 0.05s"), 3);
+    assert_eq!(of("robust 0.05s in-sample"), 3);
+    let paired = data["paired"].as_array().unwrap();
+    let pair = paired
+        .iter()
+        .find(|t| t["method"] == "robust 0.05s" && t["against"] == "robust 0.05s in-sample")
+        .expect("the final choice paired with the search alone");
+    assert_eq!(pair["n"], 3 * 20);
+    // Another [train] than the policy's would not draw its validation set.
+    dir.write("other.toml", TINY_PIPELINE.replace("seed = 5", "seed = 6"));
+    let mut other = args.to_vec();
+    other[3] = "other.toml";
+    let err = dir.run(&other[1..]).user_error();
+    assert!(
+        err.contains("--validation-cases") && err.contains("other.toml"),
+        "{err}"
+    );
+    // It is not a set of held-out cases to report on as well (a usage error, exit 2).
+    let out = dir.run(&[
+        "compare",
+        "--validation-cases",
+        "2",
+        "--generalization",
+        "2",
+    ]);
+    assert_eq!(out.code(), 2);
+    assert!(
+        out.stderr().contains("--generalization"),
+        "{}",
+        out.stderr()
+    );
+}
+
+#[test]
 fn compare_reports_every_method_for_every_team() {
     let dir = Dir::new();
     trained(&dir);

@@ -968,6 +968,63 @@ mod tests {
         assert_eq!((s[1].method.as_str(), s[1].expected), ("ga", 111.0));
     }
 
+    #[test]
+    fn the_validation_cases_are_the_first_problems_of_the_trainings_validation_set() {
+        use crate::sched::durations::calibration_table;
+        let mut pipeline = Pipeline::default();
+        pipeline.train.seed = 77;
+        pipeline.train.validation = 4;
+        pipeline.train.instances.batches = crate::rl::train::config::Range(1, 3);
+        let (table, executors) = (calibration_table(), ExecutorConfig::default());
+        let sampler = Sampler {
+            ranges: &pipeline.train.instances,
+            table: &table,
+            executors: &executors,
+        };
+        let cfg = CompareConfig {
+            validation_cases: 4,
+            ..config_of(&[])
+        };
+        let skills = Skill::ALL.to_vec();
+        let set = validation_set(&pipeline.train, &sampler, false).unwrap();
+        let cases = cases(&pipeline, &sampler, &skills, &cfg).unwrap();
+        assert_eq!(cases.len(), 4);
+        for (c, p) in cases.iter().zip(set.problems()) {
+            assert_eq!(c.label, VALIDATION);
+            let inst = sampler.build("v", &c.mesh, &c.team, &c.skills).unwrap();
+            let q = Problem::new(&inst).unwrap();
+            assert_eq!(q.n_tasks(), p.n_tasks());
+            assert_eq!(q.n_execs(), p.n_execs());
+            for i in 0..q.n_tasks() {
+                for k in 0..q.n_execs() {
+                    assert_eq!(q.dur(i, k), p.dur(i, k), "case {} pair {i},{k}", c.case);
+                }
+            }
+        }
+    }
+
+    fn config_of(budgets: &[f64]) -> CompareConfig {
+        CompareConfig {
+            teams: vec!["2W+1P+2T".into()],
+            cases: 3,
+            realizations: 2,
+            samples: 2,
+            ga_budget: 1,
+            seed: 0,
+            temperature: 1.0,
+            judge: 0,
+            validation: None,
+            validation_of: None,
+            against: None,
+            anchor_draws: 0,
+            generalization: 0,
+            budgets: budgets.to_vec(),
+            validation_cases: 0,
+            selection_ablation: false,
+            point_share: None,
+        }
+    }
+
     fn sample(case: usize, method: &str, planned: f64, makespans: Vec<f64>) -> Sample {
         Sample {
             order: case,
@@ -982,25 +1039,7 @@ mod tests {
 
     #[test]
     fn shards_merge_back_into_the_one_machine_order_and_gaps_or_repeats_are_named() {
-        let cfg = CompareConfig {
-            teams: vec!["2W+1P+2T".into()],
-            cases: 3,
-            realizations: 2,
-            samples: 2,
-            ga_budget: 1,
-            seed: 0,
-            temperature: 1.0,
-            judge: 0,
-            validation: None,
-            validation_of: None,
-            against: None,
-            anchor_draws: 0,
-            generalization: 0,
-            budgets: vec![],
-            validation_cases: 0,
-            selection_ablation: false,
-            point_share: None,
-        };
+        let cfg = config_of(&[]);
         let all: Vec<Sample> = (0..3)
             .flat_map(|c| {
                 [
