@@ -6,6 +6,7 @@ use std::fmt::Write as _;
 use serde::{Deserialize, Serialize};
 
 use super::equal_time::{self, EqualTimeRow};
+use super::format::{p_text, pct};
 
 /// The artifacts a report was computed from.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -177,18 +178,6 @@ pub struct ReportData {
     /// Section 8's searches at equal wall time, on the split task model.
     #[serde(default)]
     pub split_equal_time: Vec<EqualTimeRow>,
-}
-
-fn pct(x: f64) -> String {
-    format!("{:+.2}%", 100.0 * x)
-}
-
-fn p_text(p: Option<f64>) -> String {
-    match p {
-        None => "–".into(),
-        Some(p) if p < 1e-4 => "<0.0001".into(),
-        Some(p) => format!("{p:.4}"),
-    }
 }
 
 fn robust_table(out: &mut String, rows: &[RobustRow], reference: &str) {

@@ -11,6 +11,8 @@ use std::fmt::Write as _;
 
 use serde::{Deserialize, Serialize};
 
+use super::format::{p_text, pct};
+
 /// The point GA's method name.
 pub const POINT_GA: &str = "ga (point estimates)";
 /// The SAA GA's: the robust search seeded by the rules and a short point GA only.
@@ -47,18 +49,6 @@ pub struct EqualTimeRow {
     pub vs_policy: f64,
     /// Paired two-sided p-value against the policy's plan.
     pub p_policy: f64,
-}
-
-fn pct(x: f64) -> String {
-    format!("{:+.2}%", 100.0 * x)
-}
-
-fn p_text(p: Option<f64>) -> String {
-    match p {
-        None => "–".into(),
-        Some(p) if p < 1e-4 => "<0.0001".into(),
-        Some(p) => format!("{p:.4}"),
-    }
 }
 
 /// The rows as a Markdown table, after a paragraph saying what they are.
@@ -115,8 +105,9 @@ fn budgets<'a>(rows: impl IntoIterator<Item = &'a EqualTimeRow>) -> Vec<f64> {
 
 /// Section 9's claims from one task model's rows (`model` prefixes each, e.g. "On the split
 /// task model: "): the robust search against the point GA, and against the SAA GA, at each
-/// budget. A claim holds at a budget where the mean change is not positive and no team is
-/// significantly later (paired t-test, p < 0.05).
+/// budget. "Lower" holds at a budget where the mean change is negative and no team is
+/// significantly later (paired t-test, p < 0.05); "no later" where no team is significantly
+/// later.
 pub fn claims(rows: &[EqualTimeRow], model: &str) -> Vec<String> {
     let robust: Vec<&EqualTimeRow> = rows.iter().filter(|r| r.method == ROBUST).collect();
     if robust.is_empty() {
@@ -131,22 +122,25 @@ pub fn claims(rows: &[EqualTimeRow], model: &str) -> Vec<String> {
     };
     let mut out = Vec::new();
     type Against = fn(&EqualTimeRow) -> Option<(f64, f64)>;
-    let claims: [(&str, &str, Against); 2] = [
+    // (claim, reference, its change and p, whether the mean must be below zero)
+    let claims: [(&str, &str, Against, bool); 2] = [
         (
             "Uncertainty-aware planning beats deterministic planning at equal wall time (the \
              policy-seeded robust search has a lower E[C] than the point GA given the same \
              seconds)",
             "the point GA",
             |r| r.p_ga.map(|p| (r.vs_ga, p)),
+            true,
         ),
         (
             "The policy's plans help the search (the policy-seeded robust search is no later \
              than the SAA GA without them, at the same seconds)",
             "the SAA GA",
             |r| r.vs_saa.zip(r.p_saa),
+            false,
         ),
     ];
-    for (claim, reference, of) in claims {
+    for (claim, reference, of, lower) in claims {
         let mut parts = Vec::new();
         let mut holds_at = Vec::new();
         for b in budgets(robust.iter().copied()) {
@@ -161,7 +155,7 @@ pub fn claims(rows: &[EqualTimeRow], model: &str) -> Vec<String> {
             let mean = at.iter().map(|x| x.0).sum::<f64>() / at.len() as f64;
             let later = at.iter().filter(|x| x.1 < 0.05 && x.0 > 0.0).count();
             let sooner = at.iter().filter(|x| x.1 < 0.05 && x.0 < 0.0).count();
-            if mean <= 0.0 && later == 0 {
+            if later == 0 && (!lower || mean < 0.0) {
                 holds_at.push(format!("{b} s"));
             }
             parts.push(format!(
@@ -203,7 +197,7 @@ mod tests {
             rd: 0.1,
             vs_ga,
             p_ga: (method != POINT_GA).then_some(p_ga),
-            vs_saa: (method == ROBUST).then_some(0.0),
+            vs_saa: (method == ROBUST).then_some(1e-5),
             p_saa: (method == ROBUST).then_some(0.9),
             vs_policy: 0.0,
             p_policy: 1.0,
@@ -228,8 +222,16 @@ mod tests {
             c[0]
         );
         assert!(c[0].contains("later on 1 of 2 teams"), "{}", c[0]);
-        // Level with the SAA GA everywhere: it holds at every budget.
+        // Level with the SAA GA everywhere, a hair above on average: "no later" holds at
+        // every budget.
         assert!(c[1].contains(": **holds** —"), "{}", c[1]);
+        let mut level = rows.clone();
+        for r in &mut level {
+            r.vs_ga = 1e-5;
+            r.p_ga = r.p_ga.map(|_| 0.5);
+        }
+        let c = claims(&level, "");
+        assert!(c[0].contains("**does not hold**"), "{}", c[0]);
         let mut md = String::new();
         render(&mut md, &rows, 100, 10);
         assert_eq!(md.matches("| robust (policy-seeded) |").count(), 4, "{md}");

@@ -4,6 +4,7 @@
 mod curves;
 mod document;
 pub mod equal_time;
+mod format;
 mod svtnn_plot;
 
 pub use curves::{line_chart, Series};

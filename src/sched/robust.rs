@@ -211,14 +211,12 @@ pub fn solve(p: &Problem, cfg: &RobustConfig<'_>) -> Result<RobustResult, SimErr
             .chain(seeds.iter().map(|(n, plan)| (n.as_str(), plan)))
             .collect();
     let mut sbuf = select.buffers(p);
-    let mut best: Option<(f64, usize)> = None;
-    for (k, (_, plan)) in finalists.iter().enumerate() {
-        let s = select.score(p, plan, &mut sbuf);
-        if best.is_none_or(|(b, _)| s < b) {
-            best = Some((s, k));
-        }
-    }
-    let (selected, k) = best.expect("the finalists hold the in-sample best");
+    let scores: Vec<f64> = finalists
+        .iter()
+        .map(|(_, plan)| select.score(p, plan, &mut sbuf))
+        .collect();
+    let k = (1..scores.len()).fold(0, |b, k| if scores[k] < scores[b] { k } else { b });
+    let selected = scores[k];
     let (name, plan) = finalists[k];
     let (name, plan, n) = (name.to_string(), plan.clone(), finalists.len());
     result.score = cfg.saa.score(p, &plan, &mut buf);
@@ -231,34 +229,43 @@ pub fn solve(p: &Problem, cfg: &RobustConfig<'_>) -> Result<RobustResult, SimErr
 mod tests {
     use super::*;
     use crate::sched::check::{check, CheckOptions};
+    use crate::sched::instance::Instance;
     use crate::sched::saa::{Objective, JUDGE_SEED};
     use crate::sched::schedule::Schedule;
     use crate::sched::testutil::rebar_problem;
+
+    /// A search from no seeds of the caller's, without a clock, of (decodings, point GA's).
+    fn search(
+        p: &Problem,
+        saa: &Saa,
+        select: Option<&Saa>,
+        seed: u64,
+        (max_evals, point_evals): (u64, u64),
+    ) -> RobustResult {
+        let cfg = RobustConfig {
+            saa,
+            select,
+            seeds: vec![],
+            seed,
+            stop: None,
+            max_evals,
+            point_evals,
+            point_stop: None,
+        };
+        solve(p, &cfg).unwrap()
+    }
+
+    fn feasible(inst: &Instance, p: &Problem, plan: &Plan) -> bool {
+        let s = Schedule::from_plan(p, plan, "robust", "t", None);
+        check(inst, &s, CheckOptions::default()).is_empty()
+    }
 
     #[test]
     fn the_robust_plan_is_feasible_and_no_worse_than_any_seed_under_the_saa() {
         let (inst, p) = rebar_problem(8, "2W+1P+3T");
         let saa = Saa::new(&p, 64, 5 ^ JUDGE_SEED, Objective::Mean, "t").unwrap();
-        let r = solve(
-            &p,
-            &RobustConfig {
-                saa: &saa,
-                select: None,
-                seeds: vec![],
-                seed: 5,
-                stop: None,
-                max_evals: 4_000,
-                point_evals: 2_000,
-                point_stop: None,
-            },
-        )
-        .unwrap();
-        assert!(check(
-            &inst,
-            &Schedule::from_plan(&p, &r.plan, "robust", "2W+1P+3T", None),
-            CheckOptions::default()
-        )
-        .is_empty());
+        let r = search(&p, &saa, None, 5, (4_000, 2_000));
+        assert!(feasible(&inst, &p, &r.plan));
         assert_eq!(r.seeds, DispatchRule::ALL.len() + 1);
         let mut buf = saa.buffers(&p);
         assert!((saa.score(&p, &r.plan, &mut buf) - r.score).abs() < 1e-9);
@@ -312,26 +319,8 @@ mod tests {
         let saa = Saa::new(&p, 16, 7 ^ JUDGE_SEED, Objective::Mean, "t").unwrap();
         let select = selection(&p, Objective::Mean, 16, 7).unwrap();
         assert_eq!(select.realizations(), SELECT_DRAWS);
-        let r = solve(
-            &p,
-            &RobustConfig {
-                saa: &saa,
-                select: Some(&select),
-                seeds: vec![],
-                seed: 7,
-                stop: None,
-                max_evals: 6_000,
-                point_evals: 1_000,
-                point_stop: None,
-            },
-        )
-        .unwrap();
-        assert!(check(
-            &inst,
-            &Schedule::from_plan(&p, &r.plan, "robust", "2W+1P+3T", None),
-            CheckOptions::default()
-        )
-        .is_empty());
+        let r = search(&p, &saa, Some(&select), 7, (6_000, 1_000));
+        assert!(feasible(&inst, &p, &r.plan));
         let mut sbuf = select.buffers(&p);
         let mut buf = saa.buffers(&p);
         let chosen = r.selected.unwrap();
@@ -355,23 +344,7 @@ mod tests {
         let (_, p) = rebar_problem(6, "2W+1P+2T");
         let saa = Saa::new(&p, 32, 2, Objective::Mean, "t").unwrap();
         let select = selection(&p, Objective::Mean, 32, 2).unwrap();
-        let run = || {
-            solve(
-                &p,
-                &RobustConfig {
-                    saa: &saa,
-                    select: Some(&select),
-                    seeds: vec![],
-                    seed: 9,
-                    stop: None,
-                    max_evals: 3_000,
-                    point_evals: 500,
-                    point_stop: None,
-                },
-            )
-            .unwrap()
-            .plan
-        };
+        let run = || search(&p, &saa, Some(&select), 9, (3_000, 500)).plan;
         assert_eq!(run(), run());
     }
 }
