@@ -85,8 +85,8 @@ pub struct CompareArgs {
     #[arg(long, requires = "budgets")]
     pub selection_ablation: bool,
     /// With --budgets: the share of each SAA search's seconds that its point GA seed gets,
-    /// instead of the default (0: a short point GA of fixed length); to choose the default
-    /// on --validation-cases.
+    /// instead of the default (0: a short point GA of fixed length); a setting to try on
+    /// --validation-cases.
     #[arg(long, value_name = "F", requires = "budgets")]
     pub point_share: Option<f64>,
     /// Also the point GA, the SAA GA and the policy-seeded robust search at each of these

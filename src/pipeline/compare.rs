@@ -91,8 +91,9 @@ pub struct CompareConfig {
     /// choice under fresh ones (`robust S s in-sample`): that choice's effect, paired.
     #[serde(default)]
     pub selection_ablation: bool,
-    /// The share of each SAA search's seconds its point GA seed gets (None: the default,
-    /// `robust::POINT_SHARE`), to choose that default on validation cases.
+    /// The share of each SAA search's seconds its point GA seed gets (None or 0: the point GA
+    /// of `robust::POINT_SEED_EVALS` decodings, the default), a setting tried on validation
+    /// cases (docs/experiments/robust-planning.md, session 30: not adopted).
     #[serde(default)]
     pub point_share: Option<f64>,
 }
@@ -472,7 +473,7 @@ pub fn rebar_cases(
             // The SAA's draws are the judge's, seeded apart from the evaluation's.
             let saa = Saa::new(&p, cfg.judge, seed ^ JUDGE_SEED, Objective::Mean, "--judge")?;
             let select = robust::selection(&p, Objective::Mean, cfg.judge, seed)?;
-            let share = cfg.point_share.unwrap_or(robust::POINT_SHARE);
+            let share = cfg.point_share.unwrap_or(0.0);
             for (name, seeded) in [(saa_name, false), (robust_name, true)] {
                 let started = std::time::Instant::now();
                 let stop = move || started.elapsed() >= limit;
@@ -496,7 +497,12 @@ pub fn rebar_cases(
                         seed: cfg.seed,
                         stop: Some(&stop),
                         max_evals: u64::MAX,
-                        point_evals: robust::point_evals(None, share, true),
+                        // With a share of the seconds the point GA runs until that share.
+                        point_evals: if share > 0.0 {
+                            u64::MAX
+                        } else {
+                            robust::POINT_SEED_EVALS
+                        },
                         point_stop: (share > 0.0).then_some(&point_stop as _),
                     },
                 )?;

@@ -408,25 +408,27 @@ fn equal_time(
         .into_iter()
         .map(|(method, s)| run_plan(&planned.p, &s, method, mc))
         .collect::<anyhow::Result<Vec<Run>>>()?;
-        let mean = |c: &[f64]| c.iter().sum::<f64>() / c.len() as f64;
-        let change = |a: &Run, b: &Run| (mean(&a.c) - mean(&b.c)) / mean(&b.c);
-        let (ga, saa_ga) = (&runs[0], &runs[1]);
-        for r in &runs {
-            let stats = summarize(r.planned, r.c.clone());
+        let stats: Vec<Robustness> = runs
+            .iter()
+            .map(|r| summarize(r.planned, r.c.clone()))
+            .collect();
+        let reference_mean = reference.c.iter().sum::<f64>() / reference.c.len() as f64;
+        let (ga, saa_ga) = (&stats[0], &stats[1]);
+        for ((r, st), k) in runs.iter().zip(&stats).zip(0..) {
             let robust = r.method == ROBUST;
             out.push(EqualTimeRow {
                 team: case.to_string(),
                 seconds,
                 method: r.method.clone(),
                 planned: r.planned,
-                mean: stats.mean,
-                std: stats.std,
-                rd: stats.rd,
-                vs_ga: change(r, ga),
-                p_ga: (r.method != POINT_GA).then(|| paired_p(&r.c, &ga.c)),
-                vs_saa: robust.then(|| change(r, saa_ga)),
-                p_saa: robust.then(|| paired_p(&r.c, &saa_ga.c)),
-                vs_policy: change(r, reference),
+                mean: st.mean,
+                std: st.std,
+                rd: st.rd,
+                vs_ga: (st.mean - ga.mean) / ga.mean,
+                p_ga: (k > 0).then(|| paired_p(&r.c, &runs[0].c)),
+                vs_saa: robust.then(|| (st.mean - saa_ga.mean) / saa_ga.mean),
+                p_saa: robust.then(|| paired_p(&r.c, &runs[1].c)),
+                vs_policy: (st.mean - reference_mean) / reference_mean,
                 p_policy: paired_p(&r.c, &reference.c),
             });
         }

@@ -117,13 +117,7 @@ pub fn plan_with(
 ) -> Result<Schedule, SolveError> {
     let started = Clock::now();
     let stop = move || matches!(budget, Budget::Time(limit) if started.elapsed() >= limit);
-    let point_stop = move || {
-        matches!(budget, Budget::Time(limit)
-            if started.elapsed() >= limit.mul_f64(crate::sched::robust::POINT_SHARE))
-    };
     let limits = Limits {
-        point_stop: (matches!(budget, Budget::Time(_)) && crate::sched::robust::POINT_SHARE > 0.0)
-            .then_some(&point_stop as _),
         max_count: match budget {
             Budget::Count(n) => Some(n),
             Budget::Time(_) => None,

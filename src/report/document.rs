@@ -6,7 +6,7 @@ use std::fmt::Write as _;
 use serde::{Deserialize, Serialize};
 
 use super::equal_time::{self, EqualTimeRow};
-use super::format::{p_text, pct};
+use super::format::{p_text, pct, word};
 
 /// The artifacts a report was computed from.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -492,13 +492,6 @@ pub fn claims(
         v.iter()
             .filter(|r| r.p_value.is_some_and(|p| p < 0.05) && r.vs_reference * sign > 0.0)
             .count()
-    };
-    let word = |holds: bool| {
-        if holds {
-            "**holds**"
-        } else {
-            "**does not hold**"
-        }
     };
     let mut out = Vec::new();
     for (rows, model) in [(robustness, ""), (split, "On the split task model: ")] {

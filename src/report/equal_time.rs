@@ -11,7 +11,7 @@ use std::fmt::Write as _;
 
 use serde::{Deserialize, Serialize};
 
-use super::format::{p_text, pct};
+use super::format::{p_text, pct, word};
 
 /// The point GA's method name.
 pub const POINT_GA: &str = "ga (point estimates)";
@@ -113,13 +113,6 @@ pub fn claims(rows: &[EqualTimeRow], model: &str) -> Vec<String> {
     if robust.is_empty() {
         return Vec::new();
     }
-    let word = |holds: bool| {
-        if holds {
-            "**holds**"
-        } else {
-            "**does not hold**"
-        }
-    };
     let mut out = Vec::new();
     type Against = fn(&EqualTimeRow) -> Option<(f64, f64)>;
     // (claim, reference, its change and p, whether the mean must be below zero)
@@ -140,10 +133,11 @@ pub fn claims(rows: &[EqualTimeRow], model: &str) -> Vec<String> {
             false,
         ),
     ];
+    let budgets = budgets(robust.iter().copied());
     for (claim, reference, of, lower) in claims {
         let mut parts = Vec::new();
         let mut holds_at = Vec::new();
-        for b in budgets(robust.iter().copied()) {
+        for &b in &budgets {
             let at: Vec<(f64, f64)> = robust
                 .iter()
                 .filter(|r| r.seconds == b)

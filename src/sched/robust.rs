@@ -28,25 +28,9 @@ use super::problem::Problem;
 use super::saa::{Objective, Saa, SaaError, SELECT_SEED};
 use super::sim::{SimError, SimOptions};
 
-/// The decodings of the short point GA whose plan seeds a robust search without a share of
-/// the budget ([`point_evals`]).
+/// The decodings of the short point GA whose plan seeds a robust search (unless a caller ends
+/// it by its own clock, `RobustConfig::point_stop`).
 pub const POINT_SEED_EVALS: u64 = 20_000;
-
-/// The share of a robust search's budget (decodings or seconds) its point GA seed gets.
-pub const POINT_SHARE: f64 = 0.0;
-
-/// The point GA seed's decodings in a search of at most `max_count` decodings (None: a time
-/// limit) whose point GA gets `share` of the budget: that share of `max_count`; unbounded
-/// under a time limit when the caller ends the point GA by its own clock (`point_stop`);
-/// [`POINT_SEED_EVALS`] where `share` is 0 or nothing else would bound it.
-pub fn point_evals(max_count: Option<u64>, share: f64, point_stop: bool) -> u64 {
-    match max_count {
-        _ if share <= 0.0 => POINT_SEED_EVALS,
-        Some(n) => (n as f64 * share.min(1.0)) as u64,
-        None if point_stop => u64::MAX,
-        None => POINT_SEED_EVALS,
-    }
-}
 
 /// The best distinct plans of the search that the final choice weighs beside the seeds.
 pub const ARCHIVE: usize = 16;
@@ -216,12 +200,11 @@ pub fn solve(p: &Problem, cfg: &RobustConfig<'_>) -> Result<RobustResult, SimErr
         .map(|(_, plan)| select.score(p, plan, &mut sbuf))
         .collect();
     let k = (1..scores.len()).fold(0, |b, k| if scores[k] < scores[b] { k } else { b });
-    let selected = scores[k];
-    let (name, plan) = finalists[k];
-    let (name, plan, n) = (name.to_string(), plan.clone(), finalists.len());
+    let (name, plan) = (finalists[k].0.to_string(), finalists[k].1.clone());
+    result.finalists = finalists.len();
+    result.selected = Some(scores[k]);
     result.score = cfg.saa.score(p, &plan, &mut buf);
     (result.plan, result.from) = (plan, name);
-    (result.finalists, result.selected) = (n, Some(selected));
     Ok(result)
 }
 

@@ -124,9 +124,6 @@ pub struct Limits<'a> {
     /// Whether `ga` and `robust` start from the planner's plans (`--seed-from policy`); a
     /// planner given for `policy` rows alone seeds nothing.
     pub seeded: bool,
-    /// Under a time limit, the caller's clock at [`robust::POINT_SHARE`] of it: ends the
-    /// robust search's point GA seed (None: the seed gets [`robust::POINT_SEED_EVALS`]).
-    pub point_stop: Option<&'a (dyn Fn() -> bool + Sync)>,
 }
 
 /// Why an instance could not be planned.
@@ -206,12 +203,8 @@ pub fn solve(
                 seed: limits.seed,
                 stop: limits.stop,
                 max_evals: limits.max_count.unwrap_or(u64::MAX),
-                point_evals: robust::point_evals(
-                    limits.max_count,
-                    robust::POINT_SHARE,
-                    limits.point_stop.is_some(),
-                ),
-                point_stop: limits.point_stop,
+                point_evals: robust::POINT_SEED_EVALS,
+                point_stop: None,
             };
             let r = robust::solve(&p, &cfg)?;
             chosen = Some(Chosen {
