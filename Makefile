@@ -18,21 +18,22 @@ export CLIPPY_ARGS = -D__CLIPPY_HACKERY__warnings__CLIPPY_HACKERY__
 deps:
 	@scripts/install-deps.sh
 
-## Format check, lints, then every test (unit, integration, doc); the wgpu backend is
-## type-checked (and linted) too, so the GPU path cannot rot unseen.
+## Format check, lints, then every test (unit, integration, doc). The wgpu backend's
+## type-check (8 min cold) is in the heavy tier, run before a change to the network or the
+## devices is called done.
 test: deps
 	$(CARGO) fmt --check
 	$(CARGO) build --all-targets
-	$(CARGO) check --features wgpu --lib --bins
 	@if $(CARGO) nextest --version >/dev/null 2>&1; then \
 		$(CARGO) nextest run --no-fail-fast && $(CARGO) test --doc; \
 	else \
 		$(CARGO) test --no-fail-fast; \
 	fi
 
-## The heavy tier: the remote store against a local S3 server (moto), a 4-shard team study on a
-## single-node Slurm cluster, the Kubernetes manifests against the API schemas. Installs what it
-## needs (Debian packages, a Python venv; root); run it before calling scale-out work done.
+## The heavy tier: the wgpu backend type-checked and linted, the remote store against a local
+## S3 server (moto), the Python and Java clients, a 4-shard team study on a single-node Slurm
+## cluster, the Kubernetes manifests against the API schemas. Installs what it needs (Debian
+## packages, a Python venv; root); run it before calling scale-out, network or device work done.
 test-heavy: deps
 	scripts/test-heavy.sh
 

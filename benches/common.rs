@@ -1,6 +1,6 @@
 //! Shared by the benches: the 15×15 mesh with 3W+1P+6T timed by the calibration table.
 
-use hrc::sched::problem::Problem;
+use hrc::sched::model::problem::Problem;
 
 /// The default case (27 subtasks, 10 executors), the one the PyTorch twin also runs.
 pub fn rebar15() -> Problem {

@@ -16,7 +16,7 @@ use hrc::rl::net::batch::{graph, Structure};
 use hrc::rl::net::rollout::{self, Choice, Episodes, Net, Transition};
 use hrc::rl::train::config::TrainConfig;
 use hrc::rl::train::ppo::{gae, update, Batch};
-use hrc::sched::sim::Mode;
+use hrc::sched::exec::sim::Mode;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use std::hint::black_box;

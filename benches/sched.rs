@@ -8,14 +8,14 @@ mod common;
 
 use common::rebar15;
 use criterion::{criterion_group, criterion_main, Criterion, Throughput};
-use hrc::sched::dispatch::{plan_with_rule, DispatchRule};
-use hrc::sched::evaluate::{makespans, McConfig, Realizations};
-use hrc::sched::execute::ExecOptions;
-use hrc::sched::fjsp::parse_fjs;
-use hrc::sched::ga::{solve, GaConfig};
-use hrc::sched::problem::Problem;
-use hrc::sched::saa::{Objective, Saa};
-use hrc::sched::sim::{Mode, Sim, SimOptions};
+use hrc::sched::exec::evaluate::{makespans, McConfig, Realizations};
+use hrc::sched::exec::execute::ExecOptions;
+use hrc::sched::exec::saa::{Objective, Saa};
+use hrc::sched::exec::sim::{Mode, Sim, SimOptions};
+use hrc::sched::model::fjsp::parse_fjs;
+use hrc::sched::model::problem::Problem;
+use hrc::sched::search::dispatch::{plan_with_rule, DispatchRule};
+use hrc::sched::search::ga::{solve, GaConfig};
 use std::hint::black_box;
 use std::time::{Duration, Instant};
 

@@ -1,5 +1,7 @@
 #!/bin/bash
 # The heavy tier (`make test-heavy`): what needs real servers and engines, all on this machine.
+#   0. the GPU backend (`--features wgpu`) type-checked and linted, so the device path cannot
+#      rot unseen (no GPU needed; 8 min on an empty target folder);
 #   1. the Kubernetes manifests in deploy/k8s checked against the API schemas (kubernetes-validate);
 #   2. the remote store against a real S3 server (moto's server mode on 127.0.0.1), through the
 #      binary: push, pull, verify, kill -9 in a push, a flipped byte, no credential printed;
@@ -17,13 +19,24 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 export CARGO_TARGET_DIR=${CARGO_TARGET_DIR:-target}
 venv=${HRC_HEAVY_VENV:-/var/tmp/hrc-heavy-venv}
-command -v java >/dev/null || apt-get install -y -qq default-jre-headless >/dev/null
+export DEBIAN_FRONTEND=noninteractive
+# Debian packages, with the package lists fetched once when something is missing (a fresh
+# machine has none).
+apt_updated=
+install() {
+    [ -n "$apt_updated" ] || { apt-get update -qq >/dev/null; apt_updated=1; }
+    apt-get install -y -qq --no-install-recommends "$@" >/dev/null
+}
+command -v java >/dev/null || install default-jre-headless
 if ! "$venv/bin/python" -c 'import moto, kubernetes_validate, numpy, safetensors, pytest, mpxj, jpype' 2>/dev/null; then
-    apt-get install -y -qq python3-venv >/dev/null
+    python3 -m venv --help >/dev/null 2>&1 && python3 -c 'import ensurepip' 2>/dev/null || install python3-venv
     python3 -m venv "$venv"
     "$venv/bin/pip" install -q -r scripts/heavy/requirements.txt
 fi
 cargo build --all-targets
+
+echo "== 0. the wgpu backend, type-checked and linted"
+cargo check --features wgpu --lib --bins
 
 echo "== 1. Kubernetes manifests"
 "$venv/bin/kubernetes-validate" --strict deploy/k8s/*.yaml

@@ -13,7 +13,7 @@
 //! * [`durations`] maps and validates them into the duration table (Parquet) and its QA tables.
 //! * [`svtnn`] is the neutrosophic-number library and the empirical-quantile fit.
 //! * [`sched`] is the scheduling core: task model, simulator, baselines, evaluation, Gantt charts;
-//!   [`sched::solve`] plans an instance by any method, the learned one behind a trait.
+//!   [`sched::search::solve`] plans an instance by any method, the learned one behind a trait.
 //! * [`rl`] is the learned scheduler: GAT encoder, actor-critic and PPO training in burn.
 //! * [`synth`] generates the synthetic observation campaign shipped as sample data.
 //! * [`video`] reads the videos manifest and converts frames to time.

@@ -164,7 +164,16 @@ fn every_import_goes_down_a_layer() {
 
 /// The rooms of the modules that have sub-folders by concern, lowest first. A room imports only
 /// the rooms before it (and the module's own root, `mod.rs`); a new sub-folder gets a row here.
-const ROOMS: &[(&str, &[&str])] = &[("rl", &["env", "net", "train", "dispatch"])];
+const ROOMS: &[(&str, &[&str])] = &[
+    ("rl", &["env", "net", "train", "dispatch"]),
+    ("sched", &["model", "exec", "output", "search"]),
+    (
+        "cli",
+        &[
+            "output", "device", "tools", "site", "plans", "studies", "whole", "on_site",
+        ],
+    ),
+];
 
 /// The module path of a file under `src/` (`rl/train/ppo.rs` → `rl::train::ppo`,
 /// `rl/train/mod.rs` → `rl::train`).
@@ -358,8 +367,8 @@ fn the_rooms_of_a_module_import_only_the_rooms_below() {
         "rooms out of order:\n{}",
         wrong.join("\n")
     );
-    // rl's rooms do use each other: guards against a scan that finds nothing.
-    assert!(edges >= 5, "only {edges} imports between rooms found");
+    // The rooms do use each other: guards against a scan that finds nothing.
+    assert!(edges >= 20, "only {edges} imports between rooms found");
 }
 
 /// A cycle of `graph`, as the files along it with the first repeated at the end.

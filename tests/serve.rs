@@ -34,7 +34,7 @@ fn local(dir: &Dir) -> Server {
     )
 }
 
-fn problem(dir: &Dir) -> hrc::sched::problem::Problem {
+fn problem(dir: &Dir) -> hrc::sched::model::problem::Problem {
     crate::serve_site::problem(&dir.join("models"))
 }
 

@@ -147,15 +147,15 @@ pub fn read(r: Result<ureq::http::Response<ureq::Body>, ureq::Error>) -> (u16, V
 
 /// The problem of the committed schedule in the store at `models`, for drawing realizations
 /// as `hrc evaluate` does.
-pub fn problem(models: &Path) -> hrc::sched::problem::Problem {
+pub fn problem(models: &Path) -> hrc::sched::model::problem::Problem {
     let path = models.join(format!("schedules/{SCHEDULE}/instance.json"));
     let text = std::fs::read_to_string(path).unwrap();
-    let instance = hrc::sched::instance::Instance::from_json(&text).unwrap();
-    hrc::sched::problem::Problem::new(&instance).unwrap()
+    let instance = hrc::sched::model::instance::Instance::from_json(&text).unwrap();
+    hrc::sched::model::problem::Problem::new(&instance).unwrap()
 }
 
 /// Realization `r` of `hrc evaluate --seed seed` (ChaCha8 seeded with `seed`, stream r).
-pub fn realization(p: &hrc::sched::problem::Problem, seed: u64, r: u64) -> Vec<f64> {
+pub fn realization(p: &hrc::sched::model::problem::Problem, seed: u64, r: u64) -> Vec<f64> {
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
     rng.set_stream(r);
     hrc::rl::env::realize::realize(p, &mut rng)
@@ -168,7 +168,7 @@ pub fn realization(p: &hrc::sched::problem::Problem, seed: u64, r: u64) -> Vec<f
 pub fn drive(
     s: &Server,
     run: &str,
-    p: &hrc::sched::problem::Problem,
+    p: &hrc::sched::model::problem::Problem,
     d: &[f64],
     acked: &AtomicUsize,
     pace: &(dyn Fn() + Sync),

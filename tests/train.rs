@@ -333,16 +333,16 @@ fn a_larger_batched_mesh_than_any_trained_on_gets_a_feasible_plan() {
         ])
         .json_data();
     assert!(schedule["makespan"].as_f64().unwrap() > 0.0, "{schedule}");
-    let inst = hrc::sched::instance::Instance::from_json(
+    let inst = hrc::sched::model::instance::Instance::from_json(
         &std::fs::read_to_string(dir.join("i.json")).unwrap(),
     )
     .unwrap();
     assert!(inst.tasks.iter().any(|t| t.id == "S21.3"));
-    let s = hrc::sched::schedule::Schedule::from_json(
+    let s = hrc::sched::output::schedule::Schedule::from_json(
         &std::fs::read_to_string(dir.join("s.json")).unwrap(),
     )
     .unwrap();
-    let violations = hrc::sched::check::check(&inst, &s, Default::default());
+    let violations = hrc::sched::output::check::check(&inst, &s, Default::default());
     assert!(violations.is_empty(), "{violations:?}");
 }
 

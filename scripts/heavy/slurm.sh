@@ -4,6 +4,12 @@
 # as a dependent job, and the merged study compared with the one-machine study: the same id
 # and the same payload bytes. Needs root (it installs slurm-wlm and munge and starts them).
 set -euo pipefail
+# Installed first, outside the network namespace below: inside it no package host resolves.
+if ! command -v slurmctld >/dev/null || ! command -v munged >/dev/null; then
+    export DEBIAN_FRONTEND=noninteractive
+    apt-get update -qq >/dev/null
+    apt-get install -y -qq slurm-wlm munge >/dev/null
+fi
 # The cluster runs in a network namespace of its own with only the loopback interface:
 # slurmctld 22.05 listens on every address, and here every address is on `lo`. A link-local
 # address on `lo` besides 127.0.0.1 only lets getaddrinfo's AI_ADDRCONFIG (which ignores
@@ -18,9 +24,8 @@ target=${CARGO_TARGET_DIR:-target}
 [[ $target = /* ]] || target=$root/$target
 hrc=$target/debug/hrc
 [ -x "$hrc" ] || { echo "build hrc first (cargo build)" >&2; exit 1; }
-if ! command -v slurmctld >/dev/null || ! command -v munged >/dev/null; then
-    DEBIAN_FRONTEND=noninteractive apt-get install -y -qq slurm-wlm munge >/dev/null
-fi
+command -v slurmctld >/dev/null && command -v munged >/dev/null ||
+    { echo "slurm-wlm and munge are not installed" >&2; exit 1; }
 work=$(mktemp -d /var/tmp/hrc-slurm.XXXXXX)
 chmod 755 "$work"
 mkdir -p "$work/state" "$work/spool" "$work/out"
@@ -66,15 +71,27 @@ MpiDefault=none
 NodeName=localhost NodeAddr=127.0.0.1 CPUs=$cpus RealMemory=$mem State=UNKNOWN
 PartitionName=debug Nodes=localhost Default=YES MaxTime=INFINITE State=UP
 CONF
+# The daemons' pids, from their pid files (empty before they started).
+daemons() { cat "$work/slurmctld.pid" "$work/slurmd.pid" 2>/dev/null || true; }
 cleanup() {
+    local rc=$? pids
+    pids=$(daemons)
     scancel --user=root >/dev/null 2>&1 || true
-    # Stops slurmctld and every slurmd of this cluster.
+    # Stops slurmctld and every slurmd of this cluster, then waits until each has exited: they
+    # write their state folder until the end, so removing it earlier races them.
     scontrol shutdown >/dev/null 2>&1 || true
-    for _ in $(seq 20); do
-        listening || break
+    for _ in $(seq 60); do
+        alive=0
+        for pid in $pids; do kill -0 "$pid" 2>/dev/null && alive=1; done
+        [ "$alive" = 0 ] && break
         sleep 0.5
     done
-    rm -rf "$work"
+    for pid in $pids; do kill -9 "$pid" 2>/dev/null || true; done
+    for pid in $pids; do
+        while kill -0 "$pid" 2>/dev/null; do sleep 0.2; done
+    done
+    rm -rf "$work" || { echo "could not remove $work" >&2; rc=1; }
+    exit "$rc"
 }
 trap cleanup EXIT
 slurmctld -i

@@ -1,6 +1,6 @@
 //! `hrc-video`: the footage commands (`probe`, `review`, `suggest`), which `hrc` runs here.
 //!
-//! A separate program so that only it links OpenCV; see `hrc::cli::video`.
+//! A separate program so that only it links OpenCV; see `hrc::cli::site::video`.
 
 use std::process::ExitCode;
 

@@ -6,25 +6,25 @@
 //! Exit codes: 0 success (also when stdout is closed early), 1 an error in the input or the
 //! run (the message names the file, record and fix), 2 a usage error (from clap).
 
-mod artifacts;
-mod compare;
-mod config;
-mod debug;
+// The verbs' handlers, one room per heading of `hrc --help` ([`GROUPS`]); `output` and `device`
+// serve them all. A room imports only `output`, `device` and the rooms before it
+// (`tests/layers.rs`, `ROOMS`).
 mod device;
-mod export;
-mod fit;
-mod ingest;
-mod init;
 mod output;
-mod report;
-mod run;
-mod schedule;
-mod serve;
-mod sweep;
-mod synth;
-mod teams;
-mod train;
-mod video;
+
+mod on_site;
+mod plans;
+mod site;
+mod studies;
+mod tools;
+mod whole;
+
+use on_site::serve;
+use plans::{export, schedule, train};
+use site::{fit, ingest, init, video};
+use studies::{compare, report, teams};
+use tools::{artifacts, config, debug, synth};
+use whole::{run, sweep};
 
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -401,7 +401,7 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
             action: ExportAction::Policy { id, out },
         } => export::policy(&printer, &store, &id, &out, &device()?),
         Command::Fit(args) => fit::fit(&printer, &store, &args),
-        Command::Serve(args) => serve::serve(&store, &args, device()?),
+        Command::Serve(args) => serve::serve(&store, &args, device()?, cli.json),
         Command::Config {
             action: ConfigAction::Show { pipeline },
         } => config::show(&printer, &pipeline),

@@ -66,11 +66,11 @@ pub struct Pipeline {
     /// `[fit]`: quantile levels, resamples, minimum group size, seed.
     pub fit: crate::svtnn::FitSettings,
     /// `[task]`: the rebar mesh and its precedence rules.
-    pub task: crate::sched::task_model::MeshConfig,
+    pub task: crate::sched::model::task_model::MeshConfig,
     /// `[team]`: the team composition and worker skills.
-    pub team: crate::sched::team::TeamConfig,
+    pub team: crate::sched::model::team::TeamConfig,
     /// `[executors]`: capabilities and robot rates.
-    pub executors: crate::sched::executor::ExecutorConfig,
+    pub executors: crate::sched::model::executor::ExecutorConfig,
     /// `[schedule]`: how `hrc run` plans the pipeline's case.
     pub schedule: ScheduleConfig,
     /// `[train]`: the GAT-PPO training run.

@@ -4,7 +4,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::sched::solve::DEFAULT_JUDGE;
+use crate::sched::search::solve::DEFAULT_JUDGE;
 
 /// `[schedule]`: how `hrc run` plans the pipeline's case.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -22,7 +22,7 @@ pub struct ScheduleConfig {
     /// With samples: judge the plans by their mean makespan executed under this many SVTNN
     /// realizations of their own, not by their planned one (0: planned); with method
     /// `robust`, the realizations it scores plans under (default 100,
-    /// `sched::solve::DEFAULT_JUDGE`). Left out of the serialized config when 0, so the ids
+    /// `sched::search::solve::DEFAULT_JUDGE`). Left out of the serialized config when 0, so the ids
     /// of plans chosen by planned makespan stay what they were.
     #[serde(skip_serializing_if = "crate::elide::default")]
     pub judge: usize,
@@ -119,13 +119,13 @@ impl Default for ReportConfig {
             seed: 0,
             samples: 16,
             ga_budget: 100_000,
-            cases: crate::sched::team::PAPER_TEAMS
+            cases: crate::sched::model::team::PAPER_TEAMS
                 .iter()
                 .map(|(_, t)| t.to_string())
                 .collect(),
             anchor_draws: 32,
             split_batches: 3,
-            judge: crate::sched::solve::DEFAULT_JUDGE,
+            judge: crate::sched::search::solve::DEFAULT_JUDGE,
             budgets: vec![1.0, 10.0, 60.0],
         }
     }

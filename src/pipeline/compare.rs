@@ -30,22 +30,22 @@ use crate::rl::dispatch::infer::{validate_decode, Decode, PolicyPlanner, Trained
 use crate::rl::dispatch::replan::Deviations;
 use crate::rl::train::instances::Sampler;
 use crate::rl::train::trainer::{validation_set, validation_stream};
-use crate::sched::check::{check, CheckOptions};
-use crate::sched::dispatch::best_rule;
-use crate::sched::durations::DurationTable;
-use crate::sched::evaluate::{makespans_under, paired_p, summarize};
-use crate::sched::executor::ExecutorConfig;
-use crate::sched::fjsp;
-use crate::sched::ga;
-use crate::sched::plan::Plan;
-use crate::sched::problem::Problem;
-use crate::sched::robust::{self, RobustConfig};
-use crate::sched::saa::{draws_by_subtask, Objective, Saa, JUDGE_SEED};
-use crate::sched::schedule::Schedule;
-use crate::sched::sim::SimOptions;
-use crate::sched::solve::Planner;
-use crate::sched::task_model::MeshConfig;
-use crate::sched::team::Team;
+use crate::sched::exec::evaluate::{makespans_under, paired_p, summarize};
+use crate::sched::exec::saa::{draws_by_subtask, Objective, Saa, JUDGE_SEED};
+use crate::sched::exec::sim::SimOptions;
+use crate::sched::model::durations::DurationTable;
+use crate::sched::model::executor::ExecutorConfig;
+use crate::sched::model::fjsp;
+use crate::sched::model::plan::Plan;
+use crate::sched::model::problem::Problem;
+use crate::sched::model::task_model::MeshConfig;
+use crate::sched::model::team::Team;
+use crate::sched::output::check::{check, CheckOptions};
+use crate::sched::output::schedule::Schedule;
+use crate::sched::search::dispatch::best_rule;
+use crate::sched::search::ga;
+use crate::sched::search::robust::{self, RobustConfig};
+use crate::sched::search::solve::Planner;
 
 /// Settings of a rebar comparison.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -901,7 +901,7 @@ pub fn fjsp_gaps(
     device: &Device,
 ) -> anyhow::Result<Vec<FjspRow>> {
     let mut rows = Vec::new();
-    for (name, bks) in crate::sched::fjsp::BRANDIMARTE_BKS {
+    for (name, bks) in crate::sched::model::fjsp::BRANDIMARTE_BKS {
         let path = dir.join(format!("{name}.fjs"));
         let text = std::fs::read_to_string(&path)
             .with_context(|| format!("reading {}", path.display()))?;
@@ -976,7 +976,7 @@ mod tests {
 
     #[test]
     fn the_validation_cases_are_the_first_problems_of_the_trainings_validation_set() {
-        use crate::sched::durations::calibration_table;
+        use crate::sched::model::durations::calibration_table;
         let mut pipeline = Pipeline::default();
         pipeline.train.seed = 77;
         pipeline.train.validation = 4;

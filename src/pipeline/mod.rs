@@ -37,6 +37,9 @@ pub struct StageReport {
     /// the refit changed (fit).
     #[serde(skip_serializing_if = "String::is_empty")]
     pub details: String,
+    /// The figures the note states, by name, for computers (each stage its own).
+    #[serde(skip_serializing_if = "serde_json::Value::is_null")]
+    pub figures: serde_json::Value,
 }
 
 /// The outcome of a stage in a pipeline run.
@@ -70,6 +73,11 @@ pub fn run(
         ),
     );
     ingest.details = s.render_unmapped();
+    ingest.figures = serde_json::json!({
+        "segments": s.segments,
+        "rejected": s.rejected,
+        "warnings": s.warnings,
+    });
     reports.push(ingest);
     let fitted = fit::fit(store, &ingested.artifact.id, &pipeline.fit, None, progress)?;
     let pooled = fitted
@@ -85,6 +93,12 @@ pub fn run(
             fitted.groups.len()
         ),
     );
+    fit_report.figures = serde_json::json!({
+        "groups": fitted.groups.len(),
+        "pooled": pooled,
+        "changed": fitted.changes.as_ref().map(|c| c.changed().count()),
+        "against": fitted.changes.as_ref().map(|c| c.against.clone()),
+    });
     if let Some(c) = &fitted.changes {
         fit_report.note.push_str(&format!(
             "; {} of them changed against svtnn/{}",
@@ -122,14 +136,30 @@ pub fn run(
         });
         format!("; warm start from policies/{parent}{at_start}")
     });
-    reports.push(report(
+    let mut train_report = report(
         "train",
         &trained.artifact,
         format!(
             "{} PPO iterations{resumed}{validation}{warm}",
             pipeline.train.iterations
         ),
-    ));
+    );
+    train_report.figures = serde_json::json!({
+        "iterations": pipeline.train.iterations,
+        "resumed_from": trained.resumed_from.filter(|&i| i > 0),
+        "shipped_iteration": trained.selected.as_ref().map(|s| s.iteration),
+        "validation_ratio_to_best_rule": match (&trained.selected, &trained.validation) {
+            (Some(s), _) => Some(s.validation.ratio_to_best_rule),
+            (None, Some(v)) => Some(v.ratio_to_best_rule),
+            (None, None) => None,
+        },
+        "warm_start_parent": trained.warm_start.as_ref().map(|w| w.parent.clone()),
+        "warm_start_ratio_to_best_rule": trained
+            .warm_start
+            .as_ref()
+            .and_then(|w| w.start_validation.as_ref().map(|v| v.ratio_to_best_rule)),
+    });
+    reports.push(train_report);
     let loaded = train::load(store, &trained.artifact.id, device)?;
     let run = crate::rl::dispatch::infer::PolicyPlanner {
         trained: &loaded,
@@ -137,7 +167,8 @@ pub fn run(
         device,
     };
     let planned = schedule::run_stage(store, pipeline, &fitted.artifact.id, Some(&run))?;
-    reports.push(report(
+    let gantt = planned.artifact.dir.join(schedule::GANTT_FILE);
+    let mut schedule_report = report(
         "schedule",
         &planned.artifact,
         format!(
@@ -149,9 +180,18 @@ pub fn run(
             planned.makespan,
             planned.best_rule.0,
             planned.best_rule.1,
-            planned.artifact.dir.join(schedule::GANTT_FILE).display()
+            gantt.display()
         ),
-    ));
+    );
+    schedule_report.figures = serde_json::json!({
+        "method": pipeline.schedule.method,
+        "mesh": [pipeline.task.main_bars, pipeline.task.distribution_bars],
+        "team": pipeline.team.spec,
+        "makespan": planned.makespan,
+        "best_rule": { "rule": planned.best_rule.0, "makespan": planned.best_rule.1 },
+        "gantt": gantt,
+    });
+    reports.push(schedule_report);
     Ok(reports)
 }
 
@@ -166,5 +206,6 @@ fn report(stage: &'static str, w: &Written, note: String) -> StageReport {
         artifact: Some(format!("{}/{}", w.kind, w.id)),
         note,
         details: String::new(),
+        figures: serde_json::Value::Null,
     }
 }

@@ -7,7 +7,7 @@
 use anyhow::{bail, Context};
 use burn::prelude::Device;
 
-use super::schedule::{self, Budget};
+use super::schedule;
 use super::teams::{self, StudyInputs};
 use super::train::{self, Resume, Start};
 use crate::artifacts::{Spec, Store, Upstream, Written};
@@ -22,18 +22,18 @@ use crate::report::{
 use crate::rl::dispatch::infer::Decode;
 use crate::rl::dispatch::infer::{PolicyPlanner, TrainedPolicy};
 use crate::rl::env::features::FeatureView;
-use crate::sched::dispatch::best_rule;
-use crate::sched::durations::ObservedTable;
-use crate::sched::evaluate::{
+use crate::sched::exec::evaluate::{
     makespans, makespans_under, paired_p, summarize, McConfig, Realizations, Robustness,
 };
-use crate::sched::execute::ExecOptions;
-use crate::sched::instance::Instance;
-use crate::sched::problem::Problem;
-use crate::sched::saa::{draws_by_subtask, Objective};
-use crate::sched::schedule::Schedule;
-use crate::sched::sim::SimOptions;
-use crate::sched::solve::{self, Method, SaaSettings};
+use crate::sched::exec::execute::ExecOptions;
+use crate::sched::exec::saa::{draws_by_subtask, Objective};
+use crate::sched::exec::sim::SimOptions;
+use crate::sched::model::durations::ObservedTable;
+use crate::sched::model::instance::Instance;
+use crate::sched::model::problem::Problem;
+use crate::sched::output::schedule::Schedule;
+use crate::sched::search::dispatch::best_rule;
+use crate::sched::search::solve::{self, Budget, Method, SaaSettings, Search, Seeding};
 
 /// The artifact kind.
 pub const KIND: &str = "reports";
@@ -388,22 +388,19 @@ fn equal_time(
     let mut out = Vec::new();
     for &seconds in &cfg.budgets {
         let budget = Budget::Time(std::time::Duration::from_secs_f64(seconds));
-        let plan = |method, planner, seeded| {
-            schedule::plan_with(
-                &planned.instance,
-                &planned.team,
-                method,
-                budget,
-                cfg.seed,
-                planner,
-                saa,
-                seeded,
-            )
+        let plan = |method, planner, seeding| {
+            let search = Search::new(method, cfg.seed, budget)
+                .judged(saa)
+                .seeded(seeding);
+            schedule::plan(&planned.instance, &planned.team, &search, planner)
         };
         let runs = [
-            (POINT_GA, plan(Method::Ga, None, false)?),
-            (SAA_GA, plan(Method::Robust, None, false)?),
-            (ROBUST, plan(Method::Robust, Some(planner), true)?),
+            (POINT_GA, plan(Method::Ga, None, Seeding::Own)?),
+            (SAA_GA, plan(Method::Robust, None, Seeding::Own)?),
+            (
+                ROBUST,
+                plan(Method::Robust, Some(planner), Seeding::Planner)?,
+            ),
         ]
         .into_iter()
         .map(|(method, s)| run_plan(&planned.p, &s, method, mc))
@@ -448,8 +445,14 @@ fn plan_case(
     let cfg = &pipeline.report;
     let (instance, team) = schedule::pipeline_instance(store, pipeline, svtnn_id, Some(case))?;
     let p = Problem::new(&instance)?;
-    let plan =
-        |method, budget, run| schedule::plan(&instance, &team, method, budget, cfg.seed, run);
+    let plan = |method, budget, run| {
+        schedule::plan(
+            &instance,
+            &team,
+            &Search::new(method, cfg.seed, budget),
+            run,
+        )
+    };
     let policy_plan = plan(Method::Policy, Budget::Count(0), Some(policy))?;
     let ga_plan = plan(Method::Ga, Budget::Count(cfg.ga_budget), None)?;
     let (rule, _) = best_rule(&p, SimOptions::default())?;
@@ -492,9 +495,7 @@ fn compare_case(
         Ok(schedule::plan(
             instance,
             team,
-            Method::Policy,
-            Budget::Count(0),
-            cfg.seed,
+            &Search::new(Method::Policy, cfg.seed, Budget::Count(0)),
             Some(&best_of(loaded, cfg, device)),
         )?)
     };
@@ -571,7 +572,7 @@ fn team_findings(studied: &teams::Studied) -> Vec<TeamFinding> {
         .best
         .iter()
         .map(|best| {
-            let paper = crate::sched::team::PAPER_TEAMS
+            let paper = crate::sched::model::team::PAPER_TEAMS
                 .iter()
                 .find(|(s, _)| *s == best.size)
                 .map(|(_, t)| t.to_string());

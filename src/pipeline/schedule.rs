@@ -1,13 +1,13 @@
 //! The schedule stage: reads an instance (a rebar pipeline with a fitted `svtnn` artifact, an
 //! instance JSON file or an FJSPLIB `.fjs` file), plans it through
-//! [`sched::solve`](crate::sched::solve) and stores the `schedules` artifact; and the observed
+//! [`sched::search::solve`](crate::sched::search::solve) and stores the `schedules` artifact; and the observed
 //! durations of a `durations` artifact that evaluations resample.
 //!
 //! Searches stop on the wall-clock limit given here; `sched` itself reads no clock.
 
 use std::collections::HashMap;
 use std::path::Path;
-use std::time::{Duration, Instant as Clock};
+use std::time::Instant as Clock;
 
 use anyhow::Context;
 
@@ -17,14 +17,17 @@ use crate::config::ScheduleConfig;
 use crate::durations;
 use crate::rl::dispatch::infer::{Decode, PolicyPlanner};
 use crate::rl::env::episode::is_uncertain;
-use crate::sched::durations::ObservedTable;
-use crate::sched::fjsp;
-use crate::sched::instance::Instance;
-use crate::sched::problem::Problem;
-use crate::sched::schedule::Schedule;
-use crate::sched::sim::SimOptions;
-use crate::sched::solve::{solve, Limits, Method, Planner, SaaSettings, SolveError};
-use crate::sched::task_model::TaskModel;
+use crate::sched::exec::saa::Objective;
+use crate::sched::exec::sim::SimOptions;
+use crate::sched::model::durations::ObservedTable;
+use crate::sched::model::fjsp;
+use crate::sched::model::instance::Instance;
+use crate::sched::model::problem::Problem;
+use crate::sched::model::task_model::TaskModel;
+use crate::sched::output::schedule::Schedule;
+use crate::sched::search::solve::{
+    solve, Budget, Method, Planner, SaaSettings, Search, Seeding, SolveError,
+};
 
 /// The instance of a pipeline: its mesh and team, workers timed by the fitted SVTNNs of
 /// `svtnn` (`latest` or an id), robots by the configured rates.
@@ -39,7 +42,7 @@ pub fn pipeline_instance(
     if let Some(t) = team {
         // A team given on the command line keeps the pipeline's skills for as many workers as it has.
         team_config.spec = t.to_string();
-        let workers = t.parse::<crate::sched::team::Team>()?.workers as usize;
+        let workers = t.parse::<crate::sched::model::team::Team>()?.workers as usize;
         team_config.skills.truncate(workers);
     }
     let (team, executors) = team_config.executors()?;
@@ -70,73 +73,45 @@ pub fn file_instance(path: &Path) -> anyhow::Result<(Instance, String)> {
     Ok((instance, team))
 }
 
-/// How long the GA and exact searches may run.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub enum Budget {
-    /// Stop at a wall-clock limit (fast to use, but the result depends on the machine's speed).
-    Time(Duration),
-    /// Stop after a number of evaluations (GA) or nodes (exact): the same result on every machine.
-    Count(u64),
-}
-
-/// Plans an instance by a method within a budget: the clock-reading adapter over
-/// [`sched::solve::solve`](crate::sched::solve::solve) (`planner` is required by
-/// [`Method::Policy`]).
+/// Plans an instance by `search`: the clock-reading adapter over
+/// [`sched::search::solve::solve`](crate::sched::search::solve::solve), whose time budget is
+/// measured from this call (`planner` is required by [`Method::Policy`], and seeds `ga` and
+/// `robust` under [`Seeding::Planner`]).
 pub fn plan(
     instance: &Instance,
     team: &str,
-    method: Method,
-    budget: Budget,
-    seed: u64,
+    search: &Search,
     planner: Option<&PolicyPlanner<'_>>,
-) -> Result<Schedule, SolveError> {
-    plan_with(
-        instance,
-        team,
-        method,
-        budget,
-        seed,
-        planner,
-        SaaSettings::default(),
-        false,
-    )
-}
-
-/// [`plan`], with what [`Method::Robust`] scores plans by and whether `ga` and `robust` start
-/// from the planner's plans (`seeded`).
-#[allow(clippy::too_many_arguments)]
-pub fn plan_with(
-    instance: &Instance,
-    team: &str,
-    method: Method,
-    budget: Budget,
-    seed: u64,
-    planner: Option<&PolicyPlanner<'_>>,
-    saa: SaaSettings,
-    seeded: bool,
 ) -> Result<Schedule, SolveError> {
     let started = Clock::now();
-    let stop = move || matches!(budget, Budget::Time(limit) if started.elapsed() >= limit);
-    let limits = Limits {
-        max_count: match budget {
-            Budget::Count(n) => Some(n),
-            Budget::Time(_) => None,
-        },
-        stop: Some(&stop),
-        seed,
-        saa,
-        seeded,
-    };
+    let elapsed = move || started.elapsed();
     solve(
         instance,
         team,
-        method,
-        &limits,
+        search,
         planner.map(|p| p as &dyn Planner),
+        Some(&elapsed),
     )
 }
 
 impl ScheduleConfig {
+    /// The search of `hrc run`'s schedule stage: the method within `budget` evaluations, a robust
+    /// search judged by the mean over `judge` draws and started from the policy's plans too.
+    pub fn search(&self) -> Result<Search, SolveError> {
+        let method: Method = self.method.parse()?;
+        let seeding = if method == Method::Robust {
+            Seeding::Planner
+        } else {
+            Seeding::Own
+        };
+        Ok(Search::new(method, self.seed, Budget::Count(self.budget))
+            .judged(SaaSettings {
+                objective: Objective::Mean,
+                realizations: self.judge,
+            })
+            .seeded(seeding))
+    }
+
     /// How a policy is decoded under these settings.
     pub fn decode(&self) -> Decode {
         Decode::best_of(self.samples, self.seed).judged(self.judge)
@@ -176,10 +151,11 @@ pub fn run_stage(
     policy: Option<&PolicyPlanner<'_>>,
 ) -> anyhow::Result<Planned> {
     let cfg = &pipeline.schedule;
-    let method: Method = cfg.method.parse()?;
+    let search = cfg.search()?;
+    let method = search.method;
     let (instance, team) = pipeline_instance(store, pipeline, svtnn_id, None)?;
     let p = Problem::new(&instance)?;
-    let (rule, best) = crate::sched::dispatch::best_rule(&p, SimOptions::default())?;
+    let (rule, best) = crate::sched::search::dispatch::best_rule(&p, SimOptions::default())?;
     let best_rule = (rule.name().to_string(), best.makespan());
     let mut upstream = vec![crate::artifacts::Upstream {
         kind: super::fit::KIND.into(),
@@ -214,19 +190,7 @@ pub fn run_stage(
             best_rule,
         });
     }
-    let schedule = plan_with(
-        &instance,
-        &team,
-        method,
-        Budget::Count(cfg.budget),
-        cfg.seed,
-        policy,
-        SaaSettings {
-            objective: crate::sched::saa::Objective::Mean,
-            realizations: cfg.judge,
-        },
-        method == Method::Robust,
-    )
+    let schedule = plan(&instance, &team, &search, policy)
     .map_err(|e| match e {
         SolveError::Saa(_) => anyhow::anyhow!(
             "[schedule] judge = 0: method robust scores plans under `judge` realizations; set judge >= 1"
@@ -255,10 +219,10 @@ pub const GANTT_DRAWS: usize = 1000;
 /// evaluation's draws, not those the plan was chosen under).
 pub fn gantt_svg(instance: &Instance, schedule: &Schedule, seed: u64) -> anyhow::Result<String> {
     let bands = bands(instance, schedule, seed)?;
-    Ok(crate::sched::gantt::render_svg_banded(
+    Ok(crate::sched::output::gantt::render_svg_banded(
         instance,
         schedule,
-        &crate::sched::gantt::GanttOptions::default(),
+        &crate::sched::output::gantt::GanttOptions::default(),
         bands.as_ref(),
     )?)
 }
@@ -269,14 +233,16 @@ fn bands(
     instance: &Instance,
     schedule: &Schedule,
     seed: u64,
-) -> anyhow::Result<Option<crate::sched::evaluate::Bands>> {
+) -> anyhow::Result<Option<crate::sched::exec::evaluate::Bands>> {
     let p = Problem::new(instance)?;
     if !is_uncertain(&p) {
         return Ok(None);
     }
-    let plan = crate::sched::solve::to_plan(&p, schedule)?;
-    let draws = crate::sched::saa::draws_by_subtask(&p, GANTT_DRAWS, seed);
-    Ok(Some(crate::sched::evaluate::bands(&p, &plan, &draws)?))
+    let plan = crate::sched::search::solve::to_plan(&p, schedule)?;
+    let draws = crate::sched::exec::saa::draws_by_subtask(&p, GANTT_DRAWS, seed);
+    Ok(Some(crate::sched::exec::evaluate::bands(
+        &p, &plan, &draws,
+    )?))
 }
 
 /// The schedule as Microsoft Project XML (MSPDI), the project starting at `start`, each task's
@@ -289,7 +255,7 @@ pub fn mspdi(
 ) -> anyhow::Result<String> {
     let p95: Option<Vec<f64>> =
         bands(instance, schedule, seed)?.map(|b| b.end.iter().map(|e| e[1]).collect());
-    Ok(crate::sched::mspdi::to_mspdi(
+    Ok(crate::sched::output::mspdi::to_mspdi(
         instance,
         schedule,
         start,

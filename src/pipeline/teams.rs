@@ -18,7 +18,7 @@ use anyhow::{bail, Context};
 use burn::prelude::Device;
 use serde::{Deserialize, Serialize};
 
-use super::schedule::{self, Budget};
+use super::schedule;
 pub use super::shard::Shard;
 use crate::artifacts::{Spec, Store, Upstream, Written};
 use crate::config::Pipeline;
@@ -28,12 +28,12 @@ use crate::durations::{write_columns, Values};
 use crate::progress::Progress;
 use crate::rl::dispatch::infer::Decode;
 use crate::rl::dispatch::infer::{PolicyPlanner, TrainedPolicy};
-use crate::sched::bound::lower_bound;
-use crate::sched::instance::Instance;
-use crate::sched::problem::Problem;
-use crate::sched::schedule::Schedule;
-use crate::sched::solve::{self, Method};
-use crate::sched::team::Team;
+use crate::sched::model::bound::lower_bound;
+use crate::sched::model::instance::Instance;
+use crate::sched::model::problem::Problem;
+use crate::sched::model::team::Team;
+use crate::sched::output::schedule::Schedule;
+use crate::sched::search::solve::{self, Method};
 
 /// The artifact kind.
 pub const KIND: &str = "teams";
@@ -595,15 +595,9 @@ impl SizeRun<'_> {
         let mut rows = Vec::with_capacity(self.methods.len());
         let mut ranked: Option<Schedule> = None;
         for (k, method) in self.methods.iter().enumerate() {
-            let s = schedule::plan(
-                instance,
-                &label,
-                *method,
-                Budget::Count(cfg.ga_budget),
-                cfg.seed,
-                self.planner,
-            )
-            .with_context(|| format!("planning {label} with {}", cfg.methods[k]))?;
+            let search = Search::new(*method, cfg.seed, Budget::Count(cfg.ga_budget));
+            let s = schedule::plan(instance, &label, &search, self.planner)
+                .with_context(|| format!("planning {label} with {}", cfg.methods[k]))?;
             let r = solve::robustness(instance, &s, cfg.realizations, cfg.seed, None)?;
             rows.push(TeamRow {
                 method: cfg.methods[k].clone(),

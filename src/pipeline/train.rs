@@ -25,8 +25,8 @@ use crate::rl::dispatch::infer::{PolicyMeta, TrainedPolicy};
 use crate::rl::train::config::{Family, TrainConfig};
 use crate::rl::train::instances::Sampler;
 use crate::rl::train::trainer::{self as rl_train, IterationMetrics, Trained};
-use crate::sched::durations::DurationTable;
-use crate::sched::executor::ExecutorConfig;
+use crate::sched::model::durations::DurationTable;
+use crate::sched::model::executor::ExecutorConfig;
 
 /// The artifact kind this stage writes.
 pub const KIND: &str = "policies";

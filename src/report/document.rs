@@ -601,10 +601,27 @@ fn verdict(t: &TeamFinding) -> String {
     }
 }
 
-/// The comparison with the paper's reported improvement: the paper's 3.8% is a lower relative
-/// deviation RD between realized and planned makespan than deterministic scheduling (its
-/// section on robustness), so ours is stated as RD too, beside E[C].
-pub fn headline(rows: &[RobustRow]) -> String {
+/// The figures of [`headline`]: the mean RD of each plan over the teams under SVTNN
+/// realizations, the policy's against the others' (percentage points as fractions), and the GA
+/// plan's E[C] relative to the policy's.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Headline {
+    /// Mean RD of the policy's plans.
+    pub rd_policy: f64,
+    /// Mean RD of the GA's plans (point estimates).
+    pub rd_ga: f64,
+    /// Mean RD of the best rule's plans (point estimates).
+    pub rd_rule: f64,
+    /// `rd_policy − rd_ga` (negative: the policy deviates less).
+    pub rd_policy_minus_ga: f64,
+    /// `rd_policy − rd_rule`.
+    pub rd_policy_minus_rule: f64,
+    /// Mean of the GA plan's E[C] relative to the policy's (negative: the GA's finishes sooner).
+    pub ga_ec_vs_policy: f64,
+}
+
+/// The figures of the comparison with the paper (none without SVTNN rows of all three plans).
+pub fn headline_figures(rows: &[RobustRow]) -> Option<Headline> {
     let mean_of = |method: &str, f: &dyn Fn(&RobustRow) -> f64| -> Option<f64> {
         let v: Vec<f64> = rows
             .iter()
@@ -613,14 +630,26 @@ pub fn headline(rows: &[RobustRow]) -> String {
             .collect();
         (!v.is_empty()).then(|| v.iter().sum::<f64>() / v.len() as f64)
     };
-    let (Some(rd_policy), Some(rd_ga), Some(rd_rule)) = (
-        mean_of("policy", &|r| r.rd),
-        mean_of("ga", &|r| r.rd),
-        mean_of("best rule", &|r| r.rd),
-    ) else {
+    let rd_policy = mean_of("policy", &|r| r.rd)?;
+    let rd_ga = mean_of("ga", &|r| r.rd)?;
+    let rd_rule = mean_of("best rule", &|r| r.rd)?;
+    Some(Headline {
+        rd_policy,
+        rd_ga,
+        rd_rule,
+        rd_policy_minus_ga: rd_policy - rd_ga,
+        rd_policy_minus_rule: rd_policy - rd_rule,
+        ga_ec_vs_policy: mean_of("ga", &|r| r.vs_reference).unwrap_or(f64::NAN),
+    })
+}
+
+/// The comparison with the paper's reported improvement: the paper's 3.8% is a lower relative
+/// deviation RD between realized and planned makespan than deterministic scheduling (its
+/// section on robustness), so ours is stated as RD too, beside E[C].
+pub fn headline(rows: &[RobustRow]) -> String {
+    let Some(h) = headline_figures(rows) else {
         return String::new();
     };
-    let gain_ec = mean_of("ga", &|r| r.vs_reference).unwrap_or(f64::NAN);
     format!(
         "The paper reports that DRL-UAS tolerates execution-time deviations 3.8% better than \
          deterministic scheduling, measured by the relative deviation RD = (E[C] − C_plan) / C_plan. \
@@ -629,12 +658,12 @@ pub fn headline(rows: &[RobustRow]) -> String {
          estimates): the policy's RD is {:+.2} percentage points against the GA's and {:+.2} \
          against the rule's (negative: the policy deviates less). The GA's plan's E[C] is {} \
          relative to the policy's (negative: the GA's plan finishes sooner on average).",
-        100.0 * rd_policy,
-        100.0 * rd_ga,
-        100.0 * rd_rule,
-        100.0 * (rd_policy - rd_ga),
-        100.0 * (rd_policy - rd_rule),
-        pct(gain_ec)
+        100.0 * h.rd_policy,
+        100.0 * h.rd_ga,
+        100.0 * h.rd_rule,
+        100.0 * h.rd_policy_minus_ga,
+        100.0 * h.rd_policy_minus_rule,
+        pct(h.ga_ec_vs_policy)
     )
 }
 

@@ -1,5 +1,5 @@
 //! Pictures and tables for people: SVG plots of fitted SVTNNs and training
-//! curves (Gantt charts are drawn by `sched::gantt`). Functions return SVG text; writing it is the caller's job.
+//! curves (Gantt charts are drawn by `sched::output::gantt`). Functions return SVG text; writing it is the caller's job.
 
 mod curves;
 mod document;
@@ -9,8 +9,8 @@ mod svtnn_plot;
 
 pub use curves::{line_chart, Series};
 pub use document::{
-    headline, render_markdown, CountRow, PolicyRow, ReportData, RobustRow, Sources, SvtnnRow,
-    TeamFinding, ANCHORED, ONLINE,
+    headline, headline_figures, render_markdown, CountRow, Headline, PolicyRow, ReportData,
+    RobustRow, Sources, SvtnnRow, TeamFinding, ANCHORED, ONLINE,
 };
 pub use equal_time::EqualTimeRow;
 pub use svtnn_plot::{svtnn_histograms, Panel};

@@ -19,7 +19,7 @@ pub mod env;
 pub mod net;
 pub mod train;
 
-use crate::sched::sim::SimError;
+use crate::sched::exec::sim::SimError;
 
 /// Errors of training and inference.
 #[derive(Debug, thiserror::Error)]

@@ -1,16 +1,16 @@
 //! Property tests over random small instances: every method's output passes the independent
 //! checker, the exact search is never beaten and never below the lower bound.
 
-use super::bnb::{solve as bnb, BnbConfig};
-use super::bound::lower_bound;
-use super::check::{check, CheckOptions};
-use super::dispatch::{plan_with_rule, DispatchRule};
-use super::ga::{solve as ga, GaConfig};
-use super::instance::{DurationSpec, ExecutorSpec, Instance, TaskSpec};
-use super::plan::Plan;
-use super::problem::Problem;
-use super::schedule::Schedule;
-use super::sim::{Mode, SimOptions};
+use super::exec::sim::{Mode, SimOptions};
+use super::model::bound::lower_bound;
+use super::model::instance::{DurationSpec, ExecutorSpec, Instance, TaskSpec};
+use super::model::plan::Plan;
+use super::model::problem::Problem;
+use super::output::check::{check, CheckOptions};
+use super::output::schedule::Schedule;
+use super::search::bnb::{solve as bnb, BnbConfig};
+use super::search::dispatch::{plan_with_rule, DispatchRule};
+use super::search::ga::{solve as ga, GaConfig};
 use crate::domain::ExecutorKind;
 use proptest::prelude::*;
 
@@ -93,7 +93,7 @@ fn feasible(inst: &Instance, p: &Problem, plan: &Plan) -> bool {
 }
 
 /// Exhaustive search over the active-mode simulator: every semi-active schedule.
-fn brute(sim: &super::sim::Sim<'_>) -> f64 {
+fn brute(sim: &super::exec::sim::Sim<'_>) -> f64 {
     if sim.is_done() {
         return sim.partial_makespan();
     }
@@ -120,7 +120,7 @@ proptest! {
         for r in DispatchRule::ALL {
             for mode in [Mode::NonDelay, Mode::Active, Mode::GifflerThompson] {
                 for safety in [false, true] {
-                    let plan = super::sim::plan(&p, SimOptions { mode, safety, fatigue: None }, &mut super::dispatch::RuleDispatcher::new(&p, r)).unwrap();
+                    let plan = super::exec::sim::plan(&p, SimOptions { mode, safety, fatigue: None }, &mut super::search::dispatch::RuleDispatcher::new(&p, r)).unwrap();
                     prop_assert!(feasible(&inst, &p, &plan), "{r} {mode:?} safety={safety}");
                     best_heuristic = best_heuristic.min(plan.makespan());
                 }
@@ -135,10 +135,10 @@ proptest! {
         prop_assert!(e.makespan <= g.makespan + 1e-9 && e.makespan <= best_heuristic + 1e-9);
         prop_assert!(lb <= e.makespan + 1e-9);
         if p.n_tasks() <= 5 && p.n_execs() <= 2 {
-            let sim = super::sim::Sim::new(&p, SimOptions { mode: Mode::Active, ..Default::default() });
+            let sim = super::exec::sim::Sim::new(&p, SimOptions { mode: Mode::Active, ..Default::default() });
             prop_assert!((brute(&sim) - e.makespan).abs() < 1e-9, "bnb {} vs exhaustive", e.makespan);
             // The Giffler–Thompson pairs still reach an optimal schedule.
-            let gt = super::sim::Sim::new(&p, SimOptions { mode: Mode::GifflerThompson, ..Default::default() });
+            let gt = super::exec::sim::Sim::new(&p, SimOptions { mode: Mode::GifflerThompson, ..Default::default() });
             prop_assert!((brute(&gt) - e.makespan).abs() < 1e-9, "bnb {} vs exhaustive Giffler-Thompson", e.makespan);
         }
         let retimed = e.plan.retime(&p);

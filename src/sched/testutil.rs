@@ -1,11 +1,11 @@
 //! Shared test fixtures: small rebar problems and the Brandimarte files when present.
 
-use super::durations::calibration_table;
-use super::executor::ExecutorConfig;
-use super::instance::Instance;
-use super::problem::Problem;
-use super::task_model::{MeshConfig, TaskModel};
-use super::team::TeamConfig;
+use super::model::durations::calibration_table;
+use super::model::executor::ExecutorConfig;
+use super::model::instance::Instance;
+use super::model::problem::Problem;
+use super::model::task_model::{MeshConfig, TaskModel};
+use super::model::team::TeamConfig;
 
 /// A rebar instance for an n×n mesh and a team spec.
 pub fn rebar(n: u32, team: &str) -> Instance {
@@ -50,7 +50,7 @@ pub const BKS: [f64; 10] = {
     let mut out = [0.0; 10];
     let mut k = 0;
     while k < 10 {
-        out[k] = super::fjsp::BRANDIMARTE_BKS[k].1;
+        out[k] = super::model::fjsp::BRANDIMARTE_BKS[k].1;
         k += 1;
     }
     out

@@ -31,8 +31,8 @@ use burn::prelude::Device;
 
 use crate::artifacts::Store;
 use crate::rl::dispatch::infer::TrainedPolicy;
-use crate::sched::instance::Instance;
-use crate::sched::schedule::Schedule;
+use crate::sched::model::instance::Instance;
+use crate::sched::output::schedule::Schedule;
 use site::{Followed, Record, RunHeader, SiteRun};
 
 /// How the service runs.
@@ -54,6 +54,8 @@ pub struct ServeOptions {
     pub max_body: usize,
     /// Worker threads of the HTTP runtime.
     pub threads: usize,
+    /// Whether the ready line is the `--json` document (one line) instead of text.
+    pub json: bool,
 }
 
 /// The service's state, shared by every request.
@@ -157,10 +159,19 @@ pub fn serve(opts: &ServeOptions, store: Store, device: Device) -> anyhow::Resul
             .with_context(|| format!("listening on {}", opts.listen))?;
         let addr = listener.local_addr().context("reading the bound address")?;
         // The one line a supervisor (or a test) reads to find the service.
-        println!(
-            "hrc serve: listening on http://{addr} ({replayed} runs replayed from {})",
-            opts.state_dir.display()
-        );
+        if opts.json {
+            let doc = serde_json::json!({
+                "schema": 1,
+                "verb": "serve",
+                "data": { "listening": format!("http://{addr}"), "replayed": replayed, "state": opts.state_dir },
+            });
+            println!("{doc}");
+        } else {
+            println!(
+                "hrc serve: listening on http://{addr} ({replayed} runs replayed from {})",
+                opts.state_dir.display()
+            );
+        }
         use std::io::Write as _;
         let _ = std::io::stdout().flush();
         let app = http::router(service, opts.max_body);

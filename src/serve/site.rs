@@ -23,9 +23,9 @@ use crate::domain::ExecutorKind;
 use crate::rl::dispatch::infer::TrainedPolicy;
 use crate::rl::dispatch::live::{Decision, Happened, LiveRun, Planning, Refusal};
 use crate::rl::env::features::ProblemFeatures;
-use crate::sched::instance::Instance;
-use crate::sched::problem::Problem;
-use crate::sched::schedule::Schedule;
+use crate::sched::model::instance::Instance;
+use crate::sched::model::problem::Problem;
+use crate::sched::output::schedule::Schedule;
 
 /// The first record of a run's log: what the run follows and how it judges.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -231,7 +231,7 @@ impl SiteRun {
                 policy.meta.mode
             );
         }
-        let anchor = crate::sched::solve::to_plan(&p, &schedule)?;
+        let anchor = crate::sched::search::solve::to_plan(&p, &schedule)?;
         let judge = crate::rl::dispatch::infer::judge_from(
             header.judge_draws,
             header.seed,
@@ -497,7 +497,7 @@ impl SiteRun {
             FORECAST_DRAWS,
             self.header.seed ^ self.version as u64,
         );
-        let planned: HashMap<&str, &crate::sched::schedule::Assignment> = self
+        let planned: HashMap<&str, &crate::sched::output::schedule::Assignment> = self
             .schedule
             .assignments
             .iter()
@@ -568,10 +568,10 @@ impl SiteRun {
             None,
         );
         schedule.instance = self.instance.name.clone();
-        Ok(crate::sched::gantt::render_svg_banded(
+        Ok(crate::sched::output::gantt::render_svg_banded(
             &self.instance,
             &schedule,
-            &crate::sched::gantt::GanttOptions::default(),
+            &crate::sched::output::gantt::GanttOptions::default(),
             Some(&f.bands),
         )?)
     }

@@ -18,12 +18,12 @@ use crate::rl::net::model::{Policy, PolicyConfig};
 use crate::rl::net::rollout::{self, Choice, Episodes, Net};
 use crate::rl::train::trainer::{Selected, Validation, ValidationSet};
 use crate::rl::RlError;
-use crate::sched::evaluate::{makespans_under, summarize, Robustness};
-use crate::sched::plan::Plan;
-use crate::sched::problem::Problem;
-use crate::sched::saa::{Objective, Saa, JUDGE_SEED};
-use crate::sched::sim::Mode;
-use crate::sched::solve::Planner;
+use crate::sched::exec::evaluate::{makespans_under, summarize, Robustness};
+use crate::sched::exec::saa::{Objective, Saa, JUDGE_SEED};
+use crate::sched::exec::sim::Mode;
+use crate::sched::model::plan::Plan;
+use crate::sched::model::problem::Problem;
+use crate::sched::search::solve::Planner;
 
 /// How to turn the policy's distribution into a plan.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -593,7 +593,7 @@ fn drawn(p: &Problem, first: usize, n: usize, seed: u64) -> Vec<Vec<f64>> {
 }
 
 /// A trained policy with its decoding and device: the [`Planner`] that
-/// `sched::solve::solve` calls for `Method::Policy`.
+/// `sched::search::solve::solve` calls for `Method::Policy`.
 pub struct PolicyPlanner<'a> {
     /// The policy.
     pub trained: &'a TrainedPolicy,

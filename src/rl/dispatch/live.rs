@@ -31,10 +31,10 @@ use crate::rl::net::host::HostPolicy;
 use crate::rl::net::model::Policy;
 use crate::rl::net::rollout::{self, Env, Net};
 use crate::rl::RlError;
-use crate::sched::evaluate::{band, Bands};
-use crate::sched::plan::Plan;
-use crate::sched::problem::Problem;
-use crate::sched::sim::Mode;
+use crate::sched::exec::evaluate::{band, Bands};
+use crate::sched::exec::sim::Mode;
+use crate::sched::model::plan::Plan;
+use crate::sched::model::problem::Problem;
 
 /// What a site reports, by index into the problem (the service maps ids to indices).
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -557,7 +557,8 @@ mod tests {
         let policy = PolicyConfig::new().init(&device);
         let mut rng = ChaCha8Rng::seed_from_u64(9);
         let draws: Vec<Vec<f64>> = (0..6).map(|_| realize(&p, &mut rng)).collect();
-        let (_, anchor) = crate::sched::dispatch::best_rule(&p, Default::default()).unwrap();
+        let (_, anchor) =
+            crate::sched::search::dispatch::best_rule(&p, Default::default()).unwrap();
         (p, f, device, policy, draws, anchor)
     }
 

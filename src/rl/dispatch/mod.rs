@@ -1,7 +1,7 @@
 //! Scheduling with a trained policy.
 //!
 //! * [`infer`] loads a trained policy and plans with it (greedy, best of K sampled plans,
-//!   judged under realizations) and is the `sched::solve::Planner` of one;
+//!   judged under realizations) and is the `sched::search::solve::Planner` of one;
 //! * [`replan`] dispatches online by re-planning what is left at every event of execution,
 //!   optionally anchored to a plan;
 //! * [`live`] dispatches a site's run the same way, from the events the site reports.

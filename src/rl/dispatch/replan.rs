@@ -38,9 +38,9 @@ use crate::rl::net::host::HostPolicy;
 use crate::rl::net::model::Policy;
 use crate::rl::net::rollout::{self, Decided, Env, Net};
 use crate::rl::RlError;
-use crate::sched::plan::Plan;
-use crate::sched::problem::Problem;
-use crate::sched::sim::{Mode, SimError};
+use crate::sched::exec::sim::{Mode, SimError};
+use crate::sched::model::plan::Plan;
+use crate::sched::model::problem::Problem;
 use crate::svtnn::Svtnn;
 
 /// What is known of an execution at a time: the work started (finished work with its
@@ -289,7 +289,7 @@ impl State {
     pub(super) fn plan(&self, p: &Problem) -> Plan {
         let n = p.n_tasks();
         let mut plan = Plan {
-            exec: vec![crate::sched::plan::NONE; n],
+            exec: vec![crate::sched::model::plan::NONE; n],
             start: vec![0.0; n],
             end: self.end.clone(),
         };
@@ -813,12 +813,12 @@ mod tests {
     use crate::rl::net::model::PolicyConfig;
     use crate::rl::train::config::InstanceRanges;
     use crate::rl::train::instances::Sampler;
-    use crate::sched::check::{check, CheckOptions};
-    use crate::sched::durations::calibration_table;
-    use crate::sched::executor::ExecutorConfig;
-    use crate::sched::schedule::Schedule;
-    use crate::sched::task_model::MeshConfig;
-    use crate::sched::team::Team;
+    use crate::sched::model::durations::calibration_table;
+    use crate::sched::model::executor::ExecutorConfig;
+    use crate::sched::model::task_model::MeshConfig;
+    use crate::sched::model::team::Team;
+    use crate::sched::output::check::{check, CheckOptions};
+    use crate::sched::output::schedule::Schedule;
     use rand::SeedableRng;
     use rand_chacha::ChaCha8Rng;
 
@@ -849,9 +849,10 @@ mod tests {
 
     #[test]
     fn following_the_anchor_at_every_event_executes_it_as_a_fixed_plan() {
-        use crate::sched::execute::PlanRunner;
+        use crate::sched::exec::execute::PlanRunner;
         let (p, f, device, policy, draws) = setup(3);
-        let (_, anchor) = crate::sched::dispatch::best_rule(&p, Default::default()).unwrap();
+        let (_, anchor) =
+            crate::sched::search::dispatch::best_rule(&p, Default::default()).unwrap();
         let kept = execute_anchored(
             &policy,
             &p,

@@ -10,7 +10,7 @@
 //!
 //! U is read off the partial schedule's fuzzy makespan: the chosen pairs' SVTNNs (robots as
 //! crisp numbers) added along precedence and executor order and joined by the vertex-wise max,
-//! as `sched::fuzzy::propagate` does for whole plans. With [`Risk::Pessimistic`] U is its a4,
+//! as `sched::exec::fuzzy::propagate` does for whole plans. With [`Risk::Pessimistic`] U is its a4,
 //! the latest the plan can end: every vertex only grows when any duration grows, so the return
 //! never rewards a delay. [`Risk::Spread`] (the paper's a4 − a1, the old default) does: a1 of the
 //! max is the largest a1 of all ends, so a crisp robot chain that ends later raises a1 and
@@ -24,11 +24,11 @@
 //! idle executor, now): there, busy executors are described by their *expected* free time
 //! (start + point duration), never by a realized end the policy could not know yet.
 
-use crate::sched::execute::{ExecOptions, PlanRunner};
-use crate::sched::fuzzy::crisp;
-use crate::sched::plan::Plan;
-use crate::sched::problem::Problem;
-use crate::sched::sim::{Mode, Sim, SimError, SimOptions, TaskState};
+use crate::sched::exec::execute::{ExecOptions, PlanRunner};
+use crate::sched::exec::fuzzy::crisp;
+use crate::sched::exec::sim::{Mode, Sim, SimError, SimOptions, TaskState};
+use crate::sched::model::plan::Plan;
+use crate::sched::model::problem::Problem;
 use crate::svtnn::Svtnn;
 
 use super::features::{Obs, ProblemFeatures, FD, FE, FT, UNASSIGNED};
@@ -402,7 +402,7 @@ impl<'p> Episode<'p> {
 mod tests {
     use super::*;
     use crate::rl::env::realize::points;
-    use crate::sched::instance::Instance;
+    use crate::sched::model::instance::Instance;
 
     /// a → b on M1 or M2, c on M1; workers' pairs fuzzy so U > 0.
     fn problem() -> Problem {

@@ -15,7 +15,7 @@
 //! problem of any size. Rewards are divided by the scale either way.
 
 use crate::domain::ExecutorKind;
-use crate::sched::problem::Problem;
+use crate::sched::model::problem::Problem;
 
 /// Features per subtask node: status one-hot (waiting, ready, scheduled, finished), mean a1..a4,
 /// mean T, I, F, mean score over its capable executors, remaining work to the sink, successors,
@@ -185,7 +185,7 @@ fn kind_slot(kind: ExecutorKind) -> usize {
 
 /// Longest chain of shortest durations through the precedence graph.
 fn critical_path(p: &Problem) -> f64 {
-    crate::sched::bound::tails(p)
+    crate::sched::model::bound::tails(p)
         .into_iter()
         .fold(0.0, f64::max)
 }
@@ -212,7 +212,7 @@ impl ProblemFeatures {
             TimeUnit::LowerBound => lower_bound,
             TimeUnit::MeanDuration => (10.0 * total / n.max(1) as f64).max(1e-9),
         };
-        let (_, work) = crate::sched::dispatch::remaining(p);
+        let (_, work) = crate::sched::search::dispatch::remaining(p);
         let max_succ = (0..n).map(|i| p.succs(i).len()).max().unwrap_or(0).max(1) as f32;
         let ft = inputs.task_features();
         let mut task = vec![0.0f32; n * ft];
@@ -309,7 +309,7 @@ impl ProblemFeatures {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::sched::instance::Instance;
+    use crate::sched::model::instance::Instance;
 
     fn chain() -> Problem {
         let json = r#"{"name":"t","tasks":[{"id":"a"},{"id":"b","predecessors":["a"]}],
@@ -371,8 +371,8 @@ mod tests {
           "executors":[{"id":"M1","kind":"machine"},{"id":"M2","kind":"machine"}],
           "durations":[{"task":"a","executor":"M1","point":3},{"task":"b","executor":"M1","point":2},
                        {"task":"c","executor":"M1","point":3},{"task":"d","executor":"M2","point":2}]}"#;
-        let long =
-            Problem::new(&crate::sched::instance::Instance::from_json(json).unwrap()).unwrap();
+        let long = Problem::new(&crate::sched::model::instance::Instance::from_json(json).unwrap())
+            .unwrap();
         let g = ProblemFeatures::of(&long, inputs);
         assert_eq!((g.time, g.scale), (25.0, 10.0));
     }

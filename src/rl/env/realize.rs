@@ -1,10 +1,10 @@
 //! Durations of one problem as the simulator executes them: the point estimates planning
 //! uses, and realizations drawn pair by pair from the SVTNNs (drawn one uniform per subtask,
-//! so that every plan of a comparison meets the same luck, they are `sched::saa`'s).
+//! so that every plan of a comparison meets the same luck, they are `sched::exec::saa`'s).
 
 use rand::Rng;
 
-use crate::sched::problem::Problem;
+use crate::sched::model::problem::Problem;
 
 /// One draw of every pair's base duration (task-major; workers from their SVTNN, robots crisp;
 /// infinite where the executor cannot do the task).

@@ -440,8 +440,8 @@ mod tests {
     use crate::rl::env::features::{Inputs, Pool};
     use crate::rl::env::realize::points;
     use crate::rl::net::model::{Policy, PolicyConfig};
-    use crate::sched::problem::Problem;
-    use crate::sched::sim::Mode;
+    use crate::sched::exec::sim::Mode;
+    use crate::sched::model::problem::Problem;
     use crate::sched::testutil;
 
     /// A problem's features and its first observation.
@@ -485,7 +485,7 @@ mod tests {
 
     fn brandimarte(k: usize) -> Problem {
         let text = testutil::brandimarte(k).unwrap();
-        Problem::new(&crate::sched::fjsp::parse_fjs("mk", &text).unwrap()).unwrap()
+        Problem::new(&crate::sched::model::fjsp::parse_fjs("mk", &text).unwrap()).unwrap()
     }
 
     /// Every state of a batch of `problems` scores (log-probabilities and value) as it does in

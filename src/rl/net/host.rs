@@ -1084,9 +1084,9 @@ mod tests {
     use crate::rl::net::batch::{graph, Structure};
     use crate::rl::net::model::PolicyConfig;
     use crate::rl::net::rollout::{self, Choice, Episodes, Net};
-    use crate::sched::fjsp::parse_fjs;
-    use crate::sched::problem::Problem;
-    use crate::sched::sim::Mode;
+    use crate::sched::exec::sim::Mode;
+    use crate::sched::model::fjsp::parse_fjs;
+    use crate::sched::model::problem::Problem;
     use crate::sched::testutil;
     use rand_chacha::ChaCha8Rng;
 

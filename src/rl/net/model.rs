@@ -378,8 +378,8 @@ mod tests {
     use super::*;
     use crate::rl::env::features::ProblemFeatures;
     use crate::rl::net::batch::{graph, Structure};
-    use crate::sched::instance::Instance;
-    use crate::sched::problem::Problem;
+    use crate::sched::model::instance::Instance;
+    use crate::sched::model::problem::Problem;
 
     fn problem() -> Problem {
         let json = r#"{"name":"t","tasks":[{"id":"a"},{"id":"b","predecessors":["a"]},{"id":"c"}],

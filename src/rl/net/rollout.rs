@@ -18,9 +18,9 @@ use super::host::HostPolicy;
 use super::model::Policy;
 use crate::rl::env::episode::{Episode, Revision, Setup};
 use crate::rl::env::features::{Obs, ProblemFeatures};
-use crate::sched::plan::Plan;
-use crate::sched::problem::Problem;
-use crate::sched::sim::SimError;
+use crate::sched::exec::sim::SimError;
+use crate::sched::model::plan::Plan;
+use crate::sched::model::problem::Problem;
 
 use crate::rl::{read, RlError};
 
@@ -433,8 +433,8 @@ mod tests {
         use crate::rl::env::episode::Setup;
         use crate::rl::env::realize::points;
         use crate::rl::net::model::PolicyConfig;
-        use crate::sched::fjsp::parse_fjs;
-        use crate::sched::sim::Mode;
+        use crate::sched::exec::sim::Mode;
+        use crate::sched::model::fjsp::parse_fjs;
         use crate::sched::testutil;
         let device = Device::flex();
         let policy = PolicyConfig::new().init(&device);

@@ -6,7 +6,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::rl::env::episode::{Reward, Risk, Setup};
 use crate::rl::net::model::PolicyConfig;
-use crate::sched::sim::Mode;
+use crate::sched::exec::sim::Mode;
 
 /// An inclusive range of integers drawn uniformly.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]

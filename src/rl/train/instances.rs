@@ -5,12 +5,12 @@ use rand::Rng;
 
 use super::config::{Family, InstanceRanges, Range};
 use crate::domain::Skill;
-use crate::sched::durations::DurationTable;
-use crate::sched::executor::ExecutorConfig;
-use crate::sched::instance::{Instance, InstanceError};
-use crate::sched::problem::ProblemError;
-use crate::sched::task_model::{MeshConfig, TaskModel, TaskModelError};
-use crate::sched::team::{Team, TeamError};
+use crate::sched::model::durations::DurationTable;
+use crate::sched::model::executor::ExecutorConfig;
+use crate::sched::model::instance::{Instance, InstanceError};
+use crate::sched::model::problem::ProblemError;
+use crate::sched::model::task_model::{MeshConfig, TaskModel, TaskModelError};
+use crate::sched::model::team::{Team, TeamError};
 
 /// Why an instance could not be built.
 #[derive(Debug, thiserror::Error)]
@@ -150,7 +150,7 @@ impl Sampler<'_> {
 /// reads Brandimarte files.
 pub fn random_fjsp(rng: &mut impl Rng, name: &str, jobs: u32, machines: u32) -> Instance {
     use crate::domain::ExecutorKind;
-    use crate::sched::instance::{DurationSpec, ExecutorSpec, TaskSpec};
+    use crate::sched::model::instance::{DurationSpec, ExecutorSpec, TaskSpec};
     let mut inst = Instance {
         name: name.to_string(),
         time_unit: "s".into(),
@@ -204,12 +204,12 @@ pub fn random_fjsp(rng: &mut impl Rng, name: &str, jobs: u32, machines: u32) -> 
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::sched::problem::Problem;
+    use crate::sched::model::problem::Problem;
     use rand::SeedableRng;
 
     #[test]
     fn batched_meshes_are_drawn_only_when_asked() {
-        use crate::sched::durations::calibration_table;
+        use crate::sched::model::durations::calibration_table;
         let (table, executors) = (calibration_table(), ExecutorConfig::default());
         let plain = InstanceRanges::default();
         let batched = InstanceRanges {

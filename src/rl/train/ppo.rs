@@ -336,9 +336,9 @@ mod tests {
     use crate::rl::env::realize::realize;
     use crate::rl::net::rollout::{self, Choice, Episodes, Net};
     use crate::rl::train::config::TrainConfig;
-    use crate::sched::fjsp::parse_fjs;
-    use crate::sched::problem::Problem;
-    use crate::sched::sim::Mode;
+    use crate::sched::exec::sim::Mode;
+    use crate::sched::model::fjsp::parse_fjs;
+    use crate::sched::model::problem::Problem;
     use burn::module::ModuleVisitor;
     use rand::SeedableRng;
     use rand_chacha::ChaCha8Rng;

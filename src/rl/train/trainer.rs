@@ -38,10 +38,10 @@ use crate::rl::net::host::HostPolicy;
 use crate::rl::net::model::{Policy, PolicyConfig};
 use crate::rl::net::rollout::{self, Choice, Env, Net, Transition};
 use crate::rl::RlError;
-use crate::sched::dispatch::best_rule;
-use crate::sched::plan::Plan;
-use crate::sched::problem::Problem;
-use crate::sched::sim::{Mode, SimOptions};
+use crate::sched::exec::sim::{Mode, SimOptions};
+use crate::sched::model::plan::Plan;
+use crate::sched::model::problem::Problem;
+use crate::sched::search::dispatch::best_rule;
 
 /// The validation of one checkpointed policy.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -999,8 +999,8 @@ pub fn train(
 mod tests {
     use super::*;
     use crate::rl::train::config::{Family, Range};
-    use crate::sched::durations::calibration_table;
-    use crate::sched::executor::ExecutorConfig;
+    use crate::sched::model::durations::calibration_table;
+    use crate::sched::model::executor::ExecutorConfig;
 
     /// Makes `cfg` train on small random job shops, in minibatches of 16.
     fn shops(cfg: &mut TrainConfig, jobs: Range, machines: Range) {

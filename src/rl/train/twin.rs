@@ -22,13 +22,13 @@ use crate::rl::net::model::{Adjacency, Graph, Policy, Precedence};
 use crate::rl::net::rollout::{self, Choice, Episodes, Net, Transition};
 use crate::rl::read;
 use crate::rl::RlError;
-use crate::sched::durations::calibration_table;
-use crate::sched::executor::ExecutorConfig;
-use crate::sched::instance::Instance;
-use crate::sched::problem::Problem;
-use crate::sched::sim::Mode;
-use crate::sched::task_model::{MeshConfig, TaskModel};
-use crate::sched::team::TeamConfig;
+use crate::sched::exec::sim::Mode;
+use crate::sched::model::durations::calibration_table;
+use crate::sched::model::executor::ExecutorConfig;
+use crate::sched::model::instance::Instance;
+use crate::sched::model::problem::Problem;
+use crate::sched::model::task_model::{MeshConfig, TaskModel};
+use crate::sched::model::team::TeamConfig;
 
 /// The benchmark case: the 15×15 mesh with the default team (3W+1P+6T: 27 subtasks, 10
 /// executors), workers timed by the published calibration table.
