@@ -33,6 +33,12 @@ impl std::str::FromStr for Setting {
         if section.is_empty() || key.is_empty() || key.contains('.') {
             return Err(bad("expected one section and one key"));
         }
+        let count = values.split(',').count();
+        if count > MAX_VALUES {
+            return Err(bad(&format!(
+                "{count} values; at most {MAX_VALUES} per setting"
+            )));
+        }
         let values: Vec<toml::Value> = values
             .split(',')
             .map(|v| {
@@ -89,6 +95,24 @@ pub fn variants(
     let seed_setting: Setting = format!("{seed_key}=0")
         .parse()
         .map_err(|e: String| invalid(e))?;
+    // Counted before anything is built: seeds × every setting's values.
+    let count = sets
+        .iter()
+        .try_fold(seeds.len(), |n, s| n.checked_mul(s.values.len()));
+    match count {
+        Some(n) if n <= MAX_VARIANTS => {}
+        _ => {
+            let sizes: Vec<String> = std::iter::once(seeds.len())
+                .chain(sets.iter().map(|s| s.values.len()))
+                .map(|n| n.to_string())
+                .collect();
+            return Err(invalid(format!(
+                "{} variants (seeds × each setting's values: {}); at most {MAX_VARIANTS}",
+                count.map_or("more than 2^64".to_string(), |n| n.to_string()),
+                sizes.join(" × ")
+            )));
+        }
+    }
     let mut combos: Vec<Vec<(&Setting, &toml::Value)>> = vec![Vec::new()];
     for s in sets {
         combos = combos
@@ -175,21 +199,31 @@ fn file_safe(name: &str) -> String {
 pub fn parse_seeds(text: &str) -> Result<Vec<u64>, String> {
     let bad = || format!("--seeds: expected A..B, A..=B or one seed, found `{text}`");
     let num = |s: &str| s.trim().parse::<u64>().map_err(|_| bad());
-    let seeds: Vec<u64> = if let Some((a, b)) = text.split_once("..=") {
-        (num(a)?..=num(b)?).collect()
+    // The range's length is counted before anything is built, so a huge or reversed range is
+    // refused in constant memory (u128: `0..=u64::MAX` holds 2^64 seeds).
+    let (first, count) = if let Some((a, b)) = text.split_once("..=") {
+        let (a, b) = (num(a)?, num(b)?);
+        (a, (b as u128 + 1).saturating_sub(a as u128))
     } else if let Some((a, b)) = text.split_once("..") {
-        (num(a)?..num(b)?).collect()
+        let (a, b) = (num(a)?, num(b)?);
+        (a, (b as u128).saturating_sub(a as u128))
     } else {
-        vec![num(text)?]
+        (num(text)?, 1)
     };
-    if seeds.is_empty() || seeds.len() > 10_000 {
+    if count == 0 || count > MAX_SEEDS as u128 {
         return Err(format!(
-            "--seeds `{text}`: {} seeds; expected 1 to 10000",
-            seeds.len()
+            "--seeds `{text}`: {count} seeds; expected 1 to {MAX_SEEDS}"
         ));
     }
-    Ok(seeds)
+    Ok((0..count as u64).map(|k| first + k).collect())
 }
+
+/// The most seeds one `--seeds` range may hold.
+pub const MAX_SEEDS: usize = 10_000;
+/// The most values one `--set` may list.
+pub const MAX_VALUES: usize = 1_000;
+/// The most variants (pipeline files) one sweep may write.
+pub const MAX_VARIANTS: usize = 10_000;
 
 #[cfg(test)]
 mod tests {
@@ -244,6 +278,68 @@ mod tests {
         assert_eq!(s.values[1], toml::Value::String("policy".into()));
         for bad in ["lr=1", "train.lr", "a.b.c=1", "train.lr=1,"] {
             assert!(bad.parse::<Setting>().is_err(), "{bad}");
+        }
+    }
+
+    #[test]
+    fn too_many_values_or_variants_are_refused_before_they_are_built() {
+        let many = format!("train.seed={}", vec!["1"; MAX_VALUES + 1].join(","));
+        let e = many.parse::<Setting>().unwrap_err();
+        assert!(e.contains("1001 values; at most 1000"), "{e}");
+        let sets: Vec<Setting> = (0..4)
+            .map(|_| {
+                format!("train.lr={}", vec!["1"; 100].join(","))
+                    .parse()
+                    .unwrap()
+            })
+            .collect();
+        let e = variants(Path::new("base.toml"), BASE, &[1, 2], "train.seed", &sets).unwrap_err();
+        let e = e.to_string();
+        assert!(
+            e.contains("200000000 variants (seeds × each setting's values: 2 × 100 × 100 × 100 × 100); at most 10000"),
+            "{e}"
+        );
+    }
+
+    #[test]
+    fn a_huge_reversed_or_empty_range_is_refused_before_it_is_built() {
+        // 5 billion seeds: refused at once with the count, not by running out of memory.
+        let e = parse_seeds("21..=5111525255").unwrap_err();
+        assert_eq!(
+            e,
+            "--seeds `21..=5111525255`: 5111525235 seeds; expected 1 to 10000"
+        );
+        let e = parse_seeds("0..=18446744073709551615").unwrap_err();
+        assert!(e.contains("18446744073709551616 seeds"), "{e}");
+        assert!(parse_seeds("9..3").unwrap_err().contains(": 0 seeds"));
+        assert!(parse_seeds("9..=3").unwrap_err().contains(": 0 seeds"));
+        assert_eq!(parse_seeds("1..=10000").unwrap().len(), MAX_SEEDS);
+        assert!(parse_seeds("1..=10001").is_err());
+        let top = u64::MAX;
+        assert_eq!(parse_seeds(&format!("{top}..={top}")).unwrap(), [top]);
+    }
+
+    proptest::proptest! {
+        /// A range parses to exactly the seeds Rust's own range holds, or is refused when that
+        /// count is 0 or above the bound.
+        #[test]
+        fn a_range_is_its_seeds_or_refused(a in 0u64..20_000, len in 0u64..12_000, inclusive: bool) {
+            let b = a + len;
+            let text = if inclusive { format!("{a}..={b}") } else { format!("{a}..{b}") };
+            let expected: u64 = if inclusive { len + 1 } else { len };
+            match parse_seeds(&text) {
+                Ok(seeds) => {
+                    proptest::prop_assert!(expected >= 1 && expected <= MAX_SEEDS as u64);
+                    proptest::prop_assert_eq!(seeds.len() as u64, expected);
+                    proptest::prop_assert_eq!(seeds[0], a);
+                    proptest::prop_assert!(seeds.windows(2).all(|w| w[1] == w[0] + 1));
+                }
+                Err(e) => {
+                    proptest::prop_assert!(expected == 0 || expected > MAX_SEEDS as u64, "{}", e);
+                    let count = format!(": {expected} seeds");
+                    proptest::prop_assert!(e.contains(&count), "{}", e);
+                }
+            }
         }
     }
 }

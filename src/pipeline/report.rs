@@ -222,9 +222,10 @@ pub fn report(
 
 /// Refuses settings the report cannot use.
 fn check(cfg: &ReportConfig) -> anyhow::Result<()> {
-    if cfg.realizations < 2 {
+    let most = crate::sched::exec::evaluate::MAX_REALIZATIONS;
+    if cfg.realizations < 2 || cfg.realizations > most {
         bail!(
-            "[report] realizations must be at least 2, found {}",
+            "[report] realizations must be at least 2 and at most {most}, found {}",
             cfg.realizations
         );
     }

@@ -55,9 +55,10 @@ impl TeamsConfig {
                 self.sizes
             );
         }
-        if self.realizations < 2 {
+        let most = crate::sched::exec::evaluate::MAX_REALIZATIONS;
+        if self.realizations < 2 || self.realizations > most {
             bail!(
-                "[teams] realizations must be at least 2 (a confidence interval needs two), found {}",
+                "[teams] realizations must be 2 (a confidence interval needs two) to {most}, found {}",
                 self.realizations
             );
         }

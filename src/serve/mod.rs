@@ -106,8 +106,7 @@ fn judge_draws() -> usize {
     32
 }
 
-/// Most judging draws a run may ask for.
-const MAX_JUDGE_DRAWS: usize = 10_000;
+use crate::rl::dispatch::infer::MAX_JUDGE_DRAWS;
 
 /// Runs the service until it is killed.
 pub fn serve(opts: &ServeOptions, store: Store, device: Device) -> anyhow::Result<()> {

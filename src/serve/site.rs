@@ -120,6 +120,9 @@ pub struct Followed {
     pub policy: Arc<TrainedPolicy>,
 }
 
+/// The most refused events a run remembers by id (answered the same when retried).
+const MAX_REFUSED: usize = 10_000;
+
 /// A run in the service.
 pub struct SiteRun {
     header: RunHeader,
@@ -232,6 +235,8 @@ impl SiteRun {
             );
         }
         let anchor = crate::sched::search::solve::to_plan(&p, &schedule)?;
+        // A log's header is input too: its judging draws are bounded as a request's are.
+        crate::rl::dispatch::infer::check_judge_draws(header.judge_draws)?;
         let judge = crate::rl::dispatch::infer::judge_from(
             header.judge_draws,
             header.seed,
@@ -303,8 +308,14 @@ impl SiteRun {
             Ok(next) => next,
             Err(r) => {
                 let refused = refusal(r);
-                self.refused
-                    .insert(e.event_id.clone(), (e, refused.clone()));
+                // Remembered (so a retry gets the same answer) only for a well-formed id and
+                // while the run holds fewer than MAX_REFUSED: a client posting refused events
+                // cannot grow the service's memory without end.
+                let valid_id = !e.event_id.is_empty() && e.event_id.len() <= 128;
+                if valid_id && self.refused.len() < MAX_REFUSED {
+                    self.refused
+                        .insert(e.event_id.clone(), (e, refused.clone()));
+                }
                 return refused;
             }
         };

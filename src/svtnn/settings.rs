@@ -9,6 +9,8 @@ use serde::{Deserialize, Serialize};
 use std::fmt;
 use thiserror::Error;
 
+/// The most bootstrap resamples per group (each keeps its four statistics).
+pub const MAX_RESAMPLES: usize = 1_000_000;
 /// What one fit is about: a subtask and a skill level.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
 pub struct GroupKey {
@@ -37,7 +39,7 @@ impl fmt::Display for GroupKey {
 pub struct FitSettings {
     /// Quantile levels of a1..a4, strictly increasing inside (0, 1). Default 0.05, 0.25, 0.75, 0.95.
     pub levels: [f64; 4],
-    /// Bootstrap resamples per group, at least 1. Default 200.
+    /// Bootstrap resamples per group, 1 to [`MAX_RESAMPLES`]. Default 200.
     pub resamples: usize,
     /// Fewest own observations a group needs before it falls back to its pool. Default 20.
     pub min_count: usize,
@@ -79,6 +81,9 @@ impl FitSettings {
         if self.resamples == 0 {
             return Err(FitError::NoResamples);
         }
+        if self.resamples > MAX_RESAMPLES {
+            return Err(FitError::TooManyResamples(self.resamples));
+        }
         if self.min_count == 0 {
             return Err(FitError::ZeroMinCount);
         }
@@ -116,6 +121,9 @@ pub enum FitError {
     /// `resamples` is 0.
     #[error("fit setting resamples must be at least 1, found 0")]
     NoResamples,
+    /// `resamples` above [`MAX_RESAMPLES`].
+    #[error("fit setting resamples is {0}; at most {MAX_RESAMPLES}")]
+    TooManyResamples(usize),
     /// `min_count` is 0.
     #[error("fit setting min_count must be at least 1, found 0")]
     ZeroMinCount,

@@ -428,7 +428,14 @@ impl SynthConfig {
                 format!("expected at most 99, found {}", self.sessions_per_worker),
             ));
         }
-        at_least("truth_draws", self.truth_draws.into(), 1)
+        at_least("truth_draws", self.truth_draws.into(), 1)?;
+        if self.truth_draws > 10_000_000 {
+            return Err(SynthError::config(
+                "truth_draws",
+                format!("expected at most 10000000, found {}", self.truth_draws),
+            ));
+        }
+        Ok(())
     }
 
     fn validate_mesh(&self) -> Result<(), SynthError> {

@@ -176,7 +176,9 @@ pub fn profile(
         Mat::default(),
         Mat::default(),
     );
-    let mut raw = Vec::with_capacity(header.frame_count.max(0) as usize);
+    // The container's frame count is only a hint (a damaged header may say anything): the
+    // capacity follows it up to about an hour at 60 fps, and the vector grows past that.
+    let mut raw = Vec::with_capacity(header.frame_count.clamp(0, 1 << 18) as usize);
     while video.read(path, &mut frame)? {
         let cropped = Mat::roi(&frame, rect).cv(path, "cropping to the region of interest")?;
         imgproc::resize(&cropped, &mut small, size, 0.0, 0.0, imgproc::INTER_AREA)

@@ -99,6 +99,14 @@ pub fn options(args: &ServeArgs, json: bool) -> anyhow::Result<ServeOptions> {
         .clone()
         .or(table.workers_file.map(rel))
         .or_else(|| field.as_ref().map(|f| f.join("workers.csv")));
+    let max_body = args.max_body.or(table.max_body).unwrap_or(64 * 1024);
+    if max_body == 0 || max_body > MAX_BODY {
+        anyhow::bail!("--max-body / max_body is {max_body} bytes; expected 1 to {MAX_BODY}");
+    }
+    let threads = args.threads.or(table.threads).unwrap_or(2);
+    if threads == 0 || threads > MAX_THREADS {
+        anyhow::bail!("--threads / threads is {threads}; expected 1 to {MAX_THREADS}");
+    }
     Ok(ServeOptions {
         listen: args
             .listen
@@ -113,11 +121,17 @@ pub fn options(args: &ServeArgs, json: bool) -> anyhow::Result<ServeOptions> {
             .unwrap_or_else(|| "serve-state".into()),
         workers_file: if args.no_field { None } else { workers_file },
         field_dir: field,
-        max_body: args.max_body.or(table.max_body).unwrap_or(64 * 1024),
-        threads: args.threads.or(table.threads).unwrap_or(2),
+        max_body,
+        threads,
         json,
     })
 }
+
+/// The largest request body a service may accept (an event is a few hundred bytes; a run's
+/// start names its crew).
+pub const MAX_BODY: usize = 16 * 1024 * 1024;
+/// The most HTTP threads a service may start.
+pub const MAX_THREADS: usize = 256;
 
 /// `hrc serve`: runs until killed.
 pub fn serve(store: &Store, args: &ServeArgs, device: Device, json: bool) -> anyhow::Result<()> {

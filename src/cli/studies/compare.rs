@@ -16,7 +16,9 @@ use crate::pipeline::compare::{self as stage, CompareConfig};
 use crate::pipeline::shard::Shard;
 use crate::pipeline::train;
 use crate::rl::dispatch::infer::Decode;
+use crate::rl::dispatch::infer::{MAX_JUDGE_DRAWS, MAX_SAMPLES};
 use crate::rl::dispatch::replan::Deviations;
+use crate::sched::exec::evaluate::MAX_REALIZATIONS;
 use crate::sched::search::solve::DEFAULT_JUDGE;
 
 /// The flags of `hrc compare`.
@@ -148,6 +150,19 @@ impl CompareArgs {
     fn config(&self) -> anyhow::Result<CompareConfig> {
         if self.cases == 0 || self.realizations == 0 || self.samples == 0 {
             anyhow::bail!("--cases, --realizations and --samples must be at least 1");
+        }
+        // Bounds checked before any case is drawn or any realization allocated.
+        let most = [
+            ("--cases", self.cases, 10_000),
+            ("--realizations", self.realizations, MAX_REALIZATIONS),
+            ("--samples", self.samples, MAX_SAMPLES),
+            ("--validation-cases", self.validation_cases, 100_000),
+            ("--generalization", self.generalization, 100_000),
+            ("--validation", self.validation.unwrap_or(0), 100_000),
+            ("--anchor-draws", self.anchor_draws, MAX_JUDGE_DRAWS),
+        ];
+        if let Some((flag, v, max)) = most.iter().find(|(_, v, max)| v > max) {
+            anyhow::bail!("{flag} is {v}; at most {max}");
         }
         if let Some(f) = self.point_share.filter(|f| !(0.0..1.0).contains(f)) {
             anyhow::bail!("--point-share: expected a share in [0, 1), found {f}");

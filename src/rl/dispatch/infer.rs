@@ -179,6 +179,11 @@ pub fn candidates(
                 "sampling temperature: expected a number > 0, found {temperature}"
             )));
         }
+        if k > MAX_SAMPLES {
+            return Err(RlError::Invalid(format!(
+                "best of {k} samples: at most {MAX_SAMPLES}"
+            )));
+        }
         // Best of the greedy plan and k samples: sampling never makes the plan worse.
         let mut rng = ChaCha8Rng::seed_from_u64(seed);
         let d = vec![points(p); k.max(1)];
@@ -480,8 +485,9 @@ impl TrainedPolicy {
             Some(x) => x,
             None => self.plan(p, Decode::Greedy, device)?.makespan(),
         };
+        let starts = chunk_starts(n)?;
         let mut makespans = Vec::with_capacity(n);
-        for first in chunk_starts(n)? {
+        for first in starts {
             makespans.extend(self.online(p, &drawn(p, first, n, seed), device)?);
         }
         Ok(summarize(planned, makespans))
@@ -502,9 +508,11 @@ impl TrainedPolicy {
         device: &Device,
     ) -> Result<(Robustness, replan::Anchored, Vec<f64>), RlError> {
         self.check(p)?;
+        let starts = chunk_starts(n)?;
+        check_judge_draws(judge_draws)?;
         let mut all = replan::Anchored::default();
         let mut fixed = Vec::with_capacity(n);
-        for first in chunk_starts(n)? {
+        for first in starts {
             let draws = drawn(p, first, n, seed);
             let judge = judge_from(judge_draws, seed, first);
             all.extend(self.online_anchored(p, &draws, anchor, judge, device)?);
@@ -544,6 +552,7 @@ impl TrainedPolicy {
         seed: u64,
         device: &Device,
     ) -> Result<replan::Anchored, RlError> {
+        check_judge_draws(judge_draws)?;
         let mut all = replan::Anchored::default();
         for (j, chunk) in realizations.chunks(CHUNK).enumerate() {
             let judge = judge_from(judge_draws, seed, j * CHUNK);
@@ -572,13 +581,39 @@ const ANCHOR_JUDGE_SEED: u64 = 0x006a_7564_6765;
 /// Realizations dispatched online in one batch.
 const CHUNK: usize = 256;
 
-/// The first realization of each batch of `n` (at least 1).
+/// The first realization of each batch of `n` (at least 1, at most
+/// [`MAX_REALIZATIONS`](crate::sched::exec::evaluate::MAX_REALIZATIONS)), checked before anything
+/// is allocated for them.
 fn chunk_starts(n: usize) -> Result<impl Iterator<Item = usize>, RlError> {
+    use crate::sched::exec::evaluate::MAX_REALIZATIONS;
     if n == 0 {
         return Err(RlError::Invalid("--realizations must be at least 1".into()));
     }
+    if n > MAX_REALIZATIONS {
+        return Err(RlError::Invalid(format!(
+            "--realizations is {n}; at most {MAX_REALIZATIONS}"
+        )));
+    }
     Ok((0..n).step_by(CHUNK))
 }
+
+/// The most draws an anchored dispatch judges a deviation under (`--anchor-draws`, a run's
+/// `judge_draws`): each judgement runs the continuation under every draw.
+pub const MAX_JUDGE_DRAWS: usize = 10_000;
+
+/// Refuses more judge draws than [`MAX_JUDGE_DRAWS`].
+pub fn check_judge_draws(draws: usize) -> Result<(), RlError> {
+    if draws > MAX_JUDGE_DRAWS {
+        return Err(RlError::Invalid(format!(
+            "--anchor-draws is {draws}; at most {MAX_JUDGE_DRAWS}"
+        )));
+    }
+    Ok(())
+}
+
+/// The most plans a best-of-K decoding samples (`--sample`, `samples`): all K are rolled out
+/// as one batch.
+pub const MAX_SAMPLES: usize = 4_096;
 
 /// SVTNN realizations `first` up to a batch's end (before `n`) of `p`: realization r from
 /// ChaCha8 seeded with `seed`, stream r.

@@ -409,6 +409,24 @@ impl TrainConfig {
         if r.workers.1 == 0 {
             return Some("[train.instances] workers: at least one team needs a worker".into());
         }
+        // Upper bounds, checked before a training allocates from them (a team's executors,
+        // a job shop's machines and jobs, and the mesh's own bound of 1000 bars each way).
+        let most = [
+            ("main_bars", r.main_bars.1, 1000),
+            ("distribution_bars", r.distribution_bars.1, 1000),
+            ("workers", r.workers.1, 1000),
+            ("placing", r.placing.1, 1000),
+            ("tying", r.tying.1, 1000),
+            ("team_size", r.team_size.1, 1000),
+            ("batches", r.batches.1, 1000),
+            ("jobs", r.jobs.1, 10_000),
+            ("machines", r.machines.1, 10_000),
+        ];
+        if let Some((name, high, max)) = most.iter().find(|(_, high, max)| high > max) {
+            return Some(format!(
+                "[train.instances] {name}: expected at most {max}, found {high}"
+            ));
+        }
         let positive = [
             ("iterations", self.iterations),
             ("envs", self.envs),
@@ -426,6 +444,27 @@ impl TrainConfig {
         ];
         if let Some((name, _)) = positive.iter().find(|(_, v)| *v == 0) {
             return Some(format!("[train] {name}: expected at least 1, found 0"));
+        }
+        // What an iteration allocates from: problems × envs episodes, K realizations each,
+        // the validation problems; and the network's widths.
+        let most = [
+            ("envs", self.envs, 10_000),
+            ("problems", self.problems, 10_000),
+            ("realizations", self.realizations, 10_000),
+            ("validation", self.validation, 100_000),
+            ("net.d_model", self.net.d_model, 4096),
+            ("net.heads", self.net.heads, 256),
+            ("net.layers", self.net.layers, 64),
+            ("net.hidden", self.net.hidden, 16_384),
+        ];
+        if let Some((name, v, max)) = most.iter().find(|(_, v, max)| v > max) {
+            return Some(format!("[train] {name}: expected at most {max}, found {v}"));
+        }
+        if self.envs * self.problems > 100_000 {
+            return Some(format!(
+                "[train] problems × envs: {} × {} episodes an iteration; at most 100000",
+                self.problems, self.envs
+            ));
         }
         if self.keep == Keep::Best && self.validation == 0 {
             return Some(

@@ -46,6 +46,9 @@ pub enum EvalError {
     /// Zero realizations requested.
     #[error("monte carlo needs at least one realization, found 0")]
     NoRealizations,
+    /// More realizations than one evaluation may hold.
+    #[error("monte carlo of {0} realizations: at most {MAX_REALIZATIONS}")]
+    TooManyRealizations(usize),
     /// No observations to resample for a worker's task.
     #[error("task {task} on executor {executor}: no observed durations for {what}")]
     NoObservations {
@@ -267,10 +270,17 @@ pub fn bands(p: &Problem, plan: &Plan, realizations: &[Vec<f64>]) -> Result<Band
     })
 }
 
+/// The most realizations one evaluation runs: each keeps its makespan (and its plan, online),
+/// and the standard error of E[C] at 10⁶ is already below 0.1% of it for every case studied.
+pub const MAX_REALIZATIONS: usize = 1_000_000;
+
 /// Realized makespans, in realization order.
 pub fn makespans(p: &Problem, plan: &Plan, cfg: &McConfig<'_>) -> Result<Vec<f64>, EvalError> {
     if cfg.realizations == 0 {
         return Err(EvalError::NoRealizations);
+    }
+    if cfg.realizations > MAX_REALIZATIONS {
+        return Err(EvalError::TooManyRealizations(cfg.realizations));
     }
     if plan.exec.len() != p.n_tasks() {
         return Err(EvalError::PlanSize {

@@ -85,7 +85,29 @@ pub enum SaaError {
         /// The objective.
         objective: &'static str,
     },
+    /// More draws than fit in memory: realizations × tasks × executors cells.
+    #[error(
+        "{what}: {realizations} realizations of {tasks} tasks × {executors} executors are \
+         {cells} duration cells; at most {MAX_DRAW_CELLS}: give fewer realizations"
+    )]
+    TooMany {
+        /// The setting that asked for it.
+        what: String,
+        /// Realizations asked for.
+        realizations: usize,
+        /// Tasks of the problem.
+        tasks: usize,
+        /// Executors of the problem.
+        executors: usize,
+        /// Their product.
+        cells: u128,
+    },
 }
+
+/// The most duration cells (realizations × tasks × executors) one set of common draws holds: 8
+/// bytes each, held twice while the SAA lays them out (about 1.6 GB at the bound; the 15×15
+/// mesh's 1000 selection draws are about 10⁷).
+pub const MAX_DRAW_CELLS: u128 = 100_000_000;
 
 /// One realization drawn from one uniform per subtask, each capable pair's duration that
 /// pair's quantile at the subtask's uniform (task-major, infinite where the executor cannot do
@@ -158,6 +180,16 @@ impl Saa {
         objective: Objective,
         what: &str,
     ) -> Result<Saa, SaaError> {
+        let cells = n as u128 * p.n_tasks() as u128 * p.n_execs() as u128;
+        if cells > MAX_DRAW_CELLS {
+            return Err(SaaError::TooMany {
+                what: what.to_string(),
+                realizations: n,
+                tasks: p.n_tasks(),
+                executors: p.n_execs(),
+                cells,
+            });
+        }
         Saa::from_draws(p, &draws_by_subtask(p, n, seed), objective, what)
     }
 
@@ -500,5 +532,24 @@ mod tests {
             let _: f64 = b.random();
         }
         assert_eq!(a.random::<u64>(), b.random::<u64>());
+    }
+
+    #[test]
+    fn draws_past_the_memory_bound_are_refused_before_they_are_drawn() {
+        let (_, p) = testutil::rebar_problem(3, "1W+1P+1T");
+        // usize::MAX realizations: refused at once (drawing them would never end).
+        let e = Saa::new(&p, usize::MAX, 0, Objective::Mean, "--judge").unwrap_err();
+        let text = e.to_string();
+        assert!(
+            text.starts_with("--judge: 18446744073709551615 realizations of "),
+            "{text}"
+        );
+        assert!(text.contains("at most 100000000"), "{text}");
+        let cells = (p.n_tasks() * p.n_execs()) as u128;
+        let most = (MAX_DRAW_CELLS / cells) as usize;
+        assert!(matches!(
+            Saa::new(&p, most + 1, 0, Objective::Mean, "x"),
+            Err(SaaError::TooMany { .. })
+        ));
     }
 }

@@ -73,6 +73,9 @@ struct Tokens<'a> {
 
 // Counts above this are not plausible for an FJSP file and would only make us allocate wildly.
 const MAX_COUNT: u64 = 1_000_000;
+/// The most machines an `.fjs` header may declare: the executors are made from the header
+/// alone, before any operation is read (Brandimarte's largest has 15).
+pub const MAX_MACHINES: u64 = 10_000;
 
 impl<'a> Tokens<'a> {
     fn new(text: &'a str) -> Self {
@@ -99,13 +102,18 @@ impl<'a> Tokens<'a> {
 
     /// A non-negative integer within [min, MAX_COUNT].
     fn int(&mut self, expected: &str, min: u64) -> Result<(usize, u64), FjspError> {
+        self.int_to(expected, min, MAX_COUNT)
+    }
+
+    /// A non-negative integer within [min, max]; the error names both ends.
+    fn int_to(&mut self, expected: &str, min: u64, max: u64) -> Result<(usize, u64), FjspError> {
         let (line, tok) = self.next(expected)?;
         match tok.parse::<u64>() {
-            Ok(v) if (min..=MAX_COUNT).contains(&v) => Ok((line, v)),
+            Ok(v) if (min..=max).contains(&v) => Ok((line, v)),
             _ => Err(FjspError::BadToken {
                 line,
                 token: tok.into(),
-                expected: format!("{expected} (integer ≥ {min})"),
+                expected: format!("{expected} (integer ≥ {min}, at most {max})"),
             }),
         }
     }
@@ -115,7 +123,7 @@ impl<'a> Tokens<'a> {
 pub fn parse_fjs(name: &str, text: &str) -> Result<Instance, FjspError> {
     let mut tok = Tokens::new(text);
     let (_, jobs) = tok.int("number of jobs", 1)?;
-    let (header_line, machines) = tok.int("number of machines", 1)?;
+    let (header_line, machines) = tok.int_to("number of machines", 1, MAX_MACHINES)?;
     skip_average(&mut tok, header_line);
     let mut inst = Instance {
         name: name.into(),
@@ -317,14 +325,18 @@ mod tests {
     #[test]
     fn errors_name_line_and_token() {
         assert!(err("2 3\n1 1 4 2\n").contains("line 2: machine id 4 out of range"));
-        assert!(err("1 3\n1 1 2 x\n").contains("line 2: expected processing time of job 1 operation 1 on machine 2 (integer ≥ 0), found 'x'"));
+        assert!(err("1 3\n1 1 2 x\n").contains("line 2: expected processing time of job 1 operation 1 on machine 2 (integer ≥ 0, at most 1000000), found 'x'"));
         assert!(err("1 3\n1 1 2 2.5\n").contains("found '2.5'"));
         assert!(err("2 3\n1 1 2 2\n")
             .contains("end of file after line 2: expected operation count of job 2"));
         assert!(err("1 3\n1 1 2 2 7\n").contains("unexpected token '7'"));
         assert!(err("1 3\n1 2 2 2 2 3\n").contains("machine 2 listed twice"));
-        assert!(err("1 3\n1 0\n")
-            .contains("machine count of job 1 operation 1 (integer ≥ 1), found '0'"));
+        assert!(err("1 10001\n1 1 1 1\n").contains(
+            "line 1: expected number of machines (integer ≥ 1, at most 10000), found '10001'"
+        ));
+        assert!(err("1 3\n1 0\n").contains(
+            "machine count of job 1 operation 1 (integer ≥ 1, at most 1000000), found '0'"
+        ));
     }
 
     #[test]

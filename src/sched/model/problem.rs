@@ -64,7 +64,25 @@ pub enum ProblemError {
     /// There are no tasks.
     #[error("instance has no tasks")]
     Empty,
+    /// More (task, executor) pairs than a problem may index.
+    #[error(
+        "instance has {tasks} tasks and {executors} executors, {pairs} pairs: at most {MAX_PAIRS} \
+         (every pair gets a duration cell)"
+    )]
+    TooLarge {
+        /// Tasks.
+        tasks: usize,
+        /// Executors.
+        executors: usize,
+        /// Their product.
+        pairs: u128,
+    },
 }
+
+/// The most (task, executor) pairs a problem indexes: its duration and SVTNN matrices hold one
+/// cell per pair (the 15×15 rebar mesh with 10 executors has about 10⁴; Brandimarte's largest
+/// about 4·10³).
+pub const MAX_PAIRS: u128 = 10_000_000;
 
 /// An indexed, validated instance.
 #[derive(Clone, Debug)]
@@ -132,6 +150,14 @@ impl Problem {
     pub fn new(inst: &Instance) -> Result<Problem, ProblemError> {
         if inst.tasks.is_empty() {
             return Err(ProblemError::Empty);
+        }
+        let pairs = inst.tasks.len() as u128 * inst.executors.len() as u128;
+        if pairs > MAX_PAIRS {
+            return Err(ProblemError::TooLarge {
+                tasks: inst.tasks.len(),
+                executors: inst.executors.len(),
+                pairs,
+            });
         }
         let tix = index_ids("task", inst.tasks.iter().map(|t| t.id.as_str()))?;
         let eix = index_ids("executor", inst.executors.iter().map(|e| e.id.as_str()))?;

@@ -7,6 +7,10 @@ use serde::{Deserialize, Serialize};
 use std::fmt;
 use std::str::FromStr;
 
+/// The most executors one team may have (a rebar crew is a handful; a study ranks every team
+/// of each size up to a few dozen).
+pub const MAX_TEAM: u32 = 1_000;
+
 /// Error in a team description.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 #[non_exhaustive]
@@ -33,6 +37,14 @@ pub enum TeamError {
     /// All counts are zero.
     #[error("team '{0}' has no executors: at least one count must be positive")]
     NoExecutors(String),
+    /// More executors than a team may have.
+    #[error("team '{team}' has {size} executors: at most {MAX_TEAM} in one team")]
+    TooLarge {
+        /// The team as written.
+        team: String,
+        /// Its executors (workers, placing and tying robots).
+        size: u64,
+    },
     /// More skills than workers.
     #[error("{skills} skills given for {workers} workers: give at most one skill per worker")]
     TooManySkills {
@@ -90,8 +102,15 @@ impl FromStr for Team {
             }
             *[&mut team.workers, &mut team.placing, &mut team.tying][slot] = count;
         }
-        if team.size() == 0 {
+        let size = u64::from(team.workers) + u64::from(team.placing) + u64::from(team.tying);
+        if size == 0 {
             return Err(TeamError::NoExecutors(s.trim().to_string()));
+        }
+        if size > u64::from(MAX_TEAM) {
+            return Err(TeamError::TooLarge {
+                team: s.trim().to_string(),
+                size,
+            });
         }
         Ok(team)
     }
@@ -196,6 +215,13 @@ mod tests {
         check("3W+1W", Err("given twice"));
         check("0W+0T", Err("no executors"));
         check("3W++1T", Err("term 2"));
+        check("998W+1P+1T", Ok((998, 1, 1)));
+        check("999W+1P+1T", Err("has 1001 executors: at most 1000"));
+        // Counts whose sum overflows u32 are refused, not wrapped.
+        check(
+            "4294967295W+4294967295P+4294967295T",
+            Err("has 12884901885 executors"),
+        );
     }
 
     #[test]
