@@ -37,6 +37,8 @@ mod scale;
 mod serve;
 // The site's HTTP client the serve tests and the load benchmark share.
 mod serve_site;
+// The inputs the fuzz targets once crashed on, through the same calls (library level).
+mod fuzz_regressions;
 // Heavy tier (ignored unless `make test-heavy`): the remote store against a local S3 server.
 mod heavy_s3;
 // `hrc probe`, `hrc suggest`, `hrc review` on videos the tests write with OpenCV.
