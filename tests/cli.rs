@@ -112,6 +112,26 @@ fn run_builds_every_stage_then_is_up_to_date() {
         .run(&["--json", "run", "--pipeline", "p.toml"])
         .json_data();
     assert_eq!(data.as_array().map(Vec::len), Some(4), "{data}");
+    // Each stage's note, figure by figure.
+    let stage = |k: usize| &data[k]["figures"];
+    let ingest = stage(0);
+    assert!(
+        again.contains(&format!(
+            "{} segments, {} rejected, {} warnings",
+            ingest["segments"], ingest["rejected"], ingest["warnings"]
+        )),
+        "{again}\n{data}"
+    );
+    assert!(stage(1)["groups"].as_u64().unwrap() > 0, "{data}");
+    assert!(stage(2)["iterations"].as_u64().unwrap() > 0, "{data}");
+    let schedule = stage(3);
+    let note = format!(
+        "makespan {:.0} s (best rule {} {:.0} s)",
+        schedule["makespan"].as_f64().unwrap(),
+        schedule["best_rule"]["rule"].as_str().unwrap(),
+        schedule["best_rule"]["makespan"].as_f64().unwrap()
+    );
+    assert!(again.contains(&note), "{again}\n{data}");
 }
 
 #[test]

@@ -339,9 +339,10 @@ fn the_files_of_a_module_import_each_other_without_a_cycle() {
 fn the_rooms_of_a_module_import_only_the_rooms_below() {
     let graphs = child_graphs();
     let mut wrong = Vec::new();
-    let mut edges = 0;
+    let mut few = Vec::new();
     for (module, rooms) in ROOMS {
         let graph = &graphs[&vec![module.to_string()]];
+        let mut edges = 0;
         for child in graph.keys() {
             if !rooms.contains(&child.as_str()) {
                 wrong.push(format!(
@@ -361,14 +362,20 @@ fn the_rooms_of_a_module_import_only_the_rooms_below() {
                 }
             }
         }
+        // Every room but the lowest imports one below it at least: a module whose scan finds
+        // fewer imports than that is a scan that finds nothing.
+        if edges < rooms.len() - 1 {
+            few.push(format!(
+                "src/{module}: only {edges} imports between its rooms"
+            ));
+        }
     }
     assert!(
         wrong.is_empty(),
         "rooms out of order:\n{}",
         wrong.join("\n")
     );
-    // The rooms do use each other: guards against a scan that finds nothing.
-    assert!(edges >= 20, "only {edges} imports between rooms found");
+    assert!(few.is_empty(), "{}", few.join("\n"));
 }
 
 /// A cycle of `graph`, as the files along it with the first repeated at the end.

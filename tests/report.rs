@@ -43,6 +43,11 @@ fn the_team_study_ranks_every_team_and_prunes_only_losers() {
         .run(&["--json", "teams", "--pipeline", "p.toml", "--no-prune"])
         .json_data();
     assert_ne!(pruned["id"], full["id"]);
+    assert_eq!(full["outcome"], "created", "{full}");
+    let again = dir
+        .run(&["--json", "teams", "--pipeline", "p.toml", "--no-prune"])
+        .json_data();
+    assert_eq!(again["outcome"], "existing", "{again}");
     let rows = |d: &serde_json::Value| d["study"]["rows"].as_array().unwrap().clone();
     // 6 teams of 3 and 10 of 4, three methods each.
     assert_eq!(rows(&full).len(), 16 * 3);
@@ -128,6 +133,18 @@ fn the_report_agrees_with_the_artifacts_it_cites() {
     let data = dir
         .run(&["--json", "report", "--pipeline", "p.toml"])
         .json_data();
+    assert_eq!(data["outcome"], "created", "{data}");
+    // The text's last line, figure by figure.
+    let text = dir.run(&["report", "--pipeline", "p.toml"]).ok();
+    let h = &data["headline"];
+    for (key, words) in [
+        ("rd_policy", "RD is"),
+        ("rd_ga", "for the policy's plan,"),
+        ("rd_rule", "for the GA's and"),
+    ] {
+        let x = format!("{words} {:.2}%", 100.0 * h[key].as_f64().unwrap());
+        assert!(text.contains(&x), "{key}: {x} not in\n{text}");
+    }
     let out = dir.path().join(data["dir"].as_str().unwrap());
     let md = std::fs::read_to_string(out.join("report.md")).unwrap();
     let report: serde_json::Value =

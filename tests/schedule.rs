@@ -88,6 +88,12 @@ fn plan_the_pipeline_case_then_evaluate_it_both_ways() {
     ];
     let plan = dir.run(&[&args[..], &outs[..]].concat()).json_data();
     assert_eq!(plan["team"], "2W+1P+2T");
+    // What the text names beside the schedule: its time unit and the files written.
+    assert_eq!(plan["time_unit"], "s", "{plan}");
+    assert_eq!(plan["written"]["schedule"], "s.json", "{plan}");
+    assert_eq!(plan["written"]["gantt"], "g.svg", "{plan}");
+    assert_eq!(plan["written"]["instance"], "i.json", "{plan}");
+    assert!(plan["written"]["mspdi"].is_null(), "{plan}");
     let planned = plan["makespan"].as_f64().unwrap();
     for a in plan["assignments"].as_array().unwrap() {
         let (end, lo, hi) = (
@@ -119,7 +125,14 @@ fn plan_the_pipeline_case_then_evaluate_it_both_ways() {
     };
     let svtnn = eval(&["--source", "svtnn"]);
     let empirical = eval(&["--source", "empirical"]);
+    assert_eq!(svtnn["source"], "svtnn");
+    assert_eq!(empirical["source"], "empirical");
     for r in [&svtnn, &empirical] {
+        assert_eq!(r["schedule_method"], "eft", "{r}");
+        assert!(
+            r.get("anchored").is_none() && r.get("policy").is_none(),
+            "{r}"
+        );
         assert_eq!(r["n"], 2000);
         assert!(
             (r["planned"].as_f64().unwrap() - planned).abs() < 1e-6,

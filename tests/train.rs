@@ -243,6 +243,49 @@ fn schedule_and_online_evaluation_with_the_policy() {
     ]);
     let text = anchored.ok();
     assert!(text.contains("anchored on the policy schedule"), "{text}");
+    // The JSON carries every figure the line prints: the fixed plan's E[C] under the same
+    // realizations, the change against it and its paired p-value, the deviation counts.
+    let json = dir
+        .run(&[
+            "--json",
+            "evaluate",
+            "--pipeline",
+            "p.toml",
+            "--online",
+            "--anchor",
+            "--anchor-draws",
+            "4",
+            "--schedule",
+            "s.json",
+            "--realizations",
+            "30",
+        ])
+        .json_data();
+    let a = &json["anchored"];
+    let (mean, fixed) = (
+        json["mean"].as_f64().unwrap(),
+        a["fixed"]["mean"].as_f64().unwrap(),
+    );
+    assert_eq!(a["fixed"]["n"], 30, "{json}");
+    assert!(
+        text.contains(&format!("E[C] {fixed:.1}, anchored")),
+        "{text}\n{json}"
+    );
+    let change = a["change"].as_f64().unwrap();
+    assert!((change - (mean - fixed) / fixed).abs() < 1e-12, "{json}");
+    assert!(
+        text.contains(&format!("anchored {:+.2}%", 100.0 * change)),
+        "{text}"
+    );
+    let p = a["p_value"].as_f64().unwrap();
+    assert!((0.0..=1.0).contains(&p), "{json}");
+    let events = a["deviations"]["events"].as_u64().unwrap();
+    assert!(text.contains(&format!("of {events} events")), "{text}");
+    assert_eq!(json["schedule_method"], "policy");
+    assert!(
+        json["policy"].as_str().is_some_and(|s| s.len() == 16),
+        "{json}"
+    );
     assert!(text.contains("30 realizations"), "{text}");
     let planned = format!("planned {:.1}", greedy["makespan"].as_f64().unwrap());
     assert!(text.contains(&planned), "{text}");

@@ -33,7 +33,7 @@ use crate::sched::model::instance::Instance;
 use crate::sched::model::problem::Problem;
 use crate::sched::model::team::Team;
 use crate::sched::output::schedule::Schedule;
-use crate::sched::search::solve::{self, Method};
+use crate::sched::search::solve::{self, Budget, Method, Search};
 
 /// The artifact kind.
 pub const KIND: &str = "teams";
