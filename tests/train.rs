@@ -228,7 +228,7 @@ fn schedule_and_online_evaluation_with_the_policy() {
     assert!(r["mean"].as_f64().unwrap() > 0.0);
     // Anchored on the schedule: its planned makespan is the schedule's, and the run says how
     // often it deviated.
-    let anchored = dir.run(&[
+    let anchor_args = [
         "evaluate",
         "--pipeline",
         "p.toml",
@@ -240,26 +240,14 @@ fn schedule_and_online_evaluation_with_the_policy() {
         "s.json",
         "--realizations",
         "30",
-    ]);
+    ];
+    let anchored = dir.run(&anchor_args);
     let text = anchored.ok();
     assert!(text.contains("anchored on the policy schedule"), "{text}");
     // The JSON carries every figure the line prints: the fixed plan's E[C] under the same
     // realizations, the change against it and its paired p-value, the deviation counts.
     let json = dir
-        .run(&[
-            "--json",
-            "evaluate",
-            "--pipeline",
-            "p.toml",
-            "--online",
-            "--anchor",
-            "--anchor-draws",
-            "4",
-            "--schedule",
-            "s.json",
-            "--realizations",
-            "30",
-        ])
+        .run(&[&["--json"], &anchor_args[..]].concat())
         .json_data();
     let a = &json["anchored"];
     let (mean, fixed) = (

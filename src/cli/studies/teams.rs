@@ -142,14 +142,7 @@ pub fn teams(
                 )
             }
         };
-        let pushed = if args.push {
-            let pushed =
-                crate::cli::tools::artifacts::push_made(store, &[format!("{}/{}", a.kind, a.id)])?;
-            human.push_str(&pushed.line());
-            Some(pushed)
-        } else {
-            None
-        };
+        let pushed = push(args.push, store, a, &mut human)?;
         let data = ShardJson {
             id: &a.id,
             dir: &a.dir,
@@ -169,15 +162,7 @@ pub fn teams(
     };
     let wall = started.elapsed().as_secs_f64();
     let mut human = render(&studied, wall);
-    let pushed = if args.push {
-        let a = &studied.artifact;
-        let pushed =
-            crate::cli::tools::artifacts::push_made(store, &[format!("{}/{}", a.kind, a.id)])?;
-        human.push_str(&pushed.line());
-        Some(pushed)
-    } else {
-        None
-    };
+    let pushed = push(args.push, store, &studied.artifact, &mut human)?;
     printer.result(
         "teams",
         &StudyJson {
@@ -205,6 +190,21 @@ struct ShardJson<'a> {
     /// What `--push` sent.
     #[serde(skip_serializing_if = "Option::is_none")]
     pushed: Option<crate::cli::tools::artifacts::Pushed>,
+}
+
+/// With `--push`, sends `a` upstream and says so in `human`.
+fn push(
+    asked: bool,
+    store: &Store,
+    a: &crate::artifacts::Written,
+    human: &mut String,
+) -> anyhow::Result<Option<crate::cli::tools::artifacts::Pushed>> {
+    if !asked {
+        return Ok(None);
+    }
+    let pushed = crate::cli::tools::artifacts::push_made(store, &[format!("{}/{}", a.kind, a.id)])?;
+    human.push_str(&pushed.line());
+    Ok(Some(pushed))
 }
 
 fn render(s: &Studied, wall: f64) -> String {
