@@ -47,6 +47,7 @@ run() {
     if [ "$rc" -eq 0 ]; then verdict="no crash"; else verdict="CRASH (rc $rc, see $log)"; fi
     printf '%-18s %12s executions in %s s, corpus %5s, peak %6s KB: %s\n' \
         "$t" "$execs" "$seconds" "$corpus" "$(tail -1 "run/$t.rss")" "$verdict"
+    return "$rc"
 }
 mkdir -p run
 export -f run seed
