@@ -387,4 +387,48 @@ fn events_that_contradict_the_run_are_refused_and_change_nothing() {
     );
     dir.write("short", "abc");
     refuses(&["serve", "--token-file", "short"], "at least 16");
+    // Sizes from the flags are bounded before anything is allocated for them.
+    refuses(
+        &["serve", "--insecure-local", "--max-body", "99999999999"],
+        "expected 1 to 16777216",
+    );
+    refuses(
+        &["serve", "--insecure-local", "--threads", "100000"],
+        "expected 1 to 256",
+    );
+    // With --json the ready line is one JSON document, as every verb's result is.
+    let mut cmd = dir.hrc();
+    cmd.args([
+        "--json",
+        "serve",
+        "--listen",
+        "127.0.0.1:0",
+        "--insecure-local",
+        "--state",
+        "state",
+    ]);
+    let mut child = cmd
+        .stdout(std::process::Stdio::piped())
+        .spawn()
+        .expect("starting hrc serve");
+    let mut line = String::new();
+    std::io::BufRead::read_line(
+        &mut std::io::BufReader::new(child.stdout.take().unwrap()),
+        &mut line,
+    )
+    .unwrap();
+    let _ = child.kill();
+    let _ = child.wait();
+    let doc: Value = serde_json::from_str(&line).unwrap_or_else(|e| panic!("{e}: {line:?}"));
+    assert_eq!(doc["verb"], "serve", "{doc}");
+    let data = &doc["data"];
+    assert!(
+        data["listening"]
+            .as_str()
+            .unwrap()
+            .starts_with("http://127.0.0.1:"),
+        "{doc}"
+    );
+    assert!(data["replayed"].as_u64().is_some(), "{doc}");
+    assert_eq!(data["state"], "state", "{doc}");
 }
