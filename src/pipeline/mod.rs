@@ -115,16 +115,18 @@ pub fn run(
     };
     // A `keep = "best"` run ships an earlier iterate than the last: its validation is the one
     // that describes the stored weights.
-    let validation = match (&trained.selected, &trained.validation) {
-        (Some(s), _) => format!(
-            "; shipped iteration {} (validation greedy makespan {:.3} x best rule)",
-            s.iteration, s.validation.ratio_to_best_rule
+    // The shipped weights' validation: the selected iterate's under `keep = "best"`.
+    let ratio = match (&trained.selected, &trained.validation) {
+        (Some(s), _) => Some(s.validation.ratio_to_best_rule),
+        (None, v) => v.as_ref().map(|v| v.ratio_to_best_rule),
+    };
+    let validation = match (&trained.selected, ratio) {
+        (Some(s), Some(r)) => format!(
+            "; shipped iteration {} (validation greedy makespan {r:.3} x best rule)",
+            s.iteration
         ),
-        (None, Some(v)) => format!(
-            "; validation greedy makespan {:.3} x best rule",
-            v.ratio_to_best_rule
-        ),
-        (None, None) => String::new(),
+        (None, Some(r)) => format!("; validation greedy makespan {r:.3} x best rule"),
+        _ => String::new(),
     };
     let warm = trained.warm_start.as_ref().map_or(String::new(), |w| {
         let parent = &w.parent;
@@ -148,11 +150,7 @@ pub fn run(
         "iterations": pipeline.train.iterations,
         "resumed_from": trained.resumed_from.filter(|&i| i > 0),
         "shipped_iteration": trained.selected.as_ref().map(|s| s.iteration),
-        "validation_ratio_to_best_rule": match (&trained.selected, &trained.validation) {
-            (Some(s), _) => Some(s.validation.ratio_to_best_rule),
-            (None, Some(v)) => Some(v.ratio_to_best_rule),
-            (None, None) => None,
-        },
+        "validation_ratio_to_best_rule": ratio,
         "warm_start_parent": trained.warm_start.as_ref().map(|w| w.parent.clone()),
         "warm_start_ratio_to_best_rule": trained
             .warm_start
